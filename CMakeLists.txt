@@ -1,0 +1,69 @@
+cmake_minimum_required(VERSION 3.25)
+project(sfd VERSION 0.1.0 DESCRIPTION "Robust fault detection for sandwich systems with backlash" LANGUAGES CXX)
+
+# Tests, apps, benchmarks and install rules are on by default only when sfd is
+# the top project, so that add_subdirectory(sfd) stays cheap for consumers.
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(SFD_MAIN_PROJECT ON)
+else()
+  set(SFD_MAIN_PROJECT OFF)
+endif()
+option(SFD_BUILD_TESTS "Build the tests" ${SFD_MAIN_PROJECT})
+option(SFD_BUILD_APPS "Build sfd-simulate and sfd-design" ${SFD_MAIN_PROJECT})
+option(SFD_BUILD_BENCHMARKS "Build the benchmarks" ${SFD_MAIN_PROJECT})
+option(SFD_BUILD_EXAMPLES "Build the examples" ${SFD_MAIN_PROJECT})
+option(SFD_INSTALL "Generate install rules" ${SFD_MAIN_PROJECT})
+option(SFD_WERROR "Treat warnings as errors in sfd's own targets" OFF)
+
+include(GNUInstallDirs)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+# The core: header-only, needs Eigen only.
+add_library(sfd INTERFACE)
+add_library(sfd::sfd ALIAS sfd)
+target_include_directories(sfd INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(sfd INTERFACE Eigen3::Eigen)
+target_compile_features(sfd INTERFACE cxx_std_17)
+
+# Warnings for sfd's own tests, apps and benchmarks only; never for consumers.
+add_library(sfd_warnings INTERFACE)
+target_compile_options(sfd_warnings INTERFACE -Wall -Wextra -Wpedantic $<$<BOOL:${SFD_WERROR}>:-Werror>)
+
+if(SFD_BUILD_APPS OR SFD_BUILD_TESTS)
+  add_subdirectory(src)
+endif()
+if(SFD_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+if(SFD_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(SFD_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SFD_BUILD_BENCHMARKS)
+  if(NOT SFD_BUILD_TESTS)
+    enable_testing()
+  endif()
+  add_subdirectory(bench)
+endif()
+
+if(SFD_INSTALL)
+  include(CMakePackageConfigHelpers)
+  set(SFD_CMAKE_DIR ${CMAKE_INSTALL_DATADIR}/cmake/sfd)
+  install(TARGETS sfd EXPORT sfdTargets)
+  install(DIRECTORY include/sfd DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(EXPORT sfdTargets NAMESPACE sfd:: DESTINATION ${SFD_CMAKE_DIR})
+  configure_package_config_file(cmake/sfdConfig.cmake.in ${PROJECT_BINARY_DIR}/sfdConfig.cmake
+                                INSTALL_DESTINATION ${SFD_CMAKE_DIR})
+  write_basic_package_version_file(${PROJECT_BINARY_DIR}/sfdConfigVersion.cmake COMPATIBILITY SameMinorVersion
+                                   ARCH_INDEPENDENT)
+  install(FILES ${PROJECT_BINARY_DIR}/sfdConfig.cmake ${PROJECT_BINARY_DIR}/sfdConfigVersion.cmake
+          DESTINATION ${SFD_CMAKE_DIR})
+  if(SFD_BUILD_APPS)
+    install(TARGETS sfd-simulate RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
+endif()

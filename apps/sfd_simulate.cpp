@@ -1,0 +1,78 @@
+// sfd-simulate: simulate a sandwich plant with backlash under fault scenarios,
+// run the configured observers, write residual CSVs and print alarm rates.
+
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "sfd/error.hpp"
+#include "sfd_app/config.hpp"
+#include "sfd_app/simulation.hpp"
+
+namespace {
+
+void print_run(const sfd::app::Config& c, const sfd::app::SimulationRun& run, const std::string& csv) {
+  const auto& r0 = run.observers.front().rates;
+  std::printf("scenario %s: threshold %g, seed %llu, samples %d..%d evaluated (%zu faulty, %zu fault-free)\n",
+              run.scenario.c_str(), run.threshold, static_cast<unsigned long long>(run.seed), c.transient,
+              c.samples - 1, r0.faulty, r0.fault_free);
+  std::printf("  %-16s %10s %10s %10s\n", "observer", "missed", "false", "rho(A~)");
+  for (const auto& o : run.observers)
+    std::printf("  %-16s %9.2f%% %9.2f%% %10.6f\n", o.name.c_str(), 100 * o.rates.missed_rate(),
+                100 * o.rates.false_rate(), o.spectral_radius);
+  std::printf("  residuals: %s\n", csv.c_str());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Simulate a sandwich system with backlash, run fault-detection observers on it,\n"
+               "write residuals to CSV and print missed/false-alarm rates.",
+               "sfd-simulate"};
+  std::string config_path;
+  std::vector<std::string> scenarios, disabled;
+  std::optional<std::uint64_t> seed;
+  std::string out_dir = "sfd-out";
+  bool with_disturbances = false;
+  app.add_option("config", config_path, "system + scenario description (JSON)")->required();
+  app.add_option("-s,--scenario", scenarios, "scenario(s) to run (default: all in the file)");
+  app.add_option("--seed", seed, "noise seed (overrides noise_seed in the file)");
+  app.add_option("-o,--out-dir", out_dir, "folder for the residual CSVs, one per scenario")->capture_default_str();
+  app.add_option("--off", disabled, "switch off the disturbance(s) with this name");
+  app.add_flag("--write-disturbances", with_disturbances, "append the disturbance signals to the CSV");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "sfd-simulate: error: %s (see --help)\n", e.what());
+    return 2;
+  }
+
+  try {
+    sfd::app::Config config = sfd::app::load_config(config_path);
+    for (const auto& name : disabled) config.disable_disturbance(name);
+    if (scenarios.empty())
+      for (const auto& s : config.scenarios) scenarios.push_back(s.name);
+    const std::uint64_t used_seed = seed.value_or(config.noise_seed);
+    for (const auto& name : scenarios) {
+      const auto& sc = config.scenario(name);
+      const auto run = sfd::app::simulate(config, sc, used_seed);
+      const auto csv = std::filesystem::path(out_dir) / (name + ".csv");
+      sfd::app::write_run_csv(csv, config, run, with_disturbances);
+      print_run(config, run, csv.string());
+    }
+  } catch (const sfd::Error& e) {
+    std::fprintf(stderr, "sfd-simulate: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "sfd-simulate: error: %s\n", e.what());
+    return 3;
+  }
+  return 0;
+}

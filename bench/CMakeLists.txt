@@ -1,0 +1,12 @@
+find_package(benchmark REQUIRED)
+
+# Benchmarks are registered with CTest under the label "bench":
+#   ctest --preset bench   (or: cmake --workflow --preset bench)
+function(sfd_benchmark name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE sfd::sfd benchmark::benchmark sfd_warnings)
+  add_test(NAME bench.${name} COMMAND ${name} --benchmark_repetitions=5 --benchmark_report_aggregates_only=false)
+  set_tests_properties(bench.${name} PROPERTIES LABELS bench)
+endfunction()
+
+sfd_benchmark(observer_step)

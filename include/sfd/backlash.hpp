@@ -1,0 +1,93 @@
+#pragma once
+/// \file backlash.hpp
+/// The backlash (play) nonlinearity of SPEC §1.1, paper eqs (5)–(9).
+
+#include "detail/checks.hpp"
+
+namespace sfd {
+
+/// Parameters of an asymmetric backlash. Invariant after validate():
+/// m1, m2 > 0, D1, D2 >= 0, all finite.
+template <typename Scalar>
+struct BacklashParams {
+  Scalar m1 = Scalar(1);  ///< slope while driving up
+  Scalar m2 = Scalar(1);  ///< slope while driving down
+  Scalar D1 = Scalar(0);  ///< gap while driving up
+  Scalar D2 = Scalar(0);  ///< gap while driving down
+  Scalar v0 = Scalar(0);  ///< initial output memory v(-1)
+
+  /// Throws sfd::Error naming the first bad field; `prefix` is prepended to it.
+  void validate(const std::string& prefix = "backlash") const {
+    auto field = [&](const char* name) { return prefix.empty() ? std::string(name) : prefix + "." + name; };
+    detail::check_finite_scalar(field("m1"), m1);
+    detail::check_finite_scalar(field("m2"), m2);
+    detail::check_finite_scalar(field("D1"), D1);
+    detail::check_finite_scalar(field("D2"), D2);
+    detail::check_finite_scalar(field("v0"), v0);
+    if (!(m1 > 0)) detail::raise(field("m1"), "must be > 0, got ", static_cast<double>(m1));
+    if (!(m2 > 0)) detail::raise(field("m2"), "must be > 0, got ", static_cast<double>(m2));
+    if (D1 < 0) detail::raise(field("D1"), "must be >= 0, got ", static_cast<double>(D1));
+    if (D2 < 0) detail::raise(field("D2"), "must be >= 0, got ", static_cast<double>(D2));
+  }
+};
+
+/// Zone numbers as in SPEC §1.1.
+enum class BacklashZone : int { DrivingUp = 1, Memory = 2, DrivingDown = 3 };
+
+/// One backlash step: v(k) = mu(k) x(k) + phi(k) in every zone.
+template <typename Scalar>
+struct BacklashOutput {
+  Scalar v;
+  BacklashZone zone;
+  Scalar mu;
+  Scalar phi;
+};
+
+/// Backlash with its memory x(k-1), v(k-1). The first step takes x(-1) = x(0),
+/// so it never starts in a driving zone.
+template <typename Scalar>
+class Backlash {
+ public:
+  /// Throws sfd::Error if `params` is invalid.
+  explicit Backlash(const BacklashParams<Scalar>& params) : p_(params) {
+    p_.validate();
+    reset();
+  }
+
+  /// Forget the past: the next step is step 0 again, with v(-1) = params.v0.
+  void reset() {
+    started_ = false;
+    v_prev_ = p_.v0;
+    x_prev_ = Scalar(0);
+  }
+
+  /// Zone table of SPEC §1.1 applied to x(k); updates the memory.
+  BacklashOutput<Scalar> step(Scalar x) noexcept {
+    if (!started_) {
+      x_prev_ = x;
+      started_ = true;
+    }
+    const Scalar dx = x - x_prev_;
+    BacklashOutput<Scalar> out;
+    if (dx > 0 && x > v_prev_ / p_.m1 + p_.D1) {
+      out = {p_.m1 * (x - p_.D1), BacklashZone::DrivingUp, p_.m1, -p_.m1 * p_.D1};
+    } else if (dx < 0 && x < v_prev_ / p_.m2 - p_.D2) {
+      out = {p_.m2 * (x + p_.D2), BacklashZone::DrivingDown, p_.m2, p_.m2 * p_.D2};
+    } else {
+      out = {v_prev_, BacklashZone::Memory, Scalar(0), v_prev_};
+    }
+    x_prev_ = x;
+    v_prev_ = out.v;
+    return out;
+  }
+
+  const BacklashParams<Scalar>& params() const noexcept { return p_; }
+
+ private:
+  BacklashParams<Scalar> p_;
+  Scalar x_prev_{};
+  Scalar v_prev_{};
+  bool started_ = false;
+};
+
+}  // namespace sfd

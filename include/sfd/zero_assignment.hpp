@@ -1,0 +1,56 @@
+#pragma once
+/// \file zero_assignment.hpp
+/// K1 from the dominant disturbance frequencies (SPEC §4.2): a rotation block
+/// per frequency puts zeros of Gd at e^{±jωT}.
+
+#include <cmath>
+#include <vector>
+
+#include "detail/checks.hpp"
+#include "types.hpp"
+
+namespace sfd {
+
+namespace detail {
+/// ω = π/T given in decimal is never exact: accept it to 1e-12 relative.
+inline bool is_nyquist(double w, double nyquist) { return std::abs(w - nyquist) <= 1e-12 * nyquist; }
+}  // namespace detail
+
+/// Dimension m of K1 for these frequencies: 1 for ω = 0 or ω = π/T, else 2.
+inline Eigen::Index zero_assignment_order(const std::vector<double>& omegas, double T) {
+  const double nyquist = pi / T;
+  Eigen::Index m = 0;
+  for (double w : omegas) m += (w == 0.0 || detail::is_nyquist(w, nyquist)) ? 1 : 2;
+  return m;
+}
+
+/// K1 = blockdiag(R(ω1 T), …), R(θ) = [cos θ −sin θ; sin θ cos θ]; [1] for ω = 0,
+/// [−1] for ω = π/T. Frequencies in rad/s, T > 0. Throws sfd::Error for a
+/// non-finite or out-of-range frequency (outside [0, π/T]) or a bad T.
+template <typename Scalar = double>
+Matrix<Scalar, Dynamic, Dynamic> zero_assignment_K1(const std::vector<double>& omegas, double T) {
+  if (!(T > 0) || !std::isfinite(T)) detail::raise("sample_time", "must be finite and > 0, got ", T);
+  const double nyquist = pi / T;
+  for (std::size_t i = 0; i < omegas.size(); ++i) {
+    const double w = omegas[i];
+    if (!std::isfinite(w) || w < 0 || (w > nyquist && !detail::is_nyquist(w, nyquist)))
+      detail::raise("K1_frequencies[" + std::to_string(i) + "]", "must lie in [0, pi/T] = [0, ", nyquist,
+                    "] rad/s, got ", w);
+  }
+  const Eigen::Index m = zero_assignment_order(omegas, T);
+  Matrix<Scalar, Dynamic, Dynamic> K1 = Matrix<Scalar, Dynamic, Dynamic>::Zero(m, m);
+  Eigen::Index at = 0;
+  for (double w : omegas) {
+    if (w == 0.0 || detail::is_nyquist(w, nyquist)) {
+      K1(at, at) = Scalar(w == 0.0 ? 1 : -1);
+      at += 1;
+    } else {
+      const Scalar c = Scalar(std::cos(w * T)), s = Scalar(std::sin(w * T));
+      K1.template block<2, 2>(at, at) << c, -s, s, c;
+      at += 2;
+    }
+  }
+  return K1;
+}
+
+}  // namespace sfd

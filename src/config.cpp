@@ -1,0 +1,386 @@
+#include "sfd_app/config.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "sfd/zero_assignment.hpp"
+#include "sfd_app/csv.hpp"
+
+namespace sfd::app {
+namespace {
+
+using json = nlohmann::json;
+using detail::raise;
+
+std::string join(const std::string& a, const std::string& b) { return a.empty() ? b : a + "." + b; }
+std::string index(const std::string& a, std::size_t i) { return a + "[" + std::to_string(i) + "]"; }
+
+const json& require(const json& obj, const std::string& where, const char* key) {
+  if (!obj.is_object()) raise(where, "must be a JSON object");
+  auto it = obj.find(key);
+  if (it == obj.end()) raise(join(where, key), "missing");
+  return *it;
+}
+
+const json* optional(const json& obj, const char* key) {
+  auto it = obj.find(key);
+  return it == obj.end() ? nullptr : &*it;
+}
+
+double number(const json& j, const std::string& field) {
+  if (!j.is_number()) raise(field, "must be a number, got ", j.dump());
+  const double v = j.get<double>();
+  if (!std::isfinite(v)) raise(field, "must be finite, got ", v);
+  return v;
+}
+
+double number(const json& obj, const std::string& where, const char* key) {
+  return number(require(obj, where, key), join(where, key));
+}
+
+double number_or(const json& obj, const std::string& where, const char* key, double fallback) {
+  const json* j = optional(obj, key);
+  return j ? number(*j, join(where, key)) : fallback;
+}
+
+long long integer(const json& j, const std::string& field, long long lo, long long hi) {
+  if (!j.is_number_integer() && !(j.is_number() && std::floor(j.get<double>()) == j.get<double>()))
+    raise(field, "must be an integer, got ", j.dump());
+  const double d = j.get<double>();
+  if (d < double(lo) || d > double(hi)) raise(field, "must lie in [", lo, ", ", hi, "], got ", j.dump());
+  return j.is_number_unsigned() ? static_cast<long long>(j.get<unsigned long long>()) : j.get<long long>();
+}
+
+long long integer_or(const json& obj, const char* key, long long fallback, long long lo, long long hi) {
+  const json* j = optional(obj, key);
+  return j ? integer(*j, key, lo, hi) : fallback;
+}
+
+std::string text(const json& obj, const std::string& where, const char* key) {
+  const json& j = require(obj, where, key);
+  if (!j.is_string() || j.get<std::string>().empty()) raise(join(where, key), "must be a non-empty string");
+  return j.get<std::string>();
+}
+
+/// A matrix is an array of rows; a flat array is a column vector (or a row
+/// vector where `flat_is_row`).
+MatrixXd matrix(const json& j, const std::string& field, bool flat_is_row = false) {
+  if (!j.is_array()) raise(field, "must be an array of rows or a flat array, got ", j.dump());
+  if (j.empty()) return MatrixXd(flat_is_row ? 1 : 0, 0);
+  if (!j.front().is_array()) {
+    VectorXd v(static_cast<Eigen::Index>(j.size()));
+    for (std::size_t i = 0; i < j.size(); ++i) v(Eigen::Index(i)) = number(j[i], index(field, i));
+    return flat_is_row ? MatrixXd(v.transpose()) : MatrixXd(v);
+  }
+  const std::size_t cols = j.front().size();
+  MatrixXd M(Eigen::Index(j.size()), Eigen::Index(cols));
+  for (std::size_t r = 0; r < j.size(); ++r) {
+    if (!j[r].is_array()) raise(index(field, r), "must be an array (a row)");
+    if (j[r].size() != cols) raise(index(field, r), "has ", j[r].size(), " entries, row 0 has ", cols);
+    for (std::size_t c = 0; c < cols; ++c) M(Eigen::Index(r), Eigen::Index(c)) = number(j[r][c], index(index(field, r), c));
+  }
+  return M;
+}
+
+MatrixXd matrix_or_zero(const json& obj, const std::string& where, const char* key, Eigen::Index rows,
+                        Eigen::Index cols) {
+  const json* j = optional(obj, key);
+  return j ? matrix(*j, join(where, key)) : MatrixXd::Zero(rows, cols);
+}
+
+void expect_shape(const MatrixXd& M, const std::string& field, Eigen::Index rows, Eigen::Index cols,
+                  const char* why) {
+  if (M.rows() != rows || M.cols() != cols)
+    raise(field, "expected ", rows, "x", cols, " (", why, "), got ", M.rows(), "x", M.cols());
+}
+
+Signal signal(const json& j, const std::string& field, const std::filesystem::path& base, int samples) {
+  Signal s;
+  if (!j.is_object()) raise(field, "must be an object with a \"type\"");
+  if (const json* en = optional(j, "enabled")) {
+    if (!en->is_boolean()) raise(join(field, "enabled"), "must be true or false");
+    if (!en->get<bool>()) return s;
+  }
+  const std::string type = text(j, field, "type");
+  if (type == "off") {
+    s.kind = Signal::Kind::Off;
+  } else if (type == "constant") {
+    s.kind = Signal::Kind::Constant;
+    s.value = number(j, field, "value");
+  } else if (type == "sine") {
+    s.kind = Signal::Kind::Sine;
+    s.amplitude = number(j, field, "amplitude");
+    s.frequency = number(j, field, "frequency");
+    s.phase = number_or(j, field, "phase", 0.0);
+    s.offset = number_or(j, field, "offset", 0.0);
+  } else if (type == "uniform") {
+    s.kind = Signal::Kind::Uniform;
+    s.low = number(j, field, "low");
+    s.high = number(j, field, "high");
+    if (!(s.low <= s.high)) raise(join(field, "high"), "must be >= low (", s.low, "), got ", s.high);
+  } else if (type == "csv") {
+    s.kind = Signal::Kind::Csv;
+    std::filesystem::path file = text(j, field, "file");
+    if (file.is_relative()) file = base / file;
+    const std::string column = text(j, field, "column");
+    const CsvTable t = read_csv(file);
+    s.samples = t.columns[t.column_index(column, join(field, "column"))];
+    s.source = file.string() + ":" + column;
+    if (s.samples.size() < std::size_t(samples))
+      raise(join(field, "file"), s.source, " has ", s.samples.size(), " rows, the run needs ", samples);
+  } else {
+    raise(join(field, "type"), "unknown signal type '", type, "' (off, constant, sine, uniform, csv)");
+  }
+  return s;
+}
+
+std::vector<NamedSignal> signals(const json& j, const std::string& field, const std::filesystem::path& base,
+                                 int samples) {
+  if (!j.is_array()) raise(field, "must be an array of {\"name\", \"signal\"}");
+  std::vector<NamedSignal> out;
+  std::set<std::string> seen;
+  for (std::size_t i = 0; i < j.size(); ++i) {
+    const std::string where = index(field, i);
+    NamedSignal ns{text(j[i], where, "name"), signal(require(j[i], where, "signal"), join(where, "signal"), base, samples)};
+    if (!seen.insert(ns.name).second) raise(join(where, "name"), "duplicate name '", ns.name, "'");
+    out.push_back(std::move(ns));
+  }
+  return out;
+}
+
+Plant plant(const json& j, const std::string& where) {
+  Plant p;
+  p.A11 = matrix(require(j, where, "A11"), join(where, "A11"));
+  p.B11 = matrix(require(j, where, "B11"), join(where, "B11"));
+  p.C1 = matrix(require(j, where, "C1"), join(where, "C1"), /*flat_is_row=*/true);
+  p.A22 = matrix(require(j, where, "A22"), join(where, "A22"));
+  p.B22 = matrix(require(j, where, "B22"), join(where, "B22"));
+  p.C2 = matrix(require(j, where, "C2"), join(where, "C2"), /*flat_is_row=*/true);
+  const json& b = require(j, where, "backlash");
+  const std::string bw = join(where, "backlash");
+  p.backlash.m1 = number(b, bw, "m1");
+  p.backlash.m2 = number(b, bw, "m2");
+  p.backlash.D1 = number(b, bw, "D1");
+  p.backlash.D2 = number(b, bw, "D2");
+  p.backlash.v0 = number_or(b, bw, "v0", 0.0);
+  p.mu_l = number_or(j, where, "mu_l", 1.0);
+  return p;
+}
+
+Gains gains(const json& j, const std::string& where, double T) {
+  Gains g;
+  if (optional(j, "L")) {
+    for (const char* k : {"K1", "K1_frequencies", "K2", "K3", "K4"})
+      if (optional(j, k)) raise(join(where, k), "give either L (conventional observer) or K1…K4, not both");
+    g = Gains::conventional(matrix(j["L"], join(where, "L")));
+    return g;
+  }
+  const json* k1 = optional(j, "K1");
+  const json* k1f = optional(j, "K1_frequencies");
+  if (k1 && k1f) raise(join(where, "K1"), "give K1 or K1_frequencies, not both");
+  if (k1) {
+    g.K1 = matrix(*k1, join(where, "K1"));
+  } else if (k1f) {
+    if (!k1f->is_array()) raise(join(where, "K1_frequencies"), "must be an array of rad/s values");
+    std::vector<double> w;
+    for (std::size_t i = 0; i < k1f->size(); ++i) w.push_back(number((*k1f)[i], index(join(where, "K1_frequencies"), i)));
+    try {
+      g.K1 = zero_assignment_K1(w, T);
+    } catch (const Error& e) {
+      raise(join(where, e.field()), std::string(e.what()).substr(e.field().size() + 2));
+    }
+  } else {
+    raise(join(where, "K1"), "missing (give K1, K1_frequencies, or L for a conventional observer)");
+  }
+  g.K2 = matrix(require(j, where, "K2"), join(where, "K2"));
+  g.K3 = matrix(require(j, where, "K3"), join(where, "K3"));
+  g.K4 = matrix(require(j, where, "K4"), join(where, "K4"));
+  return g;
+}
+
+void check_gains(const Gains& g, const std::string& where, Eigen::Index n, Eigen::Index p) {
+  const Eigen::Index m = g.K1.rows();
+  if (m == 0) {  // the conventional observer: only L was given
+    expect_shape(g.K4, join(where, "L"), n, p, "n x p");
+    return;
+  }
+  expect_shape(g.K1, join(where, "K1"), m, m, "m x m");
+  expect_shape(g.K2, join(where, "K2"), m, p, "m x p");
+  expect_shape(g.K3, join(where, "K3"), n, m, "n x m");
+  expect_shape(g.K4, join(where, "K4"), n, p, "n x p");
+}
+
+FaultSegment segment(const json& j, const std::string& where, int samples) {
+  FaultSegment s;
+  s.from = int(integer(require(j, where, "from"), join(where, "from"), 0, samples - 1));
+  s.to = int(integer(require(j, where, "to"), join(where, "to"), 0, samples - 1));
+  if (s.to < s.from) raise(join(where, "to"), "must be >= from (", s.from, "), got ", s.to);
+  if (const json* v = optional(j, "value")) {
+    if (optional(j, "start") || optional(j, "end")) raise(join(where, "value"), "give value, or start and end");
+    s.start = s.end = number(*v, join(where, "value"));
+  } else {
+    s.start = number(j, where, "start");
+    s.end = number(j, where, "end");
+  }
+  return s;
+}
+
+Scenario scenario(const json& j, const std::string& where, const std::vector<std::string>& fault_names, int samples) {
+  Scenario s;
+  s.name = text(j, where, "name");
+  s.threshold = number(j, where, "threshold");
+  if (s.threshold < 0) raise(join(where, "threshold"), "must be >= 0, got ", s.threshold);
+  s.faults.resize(fault_names.size());
+  const json* f = optional(j, "faults");
+  if (!f) return s;
+  if (!f->is_object()) raise(join(where, "faults"), "must be an object {fault name: [segments]}");
+  for (auto it = f->begin(); it != f->end(); ++it) {
+    const std::string fw = join(join(where, "faults"), it.key());
+    std::size_t c = 0;
+    while (c < fault_names.size() && fault_names[c] != it.key()) ++c;
+    if (c == fault_names.size()) raise(fw, "no fault named '", it.key(), "' in \"faults\"");
+    if (!it.value().is_array()) raise(fw, "must be an array of segments");
+    for (std::size_t i = 0; i < it.value().size(); ++i) s.faults[c].push_back(segment(it.value()[i], index(fw, i), samples));
+  }
+  return s;
+}
+
+json parse(const std::string& text, const std::string& where) {
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    raise(where, "malformed JSON: ", e.what());
+  } catch (const json::exception& e) {  // e.g. 1e999: JSON has no infinities, so this is a bad number
+    raise(where, "not a finite number in the JSON: ", e.what());
+  }
+}
+
+std::string read_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) raise(path.string(), "cannot open file");
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+}  // namespace
+
+const Scenario& Config::scenario(const std::string& name) const {
+  for (const auto& s : scenarios)
+    if (s.name == name) return s;
+  std::string known;
+  for (const auto& s : scenarios) known += (known.empty() ? "" : ", ") + s.name;
+  raise("scenario", "no scenario named '", name, "' (the file has: ", known, ")");
+}
+
+void Config::disable_disturbance(const std::string& name) {
+  for (auto& d : disturbances)
+    if (d.name == name) {
+      d.signal = Signal{};
+      return;
+    }
+  raise("disturbance", "no disturbance named '", name, "'");
+}
+
+Gains parse_gains_json(const std::string& text, double sample_time, const std::string& where) {
+  return gains(parse(text, where), where, sample_time);
+}
+
+Config load_config(const std::filesystem::path& path) {
+  const json root = parse(read_file(path), path.string());
+  if (!root.is_object()) raise(path.string(), "the top level must be a JSON object");
+  Config c;
+  c.source = path;
+  const std::filesystem::path base = path.parent_path();
+  c.sample_time = number(root, "", "sample_time");
+  if (!(c.sample_time > 0)) raise("sample_time", "must be > 0, got ", c.sample_time);
+  c.samples = int(integer(require(root, "", "samples"), "samples", 1, 100000000));
+  c.transient = int(integer_or(root, "transient", 0, 0, c.samples - 1));
+  c.noise_seed = std::uint64_t(integer_or(root, "noise_seed", 0, 0, std::numeric_limits<long long>::max()));
+
+  c.plant = plant(require(root, "", "plant"), "plant");
+  const json& pj = root["plant"];
+  const Eigen::Index n1 = c.plant.A11.rows(), n2 = c.plant.A22.rows(), n = n1 + n2;
+  const Eigen::Index nu = c.plant.B11.cols(), p = c.plant.C2.rows();
+
+  // Inputs: one entry per column of B11.
+  const json& in = require(root, "", "inputs");
+  c.inputs = signals(in, "inputs", base, c.samples);
+  if (Eigen::Index(c.inputs.size()) != nu)
+    raise("inputs", "has ", c.inputs.size(), " entries, B11 has ", nu, " columns");
+
+  const json empty = json::array();
+  c.disturbances = signals(optional(root, "disturbances") ? root["disturbances"] : empty, "disturbances", base, c.samples);
+  const Eigen::Index q = Eigen::Index(c.disturbances.size());
+
+  const json& fj = optional(root, "faults") ? root["faults"] : empty;
+  if (!fj.is_array()) raise("faults", "must be an array of fault names");
+  for (std::size_t i = 0; i < fj.size(); ++i) {
+    if (!fj[i].is_string() || fj[i].get<std::string>().empty()) raise(index("faults", i), "must be a non-empty string");
+    c.fault_names.push_back(fj[i].get<std::string>());
+  }
+  const Eigen::Index nf = Eigen::Index(c.fault_names.size());
+
+  c.plant.dA = matrix_or_zero(pj, "plant", "dA", n, n);
+  c.plant.dB = matrix_or_zero(pj, "plant", "dB", n, nu);
+  c.plant.E = matrix_or_zero(pj, "plant", "E", n, q);
+  c.plant.Dd = matrix_or_zero(pj, "plant", "Dd", p, q);
+  c.plant.Bf = matrix_or_zero(pj, "plant", "Bf", n, nf);
+  c.plant.Df = matrix_or_zero(pj, "plant", "Df", p, nf);
+
+  // Shapes, with the reason each is expected, before the library's own check.
+  expect_shape(c.plant.A11, "plant.A11", n1, n1, "square");
+  expect_shape(c.plant.B11, "plant.B11", n1, nu, "n1 x nu");
+  expect_shape(c.plant.C1, "plant.C1", 1, n1, "1 x n1");
+  expect_shape(c.plant.A22, "plant.A22", n2, n2, "square");
+  expect_shape(c.plant.B22, "plant.B22", n2, 1, "n2 x 1");
+  expect_shape(c.plant.C2, "plant.C2", p, n2, "p x n2");
+  expect_shape(c.plant.dA, "plant.dA", n, n, "n x n");
+  expect_shape(c.plant.dB, "plant.dB", n, nu, "n x nu");
+  expect_shape(c.plant.E, "plant.E", n, q, "n x q, one column per disturbance");
+  expect_shape(c.plant.Dd, "plant.Dd", p, q, "p x q, one column per disturbance");
+  expect_shape(c.plant.Bf, "plant.Bf", n, nf, "n x nf, one column per fault");
+  expect_shape(c.plant.Df, "plant.Df", p, nf, "p x nf, one column per fault");
+  try {
+    c.plant.validate();
+  } catch (const Error& e) {
+    raise("plant." + e.field(), std::string(e.what()).substr(e.field().size() + 2));
+  }
+
+  const json& sj = require(root, "", "scenarios");
+  if (!sj.is_array() || sj.empty()) raise("scenarios", "must be a non-empty array");
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < sj.size(); ++i) {
+    c.scenarios.push_back(scenario(sj[i], index("scenarios", i), c.fault_names, c.samples));
+    if (!names.insert(c.scenarios.back().name).second)
+      raise(join(index("scenarios", i), "name"), "duplicate name '", c.scenarios.back().name, "'");
+  }
+
+  const json& oj = require(root, "", "observers");
+  if (!oj.is_array() || oj.empty()) raise("observers", "must be a non-empty array");
+  names.clear();
+  for (std::size_t i = 0; i < oj.size(); ++i) {
+    const std::string where = index("observers", i);
+    ObserverSpec o;
+    o.name = text(oj[i], where, "name");
+    if (!names.insert(o.name).second) raise(join(where, "name"), "duplicate name '", o.name, "'");
+    if (const json* gf = optional(oj[i], "gains_file")) {
+      if (!gf->is_string()) raise(join(where, "gains_file"), "must be a path");
+      std::filesystem::path file = gf->get<std::string>();
+      if (file.is_relative()) file = base / file;
+      o.gains = parse_gains_json(read_file(file), c.sample_time, file.string());
+    } else {
+      o.gains = gains(oj[i], where, c.sample_time);
+    }
+    check_gains(o.gains, where, n, p);
+    c.observers.push_back(std::move(o));
+  }
+  return c;
+}
+
+}  // namespace sfd::app

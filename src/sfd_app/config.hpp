@@ -1,0 +1,78 @@
+#pragma once
+/// \file config.hpp
+/// The JSON description of a system and its scenarios, as read by the apps.
+/// Schema: README.md, "Configuration file"; example: examples/paper.json.
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "sfd/observer.hpp"
+#include "sfd/plant.hpp"
+
+namespace sfd::app {
+
+using Plant = SandwichPlant<double, DynamicDims>;
+using Gains = ObserverGains<double, Dynamic, Dynamic, Dynamic>;
+
+/// A signal over samples k = 0 … N−1.
+struct Signal {
+  enum class Kind { Off, Constant, Sine, Uniform, Csv };
+  Kind kind = Kind::Off;
+  double value = 0;                          ///< Constant
+  double amplitude = 0, frequency = 0, phase = 0, offset = 0;  ///< Sine: offset + a sin(ω T k + phase), ω in rad/s
+  double low = 0, high = 0;                  ///< Uniform on [low, high), seeded
+  std::vector<double> samples;               ///< Csv: the column, read at load time
+  std::string source;                        ///< Csv: "file:column", for messages
+};
+
+struct NamedSignal {
+  std::string name;
+  Signal signal;
+};
+
+/// f(k) = (1 − t) start + t end on from ≤ k ≤ to, t = (k − from)/(to − from).
+struct FaultSegment {
+  int from = 0, to = 0;
+  double start = 0, end = 0;
+};
+
+struct Scenario {
+  std::string name;
+  double threshold = 0;                            ///< alarm when ‖r(k)‖ > threshold
+  std::vector<std::vector<FaultSegment>> faults;   ///< per fault channel, in Config::fault_names order
+};
+
+struct ObserverSpec {
+  std::string name;
+  Gains gains;
+};
+
+struct Config {
+  std::filesystem::path source;  ///< the file read
+  double sample_time = 0;
+  int samples = 0;
+  int transient = 0;
+  std::uint64_t noise_seed = 0;
+  Plant plant;
+  std::vector<NamedSignal> inputs;         ///< nu entries
+  std::vector<NamedSignal> disturbances;   ///< q entries, columns of E and Dd
+  std::vector<std::string> fault_names;    ///< nf entries, columns of Bf and Df
+  std::vector<Scenario> scenarios;
+  std::vector<ObserverSpec> observers;
+
+  const Scenario& scenario(const std::string& name) const;
+  /// Switches a disturbance off by name; throws sfd::Error if there is none.
+  void disable_disturbance(const std::string& name);
+};
+
+/// Reads and validates a configuration. Throws sfd::Error naming the field
+/// (e.g. "plant.backlash.m1: must be > 0, got -1") for every problem found.
+Config load_config(const std::filesystem::path& path);
+
+/// Reads gains {K1 or K1_frequencies, K2, K3, K4} or {L} from a JSON object
+/// given as text; `where` prefixes field names in messages.
+Gains parse_gains_json(const std::string& text, double sample_time, const std::string& where);
+
+}  // namespace sfd::app

@@ -1,0 +1,31 @@
+#pragma once
+/// \file csv.hpp
+/// Minimal numeric CSV for the apps: read named columns with errors naming row
+/// and column; write through a temporary file so no half-written file is left.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace sfd::app {
+
+/// A numeric table with a header row.
+struct CsvTable {
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> columns;  ///< columns[j][row]
+
+  /// Index of column `name`; throws sfd::Error naming `field` if absent.
+  std::size_t column_index(const std::string& name, const std::string& field) const;
+  std::size_t rows() const { return columns.empty() ? 0 : columns.front().size(); }
+};
+
+/// Reads a comma-separated file with a header row; every cell must be a finite
+/// number. Throws sfd::Error ("FILE:ROW: column NAME: ...") on any bad cell.
+CsvTable read_csv(const std::filesystem::path& path);
+
+/// Writes header + columns (all of equal length) to `path` atomically: the data
+/// go to a temporary file in the same folder, renamed on success.
+void write_csv(const std::filesystem::path& path, const std::vector<std::string>& header,
+               const std::vector<const std::vector<double>*>& columns);
+
+}  // namespace sfd::app

@@ -1,0 +1,50 @@
+#pragma once
+/// \file simulation.hpp
+/// Runs one scenario of a configuration: the true plant, every observer on its
+/// u, y, and the alarm rates of SPEC §5.1.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sfd/alarms.hpp"
+#include "sfd_app/config.hpp"
+
+namespace sfd::app {
+
+struct ObserverRun {
+  std::string name;
+  MatrixXd r;                    ///< samples x p residual
+  std::vector<double> r_norm;    ///< ‖r(k)‖ (|r(k)| for one output)
+  AlarmRates rates;
+  double spectral_radius = 0;    ///< ρ(Ã) of this observer on the plant's base model
+};
+
+struct SimulationRun {
+  std::string scenario;
+  double threshold = 0;
+  std::uint64_t seed = 0;
+  std::vector<double> k, t;
+  MatrixXd u, y, d, f;           ///< samples x (nu, p, q, nf)
+  MatrixXd d_star;               ///< samples x (n + 1 + q): the generalised disturbance
+  std::vector<bool> fault_active;
+  std::vector<ObserverRun> observers;
+};
+
+/// Samples k = 0 … N−1 of a signal; Uniform draws come from `seed` (portable).
+std::vector<double> signal_samples(const Signal& s, int samples, double sample_time, std::uint64_t seed);
+
+/// f(k) of one fault channel from its segments (0 outside every segment; the
+/// first segment that contains k wins).
+double fault_value(const std::vector<FaultSegment>& segments, int k);
+
+/// Simulates `scenario` with noise seed `seed`. Each signal draws from its own
+/// stream, so switching one off leaves the others unchanged.
+/// Throws sfd::Error if an observer's residual stops being finite.
+SimulationRun simulate(const Config& config, const Scenario& scenario, std::uint64_t seed);
+
+/// Writes k, t, inputs, outputs, faults, r_<observer> [, disturbances].
+void write_run_csv(const std::filesystem::path& path, const Config& config, const SimulationRun& run,
+                   bool with_disturbances);
+
+}  // namespace sfd::app

@@ -1,0 +1,141 @@
+#include "sfd_app/simulation.hpp"
+
+#include <cmath>
+
+#include "sfd/error_dynamics.hpp"
+#include "sfd/noise.hpp"
+#include "sfd/observer.hpp"
+#include "sfd/plant_simulator.hpp"
+#include "sfd/stability.hpp"
+#include "sfd_app/csv.hpp"
+
+namespace sfd::app {
+namespace {
+
+/// SplitMix64: decorrelates the per-signal seeds derived from one user seed.
+std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t stream) {
+  std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (stream + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+MatrixXd signal_matrix(const std::vector<NamedSignal>& sigs, int samples, double T, std::uint64_t seed,
+                       std::uint64_t first_stream) {
+  MatrixXd M(samples, Eigen::Index(sigs.size()));
+  for (std::size_t j = 0; j < sigs.size(); ++j) {
+    const auto s = signal_samples(sigs[j].signal, samples, T, stream_seed(seed, first_stream + j));
+    M.col(Eigen::Index(j)) = Eigen::Map<const VectorXd>(s.data(), samples);
+  }
+  return M;
+}
+
+}  // namespace
+
+std::vector<double> signal_samples(const Signal& s, int samples, double T, std::uint64_t seed) {
+  std::vector<double> out(std::size_t(samples), 0.0);
+  UniformNoise noise(seed);
+  for (int k = 0; k < samples; ++k) {
+    double& v = out[std::size_t(k)];
+    switch (s.kind) {
+      case Signal::Kind::Off: v = 0; break;
+      case Signal::Kind::Constant: v = s.value; break;
+      case Signal::Kind::Sine: v = s.offset + s.amplitude * std::sin(s.frequency * T * k + s.phase); break;
+      case Signal::Kind::Uniform: v = noise(s.low, s.high); break;
+      case Signal::Kind::Csv: v = s.samples[std::size_t(k)]; break;
+    }
+  }
+  return out;
+}
+
+double fault_value(const std::vector<FaultSegment>& segments, int k) {
+  for (const auto& s : segments) {
+    if (k < s.from || k > s.to) continue;
+    if (s.to == s.from) return s.start;
+    const double t = double(k - s.from) / double(s.to - s.from);
+    return (1 - t) * s.start + t * s.end;  // exact at both ends
+  }
+  return 0.0;
+}
+
+SimulationRun simulate(const Config& c, const Scenario& sc, std::uint64_t seed) {
+  const int N = c.samples;
+  const auto& P = c.plant;
+  SimulationRun run;
+  run.scenario = sc.name;
+  run.threshold = sc.threshold;
+  run.seed = seed;
+  run.u = signal_matrix(c.inputs, N, c.sample_time, seed, 0);
+  run.d = signal_matrix(c.disturbances, N, c.sample_time, seed, 1000);
+  run.f.setZero(N, P.nf());
+  run.fault_active.assign(std::size_t(N), false);
+  for (int k = 0; k < N; ++k) {
+    run.k.push_back(k);
+    run.t.push_back(k * c.sample_time);
+    for (Eigen::Index j = 0; j < P.nf(); ++j) {
+      run.f(k, j) = fault_value(sc.faults[std::size_t(j)], k);
+      if (run.f(k, j) != 0.0) run.fault_active[std::size_t(k)] = true;
+    }
+  }
+
+  PlantSimulator<double, DynamicDims> plant(P);
+  auto step = plant.make_step();
+  run.y.resize(N, P.p());
+  run.d_star.resize(N, P.n() + 1 + P.q());
+  VectorXd u(P.nu()), d(P.q()), f(P.nf());
+  for (int k = 0; k < N; ++k) {
+    u = run.u.row(k).transpose();
+    d = run.d.row(k).transpose();
+    f = run.f.row(k).transpose();
+    plant.step(u, d, f, step);
+    run.y.row(k) = step.y.transpose();
+    run.d_star.row(k) = step.d_star.transpose();
+  }
+
+  const auto model = nominal_model(P);
+  for (const auto& spec : c.observers) {
+    ObserverRun o;
+    o.name = spec.name;
+    o.spectral_radius = spectral_radius(error_dynamics(model, spec.gains).A);
+    Observer<double, Dynamic, Dynamic, Dynamic, Dynamic> obs(model, spec.gains);
+    o.r.resize(N, P.p());
+    VectorXd y(P.p());
+    for (int k = 0; k < N; ++k) {
+      u = run.u.row(k).transpose();
+      y = run.y.row(k).transpose();
+      o.r.row(k) = obs.step(u, y).transpose();
+      const double norm = o.r.row(k).norm();
+      if (!std::isfinite(norm))
+        detail::raise("observers." + spec.name, "residual is not finite at k = ", k, " (rho(A~) = ",
+                      o.spectral_radius, ")");
+      o.r_norm.push_back(norm);
+    }
+    o.rates = alarm_rates(o.r_norm, run.fault_active, sc.threshold, std::size_t(c.transient));
+    run.observers.push_back(std::move(o));
+  }
+  return run;
+}
+
+void write_run_csv(const std::filesystem::path& path, const Config& c, const SimulationRun& run,
+                   bool with_disturbances) {
+  std::vector<std::string> header{"k", "t"};
+  std::vector<std::vector<double>> cols;  // owns the matrix columns
+  auto add = [&](const std::string& name, const MatrixXd& M, Eigen::Index j) {
+    header.push_back(name);
+    cols.emplace_back(M.col(j).data(), M.col(j).data() + M.rows());
+  };
+  const Eigen::Index p = run.y.cols();
+  for (std::size_t j = 0; j < c.inputs.size(); ++j) add(c.inputs[j].name, run.u, Eigen::Index(j));
+  for (Eigen::Index j = 0; j < p; ++j) add(p == 1 ? "y" : "y" + std::to_string(j + 1), run.y, j);
+  for (std::size_t j = 0; j < c.fault_names.size(); ++j) add(c.fault_names[j], run.f, Eigen::Index(j));
+  for (const auto& o : run.observers)
+    for (Eigen::Index j = 0; j < p; ++j)
+      add(p == 1 ? "r_" + o.name : "r_" + o.name + "_" + std::to_string(j + 1), o.r, j);
+  if (with_disturbances)
+    for (std::size_t j = 0; j < c.disturbances.size(); ++j) add(c.disturbances[j].name, run.d, Eigen::Index(j));
+  std::vector<const std::vector<double>*> ptrs{&run.k, &run.t};
+  for (const auto& col : cols) ptrs.push_back(&col);
+  write_csv(path, header, ptrs);
+}
+
+}  // namespace sfd::app

@@ -1,0 +1,35 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+add_executable(sfd_tests
+  main.cpp test_support.cpp
+  alarms.test.cpp backlash.test.cpp error_dynamics.test.cpp noise.test.cpp observer.test.cpp
+  plant.test.cpp zero_assignment.test.cpp
+  app/config.test.cpp app/simulation.test.cpp)
+target_link_libraries(sfd_tests PRIVATE sfd::sfd sfd::app Catch2::Catch2 sfd_warnings)
+# Lets the allocation tests forbid Eigen's heap use at run time.
+target_compile_definitions(sfd_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC SFD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+catch_discover_tests(sfd_tests)
+
+add_subdirectory(cli)
+
+# Packaging: install sfd into a scratch prefix, then configure, build and run a
+# consumer project (the README's example) against it with find_package(sfd).
+set(SFD_TEST_PREFIX ${CMAKE_CURRENT_BINARY_DIR}/install-prefix)
+add_test(NAME package.install
+  COMMAND ${CMAKE_COMMAND} --install ${PROJECT_BINARY_DIR} --prefix ${SFD_TEST_PREFIX})
+set_tests_properties(package.install PROPERTIES FIXTURES_SETUP sfd_installed)
+add_test(NAME package.find_package
+  COMMAND ${CMAKE_COMMAND}
+    -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+    -DBINARY_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-build
+    -DPREFIX=${SFD_TEST_PREFIX}
+    -DREADME=${PROJECT_SOURCE_DIR}/README.md
+    -DGENERATOR=${CMAKE_GENERATOR}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+set_tests_properties(package.find_package PROPERTIES FIXTURES_REQUIRED sfd_installed)
+
+# The README's test command is the one CI runs.
+add_test(NAME readme.ci_command
+  COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/README.md -DCI=${PROJECT_SOURCE_DIR}/.ci/run
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/readme_ci_command.cmake)

@@ -1,0 +1,104 @@
+#include "sfd_app/simulation.hpp"
+
+#include <fstream>
+
+#include <catch2/catch.hpp>
+
+#include "sfd/paper_example.hpp"
+#include "sfd/plant_simulator.hpp"
+#include "sfd_app/csv.hpp"
+
+namespace {
+
+const std::filesystem::path paper_json = std::filesystem::path(SFD_SOURCE_DIR) / "examples" / "paper.json";
+
+}  // namespace
+
+TEST_CASE("simulation: the app's run equals the library chain sample for sample (noise off)", "[app][simulation]") {
+  auto c = sfd::app::load_config(paper_json);
+  c.disable_disturbance("d3");
+  for (int type : {1, 2}) {
+    CAPTURE(type);
+    const auto run = sfd::app::simulate(c, c.scenarios[std::size_t(type - 1)], 0);
+    namespace paper = sfd::paper;
+    sfd::PlantSimulator<double, paper::Dims> sim(paper::plant());
+    const auto model = sfd::nominal_model(paper::plant());
+    sfd::ObserverFor<double, paper::Dims, 4> robust(model, paper::gains());
+    sfd::ObserverFor<double, paper::Dims, 0> conventional(model, paper::conventional_gains());
+    auto s = sim.make_step();
+    double err = 0;
+    std::size_t faulty = 0;
+    for (int k = 0; k < paper::samples; ++k) {
+      const sfd::Vector<double, 1> u(paper::input(k));
+      const sfd::Vector<double, 3> d(paper::d1(k), paper::d2(k), 0.0);
+      const sfd::Vector<double, 2> f = type == 1 ? sfd::Vector<double, 2>(paper::fault1_actuator(k), paper::fault1_sensor(k))
+                                                 : sfd::Vector<double, 2>(paper::fault2_actuator(k), paper::fault2_sensor(k));
+      CHECK(run.f(k, 0) == Approx(f(0)).margin(1e-15));
+      CHECK(run.f(k, 1) == Approx(f(1)).margin(1e-15));
+      REQUIRE(run.fault_active[std::size_t(k)] == (f(0) != 0.0 || f(1) != 0.0));
+      if (k >= paper::transient && run.fault_active[std::size_t(k)]) ++faulty;
+      sim.step(u, d, f, s);
+      err = std::max(err, std::abs(robust.step(u, s.y)(0) - run.observers[0].r(k, 0)));
+      err = std::max(err, std::abs(conventional.step(u, s.y)(0) - run.observers[1].r(k, 0)));
+    }
+    CHECK(err <= 1e-12);
+    CHECK(run.observers[0].rates.faulty == faulty);
+  }
+  // Type 1: 201 + 201 faulty samples; type 2: the trapezoids are zero at both ends.
+  CHECK(sfd::app::simulate(c, c.scenarios[0], 0).observers[0].rates.faulty == 402);
+  CHECK(sfd::app::simulate(c, c.scenarios[1], 0).observers[0].rates.faulty == 2 * 599);
+}
+
+TEST_CASE("simulation: seeds are reproducible, and a recorded CSV disturbance replays the run", "[app][simulation]") {
+  const auto c = sfd::app::load_config(paper_json);
+  const auto a = sfd::app::simulate(c, c.scenarios[0], 5);
+  const auto b = sfd::app::simulate(c, c.scenarios[0], 5);
+  const auto other = sfd::app::simulate(c, c.scenarios[0], 6);
+  CHECK(a.observers[0].r == b.observers[0].r);
+  CHECK(a.observers[0].r != other.observers[0].r);
+  CHECK(a.d.col(0) == other.d.col(0));  // only the noise stream depends on the seed
+
+  // Write the run with its disturbances, then read d3 back from that CSV.
+  const auto dir = std::filesystem::temp_directory_path() / "sfd_sim_test";
+  sfd::app::write_run_csv(dir / "run.csv", c, a, /*with_disturbances=*/true);
+  CHECK_FALSE(std::filesystem::exists(dir / "run.csv.partial"));
+  const auto table = sfd::app::read_csv(dir / "run.csv");
+  const std::vector<std::string> header{"k", "t", "u", "y", "f_act", "f_sens", "r_paper", "r_conventional", "d1", "d2", "d3"};
+  CHECK(table.header == header);
+  std::ifstream in(paper_json);
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  const std::string from = "{\"type\": \"uniform\", \"low\": -0.01, \"high\": 0.01}";
+  text.replace(text.find(from), from.size(), "{\"type\": \"csv\", \"file\": \"run.csv\", \"column\": \"d3\"}");
+  std::ofstream(dir / "replay.json") << text;
+  const auto replay_config = sfd::app::load_config(dir / "replay.json");
+  const auto replay = sfd::app::simulate(replay_config, replay_config.scenarios[0], 999);
+  // %.17g round-trips doubles exactly.
+  CHECK(replay.observers[0].r == a.observers[0].r);
+  CHECK(replay.observers[1].r == a.observers[1].r);
+}
+
+TEST_CASE("csv: bad cells name file, row and column", "[app][csv][errors]") {
+  const auto dir = std::filesystem::temp_directory_path() / "sfd_csv_test";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "a.csv") << "k,u\n0,1.5\n1,abc\n";
+  CHECK_THROWS_WITH(sfd::app::read_csv(dir / "a.csv"), Catch::EndsWith("a.csv:3: column 'u': not a finite number: 'abc'"));
+  std::ofstream(dir / "b.csv") << "k,u\n0,1.5\n1\n";
+  CHECK_THROWS_WITH(sfd::app::read_csv(dir / "b.csv"), Catch::EndsWith("b.csv:3: has 1 cells, the header has 2"));
+  std::ofstream(dir / "c.csv") << "k,u\n0,nan\n";
+  CHECK_THROWS_WITH(sfd::app::read_csv(dir / "c.csv"), Catch::EndsWith("c.csv:2: column 'u': not a finite number: 'nan'"));
+  std::ofstream(dir / "d.csv") << "k,u\n0,1\n";
+  const auto t = sfd::app::read_csv(dir / "d.csv");
+  CHECK_THROWS_WITH(t.column_index("v", "signal.column"), "signal.column: no column named 'v'");
+}
+
+TEST_CASE("faults: segments interpolate and are exact at their ends", "[app][faults]") {
+  const std::vector<sfd::app::FaultSegment> s{{200, 400, 0.0, 0.6}, {400, 600, 0.6, 0.6}, {600, 800, 0.6, 0.0}};
+  CHECK(sfd::app::fault_value(s, 199) == 0.0);
+  CHECK(sfd::app::fault_value(s, 200) == 0.0);
+  CHECK(sfd::app::fault_value(s, 300) == Approx(0.3));
+  CHECK(sfd::app::fault_value(s, 500) == 0.6);
+  CHECK(sfd::app::fault_value(s, 700) == Approx(0.3));
+  CHECK(sfd::app::fault_value(s, 800) == 0.0);
+  CHECK(sfd::app::fault_value(s, 801) == 0.0);
+  CHECK(sfd::app::fault_value({{5, 5, 1.0, 2.0}}, 5) == 1.0);
+}

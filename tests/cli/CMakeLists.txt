@@ -1,0 +1,53 @@
+# The command-line tools, run as a user would: every bad input exits non-zero
+# with one line on stderr naming the field.
+if(NOT TARGET sfd-simulate)
+  return()
+endif()
+set(PAPER ${PROJECT_SOURCE_DIR}/examples/paper.json)
+
+function(cli_test name)
+  cmake_parse_arguments(T "" "CONFIG;FROM;TO;ARGS;EXIT;STDERR;STDOUT" "" ${ARGN})
+  set(defs -DEXE=$<TARGET_FILE:sfd-simulate> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/${name} "-DARGS=${T_ARGS}"
+           -DEXIT=${T_EXIT})
+  foreach(v CONFIG FROM TO STDERR STDOUT)
+    if(DEFINED T_${v})
+      list(APPEND defs "-D${v}=${T_${v}}")
+    endif()
+  endforeach()
+  add_test(NAME cli.simulate.${name} COMMAND ${CMAKE_COMMAND} ${defs} -P ${CMAKE_CURRENT_SOURCE_DIR}/expect.cmake)
+endfunction()
+
+cli_test(paper CONFIG ${PAPER} ARGS "%CONFIG%|--out-dir|out" EXIT 0
+  STDOUT "scenario type1: threshold 0.025.*paper .*conventional .*scenario type2: threshold 0.02.*out/type2.csv")
+cli_test(missing_file ARGS "no-such-file.json" EXIT 1 STDERR "^sfd-simulate: error: no-such-file.json: cannot open file\n$")
+cli_test(malformed_json CONFIG ${PAPER} FROM "\"samples\": 2000," TO "\"samples\": 2000,," ARGS "%CONFIG%" EXIT 1
+  STDERR "config.json: malformed JSON")
+cli_test(missing_field CONFIG ${PAPER} FROM "\"sample_time\": 0.01," TO "" ARGS "%CONFIG%" EXIT 1
+  STDERR "error: sample_time: missing\n$")
+cli_test(wrong_size CONFIG ${PAPER} FROM "\"B11\": [0.4, 0.0]" TO "\"B11\": [0.4, 0.0, 1.0]" ARGS "%CONFIG%" EXIT 1
+  STDERR "error: plant.B11: expected 2x1 \\(n1 x nu\\), got 3x1\n$")
+cli_test(wrong_gain_size CONFIG ${PAPER} FROM "\"L\": [0, 0, 0.1, 0.1]" TO "\"L\": [0, 0.1, 0.1]" ARGS "%CONFIG%"
+  EXIT 1 STDERR "error: observers\\[1\\].L: expected 4x1 \\(n x p\\), got 3x1\n$")
+cli_test(non_finite CONFIG ${PAPER} FROM "\"mu_l\": 1.0" TO "\"mu_l\": 1e999" ARGS "%CONFIG%" EXIT 1
+  STDERR "config.json: not a finite number in the JSON: .*1e999")
+cli_test(m1_not_positive CONFIG ${PAPER} FROM "\"m1\": 0.8" TO "\"m1\": 0" ARGS "%CONFIG%" EXIT 1
+  STDERR "error: plant.backlash.m1: must be > 0, got 0\n$")
+cli_test(D1_negative CONFIG ${PAPER} FROM "\"D1\": 0.05" TO "\"D1\": -0.05" ARGS "%CONFIG%" EXIT 1
+  STDERR "error: plant.backlash.D1: must be >= 0, got -0.05\n$")
+cli_test(string_for_number CONFIG ${PAPER} FROM "\"D2\": 0.05" TO "\"D2\": \"wide\"" ARGS "%CONFIG%" EXIT 1
+  STDERR "error: plant.backlash.D2: must be a number, got \"wide\"\n$")
+cli_test(frequency_above_nyquist CONFIG ${PAPER} FROM "\"K1_frequencies\": [20.0, 6.0]" TO "\"K1_frequencies\": [20.0, 600.0]"
+  ARGS "%CONFIG%" EXIT 1 STDERR "error: observers\\[0\\].K1_frequencies\\[1\\]: must lie in \\[0, pi/T\\]")
+cli_test(unknown_fault CONFIG ${PAPER} FROM "\"f_act\", \"f_sens\"" TO "\"f_act\", \"f_sensor\"" ARGS "%CONFIG%"
+  EXIT 1 STDERR "error: scenarios\\[0\\].faults.f_sens: no fault named 'f_sens' in \"faults\"\n$")
+cli_test(fault_outside_run CONFIG ${PAPER} FROM "\"to\": 600, \"value\": 0.3" TO "\"to\": 2600, \"value\": 0.3"
+  ARGS "%CONFIG%" EXIT 1 STDERR "error: scenarios\\[0\\].faults.f_act\\[0\\].to: must lie in \\[0, 1999\\], got 2600")
+cli_test(missing_csv CONFIG ${PAPER} FROM "{\"type\": \"uniform\", \"low\": -0.01, \"high\": 0.01}"
+  TO "{\"type\": \"csv\", \"file\": \"absent.csv\", \"column\": \"d3\"}" ARGS "%CONFIG%" EXIT 1
+  STDERR "absent.csv: cannot open file\n$")
+cli_test(unknown_scenario CONFIG ${PAPER} ARGS "%CONFIG%|--scenario|type3" EXIT 1
+  STDERR "error: scenario: no scenario named 'type3' \\(the file has: type1, type2\\)\n$")
+cli_test(unknown_disturbance CONFIG ${PAPER} ARGS "%CONFIG%|--off|d9" EXIT 1
+  STDERR "error: disturbance: no disturbance named 'd9'\n$")
+cli_test(bad_option ARGS "x.json|--bogus" EXIT nonzero STDERR "bogus")
+cli_test(bad_seed CONFIG ${PAPER} ARGS "%CONFIG%|--seed|minus" EXIT nonzero STDERR "seed")

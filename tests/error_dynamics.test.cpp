@@ -1,0 +1,167 @@
+#include "sfd/error_dynamics.hpp"
+
+#include <catch2/catch.hpp>
+
+#include "sfd/noise.hpp"
+#include "sfd/observer.hpp"
+#include "sfd/paper_example.hpp"
+#include "sfd/plant_simulator.hpp"
+#include "sfd/stability.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using sfd::MatrixXd;
+using sfd::VectorXd;
+
+struct Recorded {
+  MatrixXd d_star, f;
+  std::vector<MatrixXd> r;  // one per observer
+};
+
+/// Simulates the nonlinear paper example with uncertainty, all three
+/// disturbances and one fault type; runs both observers on u, y.
+template <typename Dims>
+Recorded simulate_paper(int fault_type, std::uint64_t seed) {
+  namespace paper = sfd::paper;
+  const auto plant = paper::plant<double, Dims>();
+  const auto model = sfd::nominal_model(plant);
+  sfd::PlantSimulator<double, Dims> sim(plant);
+  constexpr int M = Dims::N == sfd::Dynamic ? sfd::Dynamic : 4;
+  constexpr int M0 = Dims::N == sfd::Dynamic ? sfd::Dynamic : 0;
+  sfd::ObserverFor<double, Dims, M> robust(model, paper::gains<double, Dims::N, Dims::P, M>());
+  sfd::ObserverFor<double, Dims, M0> conventional(model, paper::conventional_gains<double, Dims::N, Dims::P, M0>());
+  auto step = sim.make_step();
+  sfd::UniformNoise noise(seed);
+  Recorded rec;
+  rec.d_star.resize(paper::samples, 4 + 1 + 3);
+  rec.f.resize(paper::samples, 2);
+  rec.r.assign(2, MatrixXd(paper::samples, 1));
+  sfd::Vector<double, Dims::NU> u(1);
+  sfd::Vector<double, Dims::Q> d(3);
+  sfd::Vector<double, Dims::NF> f(2);
+  for (int k = 0; k < paper::samples; ++k) {
+    u << paper::input(k);
+    d << paper::d1(k), paper::d2(k), noise(-0.01, 0.01);
+    if (fault_type == 1)
+      f << paper::fault1_actuator(k), paper::fault1_sensor(k);
+    else
+      f << paper::fault2_actuator(k), paper::fault2_sensor(k);
+    sim.step(u, d, f, step);
+    rec.d_star.row(k) = step.d_star.transpose();
+    rec.f.row(k) = f.transpose();
+    rec.r[0].row(k) = robust.step(u, step.y).transpose();
+    rec.r[1].row(k) = conventional.step(u, step.y).transpose();
+  }
+  return rec;
+}
+
+}  // namespace
+
+TEMPLATE_TEST_CASE("error dynamics: the LTI replay of d*, f reproduces the observer residual (paper example)",
+                   "[error_dynamics][exactness]", sfd::paper::Dims, sfd::DynamicDims) {
+  using Dims = TestType;
+  const auto plant = sfd::paper::plant<double, Dims>();
+  const auto model = sfd::nominal_model(plant);
+  const auto robust = sfd::error_dynamics(model, sfd::paper::gains());
+  const auto conventional = sfd::error_dynamics(model, sfd::paper::conventional_gains());
+  for (int type : {1, 2}) {
+    CAPTURE(type);
+    const Recorded rec = simulate_paper<Dims>(type, 42);
+    const MatrixXd r_robust = sfd::test::replay_error_dynamics(robust, rec.d_star, rec.f);
+    const MatrixXd r_conv = sfd::test::replay_error_dynamics(conventional, rec.d_star, rec.f);
+    const double err_robust = (r_robust - rec.r[0]).cwiseAbs().maxCoeff();
+    const double err_conv = (r_conv - rec.r[1]).cwiseAbs().maxCoeff();
+    CAPTURE(err_robust, err_conv);
+    CHECK(err_robust <= 1e-12);
+    CHECK(err_conv <= 1e-12);
+    // The residuals are not trivially small: the check compares real signals.
+    CHECK(rec.r[0].cwiseAbs().maxCoeff() > 0.1);
+    CHECK(rec.r[1].cwiseAbs().maxCoeff() > 0.1);
+    // The backlash really switches: δ = v − μl x is not constant.
+    CHECK(rec.d_star.col(4).maxCoeff() - rec.d_star.col(4).minCoeff() > 0.1);
+  }
+}
+
+TEST_CASE("error dynamics: exactness on random systems of other sizes (n1 = 3, n2 = 2, nu = p = 2, m = 2)",
+          "[error_dynamics][exactness]") {
+  int tested = 0;
+  for (std::uint64_t seed = 1; tested < 10; ++seed) {
+    CAPTURE(seed);
+    std::mt19937_64 rng(seed);
+    const auto plant = sfd::test::random_plant(rng, 3, 2, 2, 2, 2, 2);
+    const auto model = sfd::nominal_model(plant);
+    sfd::ObserverGains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic> g;
+    g.K1 = sfd::test::random_stable(rng, 2, 0.9);
+    g.K2 = sfd::test::random_matrix(rng, 2, 2, 0.3);
+    g.K3 = sfd::test::random_matrix(rng, 5, 2, 0.3);
+    g.K4 = sfd::test::random_matrix(rng, 5, 2, 0.3);
+    const auto sys = sfd::error_dynamics(model, g);
+    if (sfd::spectral_radius(sys.A) >= 0.98) continue;  // keep the residual bounded over the horizon
+    ++tested;
+
+    sfd::PlantSimulator<double, sfd::DynamicDims> sim(plant);
+    sfd::Observer<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic> obs(model, g);
+    auto step = sim.make_step();
+    const int N = 1000;
+    MatrixXd d_star(N, 5 + 1 + 2), f(N, 2), r(N, 2);
+    VectorXd u(2), d(2), fk(2);
+    for (int k = 0; k < N; ++k) {
+      u << 3 * std::sin(0.05 * k), std::cos(0.031 * k);
+      d << 0.2 * std::sin(0.4 * k), sfd::test::random_matrix(rng, 1, 1, 0.05)(0);
+      fk << (k > 300 && k < 500 ? 0.5 : 0.0), (k > 700 ? -0.2 : 0.0);
+      sim.step(u, d, fk, step);
+      d_star.row(k) = step.d_star.transpose();
+      f.row(k) = fk.transpose();
+      r.row(k) = obs.step(u, step.y).transpose();
+    }
+    const double err = (sfd::test::replay_error_dynamics(sys, d_star, f) - r).cwiseAbs().maxCoeff();
+    CAPTURE(err);
+    CHECK(err <= 1e-12);
+    CHECK(r.cwiseAbs().maxCoeff() > 1e-2);
+  }
+}
+
+TEST_CASE("error dynamics: block structure of SPEC §3", "[error_dynamics]") {
+  const auto model = sfd::nominal_model(sfd::paper::plant());
+  const auto g = sfd::paper::gains();
+  const auto s = sfd::error_dynamics(model, g);
+  REQUIRE(s.A.rows() == 8);
+  REQUIRE(s.Bd.cols() == 8);
+  REQUIRE(s.Bf.cols() == 2);
+  CHECK(s.A.topLeftCorner(4, 4).isApprox(model.Al - g.K4 * model.C));
+  CHECK(s.A.topRightCorner(4, 4).isApprox(-g.K3));
+  CHECK(s.A.bottomLeftCorner(4, 4).isApprox(g.K2 * model.C));
+  CHECK(s.A.bottomRightCorner(4, 4).isApprox(g.K1));
+  CHECK(s.C.rightCols(4).isZero());
+  CHECK(s.Dd.isApprox(model.Dd));
+}
+
+TEST_CASE("error dynamics: spectral radius of the paper's gains and of the conventional observer",
+          "[error_dynamics][stability]") {
+  const auto model = sfd::nominal_model(sfd::paper::plant());
+  CHECK(sfd::spectral_radius(sfd::error_dynamics(model, sfd::paper::gains()).A) == Approx(0.985466).margin(5e-7));
+  CHECK(sfd::spectral_radius(sfd::error_dynamics(model, sfd::paper::conventional_gains()).A) ==
+        Approx(0.812404).margin(5e-7));
+}
+
+TEST_CASE("error dynamics: gains of the wrong size are rejected", "[error_dynamics][errors]") {
+  const auto model = sfd::nominal_model(sfd::paper::plant());
+  auto g = sfd::paper::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>();
+  g.K3.resize(3, 4);
+  g.K3.setZero();
+  CHECK_THROWS_WITH(sfd::error_dynamics(model, g), "K3: expected a 4x4 matrix, got 3x4");
+}
+
+TEST_CASE("spectral radius: closed forms", "[stability]") {
+  MatrixXd R(2, 2);
+  R << 0, -0.9, 0.9, 0;  // eigenvalues ±0.9 j
+  CHECK(sfd::spectral_radius(R) == Approx(0.9).epsilon(1e-14));
+  MatrixXd J(2, 2);
+  J << 0.5, 1e3, 0, -0.7;  // triangular
+  CHECK(sfd::spectral_radius(J) == Approx(0.7).epsilon(1e-14));
+  CHECK(sfd::spectral_radius(MatrixXd(0, 0)) == 0.0);
+  MatrixXd bad = MatrixXd::Identity(2, 2);
+  bad(0, 1) = std::numeric_limits<double>::infinity();
+  CHECK_THROWS_WITH(sfd::spectral_radius(bad), Catch::StartsWith("A: entry (0,1) is not finite"));
+}

@@ -1,0 +1,10 @@
+cmake_minimum_required(VERSION 3.25)
+# CI must prove the README: the last line of .ci/run appears in README.md verbatim.
+file(STRINGS ${CI} lines)
+list(GET lines -1 command)
+file(READ ${README} readme)
+string(FIND "${readme}" "${command}" at)
+if(at EQUAL -1)
+  message(FATAL_ERROR ".ci/run runs '${command}', which README.md does not show")
+endif()
+message(STATUS "README shows the CI command: ${command}")

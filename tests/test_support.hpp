@@ -1,0 +1,32 @@
+#pragma once
+// Helpers shared by the tests: a random stable sandwich plant and the LTI
+// replay of SPEC §3 used as the independent truth for the observer.
+
+#include <cstdint>
+#include <random>
+
+#include "sfd/error_dynamics.hpp"
+#include "sfd/plant.hpp"
+
+namespace sfd::test {
+
+inline MatrixXd random_matrix(std::mt19937_64& rng, Eigen::Index r, Eigen::Index c, double scale = 1.0) {
+  std::uniform_real_distribution<double> u(-scale, scale);
+  MatrixXd M(r, c);
+  for (Eigen::Index j = 0; j < c; ++j)
+    for (Eigen::Index i = 0; i < r; ++i) M(i, j) = u(rng);
+  return M;
+}
+
+/// A random stable square matrix with spectral radius `radius`.
+MatrixXd random_stable(std::mt19937_64& rng, Eigen::Index n, double radius);
+
+/// A random plant of the given sizes with stable blocks and a random backlash.
+SandwichPlant<double, DynamicDims> random_plant(std::mt19937_64& rng, Eigen::Index n1, Eigen::Index n2,
+                                                Eigen::Index nu, Eigen::Index p, Eigen::Index q, Eigen::Index nf);
+
+/// Drives (Ã, B̃d, B̃f, C̃, D̃d, D̃f) from ξ(0) = 0 with recorded d*(k) (rows of
+/// `d_star`) and f(k) (rows of `f`); returns r(k) as rows.
+MatrixXd replay_error_dynamics(const ErrorDynamics<double>& s, const MatrixXd& d_star, const MatrixXd& f);
+
+}  // namespace sfd::test
