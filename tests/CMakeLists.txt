@@ -9,6 +9,8 @@ add_executable(sfd_tests
 target_link_libraries(sfd_tests PRIVATE sfd::sfd sfd::app Catch2::Catch2 sfd_warnings)
 # Lets the allocation tests forbid Eigen's heap use at run time.
 target_compile_definitions(sfd_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC SFD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Eigen's assertions (bounds, sizes, the malloc guard) stay on in the tests, also in Release.
+target_compile_options(sfd_tests PRIVATE -UNDEBUG)
 catch_discover_tests(sfd_tests)
 
 add_subdirectory(cli)

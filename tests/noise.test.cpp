@@ -12,7 +12,7 @@ TEST_CASE("noise: the bit mapping is fixed, so draws are the same on every platf
   CHECK(n.unit() == double(9981545732273789042ull >> 11) * 0x1.0p-53);
 }
 
-TEST_CASE("noise: uniform on [low, high) with the right moments", "[noise]") {
+TEST_CASE("noise: uniform between low and high with the right moments", "[noise]") {
   sfd::UniformNoise n(12345);
   const int N = 200000;
   double sum = 0, sum2 = 0, lo = 1, hi = -1;

@@ -78,11 +78,12 @@ TEST_CASE("observer: step() does not allocate, fixed sizes", "[observer][alloc]"
   });
   CHECK(n == 0);
   CHECK(std::isfinite(sum));
-  // The counter works: an allocation outside the guard is seen.
+  // The counter works: an operator new outside the guard is seen. (Eigen's own
+  // allocations go through malloc and are caught by EIGEN_RUNTIME_NO_MALLOC.)
   const long before = allocations.load();
-  MatrixXd big = MatrixXd::Ones(10, 10);
+  std::vector<double> v(100, 1.0);
   CHECK(allocations.load() > before);
-  CHECK(big.sum() == 100.0);
+  CHECK(v.size() == 100);
 }
 
 TEST_CASE("observer: step() does not allocate once constructed, dynamic sizes", "[observer][alloc]") {
@@ -107,7 +108,7 @@ TEST_CASE("observer: step() does not allocate once constructed, dynamic sizes", 
   CHECK(std::isfinite(sum));
 }
 
-TEST_CASE("observer: fast step equals the obvious implementation; fixed equals dynamic", "[observer]") {
+TEST_CASE("observer: fast step equals the obvious implementation, fixed equals dynamic", "[observer]") {
   using Dims = sfd::paper::Dims;
   const auto plant = sfd::paper::plant<double, Dims>();
   const auto model = sfd::nominal_model(plant);
