@@ -4,7 +4,7 @@ include(Catch)
 add_executable(sfd_tests
   main.cpp test_support.cpp
   alarms.test.cpp backlash.test.cpp error_dynamics.test.cpp noise.test.cpp observer.test.cpp
-  plant.test.cpp zero_assignment.test.cpp
+  plant.test.cpp zero_assignment.test.cpp frequency_response.test.cpp indices.test.cpp spectrum.test.cpp
   app/config.test.cpp app/simulation.test.cpp)
 target_link_libraries(sfd_tests PRIVATE sfd::sfd sfd::app Catch2::Catch2 sfd_warnings)
 # Lets the allocation tests forbid Eigen's heap use at run time.

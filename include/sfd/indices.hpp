@@ -1,0 +1,128 @@
+#pragma once
+/// \file indices.hpp
+/// The design indices of SPEC §4.1 and the bound of §4.4:
+///   H∞,F(Ωd) = max_{ω∈Ωd} ‖Gd‖_F,  H−,F(Ωf) = min_{ω∈Ωf} ‖Gf‖_F,  J = H∞,F / H−,F,
+///   J* = max_{ω∈Ωf} ‖Gyd*‖_F / ‖Gyf‖_F  (no gains of any order beat it for p = 1).
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <Eigen/Eigenvalues>
+
+#include "band.hpp"
+#include "band_extremum.hpp"
+#include "error_dynamics.hpp"
+#include "frequency_response.hpp"
+#include "stability.hpp"
+#include "state_space.hpp"
+
+namespace sfd {
+
+/// Pole angles of A as critical frequencies for the band grid: each eigenvalue
+/// λ gives ω = |arg λ|/T with resonance half-width (1 − |λ|)/T.
+inline std::vector<CriticalFrequency> pole_frequencies(const MatrixXd& A, double sample_time) {
+  std::vector<CriticalFrequency> out;
+  if (A.rows() == 0) return out;
+  Eigen::EigenSolver<MatrixXd> es(A, false);
+  for (Eigen::Index i = 0; i < es.eigenvalues().size(); ++i) {
+    const auto l = es.eigenvalues()(i);
+    const double r = std::abs(l);
+    if (r < 0.5) continue;  // too far from the circle to make a peak the grid could miss
+    out.push_back({std::abs(std::arg(l)) / sample_time, std::max(std::abs(1 - r), 1e-9) / sample_time});
+  }
+  return out;
+}
+
+/// H∞,F over `band` (rad/s) of a stable system. For ρ(A) ≥ 1 returns +∞ with
+/// status Unstable, as the established tools do. Throws sfd::Error for a bad band.
+inline BandExtremum hinf_f(const StateSpace<double>& sys, const FrequencyBand& band, double sample_time) {
+  band.validate(sample_time, "disturbance_band");
+  BandExtremum r;
+  if (spectral_radius(sys.A) >= 1) {
+    r.value = std::numeric_limits<double>::infinity();
+    r.status = ExtremumStatus::Unstable;
+    return r;
+  }
+  FrequencyResponse fr(sys, sample_time);
+  return band_extremum([&](double w) { return fr.frobenius_norm(w); }, band, +1, pole_frequencies(sys.A, sample_time));
+}
+
+/// H−,F over `band` (rad/s). Computed for any system; status Unstable when ρ(A) ≥ 1.
+inline BandExtremum hminus_f(const StateSpace<double>& sys, const FrequencyBand& band, double sample_time) {
+  band.validate(sample_time, "fault_band");
+  FrequencyResponse fr(sys, sample_time);
+  BandExtremum r =
+      band_extremum([&](double w) { return fr.frobenius_norm(w); }, band, -1, pole_frequencies(sys.A, sample_time));
+  if (spectral_radius(sys.A) >= 1) r.status = ExtremumStatus::Unstable;
+  return r;
+}
+
+/// The frequencies [rad/s] that K1 assigns as zeros: angles of its eigenvalues
+/// on the unit circle (to 1e-9).
+inline std::vector<double> assigned_frequencies(const MatrixXd& K1, double sample_time) {
+  std::vector<double> out;
+  if (K1.rows() == 0) return out;
+  Eigen::EigenSolver<MatrixXd> es(K1, false);
+  for (Eigen::Index i = 0; i < es.eigenvalues().size(); ++i) {
+    const auto l = es.eigenvalues()(i);
+    if (std::abs(std::abs(l) - 1) <= 1e-9 && std::arg(l) >= 0) out.push_back(std::arg(l) / sample_time);
+  }
+  return out;
+}
+
+/// Throws sfd::Error if the fault band holds a frequency that K1 assigns: there
+/// every input, faults included, is blocked, so H−,F = 0 (SPEC §4.1).
+inline void check_fault_band(const MatrixXd& K1, const FrequencyBand& fault_band, double sample_time) {
+  for (double w : assigned_frequencies(K1, sample_time))
+    if (w >= fault_band.low - 1e-12 && w <= fault_band.high + 1e-12)
+      detail::raise("fault_band", "[", fault_band.low, ", ", fault_band.high, "] rad/s contains the frequency ", w,
+                    " rad/s assigned by K1; faults are blocked there too, so H-,F would be 0");
+}
+
+/// H∞,F, H−,F and J = H∞,F / H−,F of one design.
+struct PerformanceIndex {
+  BandExtremum hinf;
+  BandExtremum hminus;
+  double J = 0;
+};
+
+/// Indices of the error dynamics over the two bands (SPEC §4.1).
+inline PerformanceIndex performance_index(const ErrorDynamics<double>& e, const FrequencyBand& disturbance_band,
+                                          const FrequencyBand& fault_band, double sample_time) {
+  PerformanceIndex p;
+  p.hinf = hinf_f(disturbance_channel(e), disturbance_band, sample_time);
+  p.hminus = hminus_f(fault_channel(e), fault_band, sample_time);
+  p.J = p.hminus.value > 0 ? p.hinf.value / p.hminus.value : std::numeric_limits<double>::infinity();
+  return p;
+}
+
+/// Indices of a design given by plant model and gains; first checks that no
+/// assigned frequency lies in the fault band (throws sfd::Error).
+template <typename Dims, int N, int P, int M>
+PerformanceIndex performance_index(const NominalModel<double, Dims>& model, const ObserverGains<double, N, P, M>& g,
+                                   const FrequencyBand& disturbance_band, const FrequencyBand& fault_band,
+                                   double sample_time) {
+  fault_band.validate(sample_time, "fault_band");
+  check_fault_band(g.K1, fault_band, sample_time);
+  return performance_index(error_dynamics(model, g), disturbance_band, fault_band, sample_time);
+}
+
+/// J* of SPEC §4.4: max over the fault band of ‖Gyd*‖_F / ‖Gyf‖_F, the plant's
+/// own transfers. For one output no observer of this family has J < J* when
+/// Ωf ⊆ Ωd. +∞ (status Infinite) where Gyf vanishes.
+template <typename Dims>
+BandExtremum design_limit(const NominalModel<double, Dims>& model, const FrequencyBand& fault_band, double sample_time) {
+  fault_band.validate(sample_time, "fault_band");
+  FrequencyResponse gd(plant_disturbance_channel(model), sample_time);
+  FrequencyResponse gf(plant_fault_channel(model), sample_time);
+  MatrixXd Al = model.Al;
+  auto ratio = [&](double w) {
+    const double num = gd.frobenius_norm(w), den = gf.frobenius_norm(w);
+    return den > 0 ? num / den : std::numeric_limits<double>::infinity();
+  };
+  return band_extremum(ratio, fault_band, +1, pole_frequencies(Al, sample_time));
+}
+
+}  // namespace sfd

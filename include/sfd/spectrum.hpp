@@ -1,0 +1,125 @@
+#pragma once
+/// \file spectrum.hpp
+/// Amplitude spectrum of a residual and its dominant peaks (SPEC §4.2): Hann
+/// window, local maxima outside an excluded band, the h largest, each refined
+/// between bins (log-parabolic interpolation, then the maximum of the windowed
+/// DTFT, which removes the interpolation's bias).
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <optional>
+#include <vector>
+
+#include <unsupported/Eigen/FFT>
+
+#include "band.hpp"
+#include "error.hpp"
+#include "types.hpp"
+
+namespace sfd {
+
+/// One-sided amplitude spectrum: a sinusoid of amplitude a on a bin shows as a.
+struct Spectrum {
+  std::vector<double> omega;      ///< bin frequencies k·2π/(N T) [rad/s], k = 0 … N/2
+  std::vector<double> amplitude;  ///< 2 |X_k| / Σw (DC: |X_0| / Σw)
+};
+
+struct SpectralPeak {
+  double omega;      ///< refined frequency [rad/s]
+  double amplitude;  ///< amplitude at the refined frequency
+};
+
+namespace detail {
+inline std::vector<double> hann_windowed(const std::vector<double>& x, double& window_sum) {
+  const std::size_t N = x.size();
+  double mean = 0;
+  for (double v : x) mean += v;
+  mean /= double(N);
+  std::vector<double> y(N);
+  window_sum = 0;
+  for (std::size_t n = 0; n < N; ++n) {
+    const double w = 0.5 - 0.5 * std::cos(2 * pi * double(n) / double(N));  // periodic Hann
+    window_sum += w;
+    y[n] = w * (x[n] - mean);  // the mean would leak into the low bins
+  }
+  return y;
+}
+
+inline void check_signal(const std::vector<double>& x, double T) {
+  if (x.size() < 8) raise("signal", "needs at least 8 samples, got ", x.size());
+  if (!(T > 0) || !std::isfinite(T)) raise("sample_time", "must be finite and > 0, got ", T);
+  for (std::size_t i = 0; i < x.size(); ++i)
+    if (!std::isfinite(x[i])) raise("signal", "sample ", i, " is not finite");
+}
+}  // namespace detail
+
+/// Hann-windowed amplitude spectrum of x (mean removed). Throws sfd::Error for
+/// fewer than 8 samples, non-finite samples or T ≤ 0.
+inline Spectrum amplitude_spectrum(const std::vector<double>& x, double T) {
+  detail::check_signal(x, T);
+  double wsum = 0;
+  const std::vector<double> y = detail::hann_windowed(x, wsum);
+  Eigen::FFT<double> fft;
+  std::vector<std::complex<double>> X;
+  fft.fwd(X, y);
+  const std::size_t N = x.size();
+  Spectrum s;
+  for (std::size_t k = 0; k <= N / 2; ++k) {
+    s.omega.push_back(2 * pi * double(k) / (double(N) * T));
+    s.amplitude.push_back((k == 0 ? 1.0 : 2.0) * std::abs(X[k]) / wsum);
+  }
+  return s;
+}
+
+/// The h largest spectral peaks of x outside `exclude` (e.g. the fault band),
+/// largest first, each refined between bins. Fewer than h if x has fewer peaks.
+inline std::vector<SpectralPeak> dominant_frequencies(const std::vector<double>& x, double T, int h,
+                                                      std::optional<FrequencyBand> exclude = std::nullopt) {
+  const Spectrum s = amplitude_spectrum(x, T);
+  if (h < 0) detail::raise("peaks", "must be >= 0, got ", h);
+  std::vector<std::size_t> peaks;
+  for (std::size_t k = 1; k + 1 < s.amplitude.size(); ++k) {
+    if (!(s.amplitude[k] > s.amplitude[k - 1] && s.amplitude[k] >= s.amplitude[k + 1])) continue;
+    if (exclude && exclude->contains(s.omega[k])) continue;
+    peaks.push_back(k);
+  }
+  std::sort(peaks.begin(), peaks.end(), [&](std::size_t a, std::size_t b) { return s.amplitude[a] > s.amplitude[b]; });
+  if (peaks.size() > std::size_t(h)) peaks.resize(std::size_t(h));
+
+  double wsum = 0;
+  const std::vector<double> y = detail::hann_windowed(x, wsum);
+  const double bin = 2 * pi / (double(x.size()) * T);
+  // |windowed DTFT| at ω, scaled like the spectrum.
+  auto amplitude_at = [&](double omega) {
+    std::complex<double> acc = 0, rot = std::polar(1.0, -omega * T), ph = 1;
+    for (std::size_t n = 0; n < y.size(); ++n) {
+      acc += y[n] * ph;
+      ph *= rot;
+      if ((n & 255) == 255) ph /= std::abs(ph);  // keep the phasor on the unit circle
+    }
+    return 2 * std::abs(acc) / wsum;
+  };
+  std::vector<SpectralPeak> out;
+  for (std::size_t k : peaks) {
+    const double a = std::log(s.amplitude[k - 1]), b = std::log(s.amplitude[k]), c = std::log(s.amplitude[k + 1]);
+    const double den = a - 2 * b + c;
+    const double delta = den < 0 ? std::clamp(0.5 * (a - c) / den, -0.5, 0.5) : 0.0;
+    double lo = (double(k) + delta - 0.5) * bin, hi = (double(k) + delta + 0.5) * bin;
+    constexpr double g = 0.6180339887498949;
+    double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
+    double f1 = amplitude_at(x1), f2 = amplitude_at(x2);
+    while (hi - lo > 1e-9 * bin) {
+      if (f1 >= f2) {
+        hi = x2, x2 = x1, f2 = f1, x1 = hi - g * (hi - lo), f1 = amplitude_at(x1);
+      } else {
+        lo = x1, x1 = x2, f1 = f2, x2 = lo + g * (hi - lo), f2 = amplitude_at(x2);
+      }
+    }
+    const double w = 0.5 * (lo + hi);
+    out.push_back({w, amplitude_at(w)});
+  }
+  return out;
+}
+
+}  // namespace sfd

@@ -1,0 +1,70 @@
+#include "sfd/spectrum.hpp"
+
+#include <catch2/catch.hpp>
+
+#include "sfd/noise.hpp"
+#include "sfd/observer.hpp"
+#include "sfd/paper_example.hpp"
+#include "sfd/plant_simulator.hpp"
+
+TEST_CASE("spectrum: off-bin sinusoids are recovered to 0.1 %", "[spectrum]") {
+  const double T = 0.01;
+  const int N = 1800;  // bin 0.349 rad/s
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    CAPTURE(seed);
+    sfd::UniformNoise u(seed);
+    const double w1 = 4 + 4 * u.unit(), w2 = 15 + 10 * u.unit(), w3 = 40 + 20 * u.unit();
+    std::vector<double> x(N);
+    for (int k = 0; k < N; ++k)
+      x[std::size_t(k)] = 1.0 * std::sin(w1 * T * k) + 0.6 * std::sin(w2 * T * k + 0.3) +
+                          0.3 * std::sin(w3 * T * k + 1.1) + u(-0.01, 0.01);
+    const auto peaks = sfd::dominant_frequencies(x, T, 3);
+    REQUIRE(peaks.size() == 3);
+    CAPTURE(peaks[0].omega, peaks[1].omega, peaks[2].omega, w1, w2, w3);
+    CHECK(peaks[0].omega == Approx(w1).epsilon(1e-3));
+    CHECK(peaks[1].omega == Approx(w2).epsilon(1e-3));
+    CHECK(peaks[2].omega == Approx(w3).epsilon(1e-3));
+    CHECK(peaks[0].amplitude == Approx(1.0).epsilon(0.02));
+  }
+}
+
+TEST_CASE("spectrum: amplitude scale and the excluded band", "[spectrum]") {
+  const double T = 0.01;
+  const int N = 1000;  // bin 2π/(N T) = 0.628 rad/s; put the tones on bins 10 and 50
+  std::vector<double> x(N);
+  const double b = 2 * sfd::pi / (N * T);
+  for (int k = 0; k < N; ++k) x[std::size_t(k)] = 2.0 * std::sin(10 * b * T * k) + 0.5 * std::cos(50 * b * T * k);
+  const auto s = sfd::amplitude_spectrum(x, T);
+  CHECK(s.amplitude[10] == Approx(2.0).epsilon(1e-12));
+  CHECK(s.amplitude[50] == Approx(0.5).epsilon(1e-12));
+  const auto p = sfd::dominant_frequencies(x, T, 1, sfd::FrequencyBand{0.0, 12 * b});
+  REQUIRE(p.size() == 1);
+  CHECK(p[0].omega == Approx(50 * b).epsilon(1e-6));
+  CHECK_THROWS_WITH(sfd::amplitude_spectrum({1, 2, 3}, T), "signal: needs at least 8 samples, got 3");
+  x[7] = std::nan("");
+  CHECK_THROWS_WITH(sfd::amplitude_spectrum(x, T), "signal: sample 7 is not finite");
+}
+
+TEST_CASE("spectrum: the conventional observer's residual on the paper scenario peaks at 6 and 20 rad/s",
+          "[spectrum][paper]") {
+  namespace paper = sfd::paper;
+  const auto plant = paper::plant();
+  sfd::PlantSimulator<double, paper::Dims> sim(plant);
+  sfd::ObserverFor<double, paper::Dims, 0> obs(sfd::nominal_model(plant), paper::conventional_gains());
+  auto s = sim.make_step();
+  sfd::UniformNoise noise(1);
+  std::vector<double> r;
+  for (int k = 0; k < paper::samples; ++k) {
+    const sfd::Vector<double, 1> u(paper::input(k));
+    const sfd::Vector<double, 3> d(paper::d1(k), paper::d2(k), noise(-0.01, 0.01));
+    sim.step(u, d, sfd::Vector<double, 2>::Zero(), s);  // fault-free
+    const double rk = obs.step(u, s.y)(0);
+    if (k >= paper::transient) r.push_back(rk);
+  }
+  const auto peaks = sfd::dominant_frequencies(r, paper::sample_time, 2, sfd::FrequencyBand{0.0, 1.0});
+  REQUIRE(peaks.size() == 2);
+  const double lo = std::min(peaks[0].omega, peaks[1].omega), hi = std::max(peaks[0].omega, peaks[1].omega);
+  CAPTURE(lo, hi);
+  CHECK(lo == Approx(6.0).epsilon(5e-3));
+  CHECK(hi == Approx(20.0).epsilon(5e-3));
+}
