@@ -1,5 +1,8 @@
 // Cost of one observer step (the hot path users link into control code) and of
 // one plant step, for the paper example, fixed and dynamic sizes.
+#include <algorithm>
+#include <vector>
+
 #include <benchmark/benchmark.h>
 
 #include "sfd/observer.hpp"
@@ -7,6 +10,8 @@
 #include "sfd/plant_simulator.hpp"
 
 namespace {
+
+double worst(const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); }
 
 template <typename Obs, typename In, typename Out>
 void run_observer(benchmark::State& state, Obs& obs, In& u, Out& y) {
@@ -26,7 +31,7 @@ void BM_ObserverStep_Fixed(benchmark::State& state) {
   sfd::Vector<double, 1> u, y;
   run_observer(state, obs, u, y);
 }
-BENCHMARK(BM_ObserverStep_Fixed);
+BENCHMARK(BM_ObserverStep_Fixed)->ComputeStatistics("max", worst);
 
 void BM_ObserverStep_FixedFloat(benchmark::State& state) {
   using Dims = sfd::paper::Dims;
@@ -34,7 +39,7 @@ void BM_ObserverStep_FixedFloat(benchmark::State& state) {
   sfd::Vector<float, 1> u, y;
   run_observer(state, obs, u, y);
 }
-BENCHMARK(BM_ObserverStep_FixedFloat);
+BENCHMARK(BM_ObserverStep_FixedFloat)->ComputeStatistics("max", worst);
 
 void BM_ObserverStep_Dynamic(benchmark::State& state) {
   sfd::Observer<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic> obs(
@@ -43,7 +48,7 @@ void BM_ObserverStep_Dynamic(benchmark::State& state) {
   sfd::VectorXd u(1), y(1);
   run_observer(state, obs, u, y);
 }
-BENCHMARK(BM_ObserverStep_Dynamic);
+BENCHMARK(BM_ObserverStep_Dynamic)->ComputeStatistics("max", worst);
 
 void BM_PlantStep_Fixed(benchmark::State& state) {
   using Dims = sfd::paper::Dims;
@@ -60,7 +65,7 @@ void BM_PlantStep_Fixed(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(BM_PlantStep_Fixed);
+BENCHMARK(BM_PlantStep_Fixed)->ComputeStatistics("max", worst);
 
 }  // namespace
 

@@ -5,7 +5,10 @@
 /// an O(n³) dense solve. The dense path is kept as the reference.
 
 #include <cmath>
+#include <algorithm>
 #include <complex>
+#include <limits>
+#include <vector>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
@@ -29,77 +32,116 @@ class FrequencyResponse {
     const StateSpace<double> s = transposed_ ? sys.transposed() : sys;
     const Eigen::Index n = s.A.rows();
     MatrixXd Q = MatrixXd::Identity(n, n);
-    H_ = s.A;
-    if (n > 2) {  // (Eigen's Hessenberg reduction needs n ≥ 1; n ≤ 2 is Hessenberg already)
+    MatrixXd H = s.A;
+    if (n > 2) {  // n ≤ 2 is Hessenberg already
       Eigen::HessenbergDecomposition<MatrixXd> hd(s.A);
-      H_ = hd.matrixH();
+      H = hd.matrixH();
       Q = hd.matrixQ();
     }
-    Bh_ = (Q.transpose() * s.B).cast<Complex>();
-    Ch_ = (s.C * Q).cast<Complex>();
+    n_ = n;
+    nrhs_ = s.B.cols();
+    nout_ = s.C.rows();
+    const MatrixXd Bh = Q.transpose() * s.B, Ch = s.C * Q;
+    H_.resize(std::size_t(n * n));
+    for (Eigen::Index i = 0; i < n; ++i)
+      for (Eigen::Index j = 0; j < n; ++j) H_[std::size_t(i * n + j)] = H(i, j);
+    Bh_.resize(std::size_t(n * nrhs_));
+    for (Eigen::Index i = 0; i < n; ++i)
+      for (Eigen::Index c = 0; c < nrhs_; ++c) Bh_[std::size_t(i * nrhs_ + c)] = Bh(i, c);
+    Ch_.resize(std::size_t(nout_ * n));
+    for (Eigen::Index r = 0; r < nout_; ++r)
+      for (Eigen::Index i = 0; i < n; ++i) Ch_[std::size_t(r * n + i)] = Ch(r, i);
     D_ = s.D.cast<Complex>();
-    M_.resize(n, n);
-    X_.resize(n, Bh_.cols());
-    G_.resize(D_.rows(), D_.cols());
+    M_.assign(std::size_t(n * n), Complex(0));
+    X_.assign(std::size_t(n * nrhs_), Complex(0));
+    G_.assign(std::size_t(nout_ * nrhs_), Complex(0));
   }
 
   /// ‖G(e^{jωT})‖_F, +∞ where zI − A is singular. ω in rad/s. Does not allocate.
   double frobenius_norm(double omega) {
-    evaluate(omega);
-    return G_.norm();
+    if (!evaluate(omega)) return std::numeric_limits<double>::infinity();
+    double s = 0;
+    for (const Complex& g : G_) s += std::norm(g);
+    return std::sqrt(s);
   }
 
-  /// G(e^{jωT}) itself (of the original system, not its dual).
+  /// G(e^{jωT}) itself (of the original system, not its dual); +∞ entries where singular.
   CMat response(double omega) {
-    evaluate(omega);
-    return transposed_ ? CMat(G_.transpose()) : G_;
+    CMat G(D_.rows(), D_.cols());
+    if (!evaluate(omega)) {
+      G.setConstant(Complex(std::numeric_limits<double>::infinity()));
+    } else {
+      for (Eigen::Index r = 0; r < G.rows(); ++r)
+        for (Eigen::Index c = 0; c < G.cols(); ++c) G(r, c) = G_[std::size_t(r * G.cols() + c)];
+    }
+    return transposed_ ? CMat(G.transpose()) : G;
   }
 
   double sample_time() const { return T_; }
-  Eigen::Index states() const { return H_.rows(); }
+  Eigen::Index states() const { return n_; }
 
  private:
+  // Plain complex arithmetic: std::complex's operator* checks for NaN/∞
+  // (Annex G) and costs a library call per product in this inner loop.
+  static Complex mul(Complex a, Complex b) {
+    return {a.real() * b.real() - a.imag() * b.imag(), a.real() * b.imag() + a.imag() * b.real()};
+  }
+  static Complex div(Complex a, Complex b) {
+    const double d = b.real() * b.real() + b.imag() * b.imag();
+    return {(a.real() * b.real() + a.imag() * b.imag()) / d, (a.imag() * b.real() - a.real() * b.imag()) / d};
+  }
+
   /// Gaussian elimination on the Hessenberg matrix zI − H with partial pivoting
-  /// between neighbouring rows, then back substitution: O(n²) per column.
-  void evaluate(double omega) {
+  /// between neighbouring rows, then back substitution: O(n²) per right-hand
+  /// side. Row-major scratch, raw loops: the sizes are small and Eigen's
+  /// expression overhead would dominate. Returns false if zI − H is singular.
+  bool evaluate(double omega) {
     const Complex z = std::polar(1.0, omega * T_);
-    const Eigen::Index n = H_.rows();
-    M_ = -H_.cast<Complex>();
-    M_.diagonal().array() += z;
-    X_ = Bh_;
-    bool singular = false;
+    const Eigen::Index n = n_, nr = nrhs_, no = nout_;
+    Complex* M = M_.data();
+    Complex* X = X_.data();
+    for (Eigen::Index i = 0; i < n; ++i)
+      for (Eigen::Index j = std::max<Eigen::Index>(0, i - 1); j < n; ++j)
+        M[i * n + j] = Complex(-H_[std::size_t(i * n + j)] + (i == j ? z.real() : 0.0), i == j ? z.imag() : 0.0);
+    std::copy(Bh_.begin(), Bh_.end(), X_.begin());
     for (Eigen::Index k = 0; k + 1 < n; ++k) {
-      if (std::abs(M_(k + 1, k)) > std::abs(M_(k, k))) {
-        M_.row(k).tail(n - k).swap(M_.row(k + 1).tail(n - k));
-        X_.row(k).swap(X_.row(k + 1));
+      Complex* rk = M + k * n;
+      Complex* rk1 = M + (k + 1) * n;
+      if (std::norm(rk1[k]) > std::norm(rk[k])) {
+        for (Eigen::Index j = k; j < n; ++j) std::swap(rk[j], rk1[j]);
+        for (Eigen::Index c = 0; c < nr; ++c) std::swap(X[k * nr + c], X[(k + 1) * nr + c]);
       }
-      if (M_(k, k) == Complex(0)) {
-        singular = true;
-        break;
-      }
-      const Complex l = M_(k + 1, k) / M_(k, k);
-      if (l != Complex(0)) {
-        M_.row(k + 1).tail(n - k - 1) -= l * M_.row(k).tail(n - k - 1);
-        X_.row(k + 1) -= l * X_.row(k);
-      }
-    }
-    if (n > 0 && M_(n - 1, n - 1) == Complex(0)) singular = true;
-    if (singular) {
-      G_.setConstant(Complex(std::numeric_limits<double>::infinity()));
-      return;
+      if (rk[k] == Complex(0)) return false;
+      const Complex l = div(rk1[k], rk[k]);
+      for (Eigen::Index j = k + 1; j < n; ++j) rk1[j] -= mul(l, rk[j]);
+      for (Eigen::Index c = 0; c < nr; ++c) X[(k + 1) * nr + c] -= mul(l, X[k * nr + c]);
     }
     for (Eigen::Index i = n - 1; i >= 0; --i) {
-      if (i + 1 < n) X_.row(i).noalias() -= M_.row(i).tail(n - i - 1) * X_.bottomRows(n - i - 1);
-      X_.row(i) /= M_(i, i);
+      const Complex* ri = M + i * n;
+      if (ri[i] == Complex(0)) return false;
+      for (Eigen::Index c = 0; c < nr; ++c) {
+        Complex s = X[i * nr + c];
+        for (Eigen::Index j = i + 1; j < n; ++j) s -= mul(ri[j], X[j * nr + c]);
+        X[i * nr + c] = div(s, ri[i]);
+      }
     }
-    G_ = D_;
-    G_.noalias() += Ch_ * X_;
+    for (Eigen::Index r = 0; r < no; ++r)
+      for (Eigen::Index c = 0; c < nr; ++c) {
+        Complex s = D_(r, c);
+        for (Eigen::Index i = 0; i < n; ++i) s += mul(Ch_[std::size_t(r * n + i)], X[i * nr + c]);
+        G_[std::size_t(r * nr + c)] = s;
+      }
+    return true;
   }
 
   double T_;
   bool transposed_ = false;
-  MatrixXd H_;
-  CMat Bh_, Ch_, D_, M_, X_, G_;
+  Eigen::Index n_ = 0, nrhs_ = 0, nout_ = 0;
+  std::vector<double> H_;    // row-major Hessenberg form of A
+  std::vector<Complex> Bh_;  // row-major Qᵀ B
+  std::vector<Complex> Ch_;  // row-major C Q
+  CMat D_;
+  std::vector<Complex> M_, X_, G_;
 };
 
 /// Reference: G(e^{jωT}) by a dense LU of zI − A at this frequency, O(n³).

@@ -20,43 +20,72 @@
 
 namespace sfd {
 
-/// Pole angles of A as critical frequencies for the band grid: each eigenvalue
-/// λ gives ω = |arg λ|/T with resonance half-width (1 − |λ|)/T.
-inline std::vector<CriticalFrequency> pole_frequencies(const MatrixXd& A, double sample_time) {
-  std::vector<CriticalFrequency> out;
-  if (A.rows() == 0) return out;
-  Eigen::EigenSolver<MatrixXd> es(A, false);
-  for (Eigen::Index i = 0; i < es.eigenvalues().size(); ++i) {
-    const auto l = es.eigenvalues()(i);
-    const double r = std::abs(l);
-    if (r < 0.5) continue;  // too far from the circle to make a peak the grid could miss
-    out.push_back({std::abs(std::arg(l)) / sample_time, std::max(std::abs(1 - r), 1e-9) / sample_time});
+/// Eigenvalues of A, computed once per system and shared by the indices.
+struct Poles {
+  Eigen::VectorXcd values;
+  double spectral_radius = 0;
+
+  explicit Poles(const MatrixXd& A) {
+    detail::check_matrix("A", A, A.rows(), A.rows());
+    if (A.rows() == 0) return;
+    Eigen::EigenSolver<MatrixXd> es(A, false);
+    if (es.info() != Eigen::Success) detail::raise("A", "eigenvalue iteration did not converge");
+    values = es.eigenvalues();
+    spectral_radius = values.cwiseAbs().maxCoeff();
   }
-  return out;
+
+  /// Pole angles as critical frequencies for the band grid: λ gives
+  /// ω = |arg λ|/T with resonance half-width (1 − |λ|)/T. Poles well inside
+  /// the circle (|λ| < 0.5) make no peak a grid could miss.
+  std::vector<CriticalFrequency> frequencies(double sample_time) const {
+    std::vector<CriticalFrequency> out;
+    for (Eigen::Index i = 0; i < values.size(); ++i) {
+      const double r = std::abs(values(i));
+      if (r < 0.5) continue;
+      out.push_back({std::abs(std::arg(values(i))) / sample_time, std::max(std::abs(1 - r), 1e-9) / sample_time});
+    }
+    return out;
+  }
+};
+
+inline std::vector<CriticalFrequency> pole_frequencies(const MatrixXd& A, double sample_time) {
+  return Poles(A).frequencies(sample_time);
 }
 
 /// H∞,F over `band` (rad/s) of a stable system. For ρ(A) ≥ 1 returns +∞ with
 /// status Unstable, as the established tools do. Throws sfd::Error for a bad band.
-inline BandExtremum hinf_f(const StateSpace<double>& sys, const FrequencyBand& band, double sample_time) {
+inline BandExtremum hinf_f(const StateSpace<double>& sys, const FrequencyBand& band, double sample_time,
+                           const Poles& poles) {
   band.validate(sample_time, "disturbance_band");
   BandExtremum r;
-  if (spectral_radius(sys.A) >= 1) {
+  if (poles.spectral_radius >= 1) {
     r.value = std::numeric_limits<double>::infinity();
     r.status = ExtremumStatus::Unstable;
     return r;
   }
   FrequencyResponse fr(sys, sample_time);
-  return band_extremum([&](double w) { return fr.frobenius_norm(w); }, band, +1, pole_frequencies(sys.A, sample_time));
+  return band_extremum([&](double w) { return fr.frobenius_norm(w); }, band, +1, poles.frequencies(sample_time),
+                       detail::uniform_points(band, sample_time));
+}
+
+inline BandExtremum hinf_f(const StateSpace<double>& sys, const FrequencyBand& band, double sample_time) {
+  return hinf_f(sys, band, sample_time, Poles(sys.A));
 }
 
 /// H−,F over `band` (rad/s). Computed for any system; status Unstable when ρ(A) ≥ 1.
-inline BandExtremum hminus_f(const StateSpace<double>& sys, const FrequencyBand& band, double sample_time) {
+inline BandExtremum hminus_f(const StateSpace<double>& sys, const FrequencyBand& band, double sample_time,
+                             const Poles& poles) {
   band.validate(sample_time, "fault_band");
   FrequencyResponse fr(sys, sample_time);
   BandExtremum r =
-      band_extremum([&](double w) { return fr.frobenius_norm(w); }, band, -1, pole_frequencies(sys.A, sample_time));
-  if (spectral_radius(sys.A) >= 1) r.status = ExtremumStatus::Unstable;
+      band_extremum([&](double w) { return fr.frobenius_norm(w); }, band, -1, poles.frequencies(sample_time),
+                    detail::uniform_points(band, sample_time));
+  if (poles.spectral_radius >= 1) r.status = ExtremumStatus::Unstable;
   return r;
+}
+
+inline BandExtremum hminus_f(const StateSpace<double>& sys, const FrequencyBand& band, double sample_time) {
+  return hminus_f(sys, band, sample_time, Poles(sys.A));
 }
 
 /// The frequencies [rad/s] that K1 assigns as zeros: angles of its eigenvalues
@@ -92,8 +121,9 @@ struct PerformanceIndex {
 inline PerformanceIndex performance_index(const ErrorDynamics<double>& e, const FrequencyBand& disturbance_band,
                                           const FrequencyBand& fault_band, double sample_time) {
   PerformanceIndex p;
-  p.hinf = hinf_f(disturbance_channel(e), disturbance_band, sample_time);
-  p.hminus = hminus_f(fault_channel(e), fault_band, sample_time);
+  const Poles poles(e.A);
+  p.hinf = hinf_f(disturbance_channel(e), disturbance_band, sample_time, poles);
+  p.hminus = hminus_f(fault_channel(e), fault_band, sample_time, poles);
   p.J = p.hminus.value > 0 ? p.hinf.value / p.hminus.value : std::numeric_limits<double>::infinity();
   return p;
 }
@@ -122,7 +152,8 @@ BandExtremum design_limit(const NominalModel<double, Dims>& model, const Frequen
     const double num = gd.frobenius_norm(w), den = gf.frobenius_norm(w);
     return den > 0 ? num / den : std::numeric_limits<double>::infinity();
   };
-  return band_extremum(ratio, fault_band, +1, pole_frequencies(Al, sample_time));
+  return band_extremum(ratio, fault_band, +1, pole_frequencies(Al, sample_time),
+                       detail::uniform_points(fault_band, sample_time));
 }
 
 }  // namespace sfd
