@@ -27,6 +27,16 @@ target_include_directories(sfd INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}
 target_link_libraries(sfd INTERFACE Eigen3::Eigen)
 target_compile_features(sfd INTERFACE cxx_std_17)
 
+# Gain design (SPEC §4.3): the only part that needs NLopt, behind its own target.
+option(SFD_WITH_DESIGN "Provide sfd::design (needs NLopt)" ON)
+if(SFD_WITH_DESIGN)
+  find_package(NLopt 2.6 REQUIRED)
+  add_library(sfd_design INTERFACE)
+  add_library(sfd::design ALIAS sfd_design)
+  set_target_properties(sfd_design PROPERTIES EXPORT_NAME design)
+  target_link_libraries(sfd_design INTERFACE sfd ${NLOPT_LIBRARIES})  # NLopt::nlopt or NLopt::nlopt_cxx
+endif()
+
 # Warnings for sfd's own tests, apps and benchmarks only; never for consumers.
 add_library(sfd_warnings INTERFACE)
 target_compile_options(sfd_warnings INTERFACE -Wall -Wextra -Wpedantic $<$<BOOL:${SFD_WERROR}>:-Werror>)
@@ -57,6 +67,10 @@ if(SFD_INSTALL)
   install(TARGETS sfd EXPORT sfdTargets)
   install(DIRECTORY include/sfd DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   install(EXPORT sfdTargets NAMESPACE sfd:: DESTINATION ${SFD_CMAKE_DIR})
+  if(SFD_WITH_DESIGN)
+    install(TARGETS sfd_design EXPORT sfdDesignTargets)
+    install(EXPORT sfdDesignTargets NAMESPACE sfd:: DESTINATION ${SFD_CMAKE_DIR})
+  endif()
   configure_package_config_file(cmake/sfdConfig.cmake.in ${PROJECT_BINARY_DIR}/sfdConfig.cmake
                                 INSTALL_DESTINATION ${SFD_CMAKE_DIR})
   write_basic_package_version_file(${PROJECT_BINARY_DIR}/sfdConfigVersion.cmake COMPATIBILITY SameMinorVersion
@@ -64,6 +78,6 @@ if(SFD_INSTALL)
   install(FILES ${PROJECT_BINARY_DIR}/sfdConfig.cmake ${PROJECT_BINARY_DIR}/sfdConfigVersion.cmake
           DESTINATION ${SFD_CMAKE_DIR})
   if(SFD_BUILD_APPS)
-    install(TARGETS sfd-simulate RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+    install(TARGETS sfd-simulate sfd-design RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   endif()
 endif()

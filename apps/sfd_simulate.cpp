@@ -25,6 +25,8 @@ void print_run(const sfd::app::Config& c, const sfd::app::SimulationRun& run, co
   for (const auto& o : run.observers)
     std::printf("  %-16s %9.2f%% %9.2f%% %10.6f\n", o.name.c_str(), 100 * o.rates.missed_rate(),
                 100 * o.rates.false_rate(), o.spectral_radius);
+  for (const auto& ref : c.scenario(run.scenario).references)
+    std::printf("  %-16s %9.2f%% %9.2f%%   (reference)\n", ref.label.c_str(), ref.missed, ref.false_alarms);
   std::printf("  residuals: %s\n", csv.c_str());
 }
 
@@ -35,7 +37,7 @@ int main(int argc, char** argv) {
                "write residuals to CSV and print missed/false-alarm rates.",
                "sfd-simulate"};
   std::string config_path;
-  std::vector<std::string> scenarios, disabled;
+  std::vector<std::string> scenarios, disabled, extra_observers;
   std::optional<std::uint64_t> seed;
   std::string out_dir = "sfd-out";
   bool with_disturbances = false;
@@ -44,6 +46,7 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed, "noise seed (overrides noise_seed in the file)");
   app.add_option("-o,--out-dir", out_dir, "folder for the residual CSVs, one per scenario")->capture_default_str();
   app.add_option("--off", disabled, "switch off the disturbance(s) with this name");
+  app.add_option("--observer", extra_observers, "add an observer from a gains file: NAME=GAINS.json");
   app.add_flag("--write-disturbances", with_disturbances, "append the disturbance signals to the CSV");
   try {
     app.parse(argc, argv);
@@ -57,6 +60,11 @@ int main(int argc, char** argv) {
   try {
     sfd::app::Config config = sfd::app::load_config(config_path);
     for (const auto& name : disabled) config.disable_disturbance(name);
+    for (const auto& spec : extra_observers) {
+      const auto eq = spec.find('=');
+      if (eq == std::string::npos) throw sfd::Error("--observer", "expected NAME=GAINS.json, got '" + spec + "'");
+      sfd::app::add_observer_from_file(config, spec.substr(0, eq), spec.substr(eq + 1));
+    }
     if (scenarios.empty())
       for (const auto& s : config.scenarios) scenarios.push_back(s.name);
     const std::uint64_t used_seed = seed.value_or(config.noise_seed);

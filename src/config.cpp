@@ -233,6 +233,13 @@ FaultSegment segment(const json& j, const std::string& where, int samples) {
 Scenario scenario(const json& j, const std::string& where, const std::vector<std::string>& fault_names, int samples) {
   Scenario s;
   s.name = text(j, where, "name");
+  if (const json* refs = optional(j, "reference")) {
+    if (!refs->is_object()) raise(join(where, "reference"), "must be an object {label: {\"missed\", \"false\"}} in percent");
+    for (auto it = refs->begin(); it != refs->end(); ++it) {
+      const std::string rw = join(join(where, "reference"), it.key());
+      s.references.push_back({it.key(), number(it.value(), rw, "missed"), number(it.value(), rw, "false")});
+    }
+  }
   s.threshold = number(j, where, "threshold");
   if (s.threshold < 0) raise(join(where, "threshold"), "must be >= 0, got ", s.threshold);
   s.faults.resize(fault_names.size());
@@ -268,7 +275,53 @@ std::string read_file(const std::filesystem::path& path) {
   return os.str();
 }
 
+DesignSection design_section(const json& j, double T) {
+  DesignSection d;
+  const std::string w = "design";
+  if (!j.is_object()) raise(w, "must be an object");
+  if (const json* f = optional(j, "frequencies")) {
+    if (!f->is_array()) raise(join(w, "frequencies"), "must be an array of rad/s values");
+    for (std::size_t i = 0; i < f->size(); ++i) d.frequencies.push_back(number((*f)[i], index(join(w, "frequencies"), i)));
+  }
+  d.peaks = int(integer_or(j, "peaks", d.peaks, 1, 32));
+  if (const json* o = optional(j, "identify_with")) {
+    if (!o->is_string()) raise(join(w, "identify_with"), "must be an observer name");
+    d.identify_with = o->get<std::string>();
+  }
+  auto band = [&](const char* key, double& lo, double& hi) {
+    const json* b = optional(j, key);
+    if (!b) return;
+    if (!b->is_array() || b->size() != 2) raise(join(w, key), "must be [low, high] in rad/s");
+    lo = number((*b)[0], index(join(w, key), 0));
+    hi = number((*b)[1], index(join(w, key), 1));
+  };
+  band("fault_band", d.fault_low, d.fault_high);
+  band("disturbance_band", d.disturbance_low, d.disturbance_high);
+  if (d.disturbance_high < 0) d.disturbance_high = pi / T;
+  d.rho_max = number_or(j, w, "rho_max", d.rho_max);
+  if (const json* m = optional(j, "method")) {
+    if (!m->is_string() || (m->get<std::string>() != "pole" && m->get<std::string>() != "gain"))
+      raise(join(w, "method"), "must be \"pole\" or \"gain\", got ", m->dump());
+    d.method = m->get<std::string>();
+  }
+  d.starts = int(integer_or(j, "starts", d.starts, 1, 1000));
+  d.seed = std::uint64_t(integer_or(j, "seed", 1, 0, std::numeric_limits<long long>::max()));
+  d.max_evaluations = int(integer_or(j, "max_evaluations", d.max_evaluations, 1, 100000000));
+  return d;
+}
+
 }  // namespace
+
+void add_observer_from_file(Config& c, const std::string& name, const std::filesystem::path& file) {
+  if (name.empty()) raise("observer", "needs a name: NAME=FILE");
+  for (const auto& o : c.observers)
+    if (o.name == name) raise("observer", "an observer named '", name, "' exists already");
+  ObserverSpec o;
+  o.name = name;
+  o.gains = parse_gains_json(read_file(file), c.sample_time, file.string());
+  check_gains(o.gains, file.string(), c.plant.n(), c.plant.p());
+  c.observers.push_back(std::move(o));
+}
 
 const Scenario& Config::scenario(const std::string& name) const {
   for (const auto& s : scenarios)
@@ -380,6 +433,8 @@ Config load_config(const std::filesystem::path& path) {
     check_gains(o.gains, where, n, p);
     c.observers.push_back(std::move(o));
   }
+  c.design.disturbance_high = pi / c.sample_time;
+  if (const json* d = optional(root, "design")) c.design = design_section(*d, c.sample_time);
   return c;
 }
 

@@ -88,4 +88,17 @@ void write_csv(const std::filesystem::path& path, const std::vector<std::string>
   std::filesystem::rename(tmp, path);
 }
 
+void write_file_atomically(const std::filesystem::path& path, const std::string& text) {
+  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+  const std::filesystem::path tmp = path.string() + ".partial";
+  std::FILE* f = std::fopen(tmp.string().c_str(), "w");
+  if (!f) detail::raise(path.string(), "cannot write file");
+  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  if (std::fclose(f) != 0 || !ok) {
+    std::filesystem::remove(tmp);
+    detail::raise(path.string(), "write failed");
+  }
+  std::filesystem::rename(tmp, path);
+}
+
 }  // namespace sfd::app

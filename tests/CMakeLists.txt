@@ -5,8 +5,9 @@ add_executable(sfd_tests
   main.cpp test_support.cpp
   alarms.test.cpp backlash.test.cpp error_dynamics.test.cpp noise.test.cpp observer.test.cpp
   plant.test.cpp zero_assignment.test.cpp frequency_response.test.cpp indices.test.cpp spectrum.test.cpp
+  pole_placement.test.cpp residual_filter.test.cpp design/nlopt_driver.test.cpp design/observer_design.test.cpp
   app/config.test.cpp app/simulation.test.cpp)
-target_link_libraries(sfd_tests PRIVATE sfd::sfd sfd::app Catch2::Catch2 sfd_warnings)
+target_link_libraries(sfd_tests PRIVATE sfd::sfd sfd::design sfd::app Catch2::Catch2 sfd_warnings)
 # Lets the allocation tests forbid Eigen's heap use at run time.
 target_compile_definitions(sfd_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC SFD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Eigen's assertions (bounds, sizes, the malloc guard) stay on in the tests, also in Release.
@@ -35,3 +36,7 @@ set_tests_properties(package.find_package PROPERTIES FIXTURES_REQUIRED sfd_insta
 add_test(NAME readme.ci_command
   COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/README.md -DCI=${PROJECT_SOURCE_DIR}/.ci/run
     -P ${CMAKE_CURRENT_SOURCE_DIR}/readme_ci_command.cmake)
+
+# The core headers never need NLopt: only sfd/design/ may include it.
+add_test(NAME core.no_nlopt COMMAND ${CMAKE_COMMAND} -DINCLUDE=${PROJECT_SOURCE_DIR}/include/sfd
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/core_no_nlopt.cmake)

@@ -65,11 +65,11 @@ inline std::vector<double> band_grid(const FrequencyBand& band, int uniform,
   return w;
 }
 
-/// Uniform points for a band: 128 across [0, π/T], fewer for a narrower band,
+/// Uniform points for a band: 65 across [0, π/T], fewer for a narrower band,
 /// never fewer than 16.
 inline int uniform_points(const FrequencyBand& band, double sample_time) {
   const double share = (band.high - band.low) / (pi / sample_time);
-  return std::max(16, int(std::ceil(128 * share)) + 1);
+  return std::max(16, int(std::ceil(64 * share)) + 1);
 }
 
 struct BrentResult {

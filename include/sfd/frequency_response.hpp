@@ -51,7 +51,7 @@ class FrequencyResponse {
     Ch_.resize(std::size_t(nout_ * n));
     for (Eigen::Index r = 0; r < nout_; ++r)
       for (Eigen::Index i = 0; i < n; ++i) Ch_[std::size_t(r * n + i)] = Ch(r, i);
-    D_ = s.D.cast<Complex>();
+    D_ = s.D;
     M_.assign(std::size_t(n * n), Complex(0));
     X_.assign(std::size_t(n * nrhs_), Complex(0));
     G_.assign(std::size_t(nout_ * nrhs_), Complex(0));
@@ -125,12 +125,17 @@ class FrequencyResponse {
         X[i * nr + c] = div(s, ri[i]);
       }
     }
-    for (Eigen::Index r = 0; r < no; ++r)
+    for (Eigen::Index r = 0; r < no; ++r) {
+      const double* ch = Ch_.data() + r * n;  // real: half the work of a complex product
       for (Eigen::Index c = 0; c < nr; ++c) {
-        Complex s = D_(r, c);
-        for (Eigen::Index i = 0; i < n; ++i) s += mul(Ch_[std::size_t(r * n + i)], X[i * nr + c]);
-        G_[std::size_t(r * nr + c)] = s;
+        double re = D_(r, c), im = 0;
+        for (Eigen::Index i = 0; i < n; ++i) {
+          re += ch[i] * X[i * nr + c].real();
+          im += ch[i] * X[i * nr + c].imag();
+        }
+        G_[std::size_t(r * nr + c)] = Complex(re, im);
       }
+    }
     return true;
   }
 
@@ -138,9 +143,9 @@ class FrequencyResponse {
   bool transposed_ = false;
   Eigen::Index n_ = 0, nrhs_ = 0, nout_ = 0;
   std::vector<double> H_;    // row-major Hessenberg form of A
-  std::vector<Complex> Bh_;  // row-major Qᵀ B
-  std::vector<Complex> Ch_;  // row-major C Q
-  CMat D_;
+  std::vector<Complex> Bh_;  // row-major Qᵀ B (complex: it seeds the complex solve)
+  std::vector<double> Ch_;   // row-major C Q
+  MatrixXd D_;
   std::vector<Complex> M_, X_, G_;
 };
 

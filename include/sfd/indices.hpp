@@ -117,15 +117,21 @@ struct PerformanceIndex {
   double J = 0;
 };
 
-/// Indices of the error dynamics over the two bands (SPEC §4.1).
+/// Indices of the error dynamics over the two bands (SPEC §4.1), with the
+/// eigenvalues of Ã already at hand.
 inline PerformanceIndex performance_index(const ErrorDynamics<double>& e, const FrequencyBand& disturbance_band,
-                                          const FrequencyBand& fault_band, double sample_time) {
+                                          const FrequencyBand& fault_band, double sample_time, const Poles& poles) {
   PerformanceIndex p;
-  const Poles poles(e.A);
   p.hinf = hinf_f(disturbance_channel(e), disturbance_band, sample_time, poles);
   p.hminus = hminus_f(fault_channel(e), fault_band, sample_time, poles);
   p.J = p.hminus.value > 0 ? p.hinf.value / p.hminus.value : std::numeric_limits<double>::infinity();
   return p;
+}
+
+/// Indices of the error dynamics over the two bands (SPEC §4.1).
+inline PerformanceIndex performance_index(const ErrorDynamics<double>& e, const FrequencyBand& disturbance_band,
+                                          const FrequencyBand& fault_band, double sample_time) {
+  return performance_index(e, disturbance_band, fault_band, sample_time, Poles(e.A));
 }
 
 /// Indices of a design given by plant model and gains; first checks that no

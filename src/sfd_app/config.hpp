@@ -38,8 +38,15 @@ struct FaultSegment {
   double start = 0, end = 0;
 };
 
+/// Published figures to print beside the simulated ones, e.g. the paper's.
+struct ReferenceRates {
+  std::string label;
+  double missed = 0, false_alarms = 0;  ///< percent
+};
+
 struct Scenario {
   std::string name;
+  std::vector<ReferenceRates> references;
   double threshold = 0;                            ///< alarm when ‖r(k)‖ > threshold
   std::vector<std::vector<FaultSegment>> faults;   ///< per fault channel, in Config::fault_names order
 };
@@ -47,6 +54,20 @@ struct Scenario {
 struct ObserverSpec {
   std::string name;
   Gains gains;
+};
+
+/// The optional "design" section: defaults for sfd-design.
+struct DesignSection {
+  std::vector<double> frequencies;      ///< empty: identify from a residual spectrum
+  int peaks = 2;                        ///< how many to identify
+  std::string identify_with;            ///< observer whose fault-free residual is analysed (default: first with m = 0)
+  double fault_low = 0, fault_high = 1; ///< Ωf [rad/s]
+  double disturbance_low = 0, disturbance_high = -1;  ///< Ωd; high < 0 means π/T
+  double rho_max = 0.999;
+  std::string method = "pole";
+  int starts = 8;
+  std::uint64_t seed = 1;
+  int max_evaluations = 3000;
 };
 
 struct Config {
@@ -61,6 +82,7 @@ struct Config {
   std::vector<std::string> fault_names;    ///< nf entries, columns of Bf and Df
   std::vector<Scenario> scenarios;
   std::vector<ObserverSpec> observers;
+  DesignSection design;
 
   const Scenario& scenario(const std::string& name) const;
   /// Switches a disturbance off by name; throws sfd::Error if there is none.
@@ -70,6 +92,10 @@ struct Config {
 /// Reads and validates a configuration. Throws sfd::Error naming the field
 /// (e.g. "plant.backlash.m1: must be > 0, got -1") for every problem found.
 Config load_config(const std::filesystem::path& path);
+
+/// Adds an observer whose gains are read from a gains file; throws sfd::Error
+/// for a duplicate name, a missing file or gains that do not fit the plant.
+void add_observer_from_file(Config& config, const std::string& name, const std::filesystem::path& file);
 
 /// Reads gains {K1 or K1_frequencies, K2, K3, K4} or {L} from a JSON object
 /// given as text; `where` prefixes field names in messages.

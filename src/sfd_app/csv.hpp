@@ -28,4 +28,7 @@ CsvTable read_csv(const std::filesystem::path& path);
 void write_csv(const std::filesystem::path& path, const std::vector<std::string>& header,
                const std::vector<const std::vector<double>*>& columns);
 
+/// Writes text to `path` through a temporary file renamed on success.
+void write_file_atomically(const std::filesystem::path& path, const std::string& text);
+
 }  // namespace sfd::app

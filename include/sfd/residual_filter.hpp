@@ -1,0 +1,90 @@
+#pragma once
+/// \file residual_filter.hpp
+/// For one output the indices depend on the gains only through the poles of Ã
+/// (SPEC §4.4–4.5):  ‖Gd‖_F = |R(z)| ‖Gyd*‖_F,  ‖Gf‖_F = |R(z)| ‖Gyf‖_F  with
+///   R(z) = det(zI − Al) det(zI − K1) / det(zI − Ã).
+/// So J can be evaluated from requested poles, before any gain exists.
+
+#include <cmath>
+#include <complex>
+#include <limits>
+#include <vector>
+
+#include <Eigen/Eigenvalues>
+
+#include "band.hpp"
+#include "band_extremum.hpp"
+#include "frequency_response.hpp"
+#include "indices.hpp"
+#include "plant.hpp"
+#include "state_space.hpp"
+
+namespace sfd {
+
+/// J of a one-output design as a function of its n + m closed-loop poles.
+class PoleSpaceIndex {
+ public:
+  /// Throws sfd::Error for p ≠ 1, bad bands, or an assigned frequency in the fault band.
+  template <typename Dims>
+  PoleSpaceIndex(const NominalModel<double, Dims>& model, const MatrixXd& K1, const FrequencyBand& disturbance_band,
+                 const FrequencyBand& fault_band, double sample_time)
+      : gd_(plant_disturbance_channel(model), sample_time),
+        gf_(plant_fault_channel(model), sample_time),
+        band_d_(disturbance_band),
+        band_f_(fault_band),
+        T_(sample_time) {
+    if (model.C.rows() != 1)
+      detail::raise("C", "the pole-space index needs one measured output, the plant has ", model.C.rows());
+    disturbance_band.validate(sample_time, "disturbance_band");
+    fault_band.validate(sample_time, "fault_band");
+    check_fault_band(K1, fault_band, sample_time);
+    const Poles plant(model.Al), k1(K1);
+    zeros_.resize(plant.values.size() + k1.values.size());
+    zeros_ << plant.values, k1.values;
+  }
+
+  Eigen::Index order() const { return zeros_.size(); }
+
+  /// |R(e^{jωT})| for closed-loop poles `poles` (size n + m).
+  double filter_gain(const Eigen::VectorXcd& poles, double omega) const {
+    const std::complex<double> z = std::polar(1.0, omega * T_);
+    double g = 1;
+    for (Eigen::Index i = 0; i < zeros_.size(); ++i) g *= std::abs(z - zeros_(i)) / std::abs(z - poles(i));
+    return g;
+  }
+
+  /// H∞,F, H−,F and J of the design with these closed-loop poles. Unstable
+  /// poles (|λ| ≥ 1) give H∞,F = +∞ with status Unstable. Throws sfd::Error
+  /// for a wrong number of poles.
+  PerformanceIndex evaluate(const Eigen::VectorXcd& poles) {
+    if (poles.size() != zeros_.size())
+      detail::raise("poles", "expected ", zeros_.size(), " closed-loop poles, got ", poles.size());
+    PerformanceIndex p;
+    std::vector<CriticalFrequency> critical;
+    double radius = 0;
+    for (Eigen::Index i = 0; i < poles.size(); ++i) {
+      const double r = std::abs(poles(i));
+      radius = std::max(radius, r);
+      if (r >= 0.5) critical.push_back({std::abs(std::arg(poles(i))) / T_, std::max(std::abs(1 - r), 1e-9) / T_});
+    }
+    if (radius >= 1) {
+      p.hinf.value = p.J = std::numeric_limits<double>::infinity();
+      p.hinf.status = ExtremumStatus::Unstable;
+      return p;
+    }
+    p.hinf = band_extremum([&](double w) { return filter_gain(poles, w) * gd_.frobenius_norm(w); }, band_d_, +1,
+                           critical, detail::uniform_points(band_d_, T_));
+    p.hminus = band_extremum([&](double w) { return filter_gain(poles, w) * gf_.frobenius_norm(w); }, band_f_, -1,
+                             critical, detail::uniform_points(band_f_, T_));
+    p.J = p.hminus.value > 0 ? p.hinf.value / p.hminus.value : std::numeric_limits<double>::infinity();
+    return p;
+  }
+
+ private:
+  FrequencyResponse gd_, gf_;
+  FrequencyBand band_d_, band_f_;
+  double T_;
+  Eigen::VectorXcd zeros_;
+};
+
+}  // namespace sfd

@@ -1,0 +1,131 @@
+#include "sfd/design/observer_design.hpp"
+
+#include <catch2/catch.hpp>
+
+#include "sfd/paper_example.hpp"
+#include "../test_support.hpp"
+
+using sfd::FrequencyBand;
+using sfd::MatrixXd;
+using sfd::design::DesignMethod;
+using sfd::design::DesignOptions;
+using sfd::design::DesignStatus;
+
+namespace {
+
+DesignOptions paper_options(DesignMethod method) {
+  DesignOptions o;
+  o.method = method;
+  o.frequencies = {20.0, 6.0};
+  o.fault_band = {0.0, 1.0};
+  o.rho_max = 0.999;
+  o.starts = 2;
+  return o;
+}
+
+/// A random one-output sandwich plant of SPEC §1 with stable blocks of sizes 2–4.
+sfd::NominalModel<double, sfd::DynamicDims> random_model(std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  return sfd::nominal_model(sfd::test::random_plant(rng, 2 + seed % 3, 2 + (seed / 3) % 3, 1, 1, 2, 2));
+}
+
+}  // namespace
+
+TEST_CASE("design: both methods reach J* on the paper example", "[design][paper]") {
+  const auto model = sfd::nominal_model(sfd::paper::plant());
+  for (auto method : {DesignMethod::PoleSpace, DesignMethod::GainSpace}) {
+    CAPTURE(sfd::design::to_string(method));
+    const auto r = sfd::design::design_observer(model, 0.01, paper_options(method));
+    CAPTURE(r.ratio, r.index.J, r.limit.value, r.spectral_radius, r.message);
+    CHECK(r.method == method);
+    CHECK(r.ratio <= 1.0001);
+    CHECK(r.ratio >= 1 - 1e-9);  // J* is a bound
+    CHECK(r.spectral_radius <= 0.999);
+    CHECK(r.limit.value == Approx(11.466753).epsilon(1e-7));
+    CHECK(r.gains.K1.isApprox(sfd::zero_assignment_K1({20.0, 6.0}, 0.01)));
+    CHECK(r.evaluations > 0);
+    // The result's figures are the certified ones of its gains.
+    const auto check = sfd::performance_index(model, r.gains, FrequencyBand::full(0.01), FrequencyBand{0, 1}, 0.01);
+    CHECK(check.J == Approx(r.index.J).epsilon(1e-12));
+  }
+}
+
+TEST_CASE("design: the same seed gives the same design", "[design]") {
+  const auto model = sfd::nominal_model(sfd::paper::plant());
+  for (auto method : {DesignMethod::PoleSpace, DesignMethod::GainSpace}) {
+    auto o = paper_options(method);
+    o.starts = 1;
+    const auto a = sfd::design::design_observer(model, 0.01, o);
+    const auto b = sfd::design::design_observer(model, 0.01, o);
+    CHECK(a.gains.K2 == b.gains.K2);
+    CHECK(a.gains.K3 == b.gains.K3);
+    CHECK(a.gains.K4 == b.gains.K4);
+    CHECK(a.evaluations == b.evaluations);
+  }
+}
+
+TEST_CASE("design: pole space reaches the bound on 20 random sandwich systems, feasible down to rho_max 0.85",
+          "[design][random]") {
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    CAPTURE(seed);
+    const auto model = random_model(seed);
+    for (double rho_max : {0.999, 0.85}) {
+      CAPTURE(rho_max);
+      DesignOptions o;
+      o.frequencies = {8.0 + double(seed % 5), 30.0};
+      o.fault_band = {0.0, 1.0};
+      o.rho_max = rho_max;
+      o.starts = rho_max > 0.99 ? 8 : 2;  // the bound needs several starts; feasibility needs none
+      o.seed = seed;
+      const auto r = sfd::design::design_observer(model, 0.01, o);
+      CAPTURE(r.ratio, sfd::design::to_string(r.status), r.message);
+      CHECK(r.status != DesignStatus::Infeasible);
+      CHECK(r.status != DesignStatus::Failed);
+      CHECK(r.spectral_radius <= rho_max * (1 + 1e-9));
+      if (rho_max > 0.99) CHECK(r.ratio <= 1.001);
+    }
+  }
+}
+
+TEST_CASE("design: bad input is an error that names the problem", "[design][errors]") {
+  const auto model = sfd::nominal_model(sfd::paper::plant());
+  auto o = paper_options(DesignMethod::PoleSpace);
+  auto with = [&](auto change) {
+    auto p = o;
+    change(p);
+    return p;
+  };
+  using sfd::design::design_observer;
+  CHECK_THROWS_WITH(design_observer(model, 0.01, with([](auto& p) { p.rho_max = 1.0; })),
+                    "rho_max: must lie in (0, 1), got 1");
+  CHECK_THROWS_WITH(design_observer(model, 0.01, with([](auto& p) { p.rho_max = 0.0; })),
+                    "rho_max: must lie in (0, 1), got 0");
+  CHECK_THROWS_WITH(design_observer(model, 0.01, with([](auto& p) { p.max_evaluations = 0; })),
+                    "max_evaluations: must be >= 1, got 0");
+  CHECK_THROWS_WITH(design_observer(model, 0.01, with([](auto& p) { p.fault_band = {2.0, 1.0}; })),
+                    "fault_band: is empty: high (1) < low (2)");
+  CHECK_THROWS_WITH(design_observer(model, 0.01, with([](auto& p) { p.fault_band = {0.0, 8.0}; })),
+                    Catch::StartsWith("fault_band: [0, 8] rad/s contains the frequency 6 rad/s"));
+  CHECK_THROWS_WITH(design_observer(model, 0.01, with([](auto& p) { p.frequencies.clear(); })),
+                    "frequencies: no frequency to assign (give at least one)");
+  auto plant = sfd::paper::plant<double, sfd::DynamicDims>();
+  plant.B22.setZero();  // L1 then never reaches y: (Al, C) unobservable
+  CHECK_THROWS_WITH(design_observer(sfd::nominal_model(plant), 0.01, o), Catch::StartsWith("plant: (Al, C) is not observable"));
+}
+
+TEST_CASE("design: a stop flag ends the design cleanly with the best so far", "[design]") {
+  const auto model = sfd::nominal_model(sfd::paper::plant());
+  auto o = paper_options(DesignMethod::GainSpace);
+  std::atomic<bool> stop{false};
+  o.stop = &stop;
+  int calls = 0;
+  o.progress = [&](const sfd::design::DesignProgress& p) {
+    ++calls;
+    if (p.evaluations >= 50) stop = true;
+  };
+  const auto r = sfd::design::design_observer(model, 0.01, o);
+  CHECK(r.status == DesignStatus::ForcedStop);
+  CHECK(r.evaluations <= 60);
+  CHECK(calls >= 50);
+  CHECK(r.spectral_radius <= 0.999);  // what it kept is feasible
+}
