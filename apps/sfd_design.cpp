@@ -149,7 +149,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "sfd-design: error: no feasible design (%s)\n", r.message.c_str());
       return 4;
     }
-    std::printf("J = %.6f (H-inf,F %.6f at %.4f rad/s, H-,F %.6f at %.4f rad/s), J* = %.6f, J/J* = %.6f\n",
+    std::printf("J = %.6f (H-inf,F %.6f at %.4f rad/s, H-,F %.6f at %.4f rad/s), J* = %.6f, J/J* = %.7f\n",
                 r.index.J, r.index.hinf.value, r.index.hinf.omega, r.index.hminus.value, r.index.hminus.omega,
                 r.limit.value, r.ratio);
     std::printf("rho(A~) = %.6f (rho_max %.6g)\n", r.spectral_radius, o.rho_max);

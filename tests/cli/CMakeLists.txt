@@ -6,15 +6,19 @@ endif()
 set(PAPER ${PROJECT_SOURCE_DIR}/examples/paper.json)
 
 function(cli_test name)
-  cmake_parse_arguments(T "" "CONFIG;FROM;TO;ARGS;EXIT;STDERR;STDOUT" "" ${ARGN})
-  set(defs -DEXE=$<TARGET_FILE:sfd-simulate> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/${name} "-DARGS=${T_ARGS}"
+  cmake_parse_arguments(T "" "TOOL;CONFIG;FROM;TO;ARGS;EXIT;STDERR;STDOUT" "" ${ARGN})
+  if(NOT T_TOOL)
+    set(T_TOOL sfd-simulate)
+  endif()
+  set(defs -DEXE=$<TARGET_FILE:${T_TOOL}> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/${T_TOOL}.${name} "-DARGS=${T_ARGS}"
            -DEXIT=${T_EXIT})
   foreach(v CONFIG FROM TO STDERR STDOUT)
     if(DEFINED T_${v})
       list(APPEND defs "-D${v}=${T_${v}}")
     endif()
   endforeach()
-  add_test(NAME cli.simulate.${name} COMMAND ${CMAKE_COMMAND} ${defs} -P ${CMAKE_CURRENT_SOURCE_DIR}/expect.cmake)
+  string(REPLACE "sfd-" "" short ${T_TOOL})
+  add_test(NAME cli.${short}.${name} COMMAND ${CMAKE_COMMAND} ${defs} -P ${CMAKE_CURRENT_SOURCE_DIR}/expect.cmake)
 endfunction()
 
 cli_test(paper CONFIG ${PAPER} ARGS "%CONFIG%|--out-dir|out" EXIT 0
@@ -51,3 +55,31 @@ cli_test(unknown_disturbance CONFIG ${PAPER} ARGS "%CONFIG%|--off|d9" EXIT 1
   STDERR "error: disturbance: no disturbance named 'd9'\n$")
 cli_test(bad_option ARGS "x.json|--bogus" EXIT nonzero STDERR "bogus")
 cli_test(bad_seed CONFIG ${PAPER} ARGS "%CONFIG%|--seed|minus" EXIT nonzero STDERR "seed")
+
+# sfd-design
+cli_test(paper TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|-o|g.json|--starts|2" EXIT 0
+  STDOUT "frequencies: 6.0[0-9]*, 20.0[0-9]* rad/s \\(identified.*J/J\\* = 1.0000.*gains: g.json")
+cli_test(given_frequencies TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--frequencies|20|6|--starts|1|--method|gain" EXIT 0
+  STDOUT "frequencies: 20.0000, 6.0000 rad/s \\(given\\).*method: gain-space")
+cli_test(missing_file TOOL sfd-design ARGS "absent.json" EXIT 1 STDERR "^sfd-design: error: absent.json: cannot open file\n$")
+cli_test(rho_max_one TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--rho-max|1" EXIT 1
+  STDERR "^sfd-design: error: rho_max: must lie in \\(0, 1\\), got 1\n$")
+cli_test(rho_max_zero TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--rho-max|0" EXIT 1
+  STDERR "error: rho_max: must lie in \\(0, 1\\), got 0\n$")
+cli_test(empty_band TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--fault-band|2|1" EXIT 1
+  STDERR "error: fault_band: is empty: high \\(1\\) < low \\(2\\)\n$")
+cli_test(zero_budget TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--max-evaluations|0" EXIT 1
+  STDERR "error: max_evaluations: must be >= 1, got 0\n$")
+cli_test(frequency_in_fault_band TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--frequencies|20|6|--fault-band|0|7"
+  EXIT 1 STDERR "error: fault_band: \\[0, 7\\] rad/s contains the frequency 6 rad/s assigned by K1")
+cli_test(unobservable TOOL sfd-design CONFIG ${PAPER} FROM "\"B22\": [0.25, 0.0]" TO "\"B22\": [0.0, 0.0]"
+  ARGS "%CONFIG%|--frequencies|20|6" EXIT 1 STDERR "error: plant: \\(Al, C\\) is not observable")
+cli_test(bad_method TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--method|newton" EXIT 2 STDERR "method")
+cli_test(bad_design_section TOOL sfd-design CONFIG ${PAPER} FROM "\"method\": \"pole\"" TO "\"method\": \"fast\""
+  ARGS "%CONFIG%" EXIT 1 STDERR "error: design.method: must be \"pole\" or \"gain\", got \"fast\"\n$")
+# The designed gains feed sfd-simulate.
+cli_test(with_designed_observer CONFIG ${PAPER}
+  ARGS "%CONFIG%|--observer|mine=${PROJECT_SOURCE_DIR}/tests/cli/paper_gains.json|--scenario|type1" EXIT 0
+  STDOUT "paper +16.92% +9.94%.*mine +16.92% +9.94%")
+cli_test(observer_bad_spec CONFIG ${PAPER} ARGS "%CONFIG%|--observer|nofile" EXIT 1
+  STDERR "error: --observer: expected NAME=GAINS.json, got 'nofile'\n$")
