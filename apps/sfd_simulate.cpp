@@ -12,22 +12,50 @@
 
 #include "sfd/error.hpp"
 #include "sfd_app/config.hpp"
+#include "sfd_app/csv.hpp"
 #include "sfd_app/simulation.hpp"
 
 namespace {
 
-void print_run(const sfd::app::Config& c, const sfd::app::SimulationRun& run, const std::string& csv) {
+void print_run(const sfd::app::Config& c, const sfd::app::SimulationRun& run, const std::string& csv,
+               const std::string& svg, std::size_t consecutive) {
   const auto& r0 = run.observers.front().rates;
-  std::printf("scenario %s: threshold %g, seed %llu, samples %d..%d evaluated (%zu faulty, %zu fault-free)\n",
-              run.scenario.c_str(), run.threshold, static_cast<unsigned long long>(run.seed), c.transient,
-              c.samples - 1, r0.faulty, r0.fault_free);
-  std::printf("  %-16s %10s %10s %10s\n", "observer", "missed", "false", "rho(A~)");
-  for (const auto& o : run.observers)
-    std::printf("  %-16s %9.2f%% %9.2f%% %10.6f\n", o.name.c_str(), 100 * o.rates.missed_rate(),
+  std::printf("scenario %s: seed %llu, samples %d..%d evaluated (%zu faulty, %zu fault-free)\n", run.scenario.c_str(),
+              static_cast<unsigned long long>(run.seed), c.transient, c.samples - 1, r0.faulty, r0.fault_free);
+  std::printf("  %-16s %10s %9s %9s %9s", "observer", "threshold", "missed", "false", "rho(A~)");
+  const auto& events = run.observers.front().events;
+  for (const auto& e : events) {
+    const std::string head = c.fault_names[e.channel] + "@" + std::to_string(e.onset);
+    std::printf("  %14s", head.c_str());
+  }
+  std::printf("\n");
+  for (const auto& o : run.observers) {
+    std::printf("  %-16s %10.4g %8.2f%% %8.2f%% %9.6f", o.name.c_str(), o.threshold, 100 * o.rates.missed_rate(),
                 100 * o.rates.false_rate(), o.spectral_radius);
+    for (const auto& e : o.events) {
+      std::string d = e.detected ? std::to_string(e.delay()) : "-";
+      d += " / ";
+      d += e.confirmed ? std::to_string(e.confirmed_delay()) : "-";
+      std::printf("  %14s", d.c_str());
+    }
+    std::printf("\n");
+  }
   for (const auto& ref : c.scenario(run.scenario).references)
-    std::printf("  %-16s %9.2f%% %9.2f%%   (reference)\n", ref.label.c_str(), ref.missed, ref.false_alarms);
-  std::printf("  residuals: %s\n", csv.c_str());
+    std::printf("  %-16s %10s %8.2f%% %8.2f%%   (reference)\n", ref.label.c_str(), "", ref.missed, ref.false_alarms);
+  if (!events.empty())
+    std::printf("  delays: samples from onset to the first alarm / to the first of %zu alarms in a row (T = %g s)\n",
+                consecutive, c.sample_time);
+  if (c.fault_names.size() > 1) {
+    std::printf("  missed per fault:");
+    for (const auto& o : run.observers) {
+      std::printf(" %s", o.name.c_str());
+      for (std::size_t j = 0; j < c.fault_names.size(); ++j)
+        std::printf("%s%s %.1f%%", j ? ", " : " (", c.fault_names[j].c_str(), 100 * o.channel_missed[j]);
+      std::printf(");");
+    }
+    std::printf("\n");
+  }
+  std::printf("  residuals: %s, plot: %s\n", csv.c_str(), svg.c_str());
 }
 
 }  // namespace
@@ -41,12 +69,16 @@ int main(int argc, char** argv) {
   std::optional<std::uint64_t> seed;
   std::string out_dir = "sfd-out";
   bool with_disturbances = false;
+  std::size_t consecutive = 5;
   app.add_option("config", config_path, "system + scenario description (JSON)")->required();
   app.add_option("-s,--scenario", scenarios, "scenario(s) to run (default: all in the file)");
   app.add_option("--seed", seed, "noise seed (overrides noise_seed in the file)");
   app.add_option("-o,--out-dir", out_dir, "folder for the residual CSVs, one per scenario")->capture_default_str();
   app.add_option("--off", disabled, "switch off the disturbance(s) with this name");
   app.add_option("--observer", extra_observers, "add an observer from a gains file: NAME=GAINS.json");
+  app.add_option("--consecutive", consecutive, "alarms in a row that confirm a detection")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
   app.add_flag("--write-disturbances", with_disturbances, "append the disturbance signals to the CSV");
   try {
     app.parse(argc, argv);
@@ -70,10 +102,12 @@ int main(int argc, char** argv) {
     const std::uint64_t used_seed = seed.value_or(config.noise_seed);
     for (const auto& name : scenarios) {
       const auto& sc = config.scenario(name);
-      const auto run = sfd::app::simulate(config, sc, used_seed);
+      const auto run = sfd::app::simulate(config, sc, used_seed, consecutive);
       const auto csv = std::filesystem::path(out_dir) / (name + ".csv");
+      const auto svg = std::filesystem::path(out_dir) / (name + ".svg");
       sfd::app::write_run_csv(csv, config, run, with_disturbances);
-      print_run(config, run, csv.string());
+      sfd::app::write_file_atomically(svg, sfd::app::run_svg(config, run));
+      print_run(config, run, csv.string(), svg.string(), consecutive);
     }
   } catch (const sfd::Error& e) {
     std::fprintf(stderr, "sfd-simulate: error: %s\n", e.what());

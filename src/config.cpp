@@ -240,8 +240,26 @@ Scenario scenario(const json& j, const std::string& where, const std::vector<std
       s.references.push_back({it.key(), number(it.value(), rw, "missed"), number(it.value(), rw, "false")});
     }
   }
-  s.threshold = number(j, where, "threshold");
-  if (s.threshold < 0) raise(join(where, "threshold"), "must be >= 0, got ", s.threshold);
+  const json& t = require(j, where, "threshold");
+  const std::string tw = join(where, "threshold");
+  if (t.is_object()) {
+    const bool rate = optional(t, "false_rate") != nullptr, peak = optional(t, "max_factor") != nullptr;
+    if (rate == peak) raise(tw, "give a number, {\"false_rate\": x} or {\"max_factor\": x}");
+    s.rule.kind = rate ? ThresholdRule::Kind::FalseRate : ThresholdRule::Kind::PeakFactor;
+    s.rule.value = number(t, tw, rate ? "false_rate" : "max_factor");
+    if (rate && !(s.rule.value >= 0 && s.rule.value < 1)) raise(join(tw, "false_rate"), "must lie in [0, 1), got ", s.rule.value);
+    if (peak && !(s.rule.value > 0)) raise(join(tw, "max_factor"), "must be > 0, got ", s.rule.value);
+    if (const json* seeds = optional(t, "seeds")) {
+      if (!seeds->is_array() || seeds->empty()) raise(join(tw, "seeds"), "must be a non-empty array of noise seeds");
+      for (std::size_t i = 0; i < seeds->size(); ++i)
+        s.rule.seeds.push_back(std::uint64_t(integer((*seeds)[i], index(join(tw, "seeds"), i), 0,
+                                                     std::numeric_limits<long long>::max())));
+    }
+  } else {
+    s.threshold = number(t, tw);
+    if (s.threshold < 0) raise(tw, "must be >= 0, got ", s.threshold);
+    s.rule.value = s.threshold;
+  }
   s.faults.resize(fault_names.size());
   const json* f = optional(j, "faults");
   if (!f) return s;

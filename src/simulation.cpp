@@ -1,13 +1,16 @@
 #include "sfd_app/simulation.hpp"
 
 #include <cmath>
+#include <cstdio>
 
 #include "sfd/error_dynamics.hpp"
 #include "sfd/noise.hpp"
 #include "sfd/observer.hpp"
 #include "sfd/plant_simulator.hpp"
 #include "sfd/stability.hpp"
+#include "sfd/threshold.hpp"
 #include "sfd_app/csv.hpp"
+#include "sfd_app/svg.hpp"
 
 namespace sfd::app {
 namespace {
@@ -58,7 +61,53 @@ double fault_value(const std::vector<FaultSegment>& segments, int k) {
   return 0.0;
 }
 
-SimulationRun simulate(const Config& c, const Scenario& sc, std::uint64_t seed) {
+namespace {
+
+/// Plant and observers without evaluation: the residuals of one seed.
+SimulationRun run_only(const Config& c, const Scenario& sc, std::uint64_t seed);
+
+}  // namespace
+
+std::vector<double> observer_thresholds(const Config& c, const Scenario& sc, std::uint64_t seed) {
+  if (sc.rule.kind == ThresholdRule::Kind::Fixed) return std::vector<double>(c.observers.size(), sc.threshold);
+  std::vector<std::uint64_t> seeds = sc.rule.seeds;
+  if (seeds.empty()) seeds = {seed + 1, seed + 2, seed + 3};
+  Scenario fault_free = sc;
+  for (auto& f : fault_free.faults) f.clear();
+  std::vector<std::vector<double>> pooled(c.observers.size());
+  for (std::uint64_t s : seeds) {
+    const auto run = run_only(c, fault_free, s);
+    for (std::size_t i = 0; i < run.observers.size(); ++i)
+      pooled[i].insert(pooled[i].end(), run.observers[i].r_norm.begin() + c.transient, run.observers[i].r_norm.end());
+  }
+  std::vector<double> t;
+  for (const auto& p : pooled)
+    t.push_back(sc.rule.kind == ThresholdRule::Kind::FalseRate ? threshold_for_false_rate(p, sc.rule.value)
+                                                               : threshold_from_peak(p, sc.rule.value));
+  return t;
+}
+
+SimulationRun simulate(const Config& c, const Scenario& sc, std::uint64_t seed, std::size_t consecutive) {
+  SimulationRun run = run_only(c, sc, seed);
+  const auto thresholds = observer_thresholds(c, sc, seed);
+  std::vector<std::vector<bool>> active(std::size_t(run.f.cols()), std::vector<bool>(run.k.size()));
+  for (Eigen::Index j = 0; j < run.f.cols(); ++j)
+    for (Eigen::Index k = 0; k < run.f.rows(); ++k) active[std::size_t(j)][std::size_t(k)] = run.f(k, j) != 0.0;
+  for (std::size_t i = 0; i < run.observers.size(); ++i) {
+    auto& o = run.observers[i];
+    o.threshold = thresholds[i];
+    o.alarm.resize(o.r_norm.size());
+    for (std::size_t k = 0; k < o.r_norm.size(); ++k) o.alarm[k] = o.r_norm[k] > o.threshold;
+    o.rates = alarm_rates(o.r_norm, run.fault_active, o.threshold, std::size_t(c.transient));
+    for (const auto& a : active) o.channel_missed.push_back(channel_missed_rate(o.alarm, a, std::size_t(c.transient)));
+    o.events = fault_events(o.alarm, active, std::size_t(c.transient), consecutive);
+  }
+  return run;
+}
+
+namespace {
+
+SimulationRun run_only(const Config& c, const Scenario& sc, std::uint64_t seed) {
   const int N = c.samples;
   const auto& P = c.plant;
   SimulationRun run;
@@ -110,10 +159,47 @@ SimulationRun simulate(const Config& c, const Scenario& sc, std::uint64_t seed) 
                       o.spectral_radius, ")");
       o.r_norm.push_back(norm);
     }
-    o.rates = alarm_rates(o.r_norm, run.fault_active, sc.threshold, std::size_t(c.transient));
     run.observers.push_back(std::move(o));
   }
   return run;
+}
+
+}  // namespace
+
+std::string run_svg(const Config& c, const SimulationRun& run) {
+  Figure fig;
+  fig.title = "Residuals, scenario " + run.scenario + " (seed " + std::to_string(run.seed) + ")";
+  fig.xlabel = "t [s]";
+  std::vector<std::pair<double, double>> faults;
+  for (std::size_t k = 0; k < run.fault_active.size(); ++k) {
+    if (!run.fault_active[k]) continue;
+    const double t0 = run.t[k];
+    while (k + 1 < run.fault_active.size() && run.fault_active[k + 1]) ++k;
+    faults.push_back({t0, run.t[k]});
+  }
+  static const char* colours[] = {"#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2"};
+  const bool one_output = run.y.cols() == 1;
+  for (std::size_t i = 0; i < run.observers.size(); ++i) {
+    const auto& o = run.observers[i];
+    Panel p;
+    char title[160];
+    std::snprintf(title, sizeof title, "%s: missed %.1f %%, false %.1f %% (r_t = %.4g)", o.name.c_str(),
+                  100 * o.rates.missed_rate(), 100 * o.rates.false_rate(), o.threshold);
+    p.title = title;
+    p.ylabel = one_output ? "r(k)  [units of y]" : "|r(k)|  [units of y]";
+    Series s{one_output ? "r(k)" : "|r(k)|", run.t, {}, colours[i % 6], false};
+    for (Eigen::Index k = 0; k < o.r.rows(); ++k) s.y.push_back(one_output ? o.r(k, 0) : o.r_norm[std::size_t(k)]);
+    p.series.push_back(std::move(s));
+    p.hlines = one_output ? std::vector<double>{o.threshold, -o.threshold} : std::vector<double>{o.threshold};
+    p.hline_label = "threshold";
+    p.shaded = faults;
+    p.shaded_label = "fault active";
+    for (std::size_t k = std::size_t(c.transient); k < o.alarm.size(); ++k)
+      if (o.alarm[k]) p.ticks.push_back(run.t[k]);
+    p.ticks_label = "alarm";
+    fig.panels.push_back(std::move(p));
+  }
+  return render_svg(fig);
 }
 
 void write_run_csv(const std::filesystem::path& path, const Config& c, const SimulationRun& run,

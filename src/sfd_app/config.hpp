@@ -44,10 +44,20 @@ struct ReferenceRates {
   double missed = 0, false_alarms = 0;  ///< percent
 };
 
+/// How the alarm threshold is set: a fixed r_t, or per observer from
+/// fault-free runs (a target false-alarm rate, or a factor on the peak).
+struct ThresholdRule {
+  enum class Kind { Fixed, FalseRate, PeakFactor };
+  Kind kind = Kind::Fixed;
+  double value = 0;                  ///< r_t, the target rate, or the factor
+  std::vector<std::uint64_t> seeds;  ///< noise seeds of the fault-free calibration runs
+};
+
 struct Scenario {
   std::string name;
   std::vector<ReferenceRates> references;
-  double threshold = 0;                            ///< alarm when ‖r(k)‖ > threshold
+  ThresholdRule rule;
+  double threshold = 0;                            ///< fixed rule: alarm when ‖r(k)‖ > threshold
   std::vector<std::vector<FaultSegment>> faults;   ///< per fault channel, in Config::fault_names order
 };
 

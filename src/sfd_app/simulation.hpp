@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "sfd/alarms.hpp"
+#include "sfd/detection.hpp"
 #include "sfd_app/config.hpp"
 
 namespace sfd::app {
@@ -16,7 +17,11 @@ struct ObserverRun {
   std::string name;
   MatrixXd r;                    ///< samples x p residual
   std::vector<double> r_norm;    ///< ‖r(k)‖ (|r(k)| for one output)
+  double threshold = 0;          ///< r_t used for this observer
+  std::vector<bool> alarm;       ///< ‖r(k)‖ > r_t
   AlarmRates rates;
+  std::vector<double> channel_missed;  ///< missed rate per fault channel
+  std::vector<FaultEvent> events;      ///< detection delay per fault event
   double spectral_radius = 0;    ///< ρ(Ã) of this observer on the plant's base model
 };
 
@@ -41,7 +46,17 @@ double fault_value(const std::vector<FaultSegment>& segments, int k);
 /// Simulates `scenario` with noise seed `seed`. Each signal draws from its own
 /// stream, so switching one off leaves the others unchanged.
 /// Throws sfd::Error if an observer's residual stops being finite.
-SimulationRun simulate(const Config& config, const Scenario& scenario, std::uint64_t seed);
+/// `consecutive` alarms in a row confirm a detection (SPEC §5.1).
+SimulationRun simulate(const Config& config, const Scenario& scenario, std::uint64_t seed, std::size_t consecutive = 5);
+
+/// Per-observer thresholds of a scenario's rule: the fixed r_t, or from the
+/// pooled fault-free residuals (after the transient) of the rule's seeds
+/// (default: seed + 1 … seed + 3, never the evaluation seed itself).
+std::vector<double> observer_thresholds(const Config& config, const Scenario& scenario, std::uint64_t seed);
+
+/// SVG of a run: ‖r‖ (r for one output) per observer against ±r_t, fault
+/// intervals shaded, alarms marked.
+std::string run_svg(const Config& config, const SimulationRun& run);
 
 /// Writes k, t, inputs, outputs, faults, r_<observer> [, disturbances].
 void write_run_csv(const std::filesystem::path& path, const Config& config, const SimulationRun& run,

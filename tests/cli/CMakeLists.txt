@@ -22,7 +22,7 @@ function(cli_test name)
 endfunction()
 
 cli_test(paper CONFIG ${PAPER} ARGS "%CONFIG%|--out-dir|out" EXIT 0
-  STDOUT "scenario type1: threshold 0.025.*paper .*conventional .*scenario type2: threshold 0.02.*out/type2.csv")
+  STDOUT "scenario type1: seed 1.*paper +0.025 .*conventional .*f_act@400.*scenario type2: seed 1.*paper +0.02 .*out/type2.csv, plot: out/type2.svg")
 cli_test(missing_file ARGS "no-such-file.json" EXIT 1 STDERR "^sfd-simulate: error: no-such-file.json: cannot open file\n$")
 cli_test(malformed_json CONFIG ${PAPER} FROM "\"samples\": 2000," TO "\"samples\": 2000,," ARGS "%CONFIG%" EXIT 1
   STDERR "config.json: malformed JSON")
@@ -80,6 +80,6 @@ cli_test(bad_design_section TOOL sfd-design CONFIG ${PAPER} FROM "\"method\": \"
 # The designed gains feed sfd-simulate.
 cli_test(with_designed_observer CONFIG ${PAPER}
   ARGS "%CONFIG%|--observer|mine=${PROJECT_SOURCE_DIR}/tests/cli/paper_gains.json|--scenario|type1" EXIT 0
-  STDOUT "paper +16.92% +9.94%.*mine +16.92% +9.94%")
+  STDOUT "paper +0.025 +16.92% +9.94%.*mine +0.025 +16.92% +9.94%")
 cli_test(observer_bad_spec CONFIG ${PAPER} ARGS "%CONFIG%|--observer|nofile" EXIT 1
   STDERR "error: --observer: expected NAME=GAINS.json, got 'nofile'\n$")
