@@ -22,7 +22,7 @@ function(cli_test name)
 endfunction()
 
 cli_test(paper CONFIG ${PAPER} ARGS "%CONFIG%|--out-dir|out" EXIT 0
-  STDOUT "scenario type1: seed 1.*paper +0.025 .*conventional .*f_act@400.*scenario type2: seed 1.*paper +0.02 .*out/type2.csv, plot: out/type2.svg")
+  STDOUT "scenario type1: seed 1.*f_act@400.*paper +0.025 .*conventional .*scenario type2: seed 1.*paper +0.02 .*out/type2.csv, plot: out/type2.svg")
 cli_test(missing_file ARGS "no-such-file.json" EXIT 1 STDERR "^sfd-simulate: error: no-such-file.json: cannot open file\n$")
 cli_test(malformed_json CONFIG ${PAPER} FROM "\"samples\": 2000," TO "\"samples\": 2000,," ARGS "%CONFIG%" EXIT 1
   STDERR "config.json: malformed JSON")
