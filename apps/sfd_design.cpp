@@ -2,6 +2,7 @@
 // sandwich system with backlash (SPEC §4): identify the dominant disturbance
 // frequencies, assign them as zeros, optimise the rest, write the gains.
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -20,7 +21,9 @@
 #include "sfd/spectrum.hpp"
 #include "sfd_app/config.hpp"
 #include "sfd_app/csv.hpp"
+#include "sfd/frequency_response.hpp"
 #include "sfd_app/simulation.hpp"
+#include "sfd_app/svg.hpp"
 
 namespace {
 
@@ -37,9 +40,16 @@ nlohmann::json rows(const sfd::MatrixXd& M) {
   return j;
 }
 
+/// What identification saw, for the spectrum plot.
+struct Identification {
+  std::string observer;
+  sfd::Spectrum spectrum;
+  std::vector<sfd::SpectralPeak> peaks;
+};
+
 /// Dominant frequencies of the fault-free residual of one observer (SPEC §4.2).
 std::vector<double> identify(const sfd::app::Config& c, const std::string& observer, int peaks,
-                             const sfd::FrequencyBand& fault_band, std::string& used) {
+                             const sfd::FrequencyBand& fault_band, std::string& used, Identification& seen) {
   sfd::app::Config fault_free = c;
   fault_free.observers.clear();
   for (const auto& o : c.observers)
@@ -62,9 +72,74 @@ std::vector<double> identify(const sfd::app::Config& c, const std::string& obser
   if (int(found.size()) < peaks)
     throw sfd::Error("design.peaks", "the residual of '" + used + "' shows only " + std::to_string(found.size()) +
                                          " peaks outside the fault band, " + std::to_string(peaks) + " asked");
+  seen = {used, sfd::amplitude_spectrum(residual, c.sample_time), found};
   std::vector<double> w;
   for (const auto& p : found) w.push_back(p.omega);
   return w;
+}
+
+std::string spectrum_svg(const Identification& id, const sfd::FrequencyBand& fault_band) {
+  sfd::app::Figure f;
+  f.title = "Amplitude spectrum of the fault-free residual of '" + id.observer + "' (Hann window)";
+  f.xlabel = "angular frequency [rad/s]";
+  double top = 50;
+  for (const auto& p : id.peaks) top = std::max(top, 2.5 * p.omega);
+  sfd::app::Panel p;
+  p.title = "identified peaks are circled";
+  p.ylabel = "amplitude  [units of y]";
+  sfd::app::Series s{"residual spectrum", {}, {}, "#1f77b4", false};
+  for (std::size_t k = 0; k < id.spectrum.omega.size() && id.spectrum.omega[k] <= top; ++k) {
+    s.x.push_back(id.spectrum.omega[k]);
+    s.y.push_back(id.spectrum.amplitude[k]);
+  }
+  p.series.push_back(s);
+  p.shaded = {{fault_band.low, fault_band.high}};
+  p.shaded_label = "fault band (excluded)";
+  for (const auto& pk : id.peaks) {
+    char label[48];
+    std::snprintf(label, sizeof label, "%.4g rad/s", pk.omega);
+    p.markers.push_back({pk.omega, pk.amplitude, label});
+  }
+  f.panels.push_back(p);
+  return sfd::app::render_svg(f);
+}
+
+/// ‖Gd‖ and ‖Gf‖ over [0, π/T] with the bands and the attained indices marked.
+std::string response_svg(const sfd::NominalModel<double, sfd::DynamicDims>& model, const sfd::design::DesignResult& r,
+                         const sfd::design::DesignOptions& o, double T) {
+  const auto e = sfd::error_dynamics(model, r.gains);
+  sfd::FrequencyResponse gd(sfd::disturbance_channel(e), T), gf(sfd::fault_channel(e), T);
+  sfd::app::Series d{"||Gd||_F", {}, {}, "#1f77b4", false}, fa{"||Gf||_F", {}, {}, "#2ca02c", true};
+  double peak = 0;
+  for (int i = 0; i <= 2000; ++i) {
+    const double w = sfd::pi / T * i / 2000;
+    d.x.push_back(w);
+    fa.x.push_back(w);
+    d.y.push_back(gd.frobenius_norm(w));
+    fa.y.push_back(gf.frobenius_norm(w));
+    peak = std::max({peak, d.y.back(), fa.y.back()});
+  }
+  for (auto* s : {&d, &fa})  // the assigned zeros would stretch a log axis over many decades
+    for (double& v : s->y) v = std::max(v, 1e-6 * peak);
+  sfd::app::Figure f;
+  f.title = "Frequency response of the designed observer";
+  f.xlabel = "angular frequency [rad/s]";
+  sfd::app::Panel p;
+  char title[200];
+  std::snprintf(title, sizeof title, "J = %.6g, J* = %.6g, J/J* = %.7f; rho = %.4f", r.index.J, r.limit.value, r.ratio,
+                r.spectral_radius);
+  p.title = title;
+  p.ylabel = "Frobenius norm (log scale)";
+  p.log_y = true;
+  p.series = {d, fa};
+  p.shaded = {{o.fault_band.low, o.fault_band.high}};
+  p.shaded_label = "fault band";
+  char a[64], b[64];
+  std::snprintf(a, sizeof a, "H-inf,F %.4g", r.index.hinf.value);
+  std::snprintf(b, sizeof b, "H-,F %.4g", r.index.hminus.value);
+  p.markers = {{r.index.hinf.omega, r.index.hinf.value, a}, {r.index.hminus.omega, r.index.hminus.value, b}};
+  f.panels.push_back(p);
+  return sfd::app::render_svg(f);
 }
 
 }  // namespace
@@ -119,9 +194,11 @@ int main(int argc, char** argv) {
     o.fault_band.validate(T, "fault_band");
     std::string source = "given";
     o.frequencies = !frequencies.empty() ? frequencies : d.frequencies;
+    std::optional<Identification> seen;
     if (o.frequencies.empty()) {
       std::string used;
-      o.frequencies = identify(config, d.identify_with, peaks.value_or(d.peaks), o.fault_band, used);
+      seen.emplace();
+      o.frequencies = identify(config, d.identify_with, peaks.value_or(d.peaks), o.fault_band, used, *seen);
       source = "identified from the fault-free residual of '" + used + "'";
     }
     std::signal(SIGINT, on_interrupt);
@@ -135,6 +212,7 @@ int main(int argc, char** argv) {
                    p.evaluations, p.best_ratio, p.seconds);
       progress_shown = true;
     };
+    if (o.disturbance_band.low == 0 && o.disturbance_band.high == 0) o.disturbance_band = sfd::FrequencyBand::full(T);
     const auto r = sfd::design::design_observer(sfd::nominal_model(config.plant), T, o);
     if (progress_shown) std::fprintf(stderr, "\n");
 
@@ -182,6 +260,16 @@ int main(int argc, char** argv) {
                    {"starts", o.starts}};
     sfd::app::write_file_atomically(output, j.dump(2) + "\n");
     std::printf("gains: %s\n", output.c_str());
+    std::string stem = output;
+    if (stem.size() > 5 && stem.compare(stem.size() - 5, 5, ".json") == 0) stem.resize(stem.size() - 5);
+    const auto model = sfd::nominal_model(config.plant);
+    sfd::app::write_file_atomically(stem + ".response.svg", response_svg(model, r, o, T));
+    std::printf("plots: %s.response.svg", stem.c_str());
+    if (seen) {
+      sfd::app::write_file_atomically(stem + ".spectrum.svg", spectrum_svg(*seen, o.fault_band));
+      std::printf(", %s.spectrum.svg", stem.c_str());
+    }
+    std::printf("\n");
     return r.status == sfd::design::DesignStatus::ForcedStop ? 130 : 0;
   } catch (const sfd::Error& e) {
     if (progress_shown) std::fprintf(stderr, "\n");
