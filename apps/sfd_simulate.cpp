@@ -13,6 +13,7 @@
 #include "sfd/error.hpp"
 #include "sfd_app/config.hpp"
 #include "sfd_app/csv.hpp"
+#include "sfd_app/recorded.hpp"
 #include "sfd_app/simulation.hpp"
 
 namespace {
@@ -70,6 +71,9 @@ int main(int argc, char** argv) {
   std::string out_dir = "sfd-out";
   bool with_disturbances = false;
   std::size_t consecutive = 5;
+  std::string recorded, recorded_out = "residuals.csv", time_column;
+  std::vector<std::string> u_columns{"u"}, y_columns{"y"}, fault_columns;
+  std::optional<double> threshold;
   app.add_option("config", config_path, "system + scenario description (JSON)")->required();
   app.add_option("-s,--scenario", scenarios, "scenario(s) to run (default: all in the file)");
   app.add_option("--seed", seed, "noise seed (overrides noise_seed in the file)");
@@ -79,6 +83,13 @@ int main(int argc, char** argv) {
   app.add_option("--consecutive", consecutive, "alarms in a row that confirm a detection")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
+  app.add_option("--recorded", recorded, "run the observers on measured data (CSV) instead of simulating");
+  app.add_option("--recorded-out", recorded_out, "residual CSV written in --recorded mode")->capture_default_str();
+  app.add_option("--u-columns", u_columns, "input column(s) of the recorded CSV")->capture_default_str();
+  app.add_option("--y-columns", y_columns, "output column(s) of the recorded CSV")->capture_default_str();
+  app.add_option("--fault-columns", fault_columns, "ground-truth fault column(s): non-zero = faulty");
+  app.add_option("--time-column", time_column, "time column, checked to advance by sample_time");
+  app.add_option("--threshold", threshold, "alarm threshold in --recorded mode (default: the first scenario's)");
   app.add_flag("--write-disturbances", with_disturbances, "append the disturbance signals to the CSV");
   try {
     app.parse(argc, argv);
@@ -96,6 +107,19 @@ int main(int argc, char** argv) {
       const auto eq = spec.find('=');
       if (eq == std::string::npos) throw sfd::Error("--observer", "expected NAME=GAINS.json, got '" + spec + "'");
       sfd::app::add_observer_from_file(config, spec.substr(0, eq), spec.substr(eq + 1));
+    }
+    if (!recorded.empty()) {
+      sfd::app::RecordedOptions ro{u_columns, y_columns, fault_columns, time_column,
+                                   threshold.value_or(config.scenarios.front().threshold), std::size_t(config.transient)};
+      const auto sum = sfd::app::run_recorded(config, recorded, recorded_out, ro);
+      std::printf("recorded %s: %zu samples, residuals: %s\n", recorded.c_str(), sum.rows, recorded_out.c_str());
+      if (!fault_columns.empty()) {
+        std::printf("  %-16s %10s %9s %9s\n", "observer", "threshold", "missed", "false");
+        for (std::size_t i = 0; i < sum.observers.size(); ++i)
+          std::printf("  %-16s %10.4g %8.2f%% %8.2f%%\n", sum.observers[i].c_str(), ro.threshold,
+                      100 * sum.rates[i].missed_rate(), 100 * sum.rates[i].false_rate());
+      }
+      return 0;
     }
     if (scenarios.empty())
       for (const auto& s : config.scenarios) scenarios.push_back(s.name);

@@ -83,3 +83,7 @@ cli_test(with_designed_observer CONFIG ${PAPER}
   STDOUT "paper +0.025 +16.92% +9.94%.*mine +0.025 +16.92% +9.94%")
 cli_test(observer_bad_spec CONFIG ${PAPER} ARGS "%CONFIG%|--observer|nofile" EXIT 1
   STDERR "error: --observer: expected NAME=GAINS.json, got 'nofile'\n$")
+cli_test(recorded_missing_column CONFIG ${PAPER} ARGS "%CONFIG%|--recorded|${PROJECT_SOURCE_DIR}/examples/paper.json|--y-columns|speed"
+  EXIT 1 STDERR "paper.json: no column named 'u'\n$")
+cli_test(recorded_missing_file CONFIG ${PAPER} ARGS "%CONFIG%|--recorded|absent.csv" EXIT 1
+  STDERR "error: absent.csv: cannot open file\n$")
