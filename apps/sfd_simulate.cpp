@@ -1,6 +1,7 @@
 // sfd-simulate: simulate a sandwich plant with backlash under fault scenarios,
 // run the configured observers, write residual CSVs and print alarm rates.
 
+#include <chrono>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -13,6 +14,7 @@
 #include "sfd/error.hpp"
 #include "sfd_app/config.hpp"
 #include "sfd_app/csv.hpp"
+#include "sfd_app/monte_carlo.hpp"
 #include "sfd_app/recorded.hpp"
 #include "sfd_app/simulation.hpp"
 
@@ -59,6 +61,41 @@ void print_run(const sfd::app::Config& c, const sfd::app::SimulationRun& run, co
   std::printf("  residuals: %s, plot: %s\n", csv.c_str(), svg.c_str());
 }
 
+void run_monte_carlo(const sfd::app::Config& c, const sfd::app::Scenario& sc, std::uint64_t first, std::size_t runs,
+                     unsigned threads, bool random_phases, std::size_t consecutive) {
+  sfd::app::MonteCarloOptions o;
+  for (std::size_t i = 0; i < runs; ++i) o.seeds.push_back(first + i);
+  o.threads = threads;
+  o.random_phases = random_phases;
+  o.consecutive = consecutive;
+  const auto t0 = std::chrono::steady_clock::now();
+  bool shown = false;
+  o.progress = [&](std::size_t done, std::size_t total) {
+    if (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(1)) return;
+    std::fprintf(stderr, "\rsfd-simulate: %s: %zu/%zu runs ", sc.name.c_str(), done, total);
+    shown = true;
+  };
+  const auto st = sfd::app::monte_carlo(c, sc, o);
+  if (shown) std::fprintf(stderr, "\n");
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("scenario %s: %zu runs, seeds %llu..%llu%s, %.2f s\n", sc.name.c_str(), runs,
+              static_cast<unsigned long long>(first), static_cast<unsigned long long>(first + runs - 1),
+              random_phases ? ", random disturbance phases" : "", secs);
+  std::printf("  %-16s %-34s %-34s\n", "observer", "missed %: mean [min, max] p95", "false %: mean [min, max] p95");
+  auto fmt = [](const sfd::app::Stats& s) {
+    char b[64];
+    std::snprintf(b, sizeof b, "%.2f [%.2f, %.2f] %.2f", s.mean, s.min, s.max, s.p95);
+    return std::string(b);
+  };
+  for (const auto& s : st) {
+    std::printf("  %-16s %-34s %-34s\n", s.name.c_str(), fmt(s.missed).c_str(), fmt(s.false_alarms).c_str());
+    for (std::size_t e = 0; e < s.events.size(); ++e)
+      std::printf("    %-14s delay %s, %zu in a row %s (samples; no alarm in %zu, not confirmed in %zu of %zu runs)\n",
+                  s.events[e].c_str(), fmt(s.delay[e]).c_str(), consecutive, fmt(s.confirmed[e]).c_str(),
+                  s.undetected[e], s.unconfirmed[e], runs);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -74,6 +111,10 @@ int main(int argc, char** argv) {
   std::string recorded, recorded_out = "residuals.csv", time_column;
   std::vector<std::string> u_columns{"u"}, y_columns{"y"}, fault_columns;
   std::optional<double> threshold;
+  std::size_t monte_carlo_runs = 0;
+  unsigned threads = 0;
+  bool random_phases = false;
+  std::optional<int> rms_window;
   app.add_option("config", config_path, "system + scenario description (JSON)")->required();
   app.add_option("-s,--scenario", scenarios, "scenario(s) to run (default: all in the file)");
   app.add_option("--seed", seed, "noise seed (overrides noise_seed in the file)");
@@ -90,6 +131,11 @@ int main(int argc, char** argv) {
   app.add_option("--fault-columns", fault_columns, "ground-truth fault column(s): non-zero = faulty");
   app.add_option("--time-column", time_column, "time column, checked to advance by sample_time");
   app.add_option("--threshold", threshold, "alarm threshold in --recorded mode (default: the first scenario's)");
+  app.add_option("--monte-carlo", monte_carlo_runs, "run N noise seeds (seed, seed + 1, …) and print statistics");
+  app.add_option("--threads", threads, "threads for --monte-carlo (default: all cores)");
+  app.add_flag("--random-phases", random_phases, "with --monte-carlo: draw each sine disturbance's phase per run");
+  app.add_option("--rms-window", rms_window, "evaluate the moving RMS of the residual over W samples")
+      ->check(CLI::Range(1, 100000000));
   app.add_flag("--write-disturbances", with_disturbances, "append the disturbance signals to the CSV");
   try {
     app.parse(argc, argv);
@@ -103,6 +149,7 @@ int main(int argc, char** argv) {
   try {
     sfd::app::Config config = sfd::app::load_config(config_path);
     for (const auto& name : disabled) config.disable_disturbance(name);
+    if (rms_window) config.rms_window = *rms_window;
     for (const auto& spec : extra_observers) {
       const auto eq = spec.find('=');
       if (eq == std::string::npos) throw sfd::Error("--observer", "expected NAME=GAINS.json, got '" + spec + "'");
@@ -124,6 +171,11 @@ int main(int argc, char** argv) {
     if (scenarios.empty())
       for (const auto& s : config.scenarios) scenarios.push_back(s.name);
     const std::uint64_t used_seed = seed.value_or(config.noise_seed);
+    if (monte_carlo_runs > 0) {
+      for (const auto& name : scenarios) run_monte_carlo(config, config.scenario(name), used_seed, monte_carlo_runs,
+                                                         threads, random_phases, consecutive);
+      return 0;
+    }
     for (const auto& name : scenarios) {
       const auto& sc = config.scenario(name);
       const auto run = sfd::app::simulate(config, sc, used_seed, consecutive);

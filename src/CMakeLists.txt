@@ -1,7 +1,9 @@
 # Support code shared by the apps (and their tests): configuration, CSV, runs.
 find_package(nlohmann_json 3 REQUIRED)
 
-add_library(sfd_app STATIC config.cpp csv.cpp recorded.cpp simulation.cpp svg.cpp)
+add_library(sfd_app STATIC config.cpp csv.cpp monte_carlo.cpp recorded.cpp simulation.cpp svg.cpp)
+find_package(Threads REQUIRED)
+target_link_libraries(sfd_app PRIVATE Threads::Threads)
 add_library(sfd::app ALIAS sfd_app)
 target_include_directories(sfd_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sfd_app PUBLIC sfd::sfd PRIVATE nlohmann_json::nlohmann_json sfd_warnings)

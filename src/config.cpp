@@ -373,6 +373,7 @@ Config load_config(const std::filesystem::path& path) {
   c.samples = int(integer(require(root, "", "samples"), "samples", 1, 100000000));
   c.transient = int(integer_or(root, "transient", 0, 0, c.samples - 1));
   c.noise_seed = std::uint64_t(integer_or(root, "noise_seed", 0, 0, std::numeric_limits<long long>::max()));
+  c.rms_window = int(integer_or(root, "rms_window", 1, 1, c.samples));
 
   c.plant = plant(require(root, "", "plant"), "plant");
   const json& pj = root["plant"];

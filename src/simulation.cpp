@@ -51,6 +51,23 @@ std::vector<double> signal_samples(const Signal& s, int samples, double T, std::
   return out;
 }
 
+std::vector<double> moving_rms(const std::vector<double>& x, int window) {
+  if (window < 1) detail::raise("rms_window", "must be >= 1, got ", window);
+  std::vector<double> out(x.size());
+  double sum = 0;  // running sum of squares; re-summed now and then against drift
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    sum += x[k] * x[k];
+    if (k >= std::size_t(window)) sum -= x[k - std::size_t(window)] * x[k - std::size_t(window)];
+    if (k % 4096 == 4095) {
+      sum = 0;
+      for (std::size_t i = k + 1 - std::min<std::size_t>(k + 1, std::size_t(window)); i <= k; ++i) sum += x[i] * x[i];
+    }
+    const std::size_t n = std::min<std::size_t>(k + 1, std::size_t(window));
+    out[k] = std::sqrt(std::max(0.0, sum) / double(n));
+  }
+  return out;
+}
+
 double fault_value(const std::vector<FaultSegment>& segments, int k) {
   for (const auto& s : segments) {
     if (k < s.from || k > s.to) continue;
@@ -159,6 +176,7 @@ SimulationRun run_only(const Config& c, const Scenario& sc, std::uint64_t seed) 
                       o.spectral_radius, ")");
       o.r_norm.push_back(norm);
     }
+    if (c.rms_window > 1) o.r_norm = moving_rms(o.r_norm, c.rms_window);
     run.observers.push_back(std::move(o));
   }
   return run;
@@ -178,7 +196,7 @@ std::string run_svg(const Config& c, const SimulationRun& run) {
     faults.push_back({t0, run.t[k]});
   }
   static const char* colours[] = {"#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2"};
-  const bool one_output = run.y.cols() == 1;
+  const bool one_output = run.y.cols() == 1 && c.rms_window == 1;  // otherwise plot what is evaluated
   for (std::size_t i = 0; i < run.observers.size(); ++i) {
     const auto& o = run.observers[i];
     Panel p;
@@ -186,7 +204,7 @@ std::string run_svg(const Config& c, const SimulationRun& run) {
     std::snprintf(title, sizeof title, "%s: missed %.1f %%, false %.1f %% (r_t = %.4g)", o.name.c_str(),
                   100 * o.rates.missed_rate(), 100 * o.rates.false_rate(), o.threshold);
     p.title = title;
-    p.ylabel = one_output ? "r(k)  [units of y]" : "|r(k)|  [units of y]";
+    p.ylabel = one_output ? "r(k)  [units of y]" : c.rms_window > 1 ? "RMS of |r|  [units of y]" : "|r(k)|  [units of y]";
     Series s{one_output ? "r(k)" : "|r(k)|", run.t, {}, colours[i % 6], false};
     for (Eigen::Index k = 0; k < o.r.rows(); ++k) s.y.push_back(one_output ? o.r(k, 0) : o.r_norm[std::size_t(k)]);
     p.series.push_back(std::move(s));

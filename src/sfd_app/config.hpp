@@ -86,6 +86,7 @@ struct Config {
   int samples = 0;
   int transient = 0;
   std::uint64_t noise_seed = 0;
+  int rms_window = 1;  ///< residual evaluation: RMS of ‖r‖ over this many samples (1: ‖r(k)‖ itself)
   Plant plant;
   std::vector<NamedSignal> inputs;         ///< nu entries
   std::vector<NamedSignal> disturbances;   ///< q entries, columns of E and Dd

@@ -16,7 +16,7 @@ namespace sfd::app {
 struct ObserverRun {
   std::string name;
   MatrixXd r;                    ///< samples x p residual
-  std::vector<double> r_norm;    ///< ‖r(k)‖ (|r(k)| for one output)
+  std::vector<double> r_norm;    ///< the evaluated residual: ‖r(k)‖, or its moving RMS (Config::rms_window)
   double threshold = 0;          ///< r_t used for this observer
   std::vector<bool> alarm;       ///< ‖r(k)‖ > r_t
   AlarmRates rates;
@@ -38,6 +38,10 @@ struct SimulationRun {
 
 /// Samples k = 0 … N−1 of a signal; Uniform draws come from `seed` (portable).
 std::vector<double> signal_samples(const Signal& s, int samples, double sample_time, std::uint64_t seed);
+
+/// Moving RMS over the last `window` samples (fewer at the start): a common
+/// residual evaluation that trades delay for fewer false alarms.
+std::vector<double> moving_rms(const std::vector<double>& x, int window);
 
 /// f(k) of one fault channel from its segments (0 outside every segment; the
 /// first segment that contains k wins).

@@ -87,3 +87,6 @@ cli_test(recorded_missing_column CONFIG ${PAPER} ARGS "%CONFIG%|--recorded|${PRO
   EXIT 1 STDERR "paper.json: no column named 'u'\n$")
 cli_test(recorded_missing_file CONFIG ${PAPER} ARGS "%CONFIG%|--recorded|absent.csv" EXIT 1
   STDERR "error: absent.csv: cannot open file\n$")
+cli_test(monte_carlo CONFIG ${PAPER} ARGS "%CONFIG%|--monte-carlo|4|--threads|2|--scenario|type1" EXIT 0
+  STDOUT "scenario type1: 4 runs, seeds 1..4.*paper .*f_act@400 +delay")
+cli_test(rms_window CONFIG ${PAPER} ARGS "%CONFIG%|--rms-window|10|--scenario|type1" EXIT 0 STDOUT "paper +0.025 ")
