@@ -224,13 +224,16 @@ DesignResult design_observer(const NominalModel<double, Dims>& model, double sam
     prob.max_seconds = options.max_seconds;
     prob.xtol_rel = options.xtol_rel;
     prob.stop = options.stop;
-    const int done_before = progress.evaluations;
-    prob.on_evaluation = [&](int evals, double best) {
-      progress.evaluations = done_before + evals;
-      progress.best_ratio = std::min(progress.best_ratio, std::min(best, best_J) / Jstar);
-      progress.seconds = seconds();
-      if (options.progress) options.progress(progress);
+    // Progress of one optimiser run that began after `done_before` evaluations.
+    auto report_from = [&](int done_before) {
+      return [&, done_before](int evals, double best) {
+        progress.evaluations = done_before + evals;
+        progress.best_ratio = std::min(progress.best_ratio, std::min(best, best_J) / Jstar);
+        progress.seconds = seconds();
+        if (options.progress) options.progress(progress);
+      };
     };
+    prob.on_evaluation = report_from(progress.evaluations);
     DynamicGains candidate;
     if (res.method == DesignMethod::PoleSpace) {
       prob.x0 = start_poles;
@@ -254,13 +257,7 @@ DesignResult design_observer(const NominalModel<double, Dims>& model, double sam
         prob.x0 = out.x;
         for (double& s : prob.initial_step) s *= 0.2;
         const int first = out.evaluations;
-        const int done_first = progress.evaluations;
-        prob.on_evaluation = [&, done_first](int evals, double best) {
-          progress.evaluations = done_first + evals;
-          progress.best_ratio = std::min(progress.best_ratio, std::min(best, best_J) / Jstar);
-          progress.seconds = seconds();
-          if (options.progress) options.progress(progress);
-        };
+        prob.on_evaluation = report_from(progress.evaluations);
         prob.max_evaluations = std::max(1, options.max_evaluations - first);
         Outcome polish = minimise_cobyla(prob);
         polish.evaluations += first;
