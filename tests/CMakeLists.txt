@@ -40,3 +40,15 @@ add_test(NAME readme.ci_command
 # The core headers never need NLopt: only sfd/design/ may include it.
 add_test(NAME core.no_nlopt COMMAND ${CMAKE_COMMAND} -DINCLUDE=${PROJECT_SOURCE_DIR}/include/sfd
   -P ${CMAKE_CURRENT_SOURCE_DIR}/core_no_nlopt.cmake)
+
+# Every header stands alone: one translation unit per header, including only it.
+file(GLOB_RECURSE SFD_HEADERS RELATIVE ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/include/sfd/*.hpp)
+set(SFD_HEADER_UNITS "")
+foreach(h ${SFD_HEADERS})
+  string(MAKE_C_IDENTIFIER ${h} unit)
+  set(file ${CMAKE_CURRENT_BINARY_DIR}/standalone/${unit}.cpp)
+  file(CONFIGURE OUTPUT ${file} CONTENT "#include <${h}>\n#include <${h}>  // and include guards work\n")
+  list(APPEND SFD_HEADER_UNITS ${file})
+endforeach()
+add_library(sfd_standalone_headers OBJECT ${SFD_HEADER_UNITS})
+target_link_libraries(sfd_standalone_headers PRIVATE sfd::design sfd_warnings)
