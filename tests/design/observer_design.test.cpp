@@ -125,7 +125,23 @@ TEST_CASE("design: a stop flag ends the design cleanly with the best so far", "[
   };
   const auto r = sfd::design::design_observer(model, 0.01, o);
   CHECK(r.status == DesignStatus::ForcedStop);
+  CHECK(r.message == "stopped during start 1 of 2; the best design found so far is kept");
   CHECK(r.evaluations <= 60);
   CHECK(calls >= 50);
   CHECK(r.spectral_radius <= 0.999);  // what it kept is feasible
+}
+
+TEST_CASE("design: a stop after the first start reports the stop and keeps that start's design", "[design]") {
+  const auto model = sfd::nominal_model(sfd::paper::plant());
+  auto o = paper_options(DesignMethod::PoleSpace);
+  o.starts = 5;
+  std::atomic<bool> stop{false};
+  o.stop = &stop;
+  o.progress = [&](const sfd::design::DesignProgress& p) {
+    if (p.start == 2) stop = true;
+  };
+  const auto r = sfd::design::design_observer(model, 0.01, o);
+  CHECK(r.status == DesignStatus::ForcedStop);
+  CHECK(r.best_start == 1);
+  CHECK(r.ratio <= 1.001);
 }

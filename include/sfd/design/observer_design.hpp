@@ -216,6 +216,7 @@ DesignResult design_observer(const NominalModel<double, Dims>& model, double sam
   if (one_output) psi = std::make_unique<PoleSpaceIndex>(model, K1, options.disturbance_band, options.fault_band, T);
 
   for (int s = 0; s < options.starts; ++s) {
+    if (options.stop && options.stop->load()) break;  // keep what the finished starts found
     progress.start = s + 1;
     const auto start_poles = detail::start_parameters(Poles(model.Al).values, Poles(K1).values, options.rho_max, s,
                                                       options.seed);
@@ -340,6 +341,7 @@ DesignResult design_observer(const NominalModel<double, Dims>& model, double sam
   }
   res.evaluations = progress.evaluations;
   res.seconds = seconds();
+  const bool stopped = options.stop && options.stop->load();
   if (!have) {
     res.status = last_status == DesignStatus::Failed || last_status == DesignStatus::ForcedStop ? last_status
                                                                                                   : DesignStatus::Infeasible;
@@ -353,6 +355,11 @@ DesignResult design_observer(const NominalModel<double, Dims>& model, double sam
   res.spectral_radius = res.poles.cwiseAbs().maxCoeff();
   res.index = performance_index(e, options.disturbance_band, options.fault_band, T);
   res.ratio = res.index.J / Jstar;
+  if (stopped) {
+    res.status = DesignStatus::ForcedStop;
+    res.message = "stopped during start " + std::to_string(progress.start) + " of " + std::to_string(options.starts) +
+                  "; the best design found so far is kept";
+  }
   return res;
 }
 
