@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -235,6 +236,14 @@ DesignResult design_observer(const NominalModel<double, Dims>& model, double sam
       };
     };
     prob.on_evaluation = report_from(progress.evaluations);
+    // Gains for the poles that parameters x describe; on failure records why.
+    auto place = [&](const std::vector<double>& x, const char* what) -> std::optional<DynamicGains> {
+      const auto r = detail::realise(model, K1, K3_start, detail::poles_from_parameters(x, count, options.rho_max));
+      if (r.placement.status == PlacementStatus::Placed) return r.gains;
+      last_status = DesignStatus::Failed;
+      last_message = what + r.placement.message;
+      return std::nullopt;
+    };
     DynamicGains candidate;
     if (res.method == DesignMethod::PoleSpace) {
       prob.x0 = start_poles;
@@ -267,24 +276,16 @@ DesignResult design_observer(const NominalModel<double, Dims>& model, double sam
       }
       last_status = out.status;
       last_message = out.message;
-      const auto realised = detail::realise(model, K1, K3_start, detail::poles_from_parameters(out.x, count, options.rho_max));
-      if (realised.placement.status != PlacementStatus::Placed) {
-        last_status = DesignStatus::Failed;
-        last_message = "pole placement: " + realised.placement.message;
-        continue;
-      }
-      candidate = realised.gains;
+      const auto realised = place(out.x, "pole placement: ");
+      if (!realised) continue;
+      candidate = *realised;
     } else {
       // Gain space: start from placed poles, search the entries of K2, K3, K4.
       DynamicGains g0;
       if (one_output) {
-        const auto r0 = detail::realise(model, K1, K3_start, detail::poles_from_parameters(start_poles, count, options.rho_max));
-        if (r0.placement.status != PlacementStatus::Placed) {
-          last_status = DesignStatus::Failed;
-          last_message = "no stabilising start: pole placement " + r0.placement.message;
-          continue;
-        }
-        g0 = r0.gains;
+        const auto r0 = place(start_poles, "no stabilising start: pole placement ");
+        if (!r0) continue;
+        g0 = *r0;
       } else {
         g0.K1 = K1;
         g0.K2 = MatrixXd::Zero(m, p);
