@@ -1,31 +1,34 @@
 #include "sfd_app/csv.hpp"
 
-#include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
 #include "sfd/error.hpp"
 
 namespace sfd::app {
-namespace {
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cell;
-  std::istringstream is(line);
-  while (std::getline(is, cell, ',')) {
-    const auto b = cell.find_first_not_of(" \t\r");
-    const auto e = cell.find_last_not_of(" \t\r");
-    cells.push_back(b == std::string::npos ? std::string() : cell.substr(b, e - b + 1));
+void split_csv_line(const std::string& line, std::vector<std::string>& cells) {
+  cells.clear();
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = line.find(',', start);
+    const std::size_t stop = comma == std::string::npos ? line.size() : comma;
+    const auto b = line.find_first_not_of(" \t\r", start);
+    const auto e = line.find_last_not_of(" \t\r", stop == 0 ? 0 : stop - 1);
+    cells.push_back(b == std::string::npos || b >= stop || e < b ? std::string() : line.substr(b, e - b + 1));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
   }
-  if (!line.empty() && line.back() == ',') cells.emplace_back();
-  return cells;
 }
 
-}  // namespace
+bool parse_csv_number(const std::string& s, double& v) {
+  if (s.empty()) return false;
+  const char* first = s.data() + (s[0] == '+');  // from_chars rejects a leading '+'
+  const auto [end, ec] = std::from_chars(first, s.data() + s.size(), v);
+  return ec == std::errc() && end == s.data() + s.size() && std::isfinite(v);
+}
 
 std::size_t CsvTable::column_index(const std::string& name, const std::string& field) const {
   for (std::size_t j = 0; j < header.size(); ++j)
@@ -39,24 +42,22 @@ CsvTable read_csv(const std::filesystem::path& path) {
   CsvTable t;
   std::string line;
   if (!std::getline(in, line)) detail::raise(path.string(), "file is empty (expected a header row)");
-  t.header = split(line);
+  split_csv_line(line, t.header);
   t.columns.resize(t.header.size());
   std::size_t row = 1;
+  std::vector<std::string> cells;
   while (std::getline(in, line)) {
     ++row;
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const auto cells = split(line);
+    split_csv_line(line, cells);
     if (cells.size() != t.header.size())
       detail::raise(path.string() + ":" + std::to_string(row), "has ", cells.size(), " cells, the header has ",
                     t.header.size());
     for (std::size_t j = 0; j < cells.size(); ++j) {
-      const std::string& c = cells[j];
-      char* end = nullptr;
-      errno = 0;
-      const double v = std::strtod(c.c_str(), &end);
-      if (c.empty() || end != c.c_str() + c.size() || errno == ERANGE || !std::isfinite(v))
+      double v = 0;
+      if (!parse_csv_number(cells[j], v))
         detail::raise(path.string() + ":" + std::to_string(row), "column '", t.header[j],
-                      "': not a finite number: '", c, "'");
+                      "': not a finite number: '", cells[j], "'");
       t.columns[j].push_back(v);
     }
   }

@@ -3,27 +3,14 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <fstream>
 #include <memory>
 
 #include "sfd/observer.hpp"
+#include "sfd_app/csv.hpp"
 
 namespace sfd::app {
 namespace {
-
-void split(const std::string& line, std::vector<std::string>& cells) {
-  cells.clear();
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = line.find(',', start);
-    std::string c = line.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    const auto b = c.find_first_not_of(" \t\r"), e = c.find_last_not_of(" \t\r");
-    cells.push_back(b == std::string::npos ? std::string() : c.substr(b, e - b + 1));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-}
 
 std::vector<std::size_t> columns(const std::vector<std::string>& header, const std::vector<std::string>& names,
                                  const std::string& file) {
@@ -51,7 +38,7 @@ RecordedSummary run_recorded(const Config& c, const std::filesystem::path& input
   std::string line;
   if (!std::getline(in, line)) detail::raise(file, "file is empty (expected a header row)");
   std::vector<std::string> header, cells;
-  split(line, header);
+  split_csv_line(line, header);
   const auto ui = columns(header, o.u_columns, file), yi = columns(header, o.y_columns, file),
              fi = columns(header, o.fault_columns, file);
   const bool timed = !o.time_column.empty();
@@ -89,16 +76,13 @@ RecordedSummary run_recorded(const Config& c, const std::filesystem::path& input
     while (std::getline(in, line)) {
       ++row;
       if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-      split(line, cells);
+      split_csv_line(line, cells);
       if (cells.size() != header.size())
         detail::raise(file + ":" + std::to_string(row), "has ", cells.size(), " cells, the header has ", header.size());
       auto value = [&](std::size_t j) {
-        const std::string& s = cells[j];
         double v = 0;
-        const char* first = s.data() + (!s.empty() && s[0] == '+');  // from_chars rejects a leading '+'
-        const auto [end, ec] = std::from_chars(first, s.data() + s.size(), v);
-        if (s.empty() || ec != std::errc() || end != s.data() + s.size() || !std::isfinite(v))
-          detail::raise(file + ":" + std::to_string(row), "column '", header[j], "': not a finite number: '", s, "'");
+        if (!parse_csv_number(cells[j], v))
+          detail::raise(file + ":" + std::to_string(row), "column '", header[j], "': not a finite number: '", cells[j], "'");
         return v;
       };
       for (std::size_t i = 0; i < ui.size(); ++i) u(Eigen::Index(i)) = value(ui[i]);

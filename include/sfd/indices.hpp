@@ -37,16 +37,23 @@ struct Poles {
   /// Pole angles as critical frequencies for the band grid: λ gives
   /// ω = |arg λ|/T with resonance half-width (1 − |λ|)/T. Poles well inside
   /// the circle (|λ| < 0.5) make no peak a grid could miss.
-  std::vector<CriticalFrequency> frequencies(double sample_time) const {
-    std::vector<CriticalFrequency> out;
-    for (Eigen::Index i = 0; i < values.size(); ++i) {
-      const double r = std::abs(values(i));
-      if (r < 0.5) continue;
-      out.push_back({std::abs(std::arg(values(i))) / sample_time, std::max(std::abs(1 - r), 1e-9) / sample_time});
-    }
-    return out;
-  }
+  std::vector<CriticalFrequency> frequencies(double sample_time) const;
 };
+
+/// Critical frequencies of any set of poles (see Poles::frequencies).
+inline std::vector<CriticalFrequency> critical_frequencies(const Eigen::VectorXcd& poles, double sample_time) {
+  std::vector<CriticalFrequency> out;
+  for (Eigen::Index i = 0; i < poles.size(); ++i) {
+    const double r = std::abs(poles(i));
+    if (r < 0.5) continue;
+    out.push_back({std::abs(std::arg(poles(i))) / sample_time, std::max(std::abs(1 - r), 1e-9) / sample_time});
+  }
+  return out;
+}
+
+inline std::vector<CriticalFrequency> Poles::frequencies(double sample_time) const {
+  return critical_frequencies(values, sample_time);
+}
 
 inline std::vector<CriticalFrequency> pole_frequencies(const MatrixXd& A, double sample_time) {
   return Poles(A).frequencies(sample_time);

@@ -60,18 +60,12 @@ class PoleSpaceIndex {
     if (poles.size() != zeros_.size())
       detail::raise("poles", "expected ", zeros_.size(), " closed-loop poles, got ", poles.size());
     PerformanceIndex p;
-    std::vector<CriticalFrequency> critical;
-    double radius = 0;
-    for (Eigen::Index i = 0; i < poles.size(); ++i) {
-      const double r = std::abs(poles(i));
-      radius = std::max(radius, r);
-      if (r >= 0.5) critical.push_back({std::abs(std::arg(poles(i))) / T_, std::max(std::abs(1 - r), 1e-9) / T_});
-    }
-    if (radius >= 1) {
+    if (poles.size() > 0 && poles.cwiseAbs().maxCoeff() >= 1) {
       p.hinf.value = p.J = std::numeric_limits<double>::infinity();
       p.hinf.status = ExtremumStatus::Unstable;
       return p;
     }
+    const auto critical = critical_frequencies(poles, T_);
     p.hinf = band_extremum([&](double w) { return filter_gain(poles, w) * gd_.frobenius_norm(w); }, band_d_, +1,
                            critical, detail::uniform_points(band_d_, T_));
     p.hminus = band_extremum([&](double w) { return filter_gain(poles, w) * gf_.frobenius_norm(w); }, band_f_, -1,

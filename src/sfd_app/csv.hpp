@@ -19,6 +19,13 @@ struct CsvTable {
   std::size_t rows() const { return columns.empty() ? 0 : columns.front().size(); }
 };
 
+/// Splits one CSV line at commas into `cells`, each trimmed of blanks.
+void split_csv_line(const std::string& line, std::vector<std::string>& cells);
+
+/// Parses a cell as a finite number (shortest round-trip text, decimal or
+/// exponent form); false for anything else, NaN and infinities included.
+bool parse_csv_number(const std::string& cell, double& value);
+
 /// Reads a comma-separated file with a header row; every cell must be a finite
 /// number. Throws sfd::Error ("FILE:ROW: column NAME: ...") on any bad cell.
 CsvTable read_csv(const std::filesystem::path& path);
