@@ -16,19 +16,22 @@ struct BacklashParams {
   Scalar D2 = Scalar(0);  ///< gap while driving down
   Scalar v0 = Scalar(0);  ///< initial output memory v(-1)
 
-  /// Throws sfd::Error naming the first bad field; `prefix` is prepended to it.
-  void validate(const std::string& prefix = "backlash") const {
-    auto field = [&](const char* name) { return prefix.empty() ? std::string(name) : prefix + "." + name; };
-    detail::check_finite_scalar(field("m1"), m1);
-    detail::check_finite_scalar(field("m2"), m2);
-    detail::check_finite_scalar(field("D1"), D1);
-    detail::check_finite_scalar(field("D2"), D2);
-    detail::check_finite_scalar(field("v0"), v0);
-    if (!(m1 > 0)) detail::raise(field("m1"), "must be > 0, got ", static_cast<double>(m1));
-    if (!(m2 > 0)) detail::raise(field("m2"), "must be > 0, got ", static_cast<double>(m2));
-    if (D1 < 0) detail::raise(field("D1"), "must be >= 0, got ", static_cast<double>(D1));
-    if (D2 < 0) detail::raise(field("D2"), "must be >= 0, got ", static_cast<double>(D2));
+  /// The first bad field (scope "backlash"), or no problem. Never throws.
+  Problem check() const noexcept {
+    Problem p;
+    if ((p = detail::scalar_problem("m1", m1)) || (p = detail::scalar_problem("m2", m2)) ||
+        (p = detail::scalar_problem("D1", D1)) || (p = detail::scalar_problem("D2", D2)) ||
+        (p = detail::scalar_problem("v0", v0)))
+      return p.within("backlash");
+    if (!(m1 > 0)) return Problem::range("m1", "must be > 0", static_cast<double>(m1)).within("backlash");
+    if (!(m2 > 0)) return Problem::range("m2", "must be > 0", static_cast<double>(m2)).within("backlash");
+    if (D1 < 0) return Problem::range("D1", "must be >= 0", static_cast<double>(D1)).within("backlash");
+    if (D2 < 0) return Problem::range("D2", "must be >= 0", static_cast<double>(D2)).within("backlash");
+    return {};
   }
+
+  /// Throws sfd::Error naming the first bad field as "backlash.<name>".
+  void validate() const { detail::raise_if(check()); }
 };
 
 /// Zone numbers as in SPEC §1.1.
@@ -55,7 +58,7 @@ class Backlash {
   }
 
   /// Forget the past: the next step is step 0 again, with v(-1) = params.v0.
-  void reset() {
+  void reset() noexcept {
     started_ = false;
     v_prev_ = p_.v0;
     x_prev_ = Scalar(0);

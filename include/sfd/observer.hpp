@@ -3,6 +3,8 @@
 /// The dynamic robust observer of SPEC §2 (paper eqs 14–15); m = 0 is the
 /// conventional observer.
 
+#include <optional>
+
 #include "detail/checks.hpp"
 #include "plant.hpp"
 #include "types.hpp"
@@ -20,14 +22,18 @@ struct ObserverGains {
 
   Eigen::Index m() const { return K1.rows(); }
 
-  /// Throws sfd::Error unless the sizes fit n states, p outputs and all entries are finite.
-  void validate(Eigen::Index n, Eigen::Index p) const {
+  /// The first problem with n states and p outputs (sizes, non-finite entries); never throws.
+  Problem check(Eigen::Index n, Eigen::Index p) const noexcept {
     const Eigen::Index m_ = K1.rows();
-    detail::check_matrix("K1", K1, m_, m_);
-    detail::check_matrix("K2", K2, m_, p);
-    detail::check_matrix("K3", K3, n, m_);
-    detail::check_matrix("K4", K4, n, p);
+    Problem e;
+    if ((e = detail::matrix_problem("K1", K1, m_, m_)) || (e = detail::matrix_problem("K2", K2, m_, p)) ||
+        (e = detail::matrix_problem("K3", K3, n, m_)) || (e = detail::matrix_problem("K4", K4, n, p)))
+      return e;
+    return {};
   }
+
+  /// check(), thrown as sfd::Error naming the gain.
+  void validate(Eigen::Index n, Eigen::Index p) const { detail::raise_if(check(n, p)); }
 
   /// The conventional observer x̂(k+1) = Al x̂ + B u + L r: m = 0, K4 = L.
   template <typename DerivedL>
@@ -55,26 +61,46 @@ class Observer {
   using Output = Vector<Scalar, P>;
   using Internal = Vector<Scalar, M>;
 
-  /// Throws sfd::Error on inconsistent sizes or non-finite entries.
+  /// The first problem with these matrices (sizes against each other and against
+  /// the compile-time sizes, non-finite entries), or none. Never throws.
+  template <typename DA, typename DB, typename DC>
+  static Problem check(const Eigen::MatrixBase<DA>& Al, const Eigen::MatrixBase<DB>& B,
+                       const Eigen::MatrixBase<DC>& C, const Gains& gains) noexcept {
+    const Eigen::Index n = N == Dynamic ? Al.rows() : N;
+    const Eigen::Index nu = NU == Dynamic ? B.cols() : NU;
+    const Eigen::Index p = P == Dynamic ? C.rows() : P;
+    if (n < 1) return Problem::empty("Al", "the observer needs at least one state");
+    Problem e;
+    if ((e = detail::matrix_problem("Al", Al, n, n)) || (e = detail::matrix_problem("B", B, n, nu)) ||
+        (e = detail::matrix_problem("C", C, p, n)) || (e = gains.check(n, p)))
+      return e;
+    return {};
+  }
+
+  /// The observer, or nothing when check() finds a problem (then written to *why).
+  /// The non-throwing way in, for code built without exceptions.
+  template <typename DA, typename DB, typename DC>
+  static std::optional<Observer> create(const Eigen::MatrixBase<DA>& Al, const Eigen::MatrixBase<DB>& B,
+                                        const Eigen::MatrixBase<DC>& C, const Gains& gains,
+                                        Problem* why = nullptr) noexcept {
+    const Problem e = check(Al, B, C, gains);
+    if (why) *why = e;
+    if (e) return std::nullopt;
+    return Observer(Checked{}, Al, B, C, gains);
+  }
+
+  /// Throws sfd::Error on inconsistent sizes or non-finite entries (the problem check() finds).
   template <typename DA, typename DB, typename DC>
   Observer(const Eigen::MatrixBase<DA>& Al, const Eigen::MatrixBase<DB>& B, const Eigen::MatrixBase<DC>& C,
            const Gains& gains)
-      : Al_(Al), B_(B), C_(C), g_(gains) {
-    const Eigen::Index n = Al_.rows();
-    if (n < 1) detail::raise("Al", "the observer needs at least one state");
-    detail::check_matrix("Al", Al_, n, n);
-    detail::check_matrix("B", B_, n, B_.cols());
-    detail::check_matrix("C", C_, C_.rows(), n);
-    g_.validate(n, C_.rows());
-    reset();
-  }
+      : Observer(checked(check(Al, B, C, gains)), Al, B, C, gains) {}
 
   /// Observer on the base-zone model of a plant (SPEC §1.4).
   template <typename Dims>
   Observer(const NominalModel<Scalar, Dims>& model, const Gains& gains) : Observer(model.Al, model.B, model.C, gains) {}
 
   /// Back to x̂ = 0, z = 0.
-  void reset() {
+  void reset() noexcept {
     xhat_.setZero(Al_.rows());
     xhat_next_.setZero(Al_.rows());
     z_.setZero(g_.m());
@@ -83,7 +109,7 @@ class Observer {
   }
 
   /// One sample: returns r(k) and advances to k+1. Sizes are not checked (hot path).
-  const Output& step(const Input& u, const Output& y) {
+  const Output& step(const Input& u, const Output& y) noexcept {
     r_ = y;
     r_.noalias() -= C_ * xhat_;
     z_next_.noalias() = g_.K1 * z_;
@@ -106,6 +132,18 @@ class Observer {
   Eigen::Index m() const { return g_.m(); }
 
  private:
+  struct Checked {};  // the inputs passed check()
+  static Checked checked(const Problem& e) {
+    detail::raise_if(e);
+    return {};
+  }
+  template <typename DA, typename DB, typename DC>
+  Observer(Checked, const Eigen::MatrixBase<DA>& Al, const Eigen::MatrixBase<DB>& B, const Eigen::MatrixBase<DC>& C,
+           const Gains& gains)
+      : Al_(Al), B_(B), C_(C), g_(gains) {
+    reset();
+  }
+
   Matrix<Scalar, N, N> Al_;
   Matrix<Scalar, N, NU> B_;
   Matrix<Scalar, P, N> C_;

@@ -3,8 +3,6 @@
 /// The sandwich plant L1 – backlash – L2 as plain data (SPEC §1.2–1.3), and its
 /// base-zone linear model with the nonlinearity as a disturbance (SPEC §1.4).
 
-#include <string>
-
 #include "backlash.hpp"
 #include "detail/checks.hpp"
 #include "types.hpp"
@@ -67,28 +65,28 @@ struct SandwichPlant {
   Eigen::Index nf() const { return Bf.cols(); }
 
   /// Checks every size against A11, A22, B11, C2, E and Bf, and that all entries
-  /// are finite and the backlash valid. Throws sfd::Error naming the field.
-  void validate() const {
-    if (A11.rows() < 1) detail::raise("A11", "L1 needs at least one state");
-    if (A22.rows() < 1) detail::raise("A22", "L2 needs at least one state");
-    if (B11.cols() < 1) detail::raise("B11", "the plant needs at least one input");
-    if (C2.rows() < 1) detail::raise("C2", "the plant needs at least one output");
+  /// are finite and the backlash valid. Returns the first problem; never throws.
+  Problem check() const noexcept {
+    if (A11.rows() < 1) return Problem::empty("A11", "L1 needs at least one state");
+    if (A22.rows() < 1) return Problem::empty("A22", "L2 needs at least one state");
+    if (B11.cols() < 1) return Problem::empty("B11", "the plant needs at least one input");
+    if (C2.rows() < 1) return Problem::empty("C2", "the plant needs at least one output");
     const auto n1_ = n1(), n2_ = n2(), n_ = n(), nu_ = nu(), p_ = p(), q_ = q(), nf_ = nf();
-    detail::check_matrix("A11", A11, n1_, n1_);
-    detail::check_matrix("B11", B11, n1_, nu_);
-    detail::check_matrix("C1", C1, 1, n1_);
-    detail::check_matrix("A22", A22, n2_, n2_);
-    detail::check_matrix("B22", B22, n2_, 1);
-    detail::check_matrix("C2", C2, p_, n2_);
-    backlash.validate("backlash");
-    detail::check_finite_scalar("mu_l", mu_l);
-    detail::check_matrix("dA", dA, n_, n_);
-    detail::check_matrix("dB", dB, n_, nu_);
-    detail::check_matrix("E", E, n_, q_);
-    detail::check_matrix("Dd", Dd, p_, q_);
-    detail::check_matrix("Bf", Bf, n_, nf_);
-    detail::check_matrix("Df", Df, p_, nf_);
+    using detail::matrix_problem;
+    Problem e;
+    if ((e = matrix_problem("A11", A11, n1_, n1_)) || (e = matrix_problem("B11", B11, n1_, nu_)) ||
+        (e = matrix_problem("C1", C1, 1, n1_)) || (e = matrix_problem("A22", A22, n2_, n2_)) ||
+        (e = matrix_problem("B22", B22, n2_, 1)) || (e = matrix_problem("C2", C2, p_, n2_)) ||
+        (e = backlash.check()) || (e = detail::scalar_problem("mu_l", mu_l)) ||
+        (e = matrix_problem("dA", dA, n_, n_)) || (e = matrix_problem("dB", dB, n_, nu_)) ||
+        (e = matrix_problem("E", E, n_, q_)) || (e = matrix_problem("Dd", Dd, p_, q_)) ||
+        (e = matrix_problem("Bf", Bf, n_, nf_)) || (e = matrix_problem("Df", Df, p_, nf_)))
+      return e;
+    return {};
   }
+
+  /// check(), thrown as sfd::Error naming the field.
+  void validate() const { detail::raise_if(check()); }
 };
 
 /// The plant with the backlash replaced by mu_l and everything else moved into

@@ -3,6 +3,8 @@
 /// Steps the true nonlinear sandwich plant (SPEC §1.3, eq 13) and reports what a
 /// simulation knows but a user cannot measure: zone, backlash in/out, d*(k).
 
+#include <optional>
+
 #include "plant.hpp"
 
 namespace sfd {
@@ -33,20 +35,29 @@ class PlantSimulator {
   using Disturbance = Vector<Scalar, Dims::Q>;
   using Fault = Vector<Scalar, Dims::NF>;
 
-  /// Throws sfd::Error if the plant is invalid. Starts from X(0) = 0.
+  /// Throws sfd::Error if the plant is invalid (the problem plant.check() finds). Starts from X(0) = 0.
   explicit PlantSimulator(const Plant& plant) : plant_(checked(plant)), backlash_(plant.backlash) {
     X_.setZero(plant_.n());
     X_next_.setZero(plant_.n());
   }
 
+  /// The simulator, or nothing when plant.check() finds a problem (then written to
+  /// *why). The non-throwing way in, for code built without exceptions.
+  static std::optional<PlantSimulator> create(const Plant& plant, Problem* why = nullptr) noexcept {
+    const Problem e = plant.check();
+    if (why) *why = e;
+    if (e) return std::nullopt;
+    return PlantSimulator(plant);
+  }
+
   /// Restart at X(0) = X0 with fresh backlash memory (v(-1) = backlash.v0).
   /// Throws sfd::Error on a wrong size or non-finite entry.
   void reset(const State& X0) {
-    detail::check_matrix("X0", X0, plant_.n(), 1);
+    detail::raise_if(detail::matrix_problem("X0", X0, plant_.n(), 1));
     X_ = X0;
     backlash_.reset();
   }
-  void reset() {
+  void reset() noexcept {
     X_.setZero(plant_.n());
     backlash_.reset();
   }
@@ -54,7 +65,7 @@ class PlantSimulator {
   /// Advances one sample with input u(k), disturbance d(k), fault f(k); writes
   /// y(k), x(k), v(k), the zone and d*(k) into `out`. Sizes are not checked here
   /// (hot path); use the checked overload for untrusted sizes.
-  void step(const Input& u, const Disturbance& d, const Fault& f, Step& out) {
+  void step(const Input& u, const Disturbance& d, const Fault& f, Step& out) noexcept {
     const auto n1 = plant_.n1(), n2 = plant_.n2(), n = plant_.n();
     const auto x1 = X_.template segment<Dims::N1>(0, n1);  // (Eigen's head<Dynamic>(n) does not compile)
     const auto x2 = X_.template segment<Dims::N2>(n1, n2);
@@ -86,9 +97,10 @@ class PlantSimulator {
 
   /// step() with size checks on u, d, f (throws sfd::Error).
   void checked_step(const Input& u, const Disturbance& d, const Fault& f, Step& out) {
-    detail::check_shape("u", u, plant_.nu(), 1);
-    detail::check_shape("d", d, plant_.q(), 1);
-    detail::check_shape("f", f, plant_.nf(), 1);
+    Problem e;
+    if ((e = detail::shape_problem("u", u, plant_.nu(), 1)) || (e = detail::shape_problem("d", d, plant_.q(), 1)) ||
+        (e = detail::shape_problem("f", f, plant_.nf(), 1)))
+      detail::raise_if(e);
     step(u, d, f, out);
   }
 
@@ -105,7 +117,7 @@ class PlantSimulator {
 
  private:
   static const Plant& checked(const Plant& p) {
-    p.validate();
+    detail::raise_if(p.check());
     return p;
   }
 
