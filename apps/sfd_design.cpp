@@ -21,6 +21,7 @@
 #include "sfd/spectrum.hpp"
 #include "sfd_app/config.hpp"
 #include "sfd_app/csv.hpp"
+#include "sfd_app/embedded_header.hpp"
 #include "sfd/frequency_response.hpp"
 #include "sfd_app/simulation.hpp"
 #include "sfd_app/svg.hpp"
@@ -147,7 +148,7 @@ std::string response_svg(const sfd::NominalModel<double, sfd::DynamicDims>& mode
 int main(int argc, char** argv) {
   CLI::App app{"Design the gains of a robust fault-detection observer (Zhou & Tan 2015) for the system in CONFIG.",
                "sfd-design"};
-  std::string config_path, output = "gains.json", method;
+  std::string config_path, output = "gains.json", method, header;
   std::optional<int> starts, max_evaluations, peaks;
   std::optional<std::uint64_t> seed;
   std::optional<double> rho_max;
@@ -165,6 +166,7 @@ int main(int argc, char** argv) {
   app.add_option("--frequencies", frequencies, "frequencies to assign [rad/s] (skip identification)");
   app.add_option("--peaks", peaks, "number of frequencies to identify");
   app.add_option("--max-evaluations", max_evaluations, "evaluation budget per start");
+  app.add_option("--header", header, "also write the design as a C++ header of float arrays for firmware (as sfd-embed)");
   app.add_flag("-q,--quiet", quiet, "no progress on stderr");
   try {
     app.parse(argc, argv);
@@ -260,6 +262,13 @@ int main(int argc, char** argv) {
                    {"starts", o.starts}};
     sfd::app::write_file_atomically(output, j.dump(2) + "\n");
     std::printf("gains: %s\n", output.c_str());
+    if (!header.empty()) {
+      sfd::app::EmbeddedHeaderOptions h;
+      h.origin = "Designed by sfd-design from " + config_path + " (" + sfd::design::to_string(r.method) +
+                 "-space, J/J* = " + std::to_string(r.ratio) + ").";
+      sfd::app::write_file_atomically(header, sfd::app::embedded_observer_header(config.plant, T, r.gains, h));
+      std::printf("header: %s\n", header.c_str());
+    }
     std::string stem = output;
     if (stem.size() > 5 && stem.compare(stem.size() - 5, 5, ".json") == 0) stem.resize(stem.size() - 5);
     const auto model = sfd::nominal_model(config.plant);

@@ -1,7 +1,7 @@
 # Support code shared by the apps (and their tests): configuration, CSV, runs.
 find_package(nlohmann_json 3 REQUIRED)
 
-add_library(sfd_app STATIC config.cpp csv.cpp monte_carlo.cpp recorded.cpp simulation.cpp svg.cpp)
+add_library(sfd_app STATIC config.cpp csv.cpp embedded_header.cpp monte_carlo.cpp recorded.cpp simulation.cpp svg.cpp)
 find_package(Threads REQUIRED)
 target_link_libraries(sfd_app PRIVATE Threads::Threads)
 add_library(sfd::app ALIAS sfd_app)

@@ -15,6 +15,7 @@ target_compile_options(sfd_tests PRIVATE -UNDEBUG)
 catch_discover_tests(sfd_tests)
 
 add_subdirectory(cli)
+add_subdirectory(firmware)
 
 # Packaging: install sfd into a scratch prefix, then configure, build and run a
 # consumer project (the README's example) against it with find_package(sfd).
@@ -52,3 +53,9 @@ foreach(h ${SFD_HEADERS})
 endforeach()
 add_library(sfd_standalone_headers OBJECT ${SFD_HEADER_UNITS})
 target_link_libraries(sfd_standalone_headers PRIVATE sfd::design sfd_warnings)
+
+# The embedded subset builds without exceptions or RTTI (the firmware test does
+# the same for Cortex-M when its toolchain is present).
+add_library(sfd_no_exceptions OBJECT no_exceptions.cpp)
+target_link_libraries(sfd_no_exceptions PRIVATE sfd::sfd sfd_warnings)
+target_compile_options(sfd_no_exceptions PRIVATE -fno-exceptions -fno-rtti)

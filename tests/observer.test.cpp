@@ -197,6 +197,39 @@ TEST_CASE("observer: bad sizes and non-finite gains are rejected", "[observer][e
   MatrixXd C(1, 3);
   C.setZero();
   CHECK_THROWS_WITH(Obs(model.Al, model.B, C, g), "C: expected a 1x4 matrix, got 1x3");
+  // The non-throwing way in reports the same problem and builds nothing.
+  sfd::Problem why;
+  CHECK_FALSE(Obs::create(model.Al, model.B, C, g, &why).has_value());
+  CHECK(why.kind == sfd::Problem::Kind::Shape);
+  CHECK(std::string(why.field) == "C");
+  CHECK(why.rows == 1);
+  CHECK(why.cols == 4);
+  CHECK(why.got_cols == 3);
+  auto made = Obs::create(model.Al, model.B, model.C, g, &why);
+  REQUIRE(made.has_value());
+  CHECK_FALSE(why);
+  CHECK(made->n() == 4);
+}
+
+TEST_CASE("observer: fixed sizes reject run-time matrices of another size before copying them",
+          "[observer][errors]") {
+  using Fixed = sfd::Observer<double, 4, 1, 1, 4>;
+  const auto model = sfd::nominal_model(sfd::paper::plant<double, sfd::DynamicDims>());
+  const auto g = sfd::paper::gains<double, 4, 1, 4>();
+  const MatrixXd Al3 = MatrixXd::Identity(3, 3);
+  CHECK_THROWS_WITH(Fixed(Al3, model.B, model.C, g), "Al: expected a 4x4 matrix, got 3x3");
+  sfd::Problem why;
+  CHECK_FALSE(Fixed::create(model.Al, MatrixXd::Zero(4, 2), model.C, g, &why).has_value());
+  CHECK(sfd::detail::describe(why) == "expected a 4x1 matrix, got 4x2");
+  const auto ok = Fixed::create(model.Al, model.B, model.C, g);
+  REQUIRE(ok.has_value());
+  // Same residuals as the throwing constructor.
+  Fixed direct(model.Al, model.B, model.C, g);
+  auto copy = *ok;
+  for (int k = 0; k < 50; ++k) {
+    const Eigen::Matrix<double, 1, 1> u{sfd::paper::input(k)}, y{0.01 * k};
+    CHECK(copy.step(u, y)(0) == direct.step(u, y)(0));
+  }
 }
 
 TEST_CASE("observer: float instantiation runs", "[observer]") {

@@ -82,6 +82,13 @@ TEST_CASE("plant: bad sizes and values name the field", "[plant][errors]") {
     CHECK_THROWS_WITH(sfd::nominal_model(bad), msg);
     using Sim = sfd::PlantSimulator<double, sfd::DynamicDims>;
     CHECK_THROWS_AS(Sim(bad), sfd::Error);
+    // The non-throwing path finds the same problem.
+    const sfd::Problem found = bad.check();
+    CHECK(found);
+    CHECK(sfd::detail::field_name(found) + ": " + sfd::detail::describe(found) == msg);
+    sfd::Problem why;
+    CHECK_FALSE(Sim::create(bad, &why).has_value());
+    CHECK(sfd::detail::field_name(why) == sfd::detail::field_name(found));
   };
   auto q = p;
   q.B11.resize(3, 1);

@@ -90,3 +90,22 @@ cli_test(recorded_missing_file CONFIG ${PAPER} ARGS "%CONFIG%|--recorded|absent.
 cli_test(monte_carlo CONFIG ${PAPER} ARGS "%CONFIG%|--monte-carlo|4|--threads|2|--scenario|type1" EXIT 0
   STDOUT "scenario type1: 4 runs, seeds 1..4.*paper .*f_act@400 +delay")
 cli_test(rms_window CONFIG ${PAPER} ARGS "%CONFIG%|--rms-window|10|--scenario|type1" EXIT 0 STDOUT "paper +0.025 ")
+
+# sfd-embed: an observer as a firmware header.
+cli_test(paper TOOL sfd-embed CONFIG ${PAPER} ARGS "%CONFIG%|--observer|paper|-o|paper.hpp" EXIT 0
+  STDOUT "paper.hpp: observer 'paper' \\(n = 4, m = 4\\), float arrays in namespace sfd_observer")
+cli_test(from_gains_file TOOL sfd-embed CONFIG ${PAPER}
+  ARGS "%CONFIG%|--gains|${PROJECT_SOURCE_DIR}/tests/cli/paper_gains.json|--double|--namespace|designed" EXIT 0
+  STDOUT "observer.hpp: observer '--gains' \\(n = 4, m = 4\\), double arrays in namespace designed")
+cli_test(unknown_observer TOOL sfd-embed CONFIG ${PAPER} ARGS "%CONFIG%|--observer|mine" EXIT 1
+  STDERR "^sfd-embed: error: --observer: no observer named 'mine' in .*config.json\n$")
+cli_test(bad_namespace TOOL sfd-embed CONFIG ${PAPER} ARGS "%CONFIG%|--namespace|2fast" EXIT 1
+  STDERR "^sfd-embed: error: namespace: '2fast' is not a C\\+\\+ identifier\n$")
+cli_test(not_a_float TOOL sfd-embed CONFIG ${PAPER} FROM "0.5821, 0.05009" TO "1e39, 0.05009" ARGS "%CONFIG%" EXIT 1
+  STDERR "^sfd-embed: error: K4: entry \\(0,0\\) = 1e\\+39 does not fit in float \\(use --double\\)\n$")
+cli_test(missing_gains_file TOOL sfd-embed CONFIG ${PAPER} ARGS "%CONFIG%|--gains|absent.json" EXIT 1
+  STDERR "^sfd-embed: error: .*absent.json")
+cli_test(both_sources TOOL sfd-embed CONFIG ${PAPER} ARGS "%CONFIG%|--observer|paper|--gains|g.json" EXIT 2
+  STDERR "excludes")
+cli_test(design_header TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--frequencies|20|6|--starts|1|-q|--header|d.hpp"
+  EXIT 0 STDOUT "header: d.hpp")

@@ -1,0 +1,13 @@
+# Cross toolchain for the firmware example: Debian's gcc-arm-none-eabi, Cortex-M4F.
+set(CMAKE_SYSTEM_NAME Generic)
+set(CMAKE_SYSTEM_PROCESSOR arm)
+set(CMAKE_C_COMPILER arm-none-eabi-gcc)
+set(CMAKE_CXX_COMPILER arm-none-eabi-g++)
+set(CMAKE_TRY_COMPILE_TARGET_TYPE STATIC_LIBRARY)
+set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)
+set(CMAKE_FIND_ROOT_PATH_MODE_LIBRARY ONLY)
+set(CMAKE_FIND_ROOT_PATH_MODE_INCLUDE ONLY)
+set(SFD_CPU_FLAGS "-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16")
+set(CMAKE_CXX_FLAGS_INIT "${SFD_CPU_FLAGS}")
+set(CMAKE_C_FLAGS_INIT "${SFD_CPU_FLAGS}")
+set(CMAKE_EXE_LINKER_FLAGS_INIT "${SFD_CPU_FLAGS}")

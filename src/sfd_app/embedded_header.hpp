@@ -1,0 +1,23 @@
+#pragma once
+/// \file embedded_header.hpp
+/// A designed observer as a self-contained C++ header for firmware: the base-zone
+/// model (Al, B, C) and the gains (K1…K4) as constexpr row-major arrays.
+
+#include <string>
+
+#include "config.hpp"
+
+namespace sfd::app {
+
+struct EmbeddedHeaderOptions {
+  std::string name_space = "sfd_observer";  ///< C++ namespace of the arrays
+  bool single_precision = true;             ///< float (default) or double arrays
+  std::string origin;                       ///< one line saying where the gains came from
+};
+
+/// The header text. Throws sfd::Error if the gains do not fit the plant, an entry
+/// is not finite, does not fit in float, or the namespace is not an identifier.
+std::string embedded_observer_header(const Plant& plant, double sample_time, const Gains& gains,
+                                     const EmbeddedHeaderOptions& options);
+
+}  // namespace sfd::app
