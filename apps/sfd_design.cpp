@@ -16,12 +16,14 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "sfd/design/detection_design.hpp"
 #include "sfd/design/observer_design.hpp"
 #include "sfd/error.hpp"
 #include "sfd/spectrum.hpp"
 #include "sfd_app/config.hpp"
 #include "sfd_app/csv.hpp"
 #include "sfd_app/embedded_header.hpp"
+#include "sfd_app/monte_carlo.hpp"
 #include "sfd/frequency_response.hpp"
 #include "sfd_app/simulation.hpp"
 #include "sfd_app/svg.hpp"
@@ -143,6 +145,83 @@ std::string response_svg(const sfd::NominalModel<double, sfd::DynamicDims>& mode
   return sfd::app::render_svg(f);
 }
 
+/// Training records: every fixed-threshold scenario of the file, once per seed.
+std::vector<sfd::design::DetectionRecord> training_records(const sfd::app::Config& c,
+                                                           const std::vector<std::uint64_t>& seeds) {
+  std::vector<sfd::design::DetectionRecord> records;
+  sfd::app::Config plant_only = c;
+  plant_only.observers.clear();
+  for (const auto& sc : c.scenarios) {
+    if (sc.rule.kind != sfd::app::ThresholdRule::Kind::Fixed)
+      throw sfd::Error("scenarios." + sc.name + ".threshold",
+                       "the detection objective needs a fixed threshold r_t in every scenario");
+    for (auto seed : seeds) {
+      const auto run = sfd::app::simulate(plant_only, sc, seed);
+      sfd::design::DetectionRecord r;
+      r.u = run.u;
+      r.y = run.y.col(0);
+      r.faulty.assign(run.fault_active.begin(), run.fault_active.end());
+      r.threshold = sc.threshold;
+      r.transient = c.transient;
+      r.label = sc.name + " seed " + std::to_string(seed);
+      records.push_back(std::move(r));
+    }
+  }
+  return records;
+}
+
+/// The scenario with every fault segment moved by `shift` samples (cut at the end).
+sfd::app::Scenario shifted(const sfd::app::Scenario& sc, int shift, int samples) {
+  sfd::app::Scenario out = sc;
+  out.name = sc.name + "+" + std::to_string(shift);
+  out.references.clear();
+  for (auto& channel : out.faults) {
+    std::vector<sfd::app::FaultSegment> kept;
+    for (auto seg : channel) {
+      seg.from += shift;
+      seg.to = std::min(seg.to + shift, samples - 1);
+      if (seg.from < samples) kept.push_back(seg);
+    }
+    channel = kept;
+  }
+  return out;
+}
+
+/// Mean rates and confirmed delays over the evaluation seeds, one line per observer.
+void print_evaluation(const sfd::app::Config& c, const sfd::app::Scenario& sc, const std::vector<std::uint64_t>& seeds,
+                      bool random_phases, const char* what) {
+  sfd::app::MonteCarloOptions mo;
+  mo.seeds = seeds;
+  mo.random_phases = random_phases;
+  const auto st = sfd::app::monte_carlo(c, sc, mo);
+  std::printf("  %s %s:\n    %-14s %8s %8s", what, sc.name.c_str(), "observer", "missed", "false");
+  for (const auto& e : st.front().events) std::printf(" %14s", e.c_str());
+  std::printf("\n");
+  for (const auto& o : st) {
+    std::printf("    %-14s %7.2f%% %7.2f%%", o.name.c_str(), o.missed.mean, o.false_alarms.mean);
+    for (std::size_t e = 0; e < o.events.size(); ++e) {
+      char d[32];
+      if (o.unconfirmed[e] == seeds.size()) std::snprintf(d, sizeof d, "-");
+      else if (o.unconfirmed[e] > 0) std::snprintf(d, sizeof d, "%.1f (%zu -)", o.confirmed[e].mean, o.unconfirmed[e]);
+      else std::snprintf(d, sizeof d, "%.1f", o.confirmed[e].mean);
+      std::printf(" %14s", d);
+    }
+    std::printf("\n");
+  }
+}
+
+std::string seed_list(const std::vector<std::uint64_t>& seeds) {
+  std::string s;
+  for (std::size_t i = 0; i < seeds.size(); ++i) {
+    // Runs of consecutive seeds as a..b.
+    std::size_t j = i;
+    while (j + 1 < seeds.size() && seeds[j + 1] == seeds[j] + 1) ++j;
+    s += (s.empty() ? "" : ", ") + std::to_string(seeds[i]) + (j > i ? ".." + std::to_string(seeds[j]) : "");
+    i = j;
+  }
+  return s;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -154,6 +233,10 @@ int main(int argc, char** argv) {
   std::optional<double> rho_max;
   std::vector<double> fault_band, disturbance_band, frequencies;
   bool quiet = false;
+  std::string objective = "j";
+  std::vector<std::uint64_t> train_seeds{101, 102, 103, 104, 105, 106}, eval_seeds;
+  for (std::uint64_t s = 1; s <= 20; ++s) eval_seeds.push_back(s);
+  int shift = 150;
   app.add_option("config", config_path, "system description (JSON)")->required();
   app.add_option("-o,--output", output, "gains file to write (the format sfd-simulate reads)")->capture_default_str();
   app.add_option("--method", method, "pole (default for one output) or gain (the paper's COBYLA over K2, K3, K4)")
@@ -167,6 +250,16 @@ int main(int argc, char** argv) {
   app.add_option("--peaks", peaks, "number of frequencies to identify");
   app.add_option("--max-evaluations", max_evaluations, "evaluation budget per start");
   app.add_option("--header", header, "also write the design as a C++ header of float arrays for firmware (as sfd-embed)");
+  app.add_option("--objective", objective,
+                 "j: minimise J = H-inf,F / H-,F (SPEC 4.3); detection: fewest missed + false alarms at the scenarios' "
+                 "thresholds, trained on simulated runs")
+      ->check(CLI::IsMember({"j", "detection"}))
+      ->capture_default_str();
+  app.add_option("--train-seeds", train_seeds, "detection: noise seeds of the training runs")->capture_default_str();
+  app.add_option("--eval-seeds", eval_seeds, "detection: noise seeds of the evaluation runs (disjoint from training)");
+  app.add_option("--shift", shift, "detection: fault onsets moved by this many samples in the unseen scenario")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000000));
   app.add_flag("-q,--quiet", quiet, "no progress on stderr");
   try {
     app.parse(argc, argv);
@@ -179,6 +272,11 @@ int main(int argc, char** argv) {
 
   bool progress_shown = false;
   try {
+    // Training and evaluation are kept apart by construction: no seed in both.
+    for (auto seed : eval_seeds)
+      if (std::find(train_seeds.begin(), train_seeds.end(), seed) != train_seeds.end())
+        throw sfd::Error("--eval-seeds", "seed " + std::to_string(seed) +
+                                             " is also a training seed: training and evaluation never share seeds");
     const auto config = sfd::app::load_config(config_path);
     const auto& d = config.design;
     const double T = config.sample_time;
@@ -234,52 +332,126 @@ int main(int argc, char** argv) {
                 r.limit.value, r.ratio);
     std::printf("rho(A~) = %.6f (rho_max %.6g)\n", r.spectral_radius, o.rho_max);
 
+    const auto model = sfd::nominal_model(config.plant);
+    sfd::design::DesignResult shown = r;  // what is written and plotted
+    nlohmann::json detection_record;
+    if (objective == "detection") {
+      const auto records = training_records(config, train_seeds);
+      sfd::design::DetectionOptions dopt;
+      dopt.frequencies = r.frequencies;
+      dopt.rho_max = o.rho_max;
+      dopt.starts = o.starts;
+      dopt.seed = o.seed;
+      dopt.max_evaluations = o.max_evaluations;
+      dopt.fault_band = o.fault_band;
+      dopt.disturbance_band = o.disturbance_band;
+      dopt.stop = &interrupted;
+      const auto t0 = std::chrono::steady_clock::now();
+      auto last_shown = t0;
+      dopt.progress = [&](const sfd::design::DetectionProgress& p) {
+        const auto now = std::chrono::steady_clock::now();
+        if (quiet || now - t0 < std::chrono::seconds(1) || now - last_shown < std::chrono::milliseconds(250)) return;
+        last_shown = now;
+        std::fprintf(stderr, "\rsfd-design: detection: %d/%d starts done, %d evaluations, best %.3f, %.1f s ",
+                     p.starts_done, p.starts, p.evaluations, p.best, p.seconds);
+        progress_shown = true;
+      };
+      const auto det = sfd::design::design_for_detection(model, T, records, dopt);
+      if (progress_shown) std::fprintf(stderr, "\n");
+      progress_shown = false;
+      std::printf("detection objective: %zu training runs (%zu scenarios x seeds %s), %d start(s): %s, %d evaluations, "
+                  "%.1f s\n",
+                  records.size(), config.scenarios.size(), seed_list(train_seeds).c_str(), dopt.starts,
+                  sfd::design::to_string(det.status), det.evaluations, det.seconds);
+      if (det.gains.K4.size() == 0) {
+        std::fprintf(stderr, "sfd-design: error: no detection design (%s)\n", det.message.c_str());
+        return 4;
+      }
+      std::printf("  training: missed + false, mean over runs = %.3f points;", det.objective);
+      for (std::size_t i = 0; i < det.training.size(); ++i)
+        std::printf("%s %s %.2f%%/%.2f%%", i ? "," : "", records[i].label.c_str(), 100 * det.training[i].missed,
+                    100 * det.training[i].false_alarms);
+      std::printf("\n  notches:");
+      for (std::size_t i = 0; i < det.notch_frequencies.size(); ++i)
+        std::printf(" %.4f rad/s radius %.5f;", det.notch_frequencies[i], det.notch_radii[i]);
+      std::printf(" J/J* = %.5f, rho(A~) = %.6f\n", det.ratio, det.spectral_radius);
+
+      sfd::app::Config eval = config;
+      eval.observers.push_back({"J-optimal", r.gains});
+      eval.observers.push_back({"detection", det.gains});
+      std::printf("evaluation on seeds %s (training used %s); delays: mean samples to the first of 5 alarms in a row\n",
+                  seed_list(eval_seeds).c_str(), seed_list(train_seeds).c_str());
+      for (const auto& sc : config.scenarios) print_evaluation(eval, sc, eval_seeds, false, "scenario");
+      for (const auto& sc : config.scenarios)
+        print_evaluation(eval, shifted(sc, shift, config.samples), eval_seeds, true,
+                         "unseen: onsets moved, other disturbance phases,");
+
+      shown.gains = det.gains;
+      shown.index = det.index;
+      shown.limit = det.limit;
+      shown.ratio = det.ratio;
+      shown.spectral_radius = det.spectral_radius;
+      const auto e = sfd::error_dynamics(model, det.gains);
+      Eigen::EigenSolver<sfd::MatrixXd> es(e.A, false);
+      shown.poles = es.eigenvalues();
+      shown.evaluations = det.evaluations;
+      shown.seconds = det.seconds;
+      shown.status = det.status;
+      detection_record = {{"objective", "detection"},
+                          {"training_seeds", train_seeds},
+                          {"evaluation_seeds", eval_seeds},
+                          {"training_objective", det.objective},
+                          {"notch_frequencies", det.notch_frequencies},
+                          {"notch_radii", det.notch_radii}};
+    }
     nlohmann::json j;
-    j["K1"] = rows(r.gains.K1);
-    j["K2"] = rows(r.gains.K2);
-    j["K3"] = rows(r.gains.K3);
-    j["K4"] = rows(r.gains.K4);
+    j["K1"] = rows(shown.gains.K1);
+    j["K2"] = rows(shown.gains.K2);
+    j["K3"] = rows(shown.gains.K3);
+    j["K4"] = rows(shown.gains.K4);
     j["assigned_frequencies"] = r.frequencies;
+    if (!detection_record.is_null()) j["detection"] = detection_record;
     nlohmann::json poles = nlohmann::json::array();
-    for (Eigen::Index i = 0; i < r.poles.size(); ++i) poles.push_back({r.poles(i).real(), r.poles(i).imag()});
+    for (Eigen::Index i = 0; i < shown.poles.size(); ++i) poles.push_back({shown.poles(i).real(), shown.poles(i).imag()});
     j["design"] = {{"method", sfd::design::to_string(r.method)},
-                   {"status", sfd::design::to_string(r.status)},
-                   {"J", r.index.J},
-                   {"J_star", r.limit.value},
-                   {"J_over_J_star", r.ratio},
-                   {"H_inf_F", r.index.hinf.value},
-                   {"H_inf_F_omega", r.index.hinf.omega},
-                   {"H_minus_F", r.index.hminus.value},
-                   {"H_minus_F_omega", r.index.hminus.omega},
+                   {"status", sfd::design::to_string(shown.status)},
+                   {"J", shown.index.J},
+                   {"J_star", shown.limit.value},
+                   {"J_over_J_star", shown.ratio},
+                   {"H_inf_F", shown.index.hinf.value},
+                   {"H_inf_F_omega", shown.index.hinf.omega},
+                   {"H_minus_F", shown.index.hminus.value},
+                   {"H_minus_F_omega", shown.index.hminus.omega},
                    {"fault_band", {o.fault_band.low, o.fault_band.high}},
                    {"disturbance_band", {o.disturbance_band.low, o.disturbance_band.high}},
-                   {"rho", r.spectral_radius},
+                   {"rho", shown.spectral_radius},
                    {"rho_max", o.rho_max},
                    {"poles", poles},
-                   {"evaluations", r.evaluations},
-                   {"seconds", r.seconds},
+                   {"evaluations", shown.evaluations},
+                   {"seconds", shown.seconds},
                    {"seed", o.seed},
                    {"starts", o.starts}};
     sfd::app::write_file_atomically(output, j.dump(2) + "\n");
     std::printf("gains: %s\n", output.c_str());
     if (!header.empty()) {
       sfd::app::EmbeddedHeaderOptions h;
-      h.origin = "Designed by sfd-design from " + config_path + " (" + sfd::design::to_string(r.method) +
-                 "-space, J/J* = " + std::to_string(r.ratio) + ").";
-      sfd::app::write_file_atomically(header, sfd::app::embedded_observer_header(config.plant, T, r.gains, h));
+      h.origin = "Designed by sfd-design from " + config_path + " (" +
+                 (objective == "detection" ? std::string("detection objective")
+                                           : std::string(sfd::design::to_string(r.method)) + "-space") +
+                 ", J/J* = " + std::to_string(shown.ratio) + ").";
+      sfd::app::write_file_atomically(header, sfd::app::embedded_observer_header(config.plant, T, shown.gains, h));
       std::printf("header: %s\n", header.c_str());
     }
     std::string stem = output;
     if (stem.size() > 5 && stem.compare(stem.size() - 5, 5, ".json") == 0) stem.resize(stem.size() - 5);
-    const auto model = sfd::nominal_model(config.plant);
-    sfd::app::write_file_atomically(stem + ".response.svg", response_svg(model, r, o, T));
+    sfd::app::write_file_atomically(stem + ".response.svg", response_svg(model, shown, o, T));
     std::printf("plots: %s.response.svg", stem.c_str());
     if (seen) {
       sfd::app::write_file_atomically(stem + ".spectrum.svg", spectrum_svg(*seen, o.fault_band));
       std::printf(", %s.spectrum.svg", stem.c_str());
     }
     std::printf("\n");
-    return r.status == sfd::design::DesignStatus::ForcedStop ? 130 : 0;
+    return shown.status == sfd::design::DesignStatus::ForcedStop ? 130 : 0;
   } catch (const sfd::Error& e) {
     if (progress_shown) std::fprintf(stderr, "\n");
     std::fprintf(stderr, "sfd-design: error: %s\n", e.what());

@@ -109,3 +109,14 @@ cli_test(both_sources TOOL sfd-embed CONFIG ${PAPER} ARGS "%CONFIG%|--observer|p
   STDERR "excludes")
 cli_test(design_header TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--frequencies|20|6|--starts|1|-q|--header|d.hpp"
   EXIT 0 STDOUT "header: d.hpp")
+
+# The detection objective: trained on some seeds, evaluated on others, shifted scenario too.
+cli_test(detection TOOL sfd-design CONFIG ${PAPER}
+  ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--max-evaluations|60|--train-seeds|101|--eval-seeds|1|2|-q"
+  EXIT 0 STDOUT "detection objective: 2 training runs \\(2 scenarios x seeds 101\\).*evaluation on seeds 1..2 \\(training used 101\\).*scenario type1:.*J-optimal.*detection .*unseen: onsets moved, other disturbance phases, type2\\+150:.*f_act@351")
+cli_test(detection_shared_seed TOOL sfd-design CONFIG ${PAPER}
+  ARGS "%CONFIG%|--objective|detection|--train-seeds|3|4|--eval-seeds|1|2|3" EXIT 1
+  STDERR "^sfd-design: error: --eval-seeds: seed 3 is also a training seed: training and evaluation never share seeds\n$")
+cli_test(detection_needs_fixed_threshold TOOL sfd-design CONFIG ${PAPER} FROM "\"threshold\": 0.025" TO "\"threshold\": {\"false_rate\": 0.05}"
+  ARGS "%CONFIG%|--frequencies|20|6|--starts|1|--objective|detection|-q" EXIT 1
+  STDERR "error: scenarios.type1.threshold: the detection objective needs a fixed threshold")

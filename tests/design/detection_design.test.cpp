@@ -1,0 +1,203 @@
+#include "sfd/design/detection_design.hpp"
+
+#include <catch2/catch.hpp>
+
+#include "sfd/alarms.hpp"
+#include "sfd/observer.hpp"
+#include "sfd/paper_example.hpp"
+#include "sfd/plant_simulator.hpp"
+#include "../test_support.hpp"
+
+using sfd::MatrixXd;
+using sfd::VectorXd;
+using sfd::design::DetectionOptions;
+using sfd::design::DetectionRecord;
+using sfd::design::DesignStatus;
+
+namespace {
+
+using DynObserver = sfd::Observer<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>;
+
+/// The paper's plant under fault type 1 or 2, noise seed `seed`, as a record.
+DetectionRecord paper_record(int type, std::uint64_t seed, int samples = 2000) {
+  namespace P = sfd::paper;
+  sfd::PlantSimulator<double, P::Dims> sim(P::plant());
+  auto out = sim.make_step();
+  sfd::UniformNoise noise(seed);
+  DetectionRecord r;
+  r.threshold = type == 1 ? P::threshold_type1 : P::threshold_type2;
+  r.transient = P::transient;
+  r.u.resize(samples, 1);
+  r.y.resize(samples);
+  for (int k = 0; k < samples; ++k) {
+    const Eigen::Matrix<double, 1, 1> u{P::input(k)};
+    const Eigen::Vector3d d{P::d1(k), P::d2(k), noise(-0.01, 0.01)};
+    const Eigen::Vector2d f = type == 1 ? Eigen::Vector2d{P::fault1_actuator(k), P::fault1_sensor(k)}
+                                        : Eigen::Vector2d{P::fault2_actuator(k), P::fault2_sensor(k)};
+    sim.step(u, d, f, out);
+    r.u(k, 0) = u(0);
+    r.y(k) = out.y(0);
+    r.faulty.push_back(f(0) != 0 || f(1) != 0);
+  }
+  return r;
+}
+
+/// The slow obvious way: sfd::Observer sample by sample, then sfd::alarm_rates.
+sfd::AlarmRates observer_rates(const sfd::NominalModel<double, sfd::paper::Dims>& model, const sfd::DynamicGains& g,
+                               const DetectionRecord& r) {
+  DynObserver obs(model.Al, model.B, model.C, g);
+  std::vector<double> norm;
+  std::vector<bool> fault;
+  for (Eigen::Index k = 0; k < r.y.size(); ++k) {
+    norm.push_back(std::abs(obs.step(r.u.row(k).transpose(), r.y.segment(k, 1))(0)));
+    fault.push_back(r.faulty[std::size_t(k)] != 0);
+  }
+  return sfd::alarm_rates(norm, fault, r.threshold, std::size_t(r.transient));
+}
+
+DetectionOptions quick_options() {
+  DetectionOptions o;
+  o.frequencies = {20.0, 6.0};
+  o.starts = 2;
+  o.max_evaluations = 150;
+  o.softness = {0.15, 0.04};
+  o.refine_softness = {0.04};
+  o.free_zero_starts = {0.13};
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("detection: the residual kernel is the observer, fixed and dynamic sizes", "[detection]") {
+  const auto model = sfd::nominal_model(sfd::paper::plant());
+  const auto rec = paper_record(1, 7, 600);
+  std::mt19937_64 rng(3);
+  // m = 4 (the paper's gains, 8 states: fixed-size path) and m = 10 (14 states: dynamic path).
+  for (int m : {4, 10}) {
+    CAPTURE(m);
+    sfd::DynamicGains g = sfd::paper::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>();
+    if (m != 4) {
+      g.K1 = sfd::test::random_stable(rng, m, 0.9);
+      g.K2 = sfd::test::random_matrix(rng, m, 1, 0.1);
+      g.K3 = sfd::test::random_matrix(rng, 4, m, 0.1);
+    }
+    const auto kernel = sfd::design::detail::residual_kernel(model.Al, model.C, g);
+    VectorXd mag(rec.y.size());
+    sfd::design::detail::residual_magnitudes(kernel, model.B * rec.u.transpose(), rec.y, mag);
+    DynObserver obs(model.Al, model.B, model.C, g);
+    double worst = 0;
+    for (Eigen::Index k = 0; k < rec.y.size(); ++k)
+      worst = std::max(worst, std::abs(mag(k) - std::abs(obs.step(rec.u.row(k).transpose(), rec.y.segment(k, 1))(0))));
+    CHECK(worst <= 1e-12);
+  }
+}
+
+TEST_CASE("detection: record rates equal the observer's alarm rates", "[detection]") {
+  const auto model = sfd::nominal_model(sfd::paper::plant());
+  const auto g = sfd::paper::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>();
+  for (int type : {1, 2}) {
+    const auto rec = paper_record(type, 11);
+    const auto fast = sfd::design::record_rates(model, g, rec);
+    const auto slow = observer_rates(model, g, rec);
+    CHECK(fast.missed == Approx(slow.missed_rate()).margin(1e-15));
+    CHECK(fast.false_alarms == Approx(slow.false_rate()).margin(1e-15));
+  }
+}
+
+TEST_CASE("detection: undamped notches are the zero-assignment K1", "[detection]") {
+  std::vector<sfd::design::detail::Notch> z(3);
+  z[0].omega = 20;
+  z[1].omega = 6;
+  z[2].omega = 0;
+  z[2].real = true;
+  const MatrixXd K1 = sfd::design::detail::notch_K1(z, 0.01);
+  CHECK((K1 - sfd::zero_assignment_K1({20.0, 6.0, 0.0}, 0.01)).cwiseAbs().maxCoeff() == 0.0);
+  z[0].radius = 0.5;
+  CHECK(sfd::Poles(sfd::design::detail::notch_K1(z, 0.01)).spectral_radius == Approx(1.0));
+  z[1].radius = z[2].radius = 0.5;
+  CHECK(sfd::Poles(sfd::design::detail::notch_K1(z, 0.01)).spectral_radius == Approx(0.5));
+}
+
+TEST_CASE("detection: a short design improves on its start and reports what it did", "[detection][design]") {
+  const auto model = sfd::nominal_model(sfd::paper::plant());
+  const std::vector<DetectionRecord> training{paper_record(1, 101), paper_record(2, 101)};
+  auto o = quick_options();
+  o.threads = 2;
+  const auto r = sfd::design::design_for_detection(model, 0.01, training, o);
+  CAPTURE(r.message, r.objective);
+  REQUIRE(r.gains.K4.size() == 4);
+  CHECK(r.spectral_radius <= o.rho_max * (1 + 1e-9));
+  CHECK(r.evaluations > 0);
+  REQUIRE(r.training.size() == 2);
+  // The reported figures are the hard rates of the returned gains, recomputed independently.
+  double sum = 0;
+  for (std::size_t i = 0; i < 2; ++i) {
+    const auto slow = observer_rates(model, r.gains, training[i]);
+    CHECK(r.training[i].missed == Approx(slow.missed_rate()).margin(1e-12));
+    CHECK(r.training[i].false_alarms == Approx(slow.false_rate()).margin(1e-12));
+    sum += slow.missed_rate() + slow.false_rate();
+  }
+  CHECK(r.objective == Approx(100 * sum / 2));
+  // Better than the paper's gains on the training data, even with this small budget.
+  const auto paper = sfd::paper::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>();
+  double paper_sum = 0;
+  for (const auto& rec : training) {
+    const auto s = observer_rates(model, paper, rec);
+    paper_sum += s.missed_rate() + s.false_rate();
+  }
+  CHECK(r.objective < 100 * paper_sum / 2);
+  CHECK(r.notch_frequencies.size() == std::size_t(2 + r.free_pairs_added));
+  CHECK(r.gains.K1.rows() == 4 + 2 * r.free_pairs_added);
+  CHECK(r.ratio >= 1 - 1e-6);  // J never beats J*
+}
+
+TEST_CASE("detection: the result does not depend on the number of threads", "[detection][design]") {
+  const auto model = sfd::nominal_model(sfd::paper::plant());
+  const std::vector<DetectionRecord> training{paper_record(1, 102, 1200)};
+  auto o = quick_options();
+  o.free_zero_pairs = 0;
+  o.threads = 1;
+  const auto one = sfd::design::design_for_detection(model, 0.01, training, o);
+  o.threads = 2;
+  const auto two = sfd::design::design_for_detection(model, 0.01, training, o);
+  CHECK(one.objective == two.objective);
+  CHECK(one.best_start == two.best_start);
+  CHECK((one.gains.K2 - two.gains.K2).cwiseAbs().maxCoeff() == 0.0);
+}
+
+TEST_CASE("detection: bad records and options are refused, a stop is reported", "[detection][errors]") {
+  const auto model = sfd::nominal_model(sfd::paper::plant());
+  const auto good = paper_record(1, 5, 700);  // the actuator fault is on from k = 400
+  const auto o = quick_options();
+  CHECK_THROWS_WITH(sfd::design::design_for_detection(model, 0.01, {}, o), "training: no training record");
+  auto bad = good;
+  bad.threshold = 0;
+  CHECK_THROWS_WITH(sfd::design::design_for_detection(model, 0.01, {bad}, o),
+                    "training[0].threshold: must be finite and > 0, got 0");
+  bad = good;
+  bad.faulty.pop_back();
+  CHECK_THROWS_WITH(sfd::design::design_for_detection(model, 0.01, {bad}, o),
+                    "training[0].faulty: has 699 entries for 700 samples");
+  bad = good;
+  bad.y(17) = std::numeric_limits<double>::quiet_NaN();
+  CHECK_THROWS_WITH(sfd::design::design_for_detection(model, 0.01, {bad}, o),
+                    Catch::StartsWith("training[0].y: entry (17,0) is not finite"));
+  bad = good;
+  std::fill(bad.faulty.begin(), bad.faulty.end(), 0);
+  CHECK_THROWS_WITH(sfd::design::design_for_detection(model, 0.01, {bad}, o),
+                    "training: needs faulty and fault-free samples (has 0 and 500)");
+  auto wrong = o;
+  wrong.softness = {0.1, -1};
+  CHECK_THROWS_WITH(sfd::design::design_for_detection(model, 0.01, {good}, wrong),
+                    "softness: every stage must be finite and > 0, got -1");
+  wrong = o;
+  wrong.free_zero_starts = {1.5};
+  CHECK_THROWS_AS(sfd::design::design_for_detection(model, 0.01, {good}, wrong), sfd::Error);
+
+  std::atomic<bool> stop{true};
+  auto stopped = o;
+  stopped.stop = &stop;
+  const auto r = sfd::design::design_for_detection(model, 0.01, {good}, stopped);
+  CHECK(r.status == DesignStatus::ForcedStop);
+  CHECK(r.gains.K4.size() == 0);
+}
