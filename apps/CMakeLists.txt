@@ -21,3 +21,11 @@ add_custom_target(paper
   WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
   USES_TERMINAL
   COMMENT "The paper's example (Zhou & Tan 2015, SPEC §5): design, residuals and alarm rates")
+
+# Issue 6's table: the detection-oriented design of the paper's example, trained
+# on seeds 101-106, evaluated on seeds 1-20 and on a shifted scenario it never saw.
+add_custom_target(paper-detection
+  COMMAND sfd-design ${PROJECT_SOURCE_DIR}/examples/paper.json --objective detection -o ${PAPER_OUT}/detection.json
+  WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
+  USES_TERMINAL
+  COMMENT "The paper's example with the detection objective: design, then rates on unseen seeds and scenarios")

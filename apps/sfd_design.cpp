@@ -236,7 +236,7 @@ int main(int argc, char** argv) {
   std::string objective = "j";
   std::vector<std::uint64_t> train_seeds{101, 102, 103, 104, 105, 106}, eval_seeds;
   for (std::uint64_t s = 1; s <= 20; ++s) eval_seeds.push_back(s);
-  int shift = 150;
+  int shift = 150, free_pairs = 2;
   app.add_option("config", config_path, "system description (JSON)")->required();
   app.add_option("-o,--output", output, "gains file to write (the format sfd-simulate reads)")->capture_default_str();
   app.add_option("--method", method, "pole (default for one output) or gain (the paper's COBYLA over K2, K3, K4)")
@@ -257,6 +257,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--train-seeds", train_seeds, "detection: noise seeds of the training runs")->capture_default_str();
   app.add_option("--eval-seeds", eval_seeds, "detection: noise seeds of the evaluation runs (disjoint from training)");
+  app.add_option("--free-zero-pairs", free_pairs, "detection: extra free zero pairs to try, one at a time")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 4));
   app.add_option("--shift", shift, "detection: fault onsets moved by this many samples in the unseen scenario")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000000));
@@ -345,6 +348,7 @@ int main(int argc, char** argv) {
       dopt.max_evaluations = o.max_evaluations;
       dopt.fault_band = o.fault_band;
       dopt.disturbance_band = o.disturbance_band;
+      dopt.free_zero_pairs = free_pairs;
       dopt.stop = &interrupted;
       const auto t0 = std::chrono::steady_clock::now();
       auto last_shown = t0;

@@ -61,7 +61,7 @@ struct DetectionOptions {
   bool free_zeros = true;                     ///< let the notches move (radius, detune)
   double zero_radius_min = 0.9;
   double zero_detune = 0.15;                  ///< relative
-  int free_zero_pairs = 1;                    ///< extra zero pairs (2 states each), added one by one
+  int free_zero_pairs = 2;                    ///< extra zero pairs (2 states each), added one by one
   std::vector<double> free_zero_starts{0.04, 0.13, 0.3};  ///< where a new pair starts, as fractions of π/T
   double missed_weight = 1, false_weight = 1;
   std::vector<double> softness{0.3, 0.15, 0.08, 0.04};
