@@ -362,8 +362,10 @@ Gains parse_gains_json(const std::string& text, double sample_time, const std::s
   return gains(parse(text, where), where, sample_time);
 }
 
-Config load_config(const std::filesystem::path& path) {
-  const json root = parse(read_file(path), path.string());
+Config load_config(const std::filesystem::path& path) { return parse_config(read_file(path), path); }
+
+Config parse_config(const std::string& json_text, const std::filesystem::path& path) {
+  const json root = parse(json_text, path.string());
   if (!root.is_object()) raise(path.string(), "the top level must be a JSON object");
   Config c;
   c.source = path;

@@ -39,9 +39,13 @@ std::size_t CsvTable::column_index(const std::string& name, const std::string& f
 CsvTable read_csv(const std::filesystem::path& path) {
   std::ifstream in(path);
   if (!in) detail::raise(path.string(), "cannot open file");
+  return read_csv(in, path.string());
+}
+
+CsvTable read_csv(std::istream& in, const std::string& source) {
   CsvTable t;
   std::string line;
-  if (!std::getline(in, line)) detail::raise(path.string(), "file is empty (expected a header row)");
+  if (!std::getline(in, line)) detail::raise(source, "file is empty (expected a header row)");
   split_csv_line(line, t.header);
   t.columns.resize(t.header.size());
   std::size_t row = 1;
@@ -51,12 +55,12 @@ CsvTable read_csv(const std::filesystem::path& path) {
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     split_csv_line(line, cells);
     if (cells.size() != t.header.size())
-      detail::raise(path.string() + ":" + std::to_string(row), "has ", cells.size(), " cells, the header has ",
+      detail::raise(source + ":" + std::to_string(row), "has ", cells.size(), " cells, the header has ",
                     t.header.size());
     for (std::size_t j = 0; j < cells.size(); ++j) {
       double v = 0;
       if (!parse_csv_number(cells[j], v))
-        detail::raise(path.string() + ":" + std::to_string(row), "column '", t.header[j],
+        detail::raise(source + ":" + std::to_string(row), "column '", t.header[j],
                       "': not a finite number: '", cells[j], "'");
       t.columns[j].push_back(v);
     }

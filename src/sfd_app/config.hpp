@@ -104,6 +104,9 @@ struct Config {
 /// (e.g. "plant.backlash.m1: must be > 0, got -1") for every problem found.
 Config load_config(const std::filesystem::path& path);
 
+/// load_config on text already read; `path` names it and is the base of relative CSV paths.
+Config parse_config(const std::string& json_text, const std::filesystem::path& path);
+
 /// Adds an observer whose gains are read from a gains file; throws sfd::Error
 /// for a duplicate name, a missing file or gains that do not fit the plant.
 void add_observer_from_file(Config& config, const std::string& name, const std::filesystem::path& file);

@@ -4,6 +4,7 @@
 /// and column; write through a temporary file so no half-written file is left.
 
 #include <filesystem>
+#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,9 @@ bool parse_csv_number(const std::string& cell, double& value);
 /// Reads a comma-separated file with a header row; every cell must be a finite
 /// number. Throws sfd::Error ("FILE:ROW: column NAME: ...") on any bad cell.
 CsvTable read_csv(const std::filesystem::path& path);
+
+/// read_csv on a stream; `source` names it in messages.
+CsvTable read_csv(std::istream& in, const std::string& source);
 
 /// Writes header + columns (all of equal length) to `path` atomically: the data
 /// go to a temporary file in the same folder, renamed on success.

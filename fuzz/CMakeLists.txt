@@ -1,0 +1,23 @@
+# libFuzzer targets for what reads user files: the system description, gains
+# files and CSV tables. Built by the fuzz preset (Clang, ASan + UBSan); each is
+# a CTest test that fuzzes for SFD_FUZZ_SECONDS from the corpus kept here.
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "SFD_BUILD_FUZZERS needs Clang for libFuzzer: cmake --workflow --preset fuzz")
+endif()
+set(SFD_FUZZ_SECONDS 60 CACHE STRING "how long each fuzz test runs")
+
+function(sfd_fuzzer name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE sfd::app sfd_warnings)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  set(found ${CMAKE_CURRENT_BINARY_DIR}/${name}-corpus)  # new inputs go here, the kept corpus stays read-only
+  file(MAKE_DIRECTORY ${found})
+  add_test(NAME fuzz.${name}
+    COMMAND ${name} -max_total_time=${SFD_FUZZ_SECONDS} -rss_limit_mb=2048 -timeout=10 -print_final_stats=1
+            -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/${name}- ${found} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
+  set_tests_properties(fuzz.${name} PROPERTIES LABELS fuzz TIMEOUT 600)
+endfunction()
+
+sfd_fuzzer(fuzz_config)
+sfd_fuzzer(fuzz_gains)
+sfd_fuzzer(fuzz_csv)
