@@ -32,10 +32,11 @@ target_compile_features(sfd INTERFACE cxx_std_17)
 option(SFD_WITH_DESIGN "Provide sfd::design (needs NLopt)" ON)
 if(SFD_WITH_DESIGN)
   find_package(NLopt 2.6 REQUIRED)
+  find_package(Threads REQUIRED)
   add_library(sfd_design INTERFACE)
   add_library(sfd::design ALIAS sfd_design)
   set_target_properties(sfd_design PROPERTIES EXPORT_NAME design)
-  target_link_libraries(sfd_design INTERFACE sfd ${NLOPT_LIBRARIES})  # NLopt::nlopt or NLopt::nlopt_cxx
+  target_link_libraries(sfd_design INTERFACE sfd ${NLOPT_LIBRARIES} Threads::Threads)  # NLopt::nlopt or NLopt::nlopt_cxx
 endif()
 
 # Warnings for sfd's own tests, apps and benchmarks only; never for consumers.
