@@ -21,33 +21,31 @@ bool is_identifier(const std::string& s) {
   return true;
 }
 
-/// `name` as a row-major std::array, each entry rounded once to the target type
-/// and written with enough digits to read back exactly.
+/// `name` as a row-major std::array, each entry rounded once to the target type.
 void write_array(std::ostream& os, const char* name, const MatrixXd& M, const char* rows, const char* cols,
                  bool single) {
   os << "inline constexpr std::array<Scalar, " << rows << " * " << cols << "> " << name << " = {";
-  char buf[40];
-  for (Eigen::Index i = 0; i < M.rows(); ++i) {
-    os << (i ? "\n    " : (M.size() ? "\n    " : ""));
+  for (Eigen::Index i = 0; i < M.rows() && M.cols() > 0; ++i) {
+    os << "\n    ";
     for (Eigen::Index j = 0; j < M.cols(); ++j) {
-      const double x = M(i, j);
-      if (single) {
-        const float f = static_cast<float>(x);
-        if (!std::isfinite(f))
-          detail::raise(name, "entry (", i, ",", j, ") = ", x, " does not fit in float (use --double)");
-        std::snprintf(buf, sizeof buf, "%.9g", static_cast<double>(f));
-      } else {
-        std::snprintf(buf, sizeof buf, "%.17g", x);
-      }
-      std::string literal = buf;
-      if (literal.find_first_of(".e") == std::string::npos) literal += ".0";  // 1 -> 1.0 (and 1.0f)
-      os << (j ? " " : "") << literal << (single ? "f," : ",");
+      if (single && !std::isfinite(static_cast<float>(M(i, j))))
+        detail::raise(name, "entry (", i, ",", j, ") = ", M(i, j), " does not fit in float (use --double)");
+      os << (j ? " " : "") << cpp_literal(M(i, j), single) << ",";
     }
   }
   os << (M.size() ? "\n};\n" : "};\n");
 }
 
 }  // namespace
+
+std::string cpp_literal(double x, bool single) {
+  char buf[40];
+  if (single) std::snprintf(buf, sizeof buf, "%.9g", static_cast<double>(static_cast<float>(x)));
+  else std::snprintf(buf, sizeof buf, "%.17g", x);
+  std::string literal = buf;
+  if (literal.find_first_of(".e") == std::string::npos) literal += ".0";  // 1 -> 1.0 (and 1.0f)
+  return single ? literal + "f" : literal;
+}
 
 std::string embedded_observer_header(const Plant& plant, double sample_time, const Gains& gains,
                                      const EmbeddedHeaderOptions& options) {

@@ -68,6 +68,16 @@ void emit(char tag, int k, float value, int extra = -1) {
   semihosting::write(line);
 }
 
+/// What create() refused, named on the console; the exit status is failure.
+int rejected(const char* what, const sfd::Problem& why) {
+  semihosting::write("firmware: ");
+  semihosting::write(what);
+  semihosting::write(" rejected at ");
+  semihosting::write(why.field);
+  semihosting::write("\n");
+  return 1;
+}
+
 sfd::SandwichPlant<float, Dims> plant() {
   sfd::SandwichPlant<float, Dims> p;
   p.A11 = view<data::n1, data::n1>(data::A11);
@@ -99,19 +109,9 @@ extern "C" int firmware_main() {
                                    Observer::Gains{view<obs::m, obs::m>(obs::K1), view<obs::m, obs::p>(obs::K2),
                                                    view<obs::n, obs::m>(obs::K3), view<obs::n, obs::p>(obs::K4)},
                                    &why);
-  if (!observer) {
-    semihosting::write("firmware: observer rejected: ");
-    semihosting::write(why.field);
-    semihosting::write("\n");
-    return 1;
-  }
+  if (!observer) return rejected("observer", why);
   auto simulator = Simulator::create(plant(), &why);
-  if (!simulator) {
-    semihosting::write("firmware: plant rejected: ");
-    semihosting::write(why.field);
-    semihosting::write("\n");
-    return 1;
-  }
+  if (!simulator) return rejected("plant", why);
   semihosting::write("sfd firmware: observer and plant in float, no exceptions, no heap\n");
 
   auto step = simulator->make_step();

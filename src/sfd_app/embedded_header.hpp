@@ -15,6 +15,10 @@ struct EmbeddedHeaderOptions {
   std::string origin;                       ///< one line saying where the gains came from
 };
 
+/// A C++ literal that reads back exactly: float (rounded once, 9 digits, "f") or
+/// double (17 digits), always with a point or an exponent.
+std::string cpp_literal(double x, bool single);
+
 /// The header text. Throws sfd::Error if the gains do not fit the plant, an entry
 /// is not finite, does not fit in float, or the namespace is not an identifier.
 std::string embedded_observer_header(const Plant& plant, double sample_time, const Gains& gains,

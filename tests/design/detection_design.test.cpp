@@ -118,7 +118,7 @@ TEST_CASE("detection: undamped notches are the zero-assignment K1", "[detection]
   CHECK(sfd::Poles(sfd::design::detail::notch_K1(z, 0.01)).spectral_radius == Approx(0.5));
 }
 
-TEST_CASE("detection: a short design improves on its start and reports what it did", "[detection][design]") {
+TEST_CASE("detection: a short design beats the paper gains on its training runs and reports what it did", "[detection][design]") {
   const auto model = sfd::nominal_model(sfd::paper::plant());
   const std::vector<DetectionRecord> training{paper_record(1, 101), paper_record(2, 101)};
   auto o = quick_options();

@@ -37,6 +37,7 @@
 #include "sfd/paper_example.hpp"
 #include "sfd/plant_simulator.hpp"
 #include "sfd_app/config.hpp"
+#include "sfd_app/embedded_header.hpp"
 
 namespace {
 
@@ -95,18 +96,9 @@ Samples make_samples(const Plant& plant) {
   return s;
 }
 
-/// A float literal that reads back exactly: 9 significant digits, always with a point or exponent.
-std::string float_literal(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", static_cast<double>(static_cast<float>(x)));
-  std::string s = buf;
-  if (s.find_first_of(".e") == std::string::npos) s += ".0";
-  return s + "f";
-}
-
 void write_array(std::ostream& os, const char* name, const std::vector<double>& v) {
   os << "inline constexpr std::array<float, " << v.size() << "> " << name << " = {";
-  for (std::size_t i = 0; i < v.size(); ++i) os << (i % 8 ? " " : "\n    ") << float_literal(v[i]) << ",";
+  for (std::size_t i = 0; i < v.size(); ++i) os << (i % 8 ? " " : "\n    ") << sfd::app::cpp_literal(v[i], true) << ",";
   os << "\n};\n";
 }
 template <typename M>
@@ -133,7 +125,7 @@ int write_samples(const char* path) {
   write_matrix(os, "B22", p.B22);
   write_matrix(os, "C2", p.C2);
   write_array(os, "backlash", {p.backlash.m1, p.backlash.m2, p.backlash.D1, p.backlash.D2, p.backlash.v0});
-  os << "inline constexpr float mu_l = " << float_literal(p.mu_l) << ";\n";
+  os << "inline constexpr float mu_l = " << sfd::app::cpp_literal(p.mu_l, true) << ";\n";
   write_matrix(os, "dA", p.dA);
   write_matrix(os, "dB", p.dB);
   write_matrix(os, "E", p.E);

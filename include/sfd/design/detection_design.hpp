@@ -25,6 +25,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "../error_dynamics.hpp"
@@ -165,6 +166,13 @@ inline void residual_magnitudes(const ResidualKernel& k, const MatrixXd& Bu, con
   }
 }
 
+/// Faulty and fault-free samples of a record from its transient on (the rates' denominators).
+inline std::pair<double, double> sample_classes(const DetectionRecord& rec) {
+  double faulty = 0, fault_free = 0;
+  for (std::size_t k = std::size_t(rec.transient); k < rec.faulty.size(); ++k) (rec.faulty[k] ? faulty : fault_free) += 1;
+  return {faulty, fault_free};
+}
+
 /// Missed and false fractions; soft > 0 uses the logistic surrogate of relative width `soft`.
 inline RecordRates rates_from_magnitudes(const DetectionRecord& rec, const VectorXd& mag, double faulty,
                                          double fault_free, double soft) {
@@ -242,11 +250,11 @@ RecordRates record_rates(const NominalModel<double, Dims>& model, const DynamicG
   const Eigen::Index K = rec.y.size();
   sfd::detail::check_matrix("record.u", rec.u, K, model.B.cols());
   if (rec.faulty.size() != std::size_t(K)) sfd::detail::raise("record.faulty", "has ", rec.faulty.size(), " entries for ", K, " samples");
+  if (rec.transient < 0 || rec.transient > K) sfd::detail::raise("record.transient", "must lie in [0, ", K, "], got ", rec.transient);
   const MatrixXd Bu = model.B * rec.u.transpose();
   VectorXd mag(K);
   detail::residual_magnitudes(kernel, Bu, rec.y, mag);
-  double faulty = 0, fault_free = 0;
-  for (Eigen::Index i = rec.transient; i < K; ++i) (rec.faulty[std::size_t(i)] ? faulty : fault_free) += 1;
+  const auto [faulty, fault_free] = detail::sample_classes(rec);
   return detail::rates_from_magnitudes(rec, mag, faulty, fault_free, 0);
 }
 
@@ -283,9 +291,6 @@ DetectionResult design_for_detection(const NominalModel<double, Dims>& model, do
   o.disturbance_band.validate(T, "disturbance_band");
   o.fault_band.validate(T, "fault_band");
   const MatrixXd K1_assigned = zero_assignment_K1(o.frequencies, T);  // validates the frequencies
-  if (!is_observable(model.Al, model.C))
-    raise("plant", "(Al, C) is not observable: some mode of the base model never reaches y, so no observer can "
-                   "assign its poles");
 
   const Eigen::Index n = model.Al.rows();
   struct Prepared {
@@ -305,8 +310,8 @@ DetectionResult design_for_detection(const NominalModel<double, Dims>& model, do
     if (!(rec.threshold > 0) || !std::isfinite(rec.threshold))
       raise(where + ".threshold", "must be finite and > 0, got ", rec.threshold);
     if (rec.transient < 0 || rec.transient >= K) raise(where + ".transient", "must lie in [0, ", K, "), got ", rec.transient);
-    Prepared p{&rec, model.B * rec.u.transpose(), 0, 0};
-    for (Eigen::Index k = rec.transient; k < K; ++k) (rec.faulty[std::size_t(k)] ? p.faulty : p.fault_free) += 1;
+    const auto [faulty, fault_free] = detail::sample_classes(rec);
+    Prepared p{&rec, model.B * rec.u.transpose(), faulty, fault_free};
     total_faulty += p.faulty;
     total_free += p.fault_free;
     prepared.push_back(std::move(p));
@@ -445,7 +450,7 @@ DetectionResult design_for_detection(const NominalModel<double, Dims>& model, do
     z.w_hi = std::min(w * (1 + o.zero_detune), nyquist);
     assigned.push_back(z);
   }
-  const MatrixXd K3_assigned = choose_K3(model, K1_assigned, o.seed);
+  const MatrixXd K3_assigned = choose_K3(model, K1_assigned, o.seed);  // raises for an unobservable (Al, C)
   std::vector<Point> starts(std::size_t(o.starts));
   detail::parallel_for(o.starts, threads, [&](int s) {
     if (is_stopped()) return;

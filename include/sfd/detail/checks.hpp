@@ -14,8 +14,8 @@
 namespace sfd::detail {
 
 template <typename Derived>
-constexpr Problem shape_problem(const char* field, const Eigen::MatrixBase<Derived>& M, Eigen::Index rows,
-                                Eigen::Index cols) noexcept {
+Problem shape_problem(const char* field, const Eigen::MatrixBase<Derived>& M, Eigen::Index rows,
+                      Eigen::Index cols) noexcept {
   if (M.rows() != rows || M.cols() != cols) return Problem::shape(field, rows, cols, M.rows(), M.cols());
   return {};
 }
