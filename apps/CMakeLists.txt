@@ -1,14 +1,13 @@
-find_package(CLI11 2 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
 add_executable(sfd-simulate sfd_simulate.cpp)
-target_link_libraries(sfd-simulate PRIVATE sfd::app CLI11::CLI11 sfd_warnings)
+target_link_libraries(sfd-simulate PRIVATE sfd::app sfd_warnings)
 
 add_executable(sfd-embed sfd_embed.cpp)
-target_link_libraries(sfd-embed PRIVATE sfd::app CLI11::CLI11 sfd_warnings)
+target_link_libraries(sfd-embed PRIVATE sfd::app sfd_warnings)
 
 add_executable(sfd-design sfd_design.cpp)
-target_link_libraries(sfd-design PRIVATE sfd::app sfd::design CLI11::CLI11 nlohmann_json::nlohmann_json sfd_warnings)
+target_link_libraries(sfd-design PRIVATE sfd::app sfd::design nlohmann_json::nlohmann_json sfd_warnings)
 
 # The README's main job, the paper's example end to end: identify the
 # disturbance frequencies, design, then simulate both fault types with the

@@ -13,13 +13,13 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "sfd/design/detection_design.hpp"
 #include "sfd/design/observer_design.hpp"
 #include "sfd/error.hpp"
 #include "sfd/spectrum.hpp"
+#include "sfd_app/arguments.hpp"
 #include "sfd_app/config.hpp"
 #include "sfd_app/csv.hpp"
 #include "sfd_app/embedded_header.hpp"
@@ -225,83 +225,38 @@ std::string seed_list(const std::vector<std::uint64_t>& seeds) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Design the gains of a robust fault-detection observer (Zhou & Tan 2015) for the system in CONFIG.",
-               "sfd-design"};
-  std::string config_path, output = "gains.json", method, header;
-  std::optional<int> starts, max_evaluations, peaks;
-  std::optional<std::uint64_t> seed;
-  std::optional<double> rho_max;
-  std::vector<double> fault_band, disturbance_band, frequencies;
-  bool quiet = false;
-  std::string objective = "j";
-  std::vector<std::uint64_t> train_seeds{101, 102, 103, 104, 105, 106}, eval_seeds;
-  for (std::uint64_t s = 1; s <= 20; ++s) eval_seeds.push_back(s);
-  int shift = 150, free_pairs = 2;
-  app.add_option("config", config_path, "system description (JSON)")->required();
-  app.add_option("-o,--output", output, "gains file to write (the format sfd-simulate reads)")->capture_default_str();
-  app.add_option("--method", method, "pole (default for one output) or gain (the paper's COBYLA over K2, K3, K4)")
-      ->check(CLI::IsMember({"pole", "gain"}));
-  app.add_option("--starts", starts, "number of seeded starts");
-  app.add_option("--seed", seed, "seed of the starts");
-  app.add_option("--rho-max", rho_max, "stability margin: rho(A~) <= rho_max, in (0, 1)");
-  app.add_option("--fault-band", fault_band, "fault band LOW HIGH [rad/s]")->expected(2);
-  app.add_option("--disturbance-band", disturbance_band, "disturbance band LOW HIGH [rad/s]")->expected(2);
-  app.add_option("--frequencies", frequencies, "frequencies to assign [rad/s] (skip identification)");
-  app.add_option("--peaks", peaks, "number of frequencies to identify");
-  app.add_option("--max-evaluations", max_evaluations, "evaluation budget per start");
-  app.add_option("--header", header, "also write the design as a C++ header of float arrays for firmware (as sfd-embed)");
-  app.add_option("--objective", objective,
-                 "j: minimise J = H-inf,F / H-,F (SPEC 4.3); detection: fewest missed + false alarms at the scenarios' "
-                 "thresholds, trained on simulated runs")
-      ->check(CLI::IsMember({"j", "detection"}))
-      ->capture_default_str();
-  app.add_option("--train-seeds", train_seeds, "detection: noise seeds of the training runs")->capture_default_str();
-  app.add_option("--eval-seeds", eval_seeds, "detection: noise seeds of the evaluation runs (disjoint from training)");
-  app.add_option("--free-zero-pairs", free_pairs, "detection: extra free zero pairs to try, one at a time")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 4));
-  app.add_option("--shift", shift, "detection: fault onsets moved by this many samples in the unseen scenario")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 1000000));
-  app.add_flag("-q,--quiet", quiet, "no progress on stderr");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "sfd-design: error: %s (see --help)\n", e.what());
-    return 2;
+  sfd::app::DesignArguments a;
+  const auto parsed = sfd::app::parse_design_arguments(argc, argv, a);
+  if (!parsed.run()) {
+    std::fputs(parsed.message.c_str(), parsed.exit_code == 0 ? stdout : stderr);
+    return parsed.exit_code;
   }
 
   bool progress_shown = false;
   try {
-    // Training and evaluation are kept apart by construction: no seed in both.
-    for (auto seed : eval_seeds)
-      if (std::find(train_seeds.begin(), train_seeds.end(), seed) != train_seeds.end())
-        throw sfd::Error("--eval-seeds", "seed " + std::to_string(seed) +
-                                             " is also a training seed: training and evaluation never share seeds");
-    const auto config = sfd::app::load_config(config_path);
+    const auto config = sfd::app::load_config(a.config);
     const auto& d = config.design;
     const double T = config.sample_time;
     sfd::design::DesignOptions o;
-    o.method = (method.empty() ? d.method : method) == "gain" ? sfd::design::DesignMethod::GainSpace
+    o.method = (a.method.empty() ? d.method : a.method) == "gain" ? sfd::design::DesignMethod::GainSpace
                                                                : sfd::design::DesignMethod::PoleSpace;
-    o.starts = starts.value_or(d.starts);
-    o.seed = seed.value_or(d.seed);
-    o.rho_max = rho_max.value_or(d.rho_max);
-    o.max_evaluations = max_evaluations.value_or(d.max_evaluations);
-    o.fault_band = fault_band.empty() ? sfd::FrequencyBand{d.fault_low, d.fault_high}
-                                      : sfd::FrequencyBand{fault_band[0], fault_band[1]};
-    o.disturbance_band = disturbance_band.empty() ? sfd::FrequencyBand{d.disturbance_low, d.disturbance_high}
-                                                  : sfd::FrequencyBand{disturbance_band[0], disturbance_band[1]};
+    o.starts = a.starts.value_or(d.starts);
+    o.seed = a.seed.value_or(d.seed);
+    o.rho_max = a.rho_max.value_or(d.rho_max);
+    o.max_evaluations = a.max_evaluations.value_or(d.max_evaluations);
+    o.fault_band = a.fault_band.empty() ? sfd::FrequencyBand{d.fault_low, d.fault_high}
+                                        : sfd::FrequencyBand{a.fault_band[0], a.fault_band[1]};
+    o.disturbance_band = a.disturbance_band.empty() ? sfd::FrequencyBand{d.disturbance_low, d.disturbance_high}
+                                                    : sfd::FrequencyBand{a.disturbance_band[0],
+                                                                         a.disturbance_band[1]};
     o.fault_band.validate(T, "fault_band");
     std::string source = "given";
-    o.frequencies = !frequencies.empty() ? frequencies : d.frequencies;
+    o.frequencies = !a.frequencies.empty() ? a.frequencies : d.frequencies;
     std::optional<Identification> seen;
     if (o.frequencies.empty()) {
       std::string used;
       seen.emplace();
-      o.frequencies = identify(config, d.identify_with, peaks.value_or(d.peaks), o.fault_band, used, *seen);
+      o.frequencies = identify(config, d.identify_with, a.peaks.value_or(d.peaks), o.fault_band, used, *seen);
       source = "identified from the fault-free residual of '" + used + "'";
     }
     std::signal(SIGINT, on_interrupt);
@@ -309,7 +264,7 @@ int main(int argc, char** argv) {
     auto last = std::chrono::steady_clock::now();
     o.progress = [&](const sfd::design::DesignProgress& p) {
       const auto now = std::chrono::steady_clock::now();
-      if (quiet || p.seconds < 1.0 || now - last < std::chrono::milliseconds(250)) return;
+      if (a.quiet || p.seconds < 1.0 || now - last < std::chrono::milliseconds(250)) return;
       last = now;
       std::fprintf(stderr, "\rsfd-design: start %d/%d, %d evaluations, best J/J* %.6f, %.1f s ", p.start, p.starts,
                    p.evaluations, p.best_ratio, p.seconds);
@@ -338,8 +293,11 @@ int main(int argc, char** argv) {
     const auto model = sfd::nominal_model(config.plant);
     sfd::design::DesignResult shown = r;  // what is written and plotted
     nlohmann::json detection_record;
-    if (objective == "detection") {
-      const auto records = training_records(config, train_seeds);
+    const bool stopped_early = r.status == sfd::design::DesignStatus::ForcedStop;
+    if (a.objective == "detection" && stopped_early)
+      std::printf("note: interrupted before the detection design; writing the J design found so far\n");
+    if (a.objective == "detection" && !stopped_early) {
+      const auto records = training_records(config, a.train_seeds);
       sfd::design::DetectionOptions dopt;
       dopt.frequencies = r.frequencies;
       dopt.rho_max = o.rho_max;
@@ -348,13 +306,13 @@ int main(int argc, char** argv) {
       dopt.max_evaluations = o.max_evaluations;
       dopt.fault_band = o.fault_band;
       dopt.disturbance_band = o.disturbance_band;
-      dopt.free_zero_pairs = free_pairs;
+      dopt.free_zero_pairs = a.free_zero_pairs;
       dopt.stop = &interrupted;
       const auto t0 = std::chrono::steady_clock::now();
       auto last_shown = t0;
       dopt.progress = [&](const sfd::design::DetectionProgress& p) {
         const auto now = std::chrono::steady_clock::now();
-        if (quiet || now - t0 < std::chrono::seconds(1) || now - last_shown < std::chrono::milliseconds(250)) return;
+        if (a.quiet || now - t0 < std::chrono::seconds(1) || now - last_shown < std::chrono::milliseconds(250)) return;
         last_shown = now;
         std::fprintf(stderr, "\rsfd-design: detection: %d/%d starts done, %d evaluations, best %.3f, %.1f s ",
                      p.starts_done, p.starts, p.evaluations, p.best, p.seconds);
@@ -365,48 +323,52 @@ int main(int argc, char** argv) {
       progress_shown = false;
       std::printf("detection objective: %zu training runs (%zu scenarios x seeds %s), %d start(s): %s, %d evaluations, "
                   "%.1f s\n",
-                  records.size(), config.scenarios.size(), seed_list(train_seeds).c_str(), dopt.starts,
+                  records.size(), config.scenarios.size(), seed_list(a.train_seeds).c_str(), dopt.starts,
                   sfd::design::to_string(det.status), det.evaluations, det.seconds);
-      if (det.gains.K4.size() == 0) {
+      if (det.gains.K4.size() == 0 && det.status == sfd::design::DesignStatus::ForcedStop) {
+        std::printf("note: interrupted before a detection start finished; writing the J design\n");
+        shown.status = det.status;
+      } else if (det.gains.K4.size() == 0) {
         std::fprintf(stderr, "sfd-design: error: no detection design (%s)\n", det.message.c_str());
         return 4;
+      } else {
+        std::printf("  training: missed + false, mean over runs = %.3f points;", det.objective);
+        for (std::size_t i = 0; i < det.training.size(); ++i)
+          std::printf("%s %s %.2f%%/%.2f%%", i ? "," : "", records[i].label.c_str(), 100 * det.training[i].missed,
+                      100 * det.training[i].false_alarms);
+        std::printf("\n  notches:");
+        for (std::size_t i = 0; i < det.notch_frequencies.size(); ++i)
+          std::printf(" %.4f rad/s radius %.5f;", det.notch_frequencies[i], det.notch_radii[i]);
+        std::printf(" J/J* = %.5f, rho(A~) = %.6f\n", det.ratio, det.spectral_radius);
+
+        sfd::app::Config eval = config;
+        eval.observers.push_back({"J-optimal", r.gains});
+        eval.observers.push_back({"detection", det.gains});
+        std::printf("evaluation on seeds %s (training used %s); "
+                    "delays: mean samples to the first of 5 alarms in a row\n",
+                    seed_list(a.eval_seeds).c_str(), seed_list(a.train_seeds).c_str());
+        for (const auto& sc : config.scenarios) print_evaluation(eval, sc, a.eval_seeds, false, "scenario");
+        for (const auto& sc : config.scenarios)
+          print_evaluation(eval, shifted(sc, a.shift, config.samples), a.eval_seeds, true,
+                           "unseen: onsets moved, other disturbance phases,");
+
+        shown.gains = det.gains;
+        shown.index = det.index;
+        shown.limit = det.limit;
+        shown.ratio = det.ratio;
+        shown.spectral_radius = det.spectral_radius;
+        const auto e = sfd::error_dynamics(model, det.gains);
+        shown.poles = sfd::eigenvalues(e.A);
+        shown.evaluations = det.evaluations;
+        shown.seconds = det.seconds;
+        shown.status = det.status;
+        detection_record = {{"objective", "detection"},
+                            {"training_seeds", a.train_seeds},
+                            {"evaluation_seeds", a.eval_seeds},
+                            {"training_objective", det.objective},
+                            {"notch_frequencies", det.notch_frequencies},
+                            {"notch_radii", det.notch_radii}};
       }
-      std::printf("  training: missed + false, mean over runs = %.3f points;", det.objective);
-      for (std::size_t i = 0; i < det.training.size(); ++i)
-        std::printf("%s %s %.2f%%/%.2f%%", i ? "," : "", records[i].label.c_str(), 100 * det.training[i].missed,
-                    100 * det.training[i].false_alarms);
-      std::printf("\n  notches:");
-      for (std::size_t i = 0; i < det.notch_frequencies.size(); ++i)
-        std::printf(" %.4f rad/s radius %.5f;", det.notch_frequencies[i], det.notch_radii[i]);
-      std::printf(" J/J* = %.5f, rho(A~) = %.6f\n", det.ratio, det.spectral_radius);
-
-      sfd::app::Config eval = config;
-      eval.observers.push_back({"J-optimal", r.gains});
-      eval.observers.push_back({"detection", det.gains});
-      std::printf("evaluation on seeds %s (training used %s); delays: mean samples to the first of 5 alarms in a row\n",
-                  seed_list(eval_seeds).c_str(), seed_list(train_seeds).c_str());
-      for (const auto& sc : config.scenarios) print_evaluation(eval, sc, eval_seeds, false, "scenario");
-      for (const auto& sc : config.scenarios)
-        print_evaluation(eval, shifted(sc, shift, config.samples), eval_seeds, true,
-                         "unseen: onsets moved, other disturbance phases,");
-
-      shown.gains = det.gains;
-      shown.index = det.index;
-      shown.limit = det.limit;
-      shown.ratio = det.ratio;
-      shown.spectral_radius = det.spectral_radius;
-      const auto e = sfd::error_dynamics(model, det.gains);
-      Eigen::EigenSolver<sfd::MatrixXd> es(e.A, false);
-      shown.poles = es.eigenvalues();
-      shown.evaluations = det.evaluations;
-      shown.seconds = det.seconds;
-      shown.status = det.status;
-      detection_record = {{"objective", "detection"},
-                          {"training_seeds", train_seeds},
-                          {"evaluation_seeds", eval_seeds},
-                          {"training_objective", det.objective},
-                          {"notch_frequencies", det.notch_frequencies},
-                          {"notch_radii", det.notch_radii}};
     }
     nlohmann::json j;
     j["K1"] = rows(shown.gains.K1);
@@ -435,18 +397,18 @@ int main(int argc, char** argv) {
                    {"seconds", shown.seconds},
                    {"seed", o.seed},
                    {"starts", o.starts}};
-    sfd::app::write_file_atomically(output, j.dump(2) + "\n");
-    std::printf("gains: %s\n", output.c_str());
-    if (!header.empty()) {
+    sfd::app::write_file_atomically(a.output, j.dump(2) + "\n");
+    std::printf("gains: %s\n", a.output.c_str());
+    if (!a.header.empty()) {
       sfd::app::EmbeddedHeaderOptions h;
-      h.origin = "Designed by sfd-design from " + config_path + " (" +
-                 (objective == "detection" ? std::string("detection objective")
+      h.origin = "Designed by sfd-design from " + a.config + " (" +
+                 (a.objective == "detection" ? std::string("detection objective")
                                            : std::string(sfd::design::to_string(r.method)) + "-space") +
                  ", J/J* = " + std::to_string(shown.ratio) + ").";
-      sfd::app::write_file_atomically(header, sfd::app::embedded_observer_header(config.plant, T, shown.gains, h));
-      std::printf("header: %s\n", header.c_str());
+      sfd::app::write_file_atomically(a.header, sfd::app::embedded_observer_header(config.plant, T, shown.gains, h));
+      std::printf("header: %s\n", a.header.c_str());
     }
-    std::string stem = output;
+    std::string stem = a.output;
     if (stem.size() > 5 && stem.compare(stem.size() - 5, 5, ".json") == 0) stem.resize(stem.size() - 5);
     sfd::app::write_file_atomically(stem + ".response.svg", response_svg(model, shown, o, T));
     std::printf("plots: %s.response.svg", stem.c_str());

@@ -6,42 +6,29 @@
 #include <exception>
 #include <string>
 
-#include <CLI/CLI.hpp>
-
 #include "sfd/error.hpp"
+#include "sfd_app/arguments.hpp"
 #include "sfd_app/config.hpp"
 #include "sfd_app/csv.hpp"
 #include "sfd_app/embedded_header.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"Write an observer of CONFIG as a C++ header of constexpr arrays (model Al, B, C; gains K1..K4)\n"
-               "for firmware that runs sfd::Observer without exceptions or a heap.",
-               "sfd-embed"};
-  std::string config_path, observer, gains_file, output = "observer.hpp", name_space = "sfd_observer";
-  bool use_double = false;
-  app.add_option("config", config_path, "system description (JSON)")->required();
-  auto* by_name = app.add_option("--observer", observer, "observer of CONFIG to export (default: the first)");
-  app.add_option("--gains", gains_file, "export the gains in this file (sfd-design's output) instead")
-      ->excludes(by_name);
-  app.add_option("-o,--output", output, "header to write")->capture_default_str();
-  app.add_option("--namespace", name_space, "C++ namespace of the arrays")->capture_default_str();
-  app.add_flag("--double", use_double, "double-precision arrays (default: float)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "sfd-embed: error: %s (see --help)\n", e.what());
-    return 2;
+  sfd::app::EmbedArguments a;
+  const auto parsed = sfd::app::parse_embed_arguments(argc, argv, a);
+  if (!parsed.run()) {
+    std::fputs(parsed.message.c_str(), parsed.exit_code == 0 ? stdout : stderr);
+    return parsed.exit_code;
   }
+  const std::string& config_path = a.config;
+  std::string observer = a.observer;
 
   try {
     auto config = sfd::app::load_config(config_path);
     std::string origin;
-    if (!gains_file.empty()) {
-      sfd::app::add_observer_from_file(config, "--gains", gains_file);
+    if (!a.gains.empty()) {
+      sfd::app::add_observer_from_file(config, "--gains", a.gains);
       observer = "--gains";
-      origin = "From " + config_path + " with the gains of " + gains_file + ".";
+      origin = "From " + config_path + " with the gains of " + a.gains + ".";
     }
     const sfd::app::ObserverSpec* chosen = nullptr;
     for (const auto& o : config.observers)
@@ -52,14 +39,14 @@ int main(int argc, char** argv) {
     if (!chosen) throw sfd::Error("--observer", "no observer named '" + observer + "' in " + config_path);
     if (origin.empty()) origin = "From " + config_path + ", observer '" + chosen->name + "'.";
     sfd::app::EmbeddedHeaderOptions options;
-    options.name_space = name_space;
-    options.single_precision = !use_double;
+    options.name_space = a.name_space;
+    options.single_precision = !a.use_double;
     options.origin = origin;
     const std::string text = sfd::app::embedded_observer_header(config.plant, config.sample_time, chosen->gains, options);
-    sfd::app::write_file_atomically(output, text);
-    std::printf("%s: observer '%s' (n = %lld, m = %lld), %s arrays in namespace %s\n", output.c_str(),
+    sfd::app::write_file_atomically(a.output, text);
+    std::printf("%s: observer '%s' (n = %lld, m = %lld), %s arrays in namespace %s\n", a.output.c_str(),
                 chosen->name.c_str(), static_cast<long long>(chosen->gains.K3.rows()),
-                static_cast<long long>(chosen->gains.K1.rows()), use_double ? "double" : "float", name_space.c_str());
+                static_cast<long long>(chosen->gains.K1.rows()), a.use_double ? "double" : "float", a.name_space.c_str());
     return 0;
   } catch (const sfd::Error& e) {
     std::fprintf(stderr, "sfd-embed: error: %s\n", e.what());

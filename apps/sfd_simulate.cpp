@@ -9,9 +9,8 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
-
 #include "sfd/error.hpp"
+#include "sfd_app/arguments.hpp"
 #include "sfd_app/config.hpp"
 #include "sfd_app/csv.hpp"
 #include "sfd_app/monte_carlo.hpp"
@@ -99,68 +98,27 @@ void run_monte_carlo(const sfd::app::Config& c, const sfd::app::Scenario& sc, st
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Simulate a sandwich system with backlash, run fault-detection observers on it,\n"
-               "write residuals to CSV and print missed/false-alarm rates.",
-               "sfd-simulate"};
-  std::string config_path;
-  std::vector<std::string> scenarios, disabled, extra_observers;
-  std::optional<std::uint64_t> seed;
-  std::string out_dir = "sfd-out";
-  bool with_disturbances = false;
-  std::size_t consecutive = 5;
-  std::string recorded, recorded_out = "residuals.csv", time_column;
-  std::vector<std::string> u_columns{"u"}, y_columns{"y"}, fault_columns;
-  std::optional<double> threshold;
-  std::size_t monte_carlo_runs = 0;
-  unsigned threads = 0;
-  bool random_phases = false;
-  std::optional<int> rms_window;
-  app.add_option("config", config_path, "system + scenario description (JSON)")->required();
-  app.add_option("-s,--scenario", scenarios, "scenario(s) to run (default: all in the file)");
-  app.add_option("--seed", seed, "noise seed (overrides noise_seed in the file)");
-  app.add_option("-o,--out-dir", out_dir, "folder for the residual CSVs, one per scenario")->capture_default_str();
-  app.add_option("--off", disabled, "switch off the disturbance(s) with this name");
-  app.add_option("--observer", extra_observers, "add an observer from a gains file: NAME=GAINS.json");
-  app.add_option("--consecutive", consecutive, "alarms in a row that confirm a detection")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 100000));
-  app.add_option("--recorded", recorded, "run the observers on measured data (CSV) instead of simulating");
-  app.add_option("--recorded-out", recorded_out, "residual CSV written in --recorded mode")->capture_default_str();
-  app.add_option("--u-columns", u_columns, "input column(s) of the recorded CSV")->capture_default_str();
-  app.add_option("--y-columns", y_columns, "output column(s) of the recorded CSV")->capture_default_str();
-  app.add_option("--fault-columns", fault_columns, "ground-truth fault column(s): non-zero = faulty");
-  app.add_option("--time-column", time_column, "time column, checked to advance by sample_time");
-  app.add_option("--threshold", threshold, "alarm threshold in --recorded mode (default: the first scenario's)");
-  app.add_option("--monte-carlo", monte_carlo_runs, "run N noise seeds (seed, seed + 1, …) and print statistics");
-  app.add_option("--threads", threads, "threads for --monte-carlo (default: all cores)");
-  app.add_flag("--random-phases", random_phases, "with --monte-carlo: draw each sine disturbance's phase per run");
-  app.add_option("--rms-window", rms_window, "evaluate the moving RMS of the residual over W samples")
-      ->check(CLI::Range(1, 100000000));
-  app.add_flag("--write-disturbances", with_disturbances, "append the disturbance signals to the CSV");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "sfd-simulate: error: %s (see --help)\n", e.what());
-    return 2;
+  sfd::app::SimulateArguments a;
+  const auto parsed = sfd::app::parse_simulate_arguments(argc, argv, a);
+  if (!parsed.run()) {
+    std::fputs(parsed.message.c_str(), parsed.exit_code == 0 ? stdout : stderr);
+    return parsed.exit_code;
   }
+  const std::size_t consecutive = a.consecutive;
+  auto& scenarios = a.scenarios;
 
   try {
-    sfd::app::Config config = sfd::app::load_config(config_path);
-    for (const auto& name : disabled) config.disable_disturbance(name);
-    if (rms_window) config.rms_window = *rms_window;
-    for (const auto& spec : extra_observers) {
-      const auto eq = spec.find('=');
-      if (eq == std::string::npos) throw sfd::Error("--observer", "expected NAME=GAINS.json, got '" + spec + "'");
-      sfd::app::add_observer_from_file(config, spec.substr(0, eq), spec.substr(eq + 1));
-    }
-    if (!recorded.empty()) {
-      sfd::app::RecordedOptions ro{u_columns, y_columns, fault_columns, time_column,
-                                   threshold.value_or(config.scenarios.front().threshold), std::size_t(config.transient)};
-      const auto sum = sfd::app::run_recorded(config, recorded, recorded_out, ro);
-      std::printf("recorded %s: %zu samples, residuals: %s\n", recorded.c_str(), sum.rows, recorded_out.c_str());
-      if (!fault_columns.empty()) {
+    sfd::app::Config config = sfd::app::load_config(a.config);
+    for (const auto& name : a.disabled) config.disable_disturbance(name);
+    if (a.rms_window) config.rms_window = *a.rms_window;
+    for (const auto& [name, file] : a.observers) sfd::app::add_observer_from_file(config, name, file);
+    if (!a.recorded.empty()) {
+      sfd::app::RecordedOptions ro{a.u_columns, a.y_columns, a.fault_columns, a.time_column,
+                                   a.threshold.value_or(config.scenarios.front().threshold),
+                                   std::size_t(config.transient)};
+      const auto sum = sfd::app::run_recorded(config, a.recorded, a.recorded_out, ro);
+      std::printf("recorded %s: %zu samples, residuals: %s\n", a.recorded.c_str(), sum.rows, a.recorded_out.c_str());
+      if (!a.fault_columns.empty()) {
         std::printf("  %-16s %10s %9s %9s\n", "observer", "threshold", "missed", "false");
         for (std::size_t i = 0; i < sum.observers.size(); ++i)
           std::printf("  %-16s %10.4g %8.2f%% %8.2f%%\n", sum.observers[i].c_str(), ro.threshold,
@@ -170,18 +128,19 @@ int main(int argc, char** argv) {
     }
     if (scenarios.empty())
       for (const auto& s : config.scenarios) scenarios.push_back(s.name);
-    const std::uint64_t used_seed = seed.value_or(config.noise_seed);
-    if (monte_carlo_runs > 0) {
-      for (const auto& name : scenarios) run_monte_carlo(config, config.scenario(name), used_seed, monte_carlo_runs,
-                                                         threads, random_phases, consecutive);
+    const std::uint64_t used_seed = a.seed.value_or(config.noise_seed);
+    if (a.monte_carlo_runs > 0) {
+      for (const auto& name : scenarios)
+        run_monte_carlo(config, config.scenario(name), used_seed, a.monte_carlo_runs, a.threads, a.random_phases,
+                        consecutive);
       return 0;
     }
     for (const auto& name : scenarios) {
       const auto& sc = config.scenario(name);
       const auto run = sfd::app::simulate(config, sc, used_seed, consecutive);
-      const auto csv = std::filesystem::path(out_dir) / (name + ".csv");
-      const auto svg = std::filesystem::path(out_dir) / (name + ".svg");
-      sfd::app::write_run_csv(csv, config, run, with_disturbances);
+      const auto csv = std::filesystem::path(a.out_dir) / (name + ".csv");
+      const auto svg = std::filesystem::path(a.out_dir) / (name + ".svg");
+      sfd::app::write_run_csv(csv, config, run, a.with_disturbances);
       sfd::app::write_file_atomically(svg, sfd::app::run_svg(config, run));
       print_run(config, run, csv.string(), svg.string(), consecutive);
     }

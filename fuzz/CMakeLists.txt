@@ -1,5 +1,5 @@
-# libFuzzer targets for what reads user files: the system description, gains
-# files and CSV tables. Built by the fuzz preset (Clang, ASan + UBSan); each is
+# libFuzzer targets for what reads user input: the system description, gains
+# files, CSV tables and the command lines. Built by the fuzz preset (Clang, ASan + UBSan); each is
 # a CTest test that fuzzes for SFD_FUZZ_SECONDS from the corpus kept here.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "SFD_BUILD_FUZZERS needs Clang for libFuzzer: cmake --workflow --preset fuzz")
@@ -21,3 +21,4 @@ endfunction()
 sfd_fuzzer(fuzz_config)
 sfd_fuzzer(fuzz_gains)
 sfd_fuzzer(fuzz_csv)
+sfd_fuzzer(fuzz_arguments)

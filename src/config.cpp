@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "sfd/band.hpp"
 #include "sfd/zero_assignment.hpp"
 #include "sfd_app/csv.hpp"
 
@@ -371,7 +372,7 @@ Config parse_config(const std::string& json_text, const std::filesystem::path& p
   c.source = path;
   const std::filesystem::path base = path.parent_path();
   c.sample_time = number(root, "", "sample_time");
-  if (!(c.sample_time > 0)) raise("sample_time", "must be > 0, got ", c.sample_time);
+  check_sample_time(c.sample_time);
   c.samples = int(integer(require(root, "", "samples"), "samples", 1, 100000000));
   c.transient = int(integer_or(root, "transient", 0, 0, c.samples - 1));
   c.noise_seed = std::uint64_t(integer_or(root, "noise_seed", 0, 0, std::numeric_limits<long long>::max()));

@@ -3,8 +3,10 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <system_error>
 
 #include "sfd/error.hpp"
 
@@ -73,7 +75,9 @@ void write_csv(const std::filesystem::path& path, const std::vector<std::string>
   const std::size_t rows = columns.empty() ? 0 : columns.front()->size();
   for (const auto* c : columns)
     if (c->size() != rows) detail::raise(path.string(), "internal: columns of unequal length");
-  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+  std::error_code ec;
+  if (path.has_parent_path() && (std::filesystem::create_directories(path.parent_path(), ec), ec))
+    detail::raise(path.string(), "cannot create directory ", path.parent_path().string(), ": ", ec.message());
   const std::filesystem::path tmp = path.string() + ".partial";
   {
     std::FILE* f = std::fopen(tmp.string().c_str(), "w");
@@ -90,11 +94,18 @@ void write_csv(const std::filesystem::path& path, const std::vector<std::string>
       detail::raise(path.string(), "write failed");
     }
   }
-  std::filesystem::rename(tmp, path);
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    const std::string why = ec.message();
+    std::filesystem::remove(tmp, ec);
+    detail::raise(path.string(), "cannot write file: ", why);
+  }
 }
 
 void write_file_atomically(const std::filesystem::path& path, const std::string& text) {
-  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+  std::error_code ec;
+  if (path.has_parent_path() && (std::filesystem::create_directories(path.parent_path(), ec), ec))
+    detail::raise(path.string(), "cannot create directory ", path.parent_path().string(), ": ", ec.message());
   const std::filesystem::path tmp = path.string() + ".partial";
   std::FILE* f = std::fopen(tmp.string().c_str(), "w");
   if (!f) detail::raise(path.string(), "cannot write file");
@@ -103,7 +114,12 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
     std::filesystem::remove(tmp);
     detail::raise(path.string(), "write failed");
   }
-  std::filesystem::rename(tmp, path);
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    const std::string why = ec.message();
+    std::filesystem::remove(tmp, ec);
+    detail::raise(path.string(), "cannot write file: ", why);
+  }
 }
 
 }  // namespace sfd::app

@@ -10,6 +10,13 @@
 
 namespace sfd {
 
+/// Throws sfd::Error unless T is finite, > 0 and π/T is finite too (a
+/// subnormal T would put the Nyquist frequency at +∞).
+inline void check_sample_time(double T) {
+  if (!(T > 0) || !std::isfinite(T)) detail::raise("sample_time", "must be finite and > 0, got ", T);
+  if (!std::isfinite(pi / T)) detail::raise("sample_time", T, " s is so small that pi/T overflows");
+}
+
 struct FrequencyBand {
   double low = 0;   ///< rad/s
   double high = 0;  ///< rad/s
@@ -22,8 +29,7 @@ struct FrequencyBand {
   /// Throws sfd::Error (naming `field`) unless 0 ≤ low ≤ high ≤ π/T, all finite.
   /// A band of one point (low = high) is allowed; high may exceed π/T by rounding (1e-12).
   void validate(double sample_time, const std::string& field = "band") const {
-    if (!(sample_time > 0) || !std::isfinite(sample_time))
-      detail::raise("sample_time", "must be finite and > 0, got ", sample_time);
+    check_sample_time(sample_time);
     const double nyquist = pi / sample_time;
     if (!std::isfinite(low) || !std::isfinite(high)) detail::raise(field, "limits must be finite, got [", low, ", ", high, "]");
     if (low < 0) detail::raise(field, "low limit must be >= 0, got ", low);

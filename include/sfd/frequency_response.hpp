@@ -2,7 +2,8 @@
 /// \file frequency_response.hpp
 /// G(e^{jωT}) = C (zI − A)⁻¹ B + D, evaluated fast: A is reduced to Hessenberg
 /// form once, then each frequency costs O(n²) per right-hand side instead of
-/// an O(n³) dense solve. The dense path is kept as the reference.
+/// an O(n³) dense solve. The system is balanced first (balance.hpp). The
+/// dense path is kept as the reference.
 
 #include <cmath>
 #include <algorithm>
@@ -13,6 +14,8 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
+#include "balance.hpp"
+#include "band.hpp"
 #include "state_space.hpp"
 
 namespace sfd {
@@ -27,9 +30,15 @@ class FrequencyResponse {
   /// Throws sfd::Error for inconsistent sizes, non-finite entries or T ≤ 0.
   FrequencyResponse(const StateSpace<double>& sys, double sample_time) : T_(sample_time) {
     sys.validate();
-    if (!(T_ > 0) || !std::isfinite(T_)) detail::raise("sample_time", "must be finite and > 0, got ", T_);
+    check_sample_time(T_);
     transposed_ = sys.C.rows() < sys.B.cols();
-    const StateSpace<double> s = transposed_ ? sys.transposed() : sys;
+    StateSpace<double> s = transposed_ ? sys.transposed() : sys;
+    // Balancing by powers of two changes no response, only the rounding of the
+    // reduction below (entries from 1e-8 to 1e8 would otherwise cost digits).
+    const VectorXd d = balancing_scale<double>(s.A, s.B, s.C);
+    s.A = d.cwiseInverse().asDiagonal() * s.A * d.asDiagonal();
+    s.B = d.cwiseInverse().asDiagonal() * s.B;
+    s.C = s.C * d.asDiagonal();
     const Eigen::Index n = s.A.rows();
     MatrixXd Q = MatrixXd::Identity(n, n);
     MatrixXd H = s.A;

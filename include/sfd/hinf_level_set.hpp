@@ -38,11 +38,11 @@ inline double sigma_max(const StateSpace<double>& sys, double omega, double T) {
 }  // namespace detail
 
 /// H∞ norm of a stable discrete-time system to relative accuracy `rel_tol`.
-/// ρ(A) ≥ 1 gives +∞ with status Unstable. Throws sfd::Error for a bad system.
+/// ρ(A) ≥ 1 − circle_tolerance gives +∞ with status Unstable. Throws sfd::Error for a bad system.
 inline LevelSetResult hinf_norm_level_set(const StateSpace<double>& sys, double sample_time, double rel_tol = 1e-10) {
   sys.validate();
   LevelSetResult res;
-  if (spectral_radius(sys.A) >= 1) {
+  if (!strictly_stable(spectral_radius(sys.A))) {
     res.value = std::numeric_limits<double>::infinity();
     res.status = ExtremumStatus::Unstable;
     return res;

@@ -25,13 +25,8 @@ struct Poles {
   Eigen::VectorXcd values;
   double spectral_radius = 0;
 
-  explicit Poles(const MatrixXd& A) {
-    detail::check_matrix("A", A, A.rows(), A.rows());
-    if (A.rows() == 0) return;
-    Eigen::EigenSolver<MatrixXd> es(A, false);
-    if (es.info() != Eigen::Success) detail::raise("A", "eigenvalue iteration did not converge");
-    values = es.eigenvalues();
-    spectral_radius = values.cwiseAbs().maxCoeff();
+  explicit Poles(const MatrixXd& A) : values(eigenvalues(A)) {
+    if (values.size() > 0) spectral_radius = values.cwiseAbs().maxCoeff();
   }
 
   /// Pole angles as critical frequencies for the band grid: λ gives
@@ -59,13 +54,14 @@ inline std::vector<CriticalFrequency> pole_frequencies(const MatrixXd& A, double
   return Poles(A).frequencies(sample_time);
 }
 
-/// H∞,F over `band` (rad/s) of a stable system. For ρ(A) ≥ 1 returns +∞ with
+/// H∞,F over `band` (rad/s) of a stable system. For ρ(A) ≥ 1 − circle_tolerance (on
+/// or outside the circle, stability.hpp) returns +∞ with
 /// status Unstable, as the established tools do. Throws sfd::Error for a bad band.
 inline BandExtremum hinf_f(const StateSpace<double>& sys, const FrequencyBand& band, double sample_time,
                            const Poles& poles) {
   band.validate(sample_time, "disturbance_band");
   BandExtremum r;
-  if (poles.spectral_radius >= 1) {
+  if (!strictly_stable(poles.spectral_radius)) {
     r.value = std::numeric_limits<double>::infinity();
     r.status = ExtremumStatus::Unstable;
     return r;
@@ -79,7 +75,8 @@ inline BandExtremum hinf_f(const StateSpace<double>& sys, const FrequencyBand& b
   return hinf_f(sys, band, sample_time, Poles(sys.A));
 }
 
-/// H−,F over `band` (rad/s). Computed for any system; status Unstable when ρ(A) ≥ 1.
+/// H−,F over `band` (rad/s). Computed for any system; status Unstable when
+/// ρ(A) ≥ 1 − circle_tolerance.
 inline BandExtremum hminus_f(const StateSpace<double>& sys, const FrequencyBand& band, double sample_time,
                              const Poles& poles) {
   band.validate(sample_time, "fault_band");
@@ -87,7 +84,7 @@ inline BandExtremum hminus_f(const StateSpace<double>& sys, const FrequencyBand&
   BandExtremum r =
       band_extremum([&](double w) { return fr.frobenius_norm(w); }, band, -1, poles.frequencies(sample_time),
                     detail::uniform_points(band, sample_time));
-  if (poles.spectral_radius >= 1) r.status = ExtremumStatus::Unstable;
+  if (!strictly_stable(poles.spectral_radius)) r.status = ExtremumStatus::Unstable;
   return r;
 }
 
@@ -100,9 +97,9 @@ inline BandExtremum hminus_f(const StateSpace<double>& sys, const FrequencyBand&
 inline std::vector<double> assigned_frequencies(const MatrixXd& K1, double sample_time) {
   std::vector<double> out;
   if (K1.rows() == 0) return out;
-  Eigen::EigenSolver<MatrixXd> es(K1, false);
-  for (Eigen::Index i = 0; i < es.eigenvalues().size(); ++i) {
-    const auto l = es.eigenvalues()(i);
+  const Eigen::VectorXcd lambda = eigenvalues(K1);
+  for (Eigen::Index i = 0; i < lambda.size(); ++i) {
+    const auto l = lambda(i);
     if (std::abs(std::abs(l) - 1) <= 1e-9 && std::arg(l) >= 0) out.push_back(std::arg(l) / sample_time);
   }
   return out;
@@ -115,6 +112,39 @@ inline void check_fault_band(const MatrixXd& K1, const FrequencyBand& fault_band
     if (w >= fault_band.low - 1e-12 && w <= fault_band.high + 1e-12)
       detail::raise("fault_band", "[", fault_band.low, ", ", fault_band.high, "] rad/s contains the frequency ", w,
                     " rad/s assigned by K1; faults are blocked there too, so H-,F would be 0");
+}
+
+/// ‖Gyf‖_F this far below its peak over [0, π/T] counts as a zero of the fault
+/// transfer: rounding leaves about 1e-12 of the peak at a true zero on the circle.
+inline constexpr double fault_zero_tolerance = 1e-8;
+
+/// Throws sfd::Error if the plant's fault transfer Gyf vanishes (to
+/// fault_zero_tolerance of its peak) somewhere in the fault band. There a fault
+/// never reaches y, Gf = R·Gyf vanishes for every observer, H−,F = 0, and no
+/// design can detect it: J and J* would be rounding noise.
+template <typename Dims>
+void check_fault_reaches_output(const NominalModel<double, Dims>& model, const FrequencyBand& fault_band,
+                                double sample_time) {
+  fault_band.validate(sample_time, "fault_band");
+  const StateSpace<double> gyf = plant_fault_channel(model);
+  FrequencyResponse fr(gyf, sample_time);
+  const auto norm = [&](double w) { return fr.frobenius_norm(w); };
+  const auto critical = pole_frequencies(gyf.A, sample_time);
+  const FrequencyBand full = FrequencyBand::full(sample_time);
+  double peak = band_extremum(norm, full, +1, critical, detail::uniform_points(full, sample_time)).value;
+  if (!std::isfinite(peak)) {  // a plant pole on the circle: take the largest finite value of a grid
+    peak = 0;
+    for (int i = 0; i <= 256; ++i) {
+      const double v = norm(full.high * i / 256);
+      if (std::isfinite(v)) peak = std::max(peak, v);
+    }
+  }
+  if (peak == 0) detail::raise("faults", "no fault reaches y: Gyf = 0 at every frequency (Bf and Df give no path)");
+  const BandExtremum low = band_extremum(norm, fault_band, -1, critical, detail::uniform_points(fault_band, sample_time));
+  if (low.value <= fault_zero_tolerance * peak)
+    detail::raise("fault_band", "the plant's fault transfer Gyf vanishes at ", low.omega, " rad/s inside [",
+                  fault_band.low, ", ", fault_band.high, "] rad/s (||Gyf||_F = ", low.value, ", peak ", peak,
+                  "): a fault at that frequency never reaches y and no observer can detect it");
 }
 
 /// H∞,F, H−,F and J = H∞,F / H−,F of one design.

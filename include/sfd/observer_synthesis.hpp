@@ -10,25 +10,31 @@
 
 #include <Eigen/SVD>
 
+#include "balance.hpp"
 #include "noise.hpp"
 #include "observer.hpp"
 #include "plant.hpp"
 #include "pole_placement.hpp"
+#include "stability.hpp"
 
 namespace sfd {
 
 using DynamicGains = ObserverGains<double, Dynamic, Dynamic, Dynamic>;
 
 /// True when every eigenvalue λ of A has rank [λI − A; C] = n (PBH test), with
-/// the smallest singular value above `tol`·max(1, ‖A‖).
-inline bool is_observable(const MatrixXd& A, const MatrixXd& C, double tol = 1e-9) {
-  const Eigen::Index n = A.rows();
+/// the smallest singular value above `tol`·max(1, ‖A‖), on the balanced pair
+/// (D⁻¹AD, CD): observability does not change, the scale of ‖A‖ then means something.
+inline bool is_observable(const MatrixXd& A_in, const MatrixXd& C_in, double tol = 1e-9) {
+  const Eigen::Index n = A_in.rows();
   if (n == 0) return true;
-  Eigen::EigenSolver<MatrixXd> es(A, false);
+  const VectorXd d = balancing_scale<double>(A_in, {}, C_in);
+  const MatrixXd A = d.cwiseInverse().asDiagonal() * A_in * d.asDiagonal();
+  const MatrixXd C = C_in * d.asDiagonal();
+  const Eigen::VectorXcd lambda = eigenvalues(A);
   const double scale = std::max(1.0, A.norm());
   for (Eigen::Index i = 0; i < n; ++i) {
     Eigen::MatrixXcd M(n + C.rows(), n);
-    M.topRows(n) = es.eigenvalues()(i) * Eigen::MatrixXcd::Identity(n, n) - A.cast<std::complex<double>>();
+    M.topRows(n) = lambda(i) * Eigen::MatrixXcd::Identity(n, n) - A.cast<std::complex<double>>();
     M.bottomRows(C.rows()) = C.cast<std::complex<double>>();
     const auto sv = Eigen::JacobiSVD<Eigen::MatrixXcd>(M).singularValues();
     if (sv(n - 1) <= tol * scale) return false;

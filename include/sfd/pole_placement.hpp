@@ -16,7 +16,9 @@
 #include <Eigen/Householder>
 #include <Eigen/LU>
 
+#include "balance.hpp"
 #include "detail/checks.hpp"
+#include "stability.hpp"
 #include "types.hpp"
 
 namespace sfd {
@@ -75,9 +77,12 @@ inline PlacementResult place_observer_poles(const MatrixXd& A, const MatrixXd& c
       detail::raise("poles", "pole ", i, " = ", poles(i).real(), "+", poles(i).imag(), "j has no conjugate in the set");
   }
   PlacementResult res;
-  // Dual pair (F, g) = (Aᵀ, cᵀ): place eig(F − g kᵀ), then L = k.
-  const MatrixXd F = A.transpose();
-  VectorXd g = c.transpose();
+  // On the balanced pair (D⁻¹AD, cD) (balance.hpp): the same poles, and the
+  // relative tests below keep their meaning for entries from 1e-8 to 1e8.
+  // Dual pair (F, g) = ((D⁻¹AD)ᵀ, (cD)ᵀ): place eig(F − g kᵀ), then L = D k.
+  const VectorXd d = balancing_scale<double>(A, {}, c);
+  const MatrixXd F = (d.cwiseInverse().asDiagonal() * A * d.asDiagonal()).transpose();
+  VectorXd g = (c * d.asDiagonal()).transpose();
   const double gnorm = g.norm(), scale = std::max(1.0, F.norm());
   if (gnorm <= 1e-14 * scale) {
     res.status = PlacementStatus::NotObservable;
@@ -151,9 +156,8 @@ inline PlacementResult place_observer_poles(const MatrixXd& A, const MatrixXd& c
   }
   const VectorXd r = lu.solve(rhs);
   // H − e1 rᵀ = Qᵀ (F − g kᵀ) Q with g = Q β e1 ⇒ kᵀ = rᵀ Qᵀ / β.
-  res.L = Q * r / beta;
-  Eigen::EigenSolver<MatrixXd> es(A - res.L * c, false);
-  res.realised = es.eigenvalues();
+  res.L = d.asDiagonal() * (Q * r / beta);
+  res.realised = eigenvalues(A - res.L * c);
   res.max_pole_error = detail::pole_mismatch(poles, res.realised);
   if (res.max_pole_error > tolerance * (1 + poles.cwiseAbs().maxCoeff())) {
     res.status = PlacementStatus::Inaccurate;

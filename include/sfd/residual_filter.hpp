@@ -17,6 +17,7 @@
 #include "frequency_response.hpp"
 #include "indices.hpp"
 #include "plant.hpp"
+#include "stability.hpp"
 #include "state_space.hpp"
 
 namespace sfd {
@@ -54,13 +55,13 @@ class PoleSpaceIndex {
   }
 
   /// H∞,F, H−,F and J of the design with these closed-loop poles. Unstable
-  /// poles (|λ| ≥ 1) give H∞,F = +∞ with status Unstable. Throws sfd::Error
+  /// poles (|λ| ≥ 1 − circle_tolerance) give H∞,F = +∞ with status Unstable. Throws sfd::Error
   /// for a wrong number of poles.
   PerformanceIndex evaluate(const Eigen::VectorXcd& poles) {
     if (poles.size() != zeros_.size())
       detail::raise("poles", "expected ", zeros_.size(), " closed-loop poles, got ", poles.size());
     PerformanceIndex p;
-    if (poles.size() > 0 && poles.cwiseAbs().maxCoeff() >= 1) {
+    if (poles.size() > 0 && !strictly_stable(poles.cwiseAbs().maxCoeff())) {
       p.hinf.value = p.J = std::numeric_limits<double>::infinity();
       p.hinf.status = ExtremumStatus::Unstable;
       return p;

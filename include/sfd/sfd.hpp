@@ -4,6 +4,7 @@
 
 #include "alarms.hpp"
 #include "backlash.hpp"
+#include "balance.hpp"
 #include "band.hpp"
 #include "band_extremum.hpp"
 #include "detection.hpp"

@@ -48,7 +48,7 @@ inline std::vector<double> hann_windowed(const std::vector<double>& x, double& w
 
 inline void check_signal(const std::vector<double>& x, double T) {
   if (x.size() < 8) raise("signal", "needs at least 8 samples, got ", x.size());
-  if (!(T > 0) || !std::isfinite(T)) raise("sample_time", "must be finite and > 0, got ", T);
+  check_sample_time(T);
   for (std::size_t i = 0; i < x.size(); ++i)
     if (!std::isfinite(x[i])) raise("signal", "sample ", i, " is not finite");
 }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <vector>
 
+#include "band.hpp"
 #include "detail/checks.hpp"
 #include "types.hpp"
 
@@ -29,7 +30,7 @@ inline Eigen::Index zero_assignment_order(const std::vector<double>& omegas, dou
 /// non-finite or out-of-range frequency (outside [0, π/T]) or a bad T.
 template <typename Scalar = double>
 Matrix<Scalar, Dynamic, Dynamic> zero_assignment_K1(const std::vector<double>& omegas, double T) {
-  if (!(T > 0) || !std::isfinite(T)) detail::raise("sample_time", "must be finite and > 0, got ", T);
+  check_sample_time(T);
   const double nyquist = pi / T;
   for (std::size_t i = 0; i < omegas.size(); ++i) {
     const double w = omegas[i];

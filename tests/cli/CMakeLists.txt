@@ -53,8 +53,8 @@ cli_test(unknown_scenario CONFIG ${PAPER} ARGS "%CONFIG%|--scenario|type3" EXIT 
   STDERR "error: scenario: no scenario named 'type3' \\(the file has: type1, type2\\)\n$")
 cli_test(unknown_disturbance CONFIG ${PAPER} ARGS "%CONFIG%|--off|d9" EXIT 1
   STDERR "error: disturbance: no disturbance named 'd9'\n$")
-cli_test(bad_option ARGS "x.json|--bogus" EXIT nonzero STDERR "bogus")
-cli_test(bad_seed CONFIG ${PAPER} ARGS "%CONFIG%|--seed|minus" EXIT nonzero STDERR "seed")
+cli_test(bad_option ARGS "x.json|--bogus" EXIT 2 STDERR "^sfd-simulate: error: .*--bogus.* \\(see --help\\)\n$")
+cli_test(bad_seed CONFIG ${PAPER} ARGS "%CONFIG%|--seed|minus" EXIT 2 STDERR "^sfd-simulate: error: .*seed.*minus")
 
 # sfd-design
 cli_test(paper TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|-o|g.json|--starts|2" EXIT 0
@@ -120,3 +120,40 @@ cli_test(detection_shared_seed TOOL sfd-design CONFIG ${PAPER}
 cli_test(detection_needs_fixed_threshold TOOL sfd-design CONFIG ${PAPER} FROM "\"threshold\": 0.025" TO "\"threshold\": {\"false_rate\": 0.05}"
   ARGS "%CONFIG%|--frequencies|20|6|--starts|1|--objective|detection|-q" EXIT 1
   STDERR "error: scenarios.type1.threshold: the detection objective needs a fixed threshold")
+
+# Ctrl-C: SIGINT during the J design and during the detection design.
+foreach(kind j detection)
+  if(kind STREQUAL "j")
+    set(args "-o|g.json|--frequencies|20|6|--starts|100000|-q")
+    set(expect "stopped during start [0-9]+ of 100000; the best design found so far is kept")
+  else()
+    set(args "-o|g.json|--frequencies|20|6|--starts|2|--objective|detection|-q")
+    set(expect "detection objective: .* start\\(s\\): stopped")
+  endif()
+  add_test(NAME cli.design.interrupt_${kind} COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:sfd-design> -DCONFIG=${PAPER}
+           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/sfd-design.interrupt_${kind} "-DARGS=${args}" -DDELAY=3 "-DEXPECT=${expect}"
+           -P ${CMAKE_CURRENT_SOURCE_DIR}/interrupt.cmake)
+  set_tests_properties(cli.design.interrupt_${kind} PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 120)
+endforeach()
+
+# Every error path of the command lines: exit code and message.
+cli_test(help ARGS "--help" EXIT 0 STDOUT "Usage: sfd-simulate")
+cli_test(no_config ARGS "" EXIT 2 STDERR "^sfd-simulate: error: config is required \\(see --help\\)\n$")
+cli_test(observer_empty_name CONFIG ${PAPER} ARGS "%CONFIG%|--observer|=g.json" EXIT 1
+  STDERR "^sfd-simulate: error: --observer: expected NAME=GAINS.json, got '=g.json'\n$")
+cli_test(unwritable_out_dir CONFIG ${PAPER} ARGS "%CONFIG%|--out-dir|config.json/out|--scenario|type1" EXIT 1
+  STDERR "^sfd-simulate: error: config.json/out/type1.csv: cannot create directory config.json/out: ")
+cli_test(help TOOL sfd-design ARGS "--help" EXIT 0 STDOUT "Usage: sfd-design")
+cli_test(zero_starts TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--starts|0" EXIT 2 STDERR "^sfd-design: error: --starts: ")
+cli_test(unknown_identify_with TOOL sfd-design CONFIG ${PAPER} FROM "\"identify_with\": \"conventional\""
+  TO "\"identify_with\": \"nobody\"" ARGS "%CONFIG%" EXIT 1
+  STDERR "^sfd-design: error: design.identify_with: no observer named 'nobody'\n$")
+cli_test(too_many_peaks TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--peaks|900" EXIT 1
+  STDERR "^sfd-design: error: design.peaks: the residual of 'conventional' shows only [0-9]+ peaks outside the fault band, 900 asked\n$")
+cli_test(infeasible TOOL sfd-design CONFIG ${PAPER}
+  ARGS "%CONFIG%|--frequencies|20|6|--method|gain|--rho-max|0.05|--starts|1|--max-evaluations|2" EXIT 4
+  STDERR "^sfd-design: error: no feasible design \\(")
+cli_test(unwritable_output TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--frequencies|20|6|--starts|1|-o|config.json/g.json"
+  EXIT 1 STDERR "^sfd-design: error: config.json/g.json: cannot create directory config.json: ")
+cli_test(help TOOL sfd-embed ARGS "--help" EXIT 0 STDOUT "Usage: sfd-embed")
+cli_test(missing_file TOOL sfd-embed ARGS "absent.json" EXIT 1 STDERR "^sfd-embed: error: absent.json: cannot open file\n$")

@@ -270,7 +270,7 @@ DetectionResult design_for_detection(const NominalModel<double, Dims>& model, do
   auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   using sfd::detail::raise;
   if (model.C.rows() != 1) raise("C", "the detection-oriented design needs one output, the plant has ", model.C.rows());
-  if (!(o.rho_max > 0 && o.rho_max < 1)) raise("rho_max", "must lie in (0, 1), got ", o.rho_max);
+  check_rho_max(o.rho_max);
   if (o.starts < 1) raise("starts", "must be >= 1, got ", o.starts);
   if (o.max_evaluations < 1) raise("max_evaluations", "must be >= 1, got ", o.max_evaluations);
   if (o.frequencies.empty()) raise("frequencies", "no frequency to assign (give at least one)");

@@ -148,7 +148,7 @@ inline std::vector<double> start_parameters(const Eigen::VectorXcd& plant_poles,
 }
 
 inline void validate_options(const DesignOptions& o, double T) {
-  if (!(o.rho_max > 0 && o.rho_max < 1)) sfd::detail::raise("rho_max", "must lie in (0, 1), got ", o.rho_max);
+  check_rho_max(o.rho_max);
   if (o.starts < 1) sfd::detail::raise("starts", "must be >= 1, got ", o.starts);
   if (o.max_evaluations < 1) sfd::detail::raise("max_evaluations", "must be >= 1, got ", o.max_evaluations);
   if (o.max_seconds < 0) sfd::detail::raise("max_seconds", "must be >= 0, got ", o.max_seconds);
@@ -194,6 +194,7 @@ DesignResult design_observer(const NominalModel<double, Dims>& model, double sam
   res.frequencies = options.frequencies;
   const MatrixXd K1 = zero_assignment_K1(options.frequencies, T);
   check_fault_band(K1, options.fault_band, T);
+  check_fault_reaches_output(model, options.fault_band, T);
   if (!is_observable(model.Al, model.C))
     sfd::detail::raise("plant", "(Al, C) is not observable: some mode of the base model never reaches y, so no "
                                 "observer can assign its poles");
@@ -283,7 +284,7 @@ DesignResult design_observer(const NominalModel<double, Dims>& model, double sam
       // Gain space: start from placed poles, search the entries of K2, K3, K4.
       DynamicGains g0;
       if (one_output) {
-        const auto r0 = place(start_poles, "no stabilising start: pole placement ");
+        const auto r0 = place(start_poles, "no stabilising start: pole placement: ");
         if (!r0) continue;
         g0 = *r0;
       } else {
@@ -318,7 +319,7 @@ DesignResult design_observer(const NominalModel<double, Dims>& model, double sam
         const auto e = error_dynamics(model, unpack(x));
         const Poles poles(e.A);
         c = poles.spectral_radius - options.rho_max;
-        if (poles.spectral_radius >= 1) return 1e10;
+        if (!strictly_stable(poles.spectral_radius)) return 1e10;
         return performance_index(e, options.disturbance_band, options.fault_band, T, poles).J;
       };
       const Outcome out = minimise_cobyla(prob);
@@ -351,8 +352,7 @@ DesignResult design_observer(const NominalModel<double, Dims>& model, double sam
   }
   res.gains = best_gains;
   const auto e = error_dynamics(model, best_gains);
-  Eigen::EigenSolver<MatrixXd> es(e.A, false);
-  res.poles = es.eigenvalues();
+  res.poles = eigenvalues(e.A);
   res.spectral_radius = res.poles.cwiseAbs().maxCoeff();
   res.index = performance_index(e, options.disturbance_band, options.fault_band, T);
   res.ratio = res.index.J / Jstar;

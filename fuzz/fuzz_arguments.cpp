@@ -1,0 +1,91 @@
+// Any bytes as a command line of sfd-simulate, sfd-design or sfd-embed (the
+// first byte picks the tool, NUL separates the arguments): parsing must end in
+// arguments that satisfy the tool's rules, help text, or one clean error line
+// with exit code 1 or 2. Anything else (another exception, a crash, a broken
+// rule) aborts, which libFuzzer reports.
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "sfd_app/arguments.hpp"
+
+namespace {
+
+void require(bool ok) {
+  if (!ok) std::abort();
+}
+
+/// One line "tool: error: ...\n" without control bytes, or help with a usage line.
+void check_message(const sfd::app::ParseOutcome& p, const std::string& tool) {
+  require(p.exit_code >= -1 && p.exit_code <= 2);
+  if (p.run()) return require(p.message.empty());
+  if (p.exit_code == 0) return require(p.message.find("Usage") != std::string::npos);
+  const std::string prefix = tool + ": error: ";
+  require(p.message.compare(0, prefix.size(), prefix) == 0);
+  require(p.message.back() == '\n');
+  for (std::size_t i = 0; i + 1 < p.message.size(); ++i) {
+    const auto c = static_cast<unsigned char>(p.message[i]);
+    require(c >= 0x20 && c != 0x7f);
+  }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  if (size == 0) return 0;
+  std::vector<std::string> words{"tool"};
+  std::string word;
+  for (std::size_t i = 1; i < size && words.size() < 64; ++i) {
+    if (data[i] == 0) {
+      words.push_back(word);
+      word.clear();
+    } else {
+      word += char(data[i]);
+    }
+  }
+  if (!word.empty() && words.size() < 64) words.push_back(word);
+  std::vector<const char*> argv;
+  for (const auto& w : words) argv.push_back(w.c_str());
+  const int argc = int(argv.size());
+
+  switch (data[0] % 3) {
+    case 0: {
+      sfd::app::SimulateArguments a;
+      const auto p = sfd::app::parse_simulate_arguments(argc, argv.data(), a);
+      check_message(p, "sfd-simulate");
+      if (p.run()) {
+        require(a.consecutive >= 1 && a.consecutive <= 100000);
+        for (const auto& [name, file] : a.observers) require(!name.empty() && !file.empty());
+        require(!a.rms_window || *a.rms_window >= 1);
+      }
+      break;
+    }
+    case 1: {
+      sfd::app::DesignArguments a;
+      const auto p = sfd::app::parse_design_arguments(argc, argv.data(), a);
+      check_message(p, "sfd-design");
+      if (p.run()) {
+        for (auto s : a.eval_seeds)
+          for (auto t : a.train_seeds) require(s != t);
+        require(a.objective == "j" || a.objective == "detection");
+        require(a.method.empty() || a.method == "pole" || a.method == "gain");
+        require(a.fault_band.empty() || a.fault_band.size() == 2);
+        require(a.disturbance_band.empty() || a.disturbance_band.size() == 2);
+        require(a.free_zero_pairs >= 0 && a.free_zero_pairs <= 4);
+        require(a.shift >= 0 && a.shift <= 1000000);
+        require(!a.starts || *a.starts >= 1);
+      }
+      break;
+    }
+    default: {
+      sfd::app::EmbedArguments a;
+      const auto p = sfd::app::parse_embed_arguments(argc, argv.data(), a);
+      check_message(p, "sfd-embed");
+      if (p.run()) require(a.observer.empty() || a.gains.empty());
+      break;
+    }
+  }
+  return 0;
+}

@@ -1,0 +1,140 @@
+#include "sfd_app/arguments.hpp"
+
+#include <algorithm>
+
+#include <CLI/CLI.hpp>
+
+#include "sfd/error.hpp"
+
+namespace sfd::app {
+
+namespace {
+
+/// "tool: error: what" on one line: a command line may carry newlines and
+/// control bytes, and the message quotes it.
+std::string error_line(const char* tool, const std::string& what, const char* suffix = "") {
+  std::string line = std::string(tool) + ": error: ";
+  for (char ch : what) {
+    if (ch == '\n') line += "\\n";
+    else if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f) line += '?';
+    else line += ch;
+  }
+  return line + suffix + "\n";
+}
+
+/// Parses, then runs `check` (the value checks that need no file).
+template <typename Check>
+ParseOutcome parse_with(CLI::App& app, const char* tool, int argc, const char* const* argv, Check check) {
+  if (argc < 1 || argv == nullptr) return {2, error_line(tool, "no program name in the argument vector")};
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForAllHelp&) {
+    return {0, app.help("", CLI::AppFormatMode::All)};
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return {0, app.help()};  // --help
+    return {2, error_line(tool, e.what(), " (see --help)")};
+  }
+  try {
+    check();
+  } catch (const sfd::Error& e) {
+    return {1, error_line(tool, e.what())};
+  }
+  return {};
+}
+
+}  // namespace
+
+ParseOutcome parse_simulate_arguments(int argc, const char* const* argv, SimulateArguments& a) {
+  CLI::App app{"Simulate a sandwich system with backlash, run fault-detection observers on it,\n"
+               "write residuals to CSV and print missed/false-alarm rates.",
+               "sfd-simulate"};
+  std::vector<std::string> observer_specs;
+  app.add_option("config", a.config, "system + scenario description (JSON)")->required();
+  app.add_option("-s,--scenario", a.scenarios, "scenario(s) to run (default: all in the file)");
+  app.add_option("--seed", a.seed, "noise seed (overrides noise_seed in the file)");
+  app.add_option("-o,--out-dir", a.out_dir, "folder for the residual CSVs, one per scenario")->capture_default_str();
+  app.add_option("--off", a.disabled, "switch off the disturbance(s) with this name");
+  app.add_option("--observer", observer_specs, "add an observer from a gains file: NAME=GAINS.json");
+  app.add_option("--consecutive", a.consecutive, "alarms in a row that confirm a detection")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--recorded", a.recorded, "run the observers on measured data (CSV) instead of simulating");
+  app.add_option("--recorded-out", a.recorded_out, "residual CSV written in --recorded mode")->capture_default_str();
+  app.add_option("--u-columns", a.u_columns, "input column(s) of the recorded CSV")->capture_default_str();
+  app.add_option("--y-columns", a.y_columns, "output column(s) of the recorded CSV")->capture_default_str();
+  app.add_option("--fault-columns", a.fault_columns, "ground-truth fault column(s): non-zero = faulty");
+  app.add_option("--time-column", a.time_column, "time column, checked to advance by sample_time");
+  app.add_option("--threshold", a.threshold, "alarm threshold in --recorded mode (default: the first scenario's)");
+  app.add_option("--monte-carlo", a.monte_carlo_runs, "run N noise seeds (seed, seed + 1, ...) and print statistics")
+      ->check(CLI::Range(std::size_t(0), std::size_t(1000000)));
+  app.add_option("--threads", a.threads, "threads for --monte-carlo (default: all cores)")
+      ->check(CLI::Range(0u, 4096u));
+  app.add_flag("--random-phases", a.random_phases, "with --monte-carlo: draw each sine disturbance's phase per run");
+  app.add_option("--rms-window", a.rms_window, "evaluate the moving RMS of the residual over W samples")
+      ->check(CLI::Range(1, 100000000));
+  app.add_flag("--write-disturbances", a.with_disturbances, "append the disturbance signals to the CSV");
+  return parse_with(app, "sfd-simulate", argc, argv, [&] {
+    for (const auto& spec : observer_specs) {
+      const auto eq = spec.find('=');
+      if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
+        throw sfd::Error("--observer", "expected NAME=GAINS.json, got '" + spec + "'");
+      a.observers.emplace_back(spec.substr(0, eq), spec.substr(eq + 1));
+    }
+  });
+}
+
+ParseOutcome parse_design_arguments(int argc, const char* const* argv, DesignArguments& a) {
+  CLI::App app{"Design the gains of a robust fault-detection observer (Zhou & Tan 2015) for the system in CONFIG.",
+               "sfd-design"};
+  a.eval_seeds.clear();
+  for (std::uint64_t s = 1; s <= 20; ++s) a.eval_seeds.push_back(s);
+  app.add_option("config", a.config, "system description (JSON)")->required();
+  app.add_option("-o,--output", a.output, "gains file to write (the format sfd-simulate reads)")->capture_default_str();
+  app.add_option("--method", a.method, "pole (default for one output) or gain (the paper's COBYLA over K2, K3, K4)")
+      ->check(CLI::IsMember({"pole", "gain"}));
+  app.add_option("--starts", a.starts, "number of seeded starts")->check(CLI::Range(1, 1000000));
+  app.add_option("--seed", a.seed, "seed of the starts");
+  app.add_option("--rho-max", a.rho_max, "stability margin: rho(A~) <= rho_max, in (0, 1)");
+  app.add_option("--fault-band", a.fault_band, "fault band LOW HIGH [rad/s]")->expected(2);
+  app.add_option("--disturbance-band", a.disturbance_band, "disturbance band LOW HIGH [rad/s]")->expected(2);
+  app.add_option("--frequencies", a.frequencies, "frequencies to assign [rad/s] (skip identification)");
+  app.add_option("--peaks", a.peaks, "number of frequencies to identify")->check(CLI::Range(1, 1000));
+  app.add_option("--max-evaluations", a.max_evaluations, "evaluation budget per start");
+  app.add_option("--header", a.header, "also write the design as a C++ header of float arrays for firmware (as sfd-embed)");
+  app.add_option("--objective", a.objective,
+                 "j: minimise J = H-inf,F / H-,F (SPEC 4.3); detection: fewest missed + false alarms at the scenarios' "
+                 "thresholds, trained on simulated runs")
+      ->check(CLI::IsMember({"j", "detection"}))
+      ->capture_default_str();
+  app.add_option("--train-seeds", a.train_seeds, "detection: noise seeds of the training runs")->capture_default_str();
+  app.add_option("--eval-seeds", a.eval_seeds, "detection: noise seeds of the evaluation runs (disjoint from training)");
+  app.add_option("--free-zero-pairs", a.free_zero_pairs, "detection: extra free zero pairs to try, one at a time")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 4));
+  app.add_option("--shift", a.shift, "detection: fault onsets moved by this many samples in the unseen scenario")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000000));
+  app.add_flag("-q,--quiet", a.quiet, "no progress on stderr");
+  return parse_with(app, "sfd-design", argc, argv, [&] {
+    // Training and evaluation are kept apart by construction: no seed in both.
+    for (auto seed : a.eval_seeds)
+      if (std::find(a.train_seeds.begin(), a.train_seeds.end(), seed) != a.train_seeds.end())
+        throw sfd::Error("--eval-seeds", "seed " + std::to_string(seed) +
+                                             " is also a training seed: training and evaluation never share seeds");
+  });
+}
+
+ParseOutcome parse_embed_arguments(int argc, const char* const* argv, EmbedArguments& a) {
+  CLI::App app{"Write an observer of CONFIG as a C++ header of constexpr arrays (model Al, B, C; gains K1..K4)\n"
+               "for firmware that runs sfd::Observer without exceptions or a heap.",
+               "sfd-embed"};
+  app.add_option("config", a.config, "system description (JSON)")->required();
+  auto* by_name = app.add_option("--observer", a.observer, "observer of CONFIG to export (default: the first)");
+  app.add_option("--gains", a.gains, "export the gains in this file (sfd-design's output) instead")->excludes(by_name);
+  app.add_option("-o,--output", a.output, "header to write")->capture_default_str();
+  app.add_option("--namespace", a.name_space, "C++ namespace of the arrays")->capture_default_str();
+  app.add_flag("--double", a.use_double, "double-precision arrays (default: float)");
+  return parse_with(app, "sfd-embed", argc, argv, [] {});
+}
+
+}  // namespace sfd::app

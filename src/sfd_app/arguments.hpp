@@ -1,0 +1,60 @@
+#pragma once
+// The command lines of sfd-simulate, sfd-design and sfd-embed, parsed and
+// checked without touching a file, so that the apps' mains only run what was
+// asked and a fuzzer can drive the parsing alone.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace sfd::app {
+
+/// Parsing either leaves the arguments to run (exit_code < 0) or says how to
+/// exit now: 0 with help text (print on stdout), 2 for a malformed command line,
+/// 1 for values that parse but cannot be used (print `message` on stderr).
+struct ParseOutcome {
+  int exit_code = -1;
+  std::string message;  ///< help text, or one line "sfd-xxx: error: ...\n"
+  bool run() const { return exit_code < 0; }
+};
+
+struct SimulateArguments {
+  std::string config;
+  std::vector<std::string> scenarios, disabled;
+  std::vector<std::pair<std::string, std::string>> observers;  ///< --observer NAME=GAINS.json
+  std::optional<std::uint64_t> seed;
+  std::string out_dir = "sfd-out";
+  bool with_disturbances = false;
+  std::size_t consecutive = 5;
+  std::string recorded, recorded_out = "residuals.csv", time_column;
+  std::vector<std::string> u_columns{"u"}, y_columns{"y"}, fault_columns;
+  std::optional<double> threshold;
+  std::size_t monte_carlo_runs = 0;
+  unsigned threads = 0;
+  bool random_phases = false;
+  std::optional<int> rms_window;
+};
+
+struct DesignArguments {
+  std::string config, output = "gains.json", method, header;
+  std::optional<int> starts, max_evaluations, peaks;
+  std::optional<std::uint64_t> seed;
+  std::optional<double> rho_max;
+  std::vector<double> fault_band, disturbance_band, frequencies;
+  bool quiet = false;
+  std::string objective = "j";
+  std::vector<std::uint64_t> train_seeds{101, 102, 103, 104, 105, 106}, eval_seeds;  ///< eval: 1..20 by default
+  int shift = 150, free_zero_pairs = 2;
+};
+
+struct EmbedArguments {
+  std::string config, observer, gains, output = "observer.hpp", name_space = "sfd_observer";
+  bool use_double = false;
+};
+
+ParseOutcome parse_simulate_arguments(int argc, const char* const* argv, SimulateArguments& out);
+ParseOutcome parse_design_arguments(int argc, const char* const* argv, DesignArguments& out);
+ParseOutcome parse_embed_arguments(int argc, const char* const* argv, EmbedArguments& out);
+
+}  // namespace sfd::app
