@@ -115,7 +115,7 @@ inline void check_fault_band(const MatrixXd& K1, const FrequencyBand& fault_band
 }
 
 /// ‖Gyf‖_F this far below its peak over [0, π/T] counts as a zero of the fault
-/// transfer: rounding leaves about 1e-12 of the peak at a true zero on the circle.
+/// transfer: at a true zero on the circle the band minimum finds about 1e-11 of it.
 inline constexpr double fault_zero_tolerance = 1e-8;
 
 /// Throws sfd::Error if the plant's fault transfer Gyf vanishes (to

@@ -15,9 +15,9 @@
 namespace sfd {
 
 /// ρ within this of 1 counts as on the unit circle. Eigenvalues on the circle,
-/// computed in double, land up to about 1e-12 on either side for a moderately
-/// non-normal matrix (3.3e-13 measured for 4x4 similarities, tests/hostile.test.cpp),
-/// so nearer than this, "stable" could be rounding. Peaks there exceed 1e10.
+/// computed in double, land on either side of it: up to 3.3e-13 away for
+/// 4x4 similarities V diag(R(θ), ·) V⁻¹, V = I + 0.5·random (a quarter of them
+/// inside). Nearer than this, "stable" could be rounding; peaks there exceed 1e10.
 inline constexpr double circle_tolerance = 1e-10;
 
 /// ρ < 1 − circle_tolerance: stable by a margin that rounding cannot erase.

@@ -110,3 +110,69 @@ TEST_CASE("config: gains from a gains file", "[app][config]") {
   std::filesystem::remove(dir / "g.json");
   CHECK_THROWS_WITH(sfd::app::load_config(dir / "c.json"), Catch::EndsWith("g.json: cannot open file"));
 }
+
+TEST_CASE("config: every other check of the loader gives its message", "[app][config][errors]") {
+  // One mutation of examples/paper.json per check not exercised above or by a
+  // CLI test (tests/cli): the message must name the field and say what is wrong.
+  struct Case {
+    const char* from;
+    const char* to;
+    const char* message;
+  };
+  const Case cases[] = {
+      {"\"plant\": {", "\"plant\": 3, \"x\": {", "plant: must be a JSON object"},
+      {"\"sample_time\": 0.01", "\"sample_time\": 1e-310", "sample_time: 1e-310 s is so small that pi/T overflows"},
+      {"\"mu_l\": 1.0", "\"mu_l\": true", "plant.mu_l: must be a number, got true"},
+      {"\"samples\": 2000", "\"samples\": \"many\"", "samples: must be an integer, got \"many\""},
+      {"{\"name\": \"u\",", "{\"name\": \"\",", "inputs[0].name: must be a non-empty string"},
+      {"\"B11\": [0.4, 0.0]", "\"B11\": \"wide\"", "plant.B11: must be an array of rows or a flat array, got \"wide\""},
+      {"\"A11\": [[0.8, 0.0], [0.1, 0.45]]", "\"A11\": [[0.8, 0.0], 0.1]", "plant.A11[1]: must be an array (a row)"},
+      {"\"signal\": {\"type\": \"sine\", \"amplitude\": 6.0", "\"signal\": 7, \"x\": {\"type\": \"sine\", \"amplitude\": 6.0",
+       "inputs[0].signal: must be an object with a \"type\""},
+      {"\"type\": \"uniform\",", "\"type\": \"uniform\", \"enabled\": 1,", "disturbances[2].signal.enabled: must be true or false"},
+      {"\"inputs\": [", "\"inputs\": 1, \"x\": [", "inputs: must be an array of {\"name\", \"signal\"}"},
+      {"{\"name\": \"d2\",", "{\"name\": \"d1\",", "disturbances[1].name: duplicate name 'd1'"},
+      {"\"name\": \"conventional\", \"L\": [0, 0, 0.1, 0.1]", "\"name\": \"conventional\", \"L\": [0, 0, 0.1, 0.1], \"K4\": [1]",
+       "observers[1].K4: give either L (conventional observer) or K1…K4, not both"},
+      {"\"K1_frequencies\": [20.0, 6.0]", "\"K1_frequencies\": 20.0", "observers[0].K1_frequencies: must be an array of rad/s values"},
+      {"\"K1_frequencies\": [20.0, 6.0],", "", "observers[0].K1: missing (give K1, K1_frequencies, or L for a conventional observer)"},
+      {"{\"from\": 400, \"to\": 600, \"value\": 0.3}", "{\"from\": 400, \"to\": 600, \"value\": 0.3, \"start\": 0}",
+       "scenarios[0].faults.f_act[0].value: give value, or start and end"},
+      {"\"reference\": {\"paper (printed)\": {\"missed\": 13.75, \"false\": 9.74}}", "\"reference\": 5",
+       "scenarios[0].reference: must be an object {label: {\"missed\", \"false\"}} in percent"},
+      {"\"threshold\": 0.025", "\"threshold\": {\"false_rate\": 0.1, \"max_factor\": 2}",
+       "scenarios[0].threshold: give a number, {\"false_rate\": x} or {\"max_factor\": x}"},
+      {"\"threshold\": 0.025", "\"threshold\": {\"false_rate\": 1.5}", "scenarios[0].threshold.false_rate: must lie in [0, 1), got 1.5"},
+      {"\"threshold\": 0.025", "\"threshold\": {\"max_factor\": 0}", "scenarios[0].threshold.max_factor: must be > 0, got 0"},
+      {"\"threshold\": 0.025", "\"threshold\": {\"false_rate\": 0.1, \"seeds\": []}",
+       "scenarios[0].threshold.seeds: must be a non-empty array of noise seeds"},
+      {"\"faults\": {\n        \"f_act\": [{\"from\": 400", "\"faults\": 1, \"x\": {\n        \"f_act\": [{\"from\": 400",
+       "scenarios[0].faults: must be an object {fault name: [segments]}"},
+      {"\"f_act\": [{\"from\": 400, \"to\": 600, \"value\": 0.3}]", "\"f_act\": {\"from\": 400}",
+       "scenarios[0].faults.f_act: must be an array of segments"},
+      {"\"design\": {", "\"design\": 1, \"x\": {", "design: must be an object"},
+      {"\"peaks\": 2,", "\"peaks\": 2, \"frequencies\": 20,", "design.frequencies: must be an array of rad/s values"},
+      {"\"identify_with\": \"conventional\"", "\"identify_with\": 3", "design.identify_with: must be an observer name"},
+      {"\"fault_band\": [0.0, 1.0]", "\"fault_band\": [0.0]", "design.fault_band: must be [low, high] in rad/s"},
+      {"\"inputs\": [\n    {\"name\": \"u\", \"signal\": {\"type\": \"sine\", \"amplitude\": 6.0, \"frequency\": 6.0}}\n  ]",
+       "\"inputs\": []", "inputs: has 0 entries, B11 has 1 columns"},
+      {"\"faults\": [\"f_act\", \"f_sens\"]", "\"faults\": \"f_act\"", "faults: must be an array of fault names"},
+      {"\"faults\": [\"f_act\", \"f_sens\"]", "\"faults\": [\"f_act\", 2]", "faults[1]: must be a non-empty string"},
+      {"\"scenarios\": [", "\"scenarios\": [], \"x\": [", "scenarios: must be a non-empty array"},
+      {"\"name\": \"type2\"", "\"name\": \"type1\"", "scenarios[1].name: duplicate name 'type1'"},
+      {"\"observers\": [", "\"observers\": [], \"x\": [", "observers: must be a non-empty array"},
+      {"{\"name\": \"conventional\", \"L\": [0, 0, 0.1, 0.1]}", "{\"name\": \"conventional\", \"gains_file\": 3}",
+       "observers[1].gains_file: must be a path"},
+  };
+  for (const auto& c : cases) {
+    CAPTURE(c.from, c.to);
+    CHECK_THROWS_WITH(load_mutated(c.from, c.to), c.message);
+  }
+  const auto path = std::filesystem::temp_directory_path() / "sfd_config_top.json";
+  std::ofstream(path) << "[1, 2]";
+  CHECK_THROWS_WITH(sfd::app::load_config(path), path.string() + ": the top level must be a JSON object");
+  auto config = sfd::app::load_config(paper_json);
+  CHECK_THROWS_WITH(sfd::app::add_observer_from_file(config, "", "g.json"), "observer: needs a name: NAME=FILE");
+  CHECK_THROWS_WITH(sfd::app::add_observer_from_file(config, "paper", "g.json"),
+                    "observer: an observer named 'paper' exists already");
+}
