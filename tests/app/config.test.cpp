@@ -168,6 +168,16 @@ TEST_CASE("config: every other check of the loader gives its message", "[app][co
     CAPTURE(c.from, c.to);
     CHECK_THROWS_WITH(load_mutated(c.from, c.to), c.message);
   }
+  // A CSV signal must cover the run (the CSV sits beside the mutated config).
+  {
+    std::ofstream csv(std::filesystem::temp_directory_path() / "sfd_config_short.csv");
+    csv << "d3\n";
+    for (int k = 0; k < 10; ++k) csv << 0.001 * k << "\n";
+  }
+  CHECK_THROWS_WITH(load_mutated("{\"type\": \"uniform\", \"low\": -0.01, \"high\": 0.01}",
+                                 "{\"type\": \"csv\", \"file\": \"sfd_config_short.csv\", \"column\": \"d3\"}"),
+                    Catch::StartsWith("disturbances[2].signal.file: ") &&
+                        Catch::EndsWith("has 10 rows, the run needs 2000"));
   const auto path = std::filesystem::temp_directory_path() / "sfd_config_top.json";
   std::ofstream(path) << "[1, 2]";
   CHECK_THROWS_WITH(sfd::app::load_config(path), path.string() + ": the top level must be a JSON object");
