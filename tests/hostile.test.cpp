@@ -191,9 +191,10 @@ TEST_CASE("hostile: balancing is exact and puts row and column norms within a fa
     VectorXd s(n);
     for (Eigen::Index i = 0; i < n; ++i) s(i) = std::pow(10.0, -8 + 16.0 * double(i) / double(n - 1));
     const MatrixXd A = s.cwiseInverse().asDiagonal() * sfd::test::random_matrix(rng, n, n) * s.asDiagonal();
-    const VectorXd d = sfd::balancing_scale<double>(A);
+    const auto bal = sfd::balance<double>(A);
+    const VectorXd& d = bal.d;
     for (Eigen::Index i = 0; i < n; ++i) CHECK(std::exp2(std::round(std::log2(d(i)))) == d(i));  // powers of two
-    const MatrixXd B = d.cwiseInverse().asDiagonal() * A * d.asDiagonal();
+    const MatrixXd& B = bal.A;
     for (Eigen::Index i = 0; i < n; ++i) {
       const double row = B.row(i).cwiseAbs().sum() - std::abs(B(i, i)), col = B.col(i).cwiseAbs().sum() - std::abs(B(i, i));
       CHECK(row <= 4 * col);
@@ -202,6 +203,14 @@ TEST_CASE("hostile: balancing is exact and puts row and column norms within a fa
     // Exact: every entry is the original times a power of two.
     for (Eigen::Index i = 0; i < n; ++i)
       for (Eigen::Index j = 0; j < n; ++j) CHECK(B(i, j) == A(i, j) * d(j) / d(i));
+    // With input and output matrices: D⁻¹B and CD, exactly, on the system's own scaling.
+    const MatrixXd Bm = sfd::test::random_matrix(rng, n, 2), Cm = sfd::test::random_matrix(rng, 1, n);
+    const auto sys = sfd::balance<double>(A, Bm, Cm);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      for (Eigen::Index j = 0; j < n; ++j) CHECK(sys.A(i, j) == A(i, j) * sys.d(j) / sys.d(i));
+      for (Eigen::Index c = 0; c < 2; ++c) CHECK(sys.B(i, c) == Bm(i, c) / sys.d(i));
+      CHECK(sys.C(0, i) == Cm(0, i) * sys.d(i));
+    }
   }
 }
 

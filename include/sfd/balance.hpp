@@ -13,21 +13,28 @@
 
 namespace sfd {
 
-/// The scaling d for D⁻¹ A D. B (n×·) and C (·×n) may be given (or empty) so
-/// that the system [D⁻¹AD, D⁻¹B; CD, ·] is balanced as a whole, as for a
-/// frequency response. Entries must be finite. Zero rows or columns are left alone.
+/// A balanced system: the scaling d and D⁻¹AD, D⁻¹B, CD.
 template <typename Scalar>
-Matrix<Scalar, Dynamic, 1> balancing_scale(const Matrix<Scalar, Dynamic, Dynamic>& A,
-                                           const Matrix<Scalar, Dynamic, Dynamic>& B = {},
-                                           const Matrix<Scalar, Dynamic, Dynamic>& C = {}) {
+struct Balanced {
+  Matrix<Scalar, Dynamic, 1> d;
+  Matrix<Scalar, Dynamic, Dynamic> A, B, C;
+};
+
+/// Balances A. B (n×·) and C (·×n) may be given (or empty) so that the system
+/// [D⁻¹AD, D⁻¹B; CD, ·] is balanced as a whole, as for a frequency response;
+/// an empty one stays empty. Entries must be finite. Zero rows or columns are left alone.
+template <typename Scalar>
+Balanced<Scalar> balance(const Matrix<Scalar, Dynamic, Dynamic>& A, const Matrix<Scalar, Dynamic, Dynamic>& B = {},
+                         const Matrix<Scalar, Dynamic, Dynamic>& C = {}) {
   using std::abs;
   const Eigen::Index n = A.rows();
-  Matrix<Scalar, Dynamic, 1> d = Matrix<Scalar, Dynamic, 1>::Ones(n);
-  Matrix<Scalar, Dynamic, Dynamic> M = A;  // D⁻¹ A D as it is built
-  Matrix<Scalar, Dynamic, 1> row_extra = B.rows() == n ? Matrix<Scalar, Dynamic, 1>(B.cwiseAbs().rowwise().sum())
-                                                       : Matrix<Scalar, Dynamic, 1>::Zero(n);
-  Matrix<Scalar, Dynamic, 1> col_extra = C.cols() == n ? Matrix<Scalar, Dynamic, 1>(C.cwiseAbs().colwise().sum().transpose())
-                                                       : Matrix<Scalar, Dynamic, 1>::Zero(n);
+  Balanced<Scalar> out{Matrix<Scalar, Dynamic, 1>::Ones(n), A, B, C};
+  Matrix<Scalar, Dynamic, Dynamic>& M = out.A;  // D⁻¹ A D as it is built
+  const bool with_b = B.rows() == n, with_c = C.cols() == n;
+  Matrix<Scalar, Dynamic, 1> row_extra = with_b ? Matrix<Scalar, Dynamic, 1>(B.cwiseAbs().rowwise().sum())
+                                                : Matrix<Scalar, Dynamic, 1>::Zero(n);
+  Matrix<Scalar, Dynamic, 1> col_extra = with_c ? Matrix<Scalar, Dynamic, 1>(C.cwiseAbs().colwise().sum().transpose())
+                                                : Matrix<Scalar, Dynamic, 1>::Zero(n);
   // Each accepted step lowers the sum of the norms by 5 %; 200 sweeps cover
   // any finite scaling range of double (2^±1024) many times over.
   for (int sweep = 0; sweep < 200; ++sweep) {
@@ -47,14 +54,16 @@ Matrix<Scalar, Dynamic, 1> balancing_scale(const Matrix<Scalar, Dynamic, Dynamic
       if (c * f + r / f >= Scalar(0.95) * (c + r)) continue;
       M.col(i) *= f;
       M.row(i) /= f;
+      if (with_b) out.B.row(i) /= f;
+      if (with_c) out.C.col(i) *= f;
       col_extra(i) *= f;
       row_extra(i) /= f;
-      d(i) *= f;
+      out.d(i) *= f;
       changed = true;
     }
     if (!changed) break;
   }
-  return d;
+  return out;
 }
 
 }  // namespace sfd

@@ -32,13 +32,11 @@ class FrequencyResponse {
     sys.validate();
     check_sample_time(T_);
     transposed_ = sys.C.rows() < sys.B.cols();
-    StateSpace<double> s = transposed_ ? sys.transposed() : sys;
+    const StateSpace<double> given = transposed_ ? sys.transposed() : sys;
     // Balancing by powers of two changes no response, only the rounding of the
     // reduction below (entries from 1e-8 to 1e8 would otherwise cost digits).
-    const VectorXd d = balancing_scale<double>(s.A, s.B, s.C);
-    s.A = d.cwiseInverse().asDiagonal() * s.A * d.asDiagonal();
-    s.B = d.cwiseInverse().asDiagonal() * s.B;
-    s.C = s.C * d.asDiagonal();
+    const Balanced<double> bal = balance<double>(given.A, given.B, given.C);
+    const StateSpace<double> s{bal.A, bal.B, bal.C, given.D};
     const Eigen::Index n = s.A.rows();
     MatrixXd Q = MatrixXd::Identity(n, n);
     MatrixXd H = s.A;

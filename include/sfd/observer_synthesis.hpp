@@ -27,9 +27,9 @@ using DynamicGains = ObserverGains<double, Dynamic, Dynamic, Dynamic>;
 inline bool is_observable(const MatrixXd& A_in, const MatrixXd& C_in, double tol = 1e-9) {
   const Eigen::Index n = A_in.rows();
   if (n == 0) return true;
-  const VectorXd d = balancing_scale<double>(A_in, {}, C_in);
-  const MatrixXd A = d.cwiseInverse().asDiagonal() * A_in * d.asDiagonal();
-  const MatrixXd C = C_in * d.asDiagonal();
+  const Balanced<double> bal = balance<double>(A_in, {}, C_in);
+  const MatrixXd& A = bal.A;
+  const MatrixXd& C = bal.C;
   const Eigen::VectorXcd lambda = eigenvalues(A);
   const double scale = std::max(1.0, A.norm());
   for (Eigen::Index i = 0; i < n; ++i) {

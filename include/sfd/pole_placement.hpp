@@ -80,9 +80,10 @@ inline PlacementResult place_observer_poles(const MatrixXd& A, const MatrixXd& c
   // On the balanced pair (D⁻¹AD, cD) (balance.hpp): the same poles, and the
   // relative tests below keep their meaning for entries from 1e-8 to 1e8.
   // Dual pair (F, g) = ((D⁻¹AD)ᵀ, (cD)ᵀ): place eig(F − g kᵀ), then L = D k.
-  const VectorXd d = balancing_scale<double>(A, {}, c);
-  const MatrixXd F = (d.cwiseInverse().asDiagonal() * A * d.asDiagonal()).transpose();
-  VectorXd g = (c * d.asDiagonal()).transpose();
+  const Balanced<double> bal = balance<double>(A, {}, c);
+  const VectorXd& d = bal.d;
+  const MatrixXd F = bal.A.transpose();
+  VectorXd g = bal.C.transpose();
   const double gnorm = g.norm(), scale = std::max(1.0, F.norm());
   if (gnorm <= 1e-14 * scale) {
     res.status = PlacementStatus::NotObservable;

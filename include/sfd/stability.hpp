@@ -38,10 +38,7 @@ Matrix<std::complex<typename Derived::RealScalar>, Dynamic, 1> eigenvalues(const
   using Mat = Matrix<Scalar, Dynamic, Dynamic>;
   detail::check_matrix("A", A, A.rows(), A.rows());
   if (A.rows() == 0) return {};
-  const Mat M = A.eval();
-  const Matrix<Scalar, Dynamic, 1> d = balancing_scale<Scalar>(M);
-  const Mat balanced = d.cwiseInverse().asDiagonal() * M * d.asDiagonal();
-  Eigen::EigenSolver<Mat> es(balanced, /*computeEigenvectors=*/false);
+  Eigen::EigenSolver<Mat> es(balance<Scalar>(A.eval()).A, /*computeEigenvectors=*/false);
   if (es.info() != Eigen::Success) detail::raise("A", "eigenvalue iteration did not converge");
   return es.eigenvalues();
 }
@@ -49,11 +46,8 @@ Matrix<std::complex<typename Derived::RealScalar>, Dynamic, 1> eigenvalues(const
 /// max |λ_i(A)| for a square, finite A. Throws sfd::Error otherwise.
 template <typename Derived>
 typename Derived::RealScalar spectral_radius(const Eigen::MatrixBase<Derived>& A) {
-  if (A.rows() == 0) {
-    detail::check_matrix("A", A, 0, 0);
-    return 0;
-  }
-  return eigenvalues(A).cwiseAbs().maxCoeff();
+  const auto lambda = eigenvalues(A);
+  return lambda.size() > 0 ? lambda.cwiseAbs().maxCoeff() : 0;
 }
 
 }  // namespace sfd
