@@ -145,17 +145,38 @@ std::string response_svg(const sfd::NominalModel<double, sfd::DynamicDims>& mode
   return sfd::app::render_svg(f);
 }
 
-/// Training records: every fixed-threshold scenario of the file, once per seed.
+/// The half-widths of the random disturbances, if each one only reaches y (a
+/// uniform signal whose column of E is zero), scaled by its column of Dd (one
+/// output), and switches them in `c` to their mean. Nothing if a random one
+/// drives the plant: its effect then passes the backlash and has no closed form.
+std::optional<std::vector<double>> output_noise_only(sfd::app::Config& c) {
+  std::vector<double> halfwidths;
+  for (Eigen::Index j = 0; j < Eigen::Index(c.disturbances.size()); ++j) {
+    auto& s = c.disturbances[std::size_t(j)].signal;
+    if (s.kind != sfd::app::Signal::Kind::Uniform) continue;
+    if (c.plant.E.col(j).cwiseAbs().maxCoeff() > 0) return std::nullopt;
+    halfwidths.push_back(std::abs(c.plant.Dd(0, j)) * (s.high - s.low) / 2);
+    s.kind = sfd::app::Signal::Kind::Constant;
+    s.value = (s.low + s.high) / 2;
+  }
+  return halfwidths;
+}
+
+/// Training records: every fixed-threshold scenario of the file, once per seed,
+/// or once without its output noise, which the rates then average over (no seed).
 std::vector<sfd::design::DetectionRecord> training_records(const sfd::app::Config& c,
-                                                           const std::vector<std::uint64_t>& seeds) {
+                                                           const std::vector<std::uint64_t>& seeds,
+                                                           const std::optional<std::vector<double>>& expected_over) {
   std::vector<sfd::design::DetectionRecord> records;
   sfd::app::Config plant_only = c;
   plant_only.observers.clear();
+  if (expected_over) output_noise_only(plant_only);
+  const std::vector<std::uint64_t> runs = expected_over ? std::vector<std::uint64_t>{c.noise_seed} : seeds;
   for (const auto& sc : c.scenarios) {
     if (sc.rule.kind != sfd::app::ThresholdRule::Kind::Fixed)
       throw sfd::Error("scenarios." + sc.name + ".threshold",
                        "the detection objective needs a fixed threshold r_t in every scenario");
-    for (auto seed : seeds) {
+    for (auto seed : runs) {
       const auto run = sfd::app::simulate(plant_only, sc, seed);
       sfd::design::DetectionRecord r;
       r.u = run.u;
@@ -163,7 +184,8 @@ std::vector<sfd::design::DetectionRecord> training_records(const sfd::app::Confi
       r.faulty.assign(run.fault_active.begin(), run.fault_active.end());
       r.threshold = sc.threshold;
       r.transient = c.transient;
-      r.label = sc.name + " seed " + std::to_string(seed);
+      r.label = expected_over ? sc.name : sc.name + " seed " + std::to_string(seed);
+      if (expected_over) r.output_noise = *expected_over;
       records.push_back(std::move(r));
     }
   }
@@ -187,9 +209,10 @@ sfd::app::Scenario shifted(const sfd::app::Scenario& sc, int shift, int samples)
   return out;
 }
 
-/// Mean rates and confirmed delays over the evaluation seeds, one line per observer.
+/// Mean rates and confirmed delays over the evaluation seeds, one line per
+/// observer; adds each observer's missed + false to `sums` (by observer order).
 void print_evaluation(const sfd::app::Config& c, const sfd::app::Scenario& sc, const std::vector<std::uint64_t>& seeds,
-                      bool random_phases, const char* what) {
+                      bool random_phases, const char* what, std::vector<double>& sums) {
   sfd::app::MonteCarloOptions mo;
   mo.seeds = seeds;
   mo.random_phases = random_phases;
@@ -197,7 +220,10 @@ void print_evaluation(const sfd::app::Config& c, const sfd::app::Scenario& sc, c
   std::printf("  %s %s:\n    %-14s %8s %8s", what, sc.name.c_str(), "observer", "missed", "false");
   for (const auto& e : st.front().events) std::printf(" %14s", e.c_str());
   std::printf("\n");
-  for (const auto& o : st) {
+  sums.resize(st.size());
+  for (std::size_t i = 0; i < st.size(); ++i) {
+    const auto& o = st[i];
+    sums[i] += o.missed.mean + o.false_alarms.mean;
     std::printf("    %-14s %7.2f%% %7.2f%%", o.name.c_str(), o.missed.mean, o.false_alarms.mean);
     for (std::size_t e = 0; e < o.events.size(); ++e) {
       char d[32];
@@ -297,7 +323,19 @@ int main(int argc, char** argv) {
     if (a.objective == "detection" && stopped_early)
       std::printf("note: interrupted before the detection design; writing the J design found so far\n");
     if (a.objective == "detection" && !stopped_early) {
-      const auto records = training_records(config, a.train_seeds);
+      sfd::app::Config probe = config;
+      auto expected_over = a.train_noise == "expected" ? output_noise_only(probe) : std::nullopt;
+      if (a.train_noise == "expected" && !expected_over) {
+        std::printf("note: a random disturbance drives the plant, so training uses noise seeds %s instead of the "
+                    "expectation over output noise\n",
+                    seed_list(a.train_seeds).c_str());
+        for (auto seed : a.eval_seeds)
+          if (std::find(a.train_seeds.begin(), a.train_seeds.end(), seed) != a.train_seeds.end())
+            throw sfd::Error("--eval-seeds", "seed " + std::to_string(seed) +
+                                                 " is also a training seed: training and evaluation never share seeds");
+      }
+      const std::vector<std::uint64_t> train_seeds = expected_over ? std::vector<std::uint64_t>{} : a.train_seeds;
+      const auto records = training_records(config, train_seeds, expected_over);
       sfd::design::DetectionOptions dopt;
       dopt.frequencies = r.frequencies;
       dopt.rho_max = o.rho_max;
@@ -321,9 +359,20 @@ int main(int argc, char** argv) {
       const auto det = sfd::design::design_for_detection(model, T, records, dopt);
       if (progress_shown) std::fprintf(stderr, "\n");
       progress_shown = false;
-      std::printf("detection objective: %zu training runs (%zu scenarios x seeds %s), %d start(s): %s, %d evaluations, "
-                  "%.1f s\n",
-                  records.size(), config.scenarios.size(), seed_list(a.train_seeds).c_str(), dopt.starts,
+      std::string training = std::to_string(records.size()) + " training runs (" +
+                             std::to_string(config.scenarios.size()) + " scenarios x ";
+      if (expected_over) {
+        training += "no seed: rates expected over the output noise, half-width";
+        for (std::size_t i = 0; i < expected_over->size(); ++i) {
+          char w[32];
+          std::snprintf(w, sizeof w, "%s %.4g", i ? "," : "", (*expected_over)[i]);
+          training += w;
+        }
+        training += ")";
+      } else {
+        training += "seeds " + seed_list(train_seeds) + ")";
+      }
+      std::printf("detection objective: %s, %d start(s): %s, %d evaluations, %.1f s\n", training.c_str(), dopt.starts,
                   sfd::design::to_string(det.status), det.evaluations, det.seconds);
       if (det.gains.K4.size() == 0 && det.status == sfd::design::DesignStatus::ForcedStop) {
         std::printf("note: interrupted before a detection start finished; writing the J design\n");
@@ -346,11 +395,23 @@ int main(int argc, char** argv) {
         eval.observers.push_back({"detection", det.gains});
         std::printf("evaluation on seeds %s (training used %s); "
                     "delays: mean samples to the first of 5 alarms in a row\n",
-                    seed_list(a.eval_seeds).c_str(), seed_list(a.train_seeds).c_str());
-        for (const auto& sc : config.scenarios) print_evaluation(eval, sc, a.eval_seeds, false, "scenario");
+                    seed_list(a.eval_seeds).c_str(),
+                    expected_over ? "no seed" : seed_list(train_seeds).c_str());
+        // The sums say how far each observer is from the first one (the paper's gains in the example).
+        auto print_sums = [&](const std::vector<double>& sums, const char* what) {
+          std::printf("  missed + false, summed over the %s scenarios:", what);
+          for (std::size_t i = 0; i < sums.size(); ++i) std::printf("%s %s %.2f", i ? "," : "", eval.observers[i].name.c_str(), sums[i]);
+          if (sums.size() > 1 && sums.front() > 0)
+            std::printf(" (detection: %.1f %% of %s's)", 100 * sums.back() / sums.front(), eval.observers.front().name.c_str());
+          std::printf("\n");
+        };
+        std::vector<double> seen_sums, unseen_sums;
+        for (const auto& sc : config.scenarios) print_evaluation(eval, sc, a.eval_seeds, false, "scenario", seen_sums);
+        print_sums(seen_sums, "evaluation");
         for (const auto& sc : config.scenarios)
           print_evaluation(eval, shifted(sc, a.shift, config.samples), a.eval_seeds, true,
-                           "unseen: onsets moved, other disturbance phases,");
+                           "unseen: onsets moved, other disturbance phases,", unseen_sums);
+        print_sums(unseen_sums, "unseen");
 
         shown.gains = det.gains;
         shown.index = det.index;
@@ -363,7 +424,8 @@ int main(int argc, char** argv) {
         shown.seconds = det.seconds;
         shown.status = det.status;
         detection_record = {{"objective", "detection"},
-                            {"training_seeds", a.train_seeds},
+                            {"training_noise", expected_over ? "expected" : "seeds"},
+                            {"training_seeds", train_seeds},
                             {"evaluation_seeds", a.eval_seeds},
                             {"training_objective", det.objective},
                             {"notch_frequencies", det.notch_frequencies},

@@ -1,7 +1,9 @@
-// Cost of one detection-objective evaluation (design/detection_design.hpp): the
-// residual of a candidate observer over the training runs, here 12 runs of the
-// paper's example (2000 samples each), with the fixed-size kernel (m = 4: 8
-// states; m = 8: 12 states) and the paper's gains; per sample in the label.
+// Cost of one detection-objective evaluation (design/detection_design.hpp):
+// - seeded training: the residual of a candidate observer over 12 noisy runs of
+//   the paper's example (2000 samples each), fixed-size kernel (m = 4: 8 states;
+//   m = 8: 12 states);
+// - expected training: the two noise-free runs (type 1 and 2), the distribution
+//   of the residual's output noise (built once) and the expected rates.
 #include <benchmark/benchmark.h>
 
 #include "sfd/design/detection_design.hpp"
@@ -48,6 +50,67 @@ void BM_DetectionResiduals(benchmark::State& state) {
   state.SetLabel("m = " + std::to_string(state.range(0)) + ", 12 runs x 2000 samples");
 }
 BENCHMARK(BM_DetectionResiduals)->Arg(4)->Arg(8)->Unit(benchmark::kMicrosecond);
+
+sfd::design::DetectionRecord noise_free_record(int type) {
+  namespace P = sfd::paper;
+  const int samples = 2000;
+  sfd::PlantSimulator<double, P::Dims> sim(P::plant());
+  auto out = sim.make_step();
+  sfd::design::DetectionRecord r;
+  r.u.resize(samples, 1);
+  r.y.resize(samples);
+  r.threshold = type == 1 ? P::threshold_type1 : P::threshold_type2;
+  r.transient = P::transient;
+  r.output_noise = {0.01};
+  for (int k = 0; k < samples; ++k) {
+    const Eigen::Matrix<double, 1, 1> uk{P::input(k)};
+    const Eigen::Vector2d f = type == 1 ? Eigen::Vector2d{P::fault1_actuator(k), P::fault1_sensor(k)}
+                                        : Eigen::Vector2d{P::fault2_actuator(k), P::fault2_sensor(k)};
+    sim.step(uk, Eigen::Vector3d{P::d1(k), P::d2(k), 0.0}, f, out);
+    r.u(k, 0) = uk(0);
+    r.y(k) = out.y(0);
+    r.faulty.push_back(f(0) != 0 || f(1) != 0);
+  }
+  return r;
+}
+
+void BM_DetectionExpected(benchmark::State& state) {
+  namespace P = sfd::paper;
+  const auto model = sfd::nominal_model(P::plant());
+  const std::vector<sfd::design::DetectionRecord> records{noise_free_record(1), noise_free_record(2)};
+  const auto g = P::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>();
+  std::vector<sfd::MatrixXd> Bu;
+  for (const auto& r : records) Bu.push_back(model.B * r.u.transpose());
+  sfd::VectorXd residual(2000);
+  sfd::design::detail::NoiseScratch scratch;
+  double sum = 0;
+  for (auto _ : state) {
+    const auto kernel = sfd::design::detail::residual_kernel(model.Al, model.C, g);
+    sfd::design::detail::residual_noise(kernel, records[0].output_noise, 2000, scratch);
+    for (std::size_t i = 0; i < records.size(); ++i) {
+      sfd::design::detail::residuals(kernel, Bu[i], records[i].y, residual);
+      const auto [faulty, fault_free] = sfd::design::detail::sample_classes(records[i]);
+      sum += sfd::design::detail::expected_rates(records[i], residual, scratch.noise, faulty, fault_free).missed;
+    }
+    benchmark::DoNotOptimize(sum);
+  }
+  state.SetLabel("paper's gains, 2 noise-free runs x 2000 samples, noise distribution built once");
+}
+BENCHMARK(BM_DetectionExpected)->Unit(benchmark::kMicrosecond);
+
+void BM_ResidualNoiseDistribution(benchmark::State& state) {
+  namespace P = sfd::paper;
+  const auto model = sfd::nominal_model(P::plant());
+  const auto kernel = sfd::design::detail::residual_kernel(model.Al, model.C,
+                                                           P::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>());
+  sfd::design::detail::NoiseScratch scratch;
+  for (auto _ : state) {
+    sfd::design::detail::residual_noise(kernel, {0.01}, 2000, scratch);
+    benchmark::DoNotOptimize(scratch.noise.variance());
+  }
+  state.SetLabel("impulse response and CDF grid, paper's gains");
+}
+BENCHMARK(BM_ResidualNoiseDistribution)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -67,8 +67,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       const auto p = sfd::app::parse_design_arguments(argc, argv.data(), a);
       check_message(p, "sfd-design");
       if (p.run()) {
-        for (auto s : a.eval_seeds)
-          for (auto t : a.train_seeds) require(s != t);
+        require(a.train_noise == "expected" || a.train_noise == "seeds");
+        if (a.train_noise == "seeds")  // expected training uses no seed (sfd-design checks a fall-back itself)
+          for (auto s : a.eval_seeds)
+            for (auto t : a.train_seeds) require(s != t);
         require(a.objective == "j" || a.objective == "detection");
         require(a.method.empty() || a.method == "pole" || a.method == "gain");
         require(a.fault_band.empty() || a.fault_band.size() == 2);

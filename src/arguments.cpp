@@ -106,7 +106,12 @@ ParseOutcome parse_design_arguments(int argc, const char* const* argv, DesignArg
                  "thresholds, trained on simulated runs")
       ->check(CLI::IsMember({"j", "detection"}))
       ->capture_default_str();
-  app.add_option("--train-seeds", a.train_seeds, "detection: noise seeds of the training runs")->capture_default_str();
+  app.add_option("--train-noise", a.train_noise,
+                     "detection: expected (the rates' expectation over output noise, no seed; the default) or seeds "
+                     "(one training run per seed, the default when --train-seeds is given or noise drives the plant)")
+      ->check(CLI::IsMember({"expected", "seeds"}));
+  auto* train_seeds =
+      app.add_option("--train-seeds", a.train_seeds, "detection: noise seeds of the training runs")->capture_default_str();
   app.add_option("--eval-seeds", a.eval_seeds, "detection: noise seeds of the evaluation runs (disjoint from training)");
   app.add_option("--free-zero-pairs", a.free_zero_pairs, "detection: extra free zero pairs to try, one at a time")
       ->capture_default_str()
@@ -116,9 +121,13 @@ ParseOutcome parse_design_arguments(int argc, const char* const* argv, DesignArg
       ->check(CLI::Range(0, 1000000));
   app.add_flag("-q,--quiet", a.quiet, "no progress on stderr");
   return parse_with(app, "sfd-design", argc, argv, [&] {
-    // Training and evaluation are kept apart by construction: no seed in both.
+    if (a.train_noise.empty()) a.train_noise = train_seeds->count() ? "seeds" : "expected";
+    if (a.train_noise == "expected" && train_seeds->count())
+      throw sfd::Error("--train-seeds", "needs --train-noise seeds (expected training uses no seed)");
+    // Training and evaluation are kept apart by construction: no seed in both
+    // (sfd-design checks again if it has to fall back to seeds).
     for (auto seed : a.eval_seeds)
-      if (std::find(a.train_seeds.begin(), a.train_seeds.end(), seed) != a.train_seeds.end())
+      if (a.train_noise == "seeds" && std::find(a.train_seeds.begin(), a.train_seeds.end(), seed) != a.train_seeds.end())
         throw sfd::Error("--eval-seeds", "seed " + std::to_string(seed) +
                                              " is also a training seed: training and evaluation never share seeds");
   });

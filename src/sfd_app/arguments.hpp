@@ -44,6 +44,7 @@ struct DesignArguments {
   std::vector<double> fault_band, disturbance_band, frequencies;
   bool quiet = false;
   std::string objective = "j";
+  std::string train_noise;  ///< "expected" or "seeds" (after parsing; the default depends on --train-seeds)
   std::vector<std::uint64_t> train_seeds{101, 102, 103, 104, 105, 106}, eval_seeds;  ///< eval: 1..20 by default
   int shift = 150, free_zero_pairs = 2;
 };

@@ -114,6 +114,20 @@ cli_test(design_header TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--frequenc
 cli_test(detection TOOL sfd-design CONFIG ${PAPER}
   ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--max-evaluations|60|--train-seeds|101|--eval-seeds|1|2|-q"
   EXIT 0 STDOUT "detection objective: 2 training runs \\(2 scenarios x seeds 101\\).*evaluation on seeds 1..2 \\(training used 101\\).*scenario type1:.*J-optimal.*detection .*unseen: onsets moved, other disturbance phases, type2\\+150:.*f_act@351")
+# Without --train-seeds the training is the expectation over the output noise d3, and no seed.
+cli_test(detection_expected TOOL sfd-design CONFIG ${PAPER}
+  ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--max-evaluations|40|--free-zero-pairs|0|--eval-seeds|1|2|-q"
+  EXIT 0 STDOUT "detection objective: 2 training runs \\(2 scenarios x no seed: rates expected over the output noise, half-width 0.01\\).*training: missed \\+ false.* type1 .*evaluation on seeds 1..2 \\(training used no seed\\).*missed \\+ false, summed over the evaluation scenarios: paper [0-9.]+, conventional [0-9.]+, J-optimal [0-9.]+, detection [0-9.]+ \\(detection: [0-9.]+ % of paper's\\).*summed over the unseen scenarios")
+cli_test(detection_expected_with_seeds TOOL sfd-design CONFIG ${PAPER}
+  ARGS "%CONFIG%|--objective|detection|--train-noise|expected|--train-seeds|7" EXIT 1
+  STDERR "^sfd-design: error: --train-seeds: needs --train-noise seeds \\(expected training uses no seed\\)\n$")
+# Noise that drives the plant (d1 made random) passes the backlash: no closed form, so seeds again.
+cli_test(detection_process_noise TOOL sfd-design CONFIG ${PAPER} FROM "\"type\": \"sine\", \"amplitude\": 1.0" TO "\"type\": \"uniform\", \"low\": -1, \"high\": 1, \"amplitude\": 1.0"
+  ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--max-evaluations|20|--free-zero-pairs|0|--eval-seeds|1|-q"
+  EXIT 0 STDOUT "note: a random disturbance drives the plant, so training uses noise seeds 101..106 instead of the expectation over output noise.*12 training runs \\(2 scenarios x seeds 101..106\\)")
+cli_test(detection_process_noise_shared_seed TOOL sfd-design CONFIG ${PAPER} FROM "\"type\": \"sine\", \"amplitude\": 1.0" TO "\"type\": \"uniform\", \"low\": -1, \"high\": 1, \"amplitude\": 1.0"
+  ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--eval-seeds|101|-q" EXIT 1
+  STDERR "error: --eval-seeds: seed 101 is also a training seed")
 cli_test(detection_shared_seed TOOL sfd-design CONFIG ${PAPER}
   ARGS "%CONFIG%|--objective|detection|--train-seeds|3|4|--eval-seeds|1|2|3" EXIT 1
   STDERR "^sfd-design: error: --eval-seeds: seed 3 is also a training seed: training and evaluation never share seeds\n$")

@@ -18,8 +18,9 @@ namespace {
 
 using DynObserver = sfd::Observer<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>;
 
-/// The paper's plant under fault type 1 or 2, noise seed `seed`, as a record.
-DetectionRecord paper_record(int type, std::uint64_t seed, int samples = 2000) {
+/// The paper's plant under fault type 1 or 2, noise seed `seed` (output noise
+/// uniform on ±noise), as a record.
+DetectionRecord paper_record(int type, std::uint64_t seed, int samples = 2000, double noise_halfwidth = 0.01) {
   namespace P = sfd::paper;
   sfd::PlantSimulator<double, P::Dims> sim(P::plant());
   auto out = sim.make_step();
@@ -31,7 +32,7 @@ DetectionRecord paper_record(int type, std::uint64_t seed, int samples = 2000) {
   r.y.resize(samples);
   for (int k = 0; k < samples; ++k) {
     const Eigen::Matrix<double, 1, 1> u{P::input(k)};
-    const Eigen::Vector3d d{P::d1(k), P::d2(k), noise(-0.01, 0.01)};
+    const Eigen::Vector3d d{P::d1(k), P::d2(k), noise(-noise_halfwidth, noise_halfwidth)};
     const Eigen::Vector2d f = type == 1 ? Eigen::Vector2d{P::fault1_actuator(k), P::fault1_sensor(k)}
                                         : Eigen::Vector2d{P::fault2_actuator(k), P::fault2_sensor(k)};
     sim.step(u, d, f, out);
@@ -104,6 +105,43 @@ TEST_CASE("detection: record rates equal the observer's alarm rates", "[detectio
   }
 }
 
+TEST_CASE("detection: expected rates are the mean over many noise seeds", "[detection]") {
+  // The output noise never reaches the plant, so a noisy run is the noise-free
+  // one plus the noise: 400 seeded runs estimate what the expectation computes.
+  const auto model = sfd::nominal_model(sfd::paper::plant());
+  auto other = sfd::paper::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>();
+  other.K4 *= 1.1;
+  other.K2 *= 0.8;
+  REQUIRE(sfd::spectral_radius(sfd::error_dynamics(model, other).A) < 0.99);
+  for (const auto& g : {sfd::paper::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>(), other}) {
+    for (int type : {1, 2}) {
+      CAPTURE(type);
+      auto clean = paper_record(type, 1, 2000, 0.0);
+      const int runs = 400;
+      std::vector<double> missed, false_alarms;
+      for (int s = 0; s < runs; ++s) {
+        sfd::UniformNoise noise(1000 + std::uint64_t(s));
+        auto noisy = clean;
+        for (Eigen::Index k = 0; k < noisy.y.size(); ++k) noisy.y(k) += noise(-0.01, 0.01);
+        const auto r = sfd::design::record_rates(model, g, noisy);
+        missed.push_back(r.missed);
+        false_alarms.push_back(r.false_alarms);
+      }
+      clean.output_noise = {0.01};
+      const auto expected = sfd::design::record_rates(model, g, clean);
+      for (const auto& [sample, value] : {std::pair{missed, expected.missed}, {false_alarms, expected.false_alarms}}) {
+        double mean = 0, square = 0;
+        for (double v : sample) mean += v / runs;
+        for (double v : sample) square += (v - mean) * (v - mean) / (runs - 1);
+        const double se = std::sqrt(square / runs);
+        CAPTURE(mean, value, se);
+        CHECK(se > 0);
+        CHECK(std::abs(mean - value) <= 4 * se + 2e-4);
+      }
+    }
+  }
+}
+
 TEST_CASE("detection: undamped notches are the zero-assignment K1", "[detection]") {
   std::vector<sfd::design::detail::Notch> z(3);
   z[0].omega = 20;
@@ -151,6 +189,31 @@ TEST_CASE("detection: a short design beats the paper gains on its training runs 
   CHECK(r.ratio >= 1 - 1e-6);  // J never beats J*
 }
 
+TEST_CASE("detection: a design trained on the expected rates beats the paper gains on them", "[detection][design]") {
+  const auto model = sfd::nominal_model(sfd::paper::plant());
+  std::vector<DetectionRecord> training{paper_record(1, 1, 2000, 0.0), paper_record(2, 1, 2000, 0.0)};
+  for (auto& rec : training) rec.output_noise = {0.01};
+  auto o = quick_options();
+  o.threads = 2;
+  const auto r = sfd::design::design_for_detection(model, 0.01, training, o);
+  CAPTURE(r.message, r.objective);
+  REQUIRE(r.gains.K4.size() == 4);
+  REQUIRE(r.training.size() == 2);
+  double sum = 0, paper_sum = 0;
+  const auto paper = sfd::paper::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>();
+  for (std::size_t i = 0; i < 2; ++i) {
+    const auto e = sfd::design::record_rates(model, r.gains, training[i]);
+    CHECK(r.training[i].missed == Approx(e.missed).margin(1e-12));
+    CHECK(r.training[i].false_alarms == Approx(e.false_alarms).margin(1e-12));
+    sum += e.missed + e.false_alarms;
+    const auto p = sfd::design::record_rates(model, paper, training[i]);
+    paper_sum += p.missed + p.false_alarms;
+  }
+  CHECK(r.objective == Approx(100 * sum / 2));
+  CHECK(r.objective < 100 * paper_sum / 2);
+  CHECK(r.spectral_radius <= o.rho_max * (1 + 1e-9));
+}
+
 TEST_CASE("detection: the result does not depend on the number of threads", "[detection][design]") {
   const auto model = sfd::nominal_model(sfd::paper::plant());
   const std::vector<DetectionRecord> training{paper_record(1, 102, 1200)};
@@ -190,6 +253,10 @@ TEST_CASE("detection: bad records and options are refused, a stop is reported", 
   wrong.softness = {0.1, -1};
   CHECK_THROWS_WITH(sfd::design::design_for_detection(model, 0.01, {good}, wrong),
                     "softness: every stage must be finite and > 0, got -1");
+  bad = good;
+  bad.output_noise = {0.01, -1};
+  CHECK_THROWS_WITH(sfd::design::design_for_detection(model, 0.01, {bad}, o),
+                    "training[0].output_noise: must be finite and >= 0, got -1");
   wrong = o;
   wrong.free_zero_starts = {1.5};
   CHECK_THROWS_AS(sfd::design::design_for_detection(model, 0.01, {good}, wrong), sfd::Error);

@@ -11,8 +11,11 @@
 /// a better fault response. The objective is a smooth surrogate of the alarm
 /// rates: an alarm counts σ((|r| − r_t)/(s·r_t)) (a logistic step of relative
 /// width s), annealed over stages s = 0.15, 0.08, 0.04, each a COBYLA run from
-/// the last. Starts run on all cores; each start is independent, so the result
-/// does not depend on the number of threads.
+/// the last. A record that says how much uniform output noise it leaves out
+/// (`output_noise`) is instead scored by the rates' expectation over that noise
+/// (box_sum_distribution.hpp), which is smooth by itself and stands for
+/// infinitely many noise seeds. Starts run on all cores; each start is
+/// independent, so the result does not depend on the number of threads.
 
 #include <algorithm>
 #include <atomic>
@@ -28,6 +31,7 @@
 #include <utility>
 #include <vector>
 
+#include "../box_sum_distribution.hpp"
 #include "../error_dynamics.hpp"
 #include "../indices.hpp"
 #include "../observer_synthesis.hpp"
@@ -45,6 +49,12 @@ struct DetectionRecord {
   std::vector<unsigned char> faulty;  ///< 1 where a fault is active
   double threshold = 0;             ///< r_t: alarm when |r(k)| > r_t
   int transient = 0;                ///< samples before this one are not counted
+  /// Half-widths a_c of independent uniform noises on [−a_c, a_c] that are added
+  /// to y at every sample, one per noise channel, and are left out of `y`. When
+  /// given, the rates are their expectation over these noises. Exact for noise
+  /// that only enters the output (the plant's nonlinearity never sees it) and
+  /// for the stationary residual: the noise before k = 0 counts as if it were there.
+  std::vector<double> output_noise;
   std::string label;
 };
 
@@ -122,15 +132,15 @@ inline ResidualKernel residual_kernel(const MatrixXd& Al, const MatrixXd& C, con
   return k;
 }
 
-/// |r(k)| for all k into `out`, with fixed sizes S (no allocation, unrolled).
+/// r(k) for all k into `out`, with fixed sizes S (no allocation, unrolled).
 template <int S>
-void residual_magnitudes_fixed(const ResidualKernel& k, const MatrixXd& Bu, const VectorXd& y, VectorXd& out) {
+void residuals_fixed(const ResidualKernel& k, const MatrixXd& Bu, const VectorXd& y, VectorXd& out) {
   const Eigen::Matrix<double, S, S> Phi = k.Phi;
   const Eigen::Matrix<double, S, 1> c = k.c, g = k.g;
   const Eigen::Index n = Bu.rows();
   Eigen::Matrix<double, S, 1> w = Eigen::Matrix<double, S, 1>::Zero(), next;
   for (Eigen::Index i = 0; i < y.size(); ++i) {
-    out(i) = std::abs(y(i) - c.dot(w));
+    out(i) = y(i) - c.dot(w);
     next.noalias() = Phi * w;
     next += g * y(i);
     next.head(n) += Bu.col(i);
@@ -138,32 +148,81 @@ void residual_magnitudes_fixed(const ResidualKernel& k, const MatrixXd& Bu, cons
   }
 }
 
-/// |r(k)| for every sample into `out` (sized by the caller); fixed-size code for
+/// r(k) for every sample into `out` (sized by the caller); fixed-size code for
 /// 2 … 12 states, which covers the designs here, else dynamic (still no allocation).
-inline void residual_magnitudes(const ResidualKernel& k, const MatrixXd& Bu, const VectorXd& y, VectorXd& out) {
+inline void residuals(const ResidualKernel& k, const MatrixXd& Bu, const VectorXd& y, VectorXd& out) {
   switch (k.Phi.rows()) {
-    case 2: return residual_magnitudes_fixed<2>(k, Bu, y, out);
-    case 3: return residual_magnitudes_fixed<3>(k, Bu, y, out);
-    case 4: return residual_magnitudes_fixed<4>(k, Bu, y, out);
-    case 5: return residual_magnitudes_fixed<5>(k, Bu, y, out);
-    case 6: return residual_magnitudes_fixed<6>(k, Bu, y, out);
-    case 7: return residual_magnitudes_fixed<7>(k, Bu, y, out);
-    case 8: return residual_magnitudes_fixed<8>(k, Bu, y, out);
-    case 9: return residual_magnitudes_fixed<9>(k, Bu, y, out);
-    case 10: return residual_magnitudes_fixed<10>(k, Bu, y, out);
-    case 11: return residual_magnitudes_fixed<11>(k, Bu, y, out);
-    case 12: return residual_magnitudes_fixed<12>(k, Bu, y, out);
+    case 2: return residuals_fixed<2>(k, Bu, y, out);
+    case 3: return residuals_fixed<3>(k, Bu, y, out);
+    case 4: return residuals_fixed<4>(k, Bu, y, out);
+    case 5: return residuals_fixed<5>(k, Bu, y, out);
+    case 6: return residuals_fixed<6>(k, Bu, y, out);
+    case 7: return residuals_fixed<7>(k, Bu, y, out);
+    case 8: return residuals_fixed<8>(k, Bu, y, out);
+    case 9: return residuals_fixed<9>(k, Bu, y, out);
+    case 10: return residuals_fixed<10>(k, Bu, y, out);
+    case 11: return residuals_fixed<11>(k, Bu, y, out);
+    case 12: return residuals_fixed<12>(k, Bu, y, out);
     default: break;
   }
   const Eigen::Index n = Bu.rows();
   VectorXd w = VectorXd::Zero(k.Phi.rows()), next(k.Phi.rows());
   for (Eigen::Index i = 0; i < y.size(); ++i) {
-    out(i) = std::abs(y(i) - k.c.dot(w));
+    out(i) = y(i) - k.c.dot(w);
     next.noalias() = k.Phi * w;
     next += k.g * y(i);
     next.head(n) += Bu.col(i);
     w.swap(next);
   }
+}
+
+/// |r(k)| for every sample into `out` (sized by the caller).
+inline void residual_magnitudes(const ResidualKernel& k, const MatrixXd& Bu, const VectorXd& y, VectorXd& out) {
+  residuals(k, Bu, y, out);
+  out = out.cwiseAbs();
+}
+
+/// One thread's scratch for the expected rates; it only allocates while growing.
+struct NoiseScratch {
+  VectorXd v, next;
+  std::vector<double> halfwidths;
+  BoxSumDistribution noise;
+};
+
+/// The distribution of the residual's part from uniform output noises of
+/// half-widths a_c: n(k) = Σ_j h_j Σ_c a_c U_c(k − j) with the noise's impulse
+/// response h_0 = 1, h_j = −c·Φ^(j−1) g (j ≥ 1), up to `length` terms or until
+/// the terms are negligible (below 1e-7 relative).
+inline void residual_noise(const ResidualKernel& k, const std::vector<double>& amplitudes, Eigen::Index length,
+                           NoiseScratch& s) {
+  s.halfwidths.clear();
+  auto add = [&](double h) {
+    for (double a : amplitudes) s.halfwidths.push_back(a * h);
+  };
+  add(1);
+  s.v = k.g;
+  const double c_norm = k.c.cwiseAbs().sum();
+  for (Eigen::Index j = 1; j < length; ++j) {
+    add(-k.c.dot(s.v));
+    if (c_norm * s.v.cwiseAbs().maxCoeff() <= 1e-7) break;  // |h_j| ≤ 1e-7 h_0 from here on (for a normal Φ)
+    s.next.noalias() = k.Phi * s.v;
+    s.v.swap(s.next);
+  }
+  s.noise.build(s.halfwidths);
+}
+
+/// Missed and false fractions expected over the noise n: an alarm at k has
+/// probability P(|r(k) + n| > r_t) for the noise-free residual r(k).
+inline RecordRates expected_rates(const DetectionRecord& rec, const VectorXd& r, const BoxSumDistribution& n,
+                                  double faulty, double fault_free) {
+  double missed = 0, false_alarms = 0;
+  const double rt = rec.threshold;
+  for (Eigen::Index i = rec.transient; i < r.size(); ++i) {
+    const double alarm = 1 - n.cdf(rt - r(i)) + n.cdf(-rt - r(i));
+    if (rec.faulty[std::size_t(i)]) missed += 1 - alarm;
+    else false_alarms += alarm;
+  }
+  return {faulty > 0 ? missed / faulty : 0, fault_free > 0 ? false_alarms / fault_free : 0};
 }
 
 /// Faulty and fault-free samples of a record from its transient on (the rates' denominators).
@@ -240,7 +299,8 @@ void parallel_for(int tasks, unsigned threads, const F& f) {
 }  // namespace detail
 
 /// Hard-threshold rates of given gains on a record (the evaluation counterpart
-/// of the design objective). Throws sfd::Error for sizes that do not fit.
+/// of the design objective), or their expectation over the record's output
+/// noise if it gives one. Throws sfd::Error for sizes that do not fit.
 template <typename Dims>
 RecordRates record_rates(const NominalModel<double, Dims>& model, const DynamicGains& gains,
                          const DetectionRecord& rec) {
@@ -251,11 +311,16 @@ RecordRates record_rates(const NominalModel<double, Dims>& model, const DynamicG
   sfd::detail::check_matrix("record.u", rec.u, K, model.B.cols());
   if (rec.faulty.size() != std::size_t(K)) sfd::detail::raise("record.faulty", "has ", rec.faulty.size(), " entries for ", K, " samples");
   if (rec.transient < 0 || rec.transient > K) sfd::detail::raise("record.transient", "must lie in [0, ", K, "], got ", rec.transient);
+  for (double a : rec.output_noise)
+    if (!(a >= 0) || !std::isfinite(a)) sfd::detail::raise("record.output_noise", "must be finite and >= 0, got ", a);
   const MatrixXd Bu = model.B * rec.u.transpose();
-  VectorXd mag(K);
-  detail::residual_magnitudes(kernel, Bu, rec.y, mag);
+  VectorXd r(K);
+  detail::residuals(kernel, Bu, rec.y, r);
   const auto [faulty, fault_free] = detail::sample_classes(rec);
-  return detail::rates_from_magnitudes(rec, mag, faulty, fault_free, 0);
+  if (rec.output_noise.empty()) return detail::rates_from_magnitudes(rec, r.cwiseAbs(), faulty, fault_free, 0);
+  detail::NoiseScratch scratch;
+  detail::residual_noise(kernel, rec.output_noise, K, scratch);
+  return detail::expected_rates(rec, r, scratch.noise, faulty, fault_free);
 }
 
 /// Designs gains for few missed and false alarms on `training` (one output).
@@ -310,6 +375,8 @@ DetectionResult design_for_detection(const NominalModel<double, Dims>& model, do
     if (!(rec.threshold > 0) || !std::isfinite(rec.threshold))
       raise(where + ".threshold", "must be finite and > 0, got ", rec.threshold);
     if (rec.transient < 0 || rec.transient >= K) raise(where + ".transient", "must lie in [0, ", K, "), got ", rec.transient);
+    for (double a : rec.output_noise)
+      if (!(a >= 0) || !std::isfinite(a)) raise(where + ".output_noise", "must be finite and >= 0, got ", a);
     const auto [faulty, fault_free] = detail::sample_classes(rec);
     Prepared p{&rec, model.B * rec.u.transpose(), faulty, fault_free};
     total_faulty += p.faulty;
@@ -357,12 +424,26 @@ DetectionResult design_for_detection(const NominalModel<double, Dims>& model, do
   // Percentage points: weighted mean over the records of missed + false.
   auto objective = [&](const DynamicGains& g, double soft, std::vector<RecordRates>* per_record) {
     const auto kernel = detail::residual_kernel(model.Al, model.C, g);
-    thread_local VectorXd mag;  // scratch, one per thread
+    thread_local VectorXd residual;  // scratch, one per thread
+    thread_local detail::NoiseScratch scratch;
+    const DetectionRecord* noise_of = nullptr;  // the record whose noise `scratch` holds
     double total = 0;
     for (const auto& p : prepared) {
-      mag.resize(p.record->y.size());
-      detail::residual_magnitudes(kernel, p.Bu, p.record->y, mag);
-      const RecordRates r = detail::rates_from_magnitudes(*p.record, mag, p.faulty, p.fault_free, soft);
+      const DetectionRecord& rec = *p.record;
+      residual.resize(rec.y.size());
+      detail::residuals(kernel, p.Bu, rec.y, residual);
+      RecordRates r;
+      if (rec.output_noise.empty()) {
+        residual = residual.cwiseAbs();
+        r = detail::rates_from_magnitudes(rec, residual, p.faulty, p.fault_free, soft);
+      } else {
+        // Records of one system share their noise: its distribution is built once.
+        if (!noise_of || noise_of->output_noise != rec.output_noise || noise_of->y.size() != rec.y.size()) {
+          detail::residual_noise(kernel, rec.output_noise, rec.y.size(), scratch);
+          noise_of = &rec;
+        }
+        r = detail::expected_rates(rec, residual, scratch.noise, p.faulty, p.fault_free);
+      }
       if (per_record) per_record->push_back(r);
       total += o.missed_weight * r.missed + o.false_weight * r.false_alarms;
     }
