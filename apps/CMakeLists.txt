@@ -22,7 +22,8 @@ add_custom_target(paper
   COMMENT "The paper's example (Zhou & Tan 2015, SPEC §5): design, residuals and alarm rates")
 
 # Issue 6's table: the detection-oriented design of the paper's example, trained
-# on seeds 101-106, evaluated on seeds 1-20 and on a shifted scenario it never saw.
+# on the rates expected over the output noise (no seed), evaluated on seeds 1-20
+# and on a shifted scenario it never saw.
 add_custom_target(paper-detection
   COMMAND sfd-design ${PROJECT_SOURCE_DIR}/examples/paper.json --objective detection -o ${PAPER_OUT}/detection.json
   WORKING_DIRECTORY ${PROJECT_BINARY_DIR}

@@ -7,6 +7,7 @@
 #include "balance.hpp"
 #include "band.hpp"
 #include "band_extremum.hpp"
+#include "box_sum_distribution.hpp"
 #include "detection.hpp"
 #include "error.hpp"
 #include "error_dynamics.hpp"
