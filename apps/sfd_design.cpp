@@ -162,8 +162,10 @@ std::optional<std::vector<double>> output_noise_only(sfd::app::Config& c) {
   return halfwidths;
 }
 
-/// Training records: every fixed-threshold scenario of the file, once per seed,
-/// or once without its output noise, which the rates then average over (no seed).
+/// Training records: every scenario of the file, once per seed, or once without
+/// its output noise, which the rates then average over (no seed). A scenario
+/// with a target false rate gets a fault-free run of the same seed (or noise)
+/// to set r_t on, as sfd-simulate sets it from fault-free runs.
 std::vector<sfd::design::DetectionRecord> training_records(const sfd::app::Config& c,
                                                            const std::vector<std::uint64_t>& seeds,
                                                            const std::optional<std::vector<double>>& expected_over) {
@@ -173,11 +175,11 @@ std::vector<sfd::design::DetectionRecord> training_records(const sfd::app::Confi
   if (expected_over) output_noise_only(plant_only);
   const std::vector<std::uint64_t> runs = expected_over ? std::vector<std::uint64_t>{c.noise_seed} : seeds;
   for (const auto& sc : c.scenarios) {
-    if (sc.rule.kind != sfd::app::ThresholdRule::Kind::Fixed)
+    if (sc.rule.kind == sfd::app::ThresholdRule::Kind::PeakFactor)
       throw sfd::Error("scenarios." + sc.name + ".threshold",
-                       "the detection objective needs a fixed threshold r_t in every scenario");
-    for (auto seed : runs) {
-      const auto run = sfd::app::simulate(plant_only, sc, seed);
+                       "the detection objective needs a fixed threshold r_t or a false_rate in every scenario");
+    auto record = [&](const sfd::app::Scenario& s, std::uint64_t seed) {
+      const auto run = sfd::app::simulate(plant_only, s, seed);
       sfd::design::DetectionRecord r;
       r.u = run.u;
       r.y = run.y.col(0);
@@ -186,6 +188,18 @@ std::vector<sfd::design::DetectionRecord> training_records(const sfd::app::Confi
       r.transient = c.transient;
       r.label = expected_over ? sc.name : sc.name + " seed " + std::to_string(seed);
       if (expected_over) r.output_noise = *expected_over;
+      return r;
+    };
+    sfd::app::Scenario plain = sc;
+    plain.rule = {};  // a fixed rule: the simulation runs no calibration of its own
+    sfd::app::Scenario fault_free = plain;
+    for (auto& f : fault_free.faults) f.clear();
+    for (auto seed : runs) {
+      auto r = record(plain, seed);
+      if (sc.rule.kind == sfd::app::ThresholdRule::Kind::FalseRate) {
+        r.false_rate = sc.rule.value;
+        r.calibration.push_back(record(fault_free, seed));
+      }
       records.push_back(std::move(r));
     }
   }
@@ -385,6 +399,12 @@ int main(int argc, char** argv) {
         for (std::size_t i = 0; i < det.training.size(); ++i)
           std::printf("%s %s %.2f%%/%.2f%%", i ? "," : "", records[i].label.c_str(), 100 * det.training[i].missed,
                       100 * det.training[i].false_alarms);
+        const char* separator = "; at the target false rate, r_t:";
+        for (std::size_t i = 0; i < det.training.size(); ++i)
+          if (records[i].false_rate) {
+            std::printf("%s %s %.5g", separator, records[i].label.c_str(), det.training[i].threshold);
+            separator = ",";
+          }
         std::printf("\n  notches:");
         for (std::size_t i = 0; i < det.notch_frequencies.size(); ++i)
           std::printf(" %.4f rad/s radius %.5f;", det.notch_frequencies[i], det.notch_radii[i]);

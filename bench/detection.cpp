@@ -79,19 +79,14 @@ void BM_DetectionExpected(benchmark::State& state) {
   const auto model = sfd::nominal_model(P::plant());
   const std::vector<sfd::design::DetectionRecord> records{noise_free_record(1), noise_free_record(2)};
   const auto g = P::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>();
-  std::vector<sfd::MatrixXd> Bu;
-  for (const auto& r : records) Bu.push_back(model.B * r.u.transpose());
-  sfd::VectorXd residual(2000);
-  sfd::design::detail::NoiseScratch scratch;
+  std::vector<sfd::design::detail::PreparedRecord> prepared;
+  for (const auto& r : records) prepared.push_back(sfd::design::detail::prepare_record(model, r));
+  sfd::design::detail::RecordScratch scratch;
   double sum = 0;
   for (auto _ : state) {
     const auto kernel = sfd::design::detail::residual_kernel(model.Al, model.C, g);
-    sfd::design::detail::residual_noise(kernel, records[0].output_noise, 2000, scratch);
-    for (std::size_t i = 0; i < records.size(); ++i) {
-      sfd::design::detail::residuals(kernel, Bu[i], records[i].y, residual);
-      const auto [faulty, fault_free] = sfd::design::detail::sample_classes(records[i]);
-      sum += sfd::design::detail::expected_rates(records[i], residual, scratch.noise, faulty, fault_free).missed;
-    }
+    scratch.noise_of = nullptr;
+    for (const auto& p : prepared) sum += sfd::design::detail::score_record(kernel, p, 0, scratch).missed;
     benchmark::DoNotOptimize(sum);
   }
   state.SetLabel("paper's gains, 2 noise-free runs x 2000 samples, noise distribution built once");

@@ -83,6 +83,18 @@ class BoxSumDistribution {
     return cdf_[i] + t * (cdf_[i + 1] - cdf_[i]);
   }
 
+  /// The density at `value` (the slope of the CDF there; 0 for no noise).
+  double density(double value) const {
+    if (step_ == 0) return 0;
+    const double at = (value - low_) / step_;
+    if (at <= 0 || at >= double(grid_points - 1)) return 0;
+    const auto i = std::size_t(at);
+    return (cdf_[i + 1] - cdf_[i]) / step_;
+  }
+
+  /// S: the noise lies in [−S, S].
+  double support() const { return -low_; }
+
   double variance() const { return variance_; }
 
  private:

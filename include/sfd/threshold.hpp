@@ -13,7 +13,8 @@ namespace sfd {
 /// The smallest r_t with at most a fraction `false_rate` of the fault-free
 /// samples above it (alarm when ‖r‖ > r_t): an empirical quantile. Throws
 /// sfd::Error for no samples, a rate outside [0, 1) or non-finite samples.
-inline double threshold_for_false_rate(std::vector<double> fault_free_norms, double false_rate) {
+/// Reorders the samples (the by-value overload below does not).
+inline double threshold_for_false_rate_in_place(std::vector<double>& fault_free_norms, double false_rate) {
   if (fault_free_norms.empty()) detail::raise("threshold", "needs fault-free samples");
   if (!(false_rate >= 0 && false_rate < 1)) detail::raise("false_rate", "must lie in [0, 1), got ", false_rate);
   for (double v : fault_free_norms)
@@ -23,6 +24,10 @@ inline double threshold_for_false_rate(std::vector<double> fault_free_norms, dou
   const std::size_t at = N - 1 - allowed;
   std::nth_element(fault_free_norms.begin(), fault_free_norms.begin() + std::ptrdiff_t(at), fault_free_norms.end());
   return fault_free_norms[at];
+}
+
+inline double threshold_for_false_rate(std::vector<double> fault_free_norms, double false_rate) {
+  return threshold_for_false_rate_in_place(fault_free_norms, false_rate);
 }
 
 /// r_t = factor · max ‖r‖ over the fault-free samples (factor ≥ 1 leaves no false alarm there).

@@ -131,9 +131,13 @@ cli_test(detection_process_noise_shared_seed TOOL sfd-design CONFIG ${PAPER} FRO
 cli_test(detection_shared_seed TOOL sfd-design CONFIG ${PAPER}
   ARGS "%CONFIG%|--objective|detection|--train-seeds|3|4|--eval-seeds|1|2|3" EXIT 1
   STDERR "^sfd-design: error: --eval-seeds: seed 3 is also a training seed: training and evaluation never share seeds\n$")
-cli_test(detection_needs_fixed_threshold TOOL sfd-design CONFIG ${PAPER} FROM "\"threshold\": 0.025" TO "\"threshold\": {\"false_rate\": 0.05}"
+cli_test(detection_needs_threshold_rule TOOL sfd-design CONFIG ${PAPER} FROM "\"threshold\": 0.025" TO "\"threshold\": {\"max_factor\": 1.2}"
   ARGS "%CONFIG%|--frequencies|20|6|--starts|1|--objective|detection|-q" EXIT 1
-  STDERR "error: scenarios.type1.threshold: the detection objective needs a fixed threshold")
+  STDERR "error: scenarios.type1.threshold: the detection objective needs a fixed threshold r_t or a false_rate in every scenario\n$")
+# A target false-alarm rate: each design's r_t is where a fault-free run of type 1 alarms at 5 %.
+cli_test(detection_false_rate TOOL sfd-design CONFIG ${PAPER} FROM "\"threshold\": 0.025" TO "\"threshold\": {\"false_rate\": 0.05}"
+  ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--max-evaluations|40|--free-zero-pairs|0|--eval-seeds|1|2|-q"
+  EXIT 0 STDOUT "training: .* type1 [0-9.]+%/[0-9.]+%, type2 [0-9.]+%/[0-9.]+%; at the target false rate, r_t: type1 0[.][0-9]+\n")
 
 # Ctrl-C: SIGINT during the J design and during the detection design.
 foreach(kind j detection)

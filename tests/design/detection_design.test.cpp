@@ -18,8 +18,8 @@ namespace {
 
 using DynObserver = sfd::Observer<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>;
 
-/// The paper's plant under fault type 1 or 2, noise seed `seed` (output noise
-/// uniform on ±noise), as a record.
+/// The paper's plant under fault type 1 or 2 (0: none), noise seed `seed`
+/// (output noise uniform on ±noise), as a record.
 DetectionRecord paper_record(int type, std::uint64_t seed, int samples = 2000, double noise_halfwidth = 0.01) {
   namespace P = sfd::paper;
   sfd::PlantSimulator<double, P::Dims> sim(P::plant());
@@ -33,8 +33,9 @@ DetectionRecord paper_record(int type, std::uint64_t seed, int samples = 2000, d
   for (int k = 0; k < samples; ++k) {
     const Eigen::Matrix<double, 1, 1> u{P::input(k)};
     const Eigen::Vector3d d{P::d1(k), P::d2(k), noise(-noise_halfwidth, noise_halfwidth)};
-    const Eigen::Vector2d f = type == 1 ? Eigen::Vector2d{P::fault1_actuator(k), P::fault1_sensor(k)}
-                                        : Eigen::Vector2d{P::fault2_actuator(k), P::fault2_sensor(k)};
+    const Eigen::Vector2d f = type == 0   ? Eigen::Vector2d::Zero()
+                              : type == 1 ? Eigen::Vector2d{P::fault1_actuator(k), P::fault1_sensor(k)}
+                                          : Eigen::Vector2d{P::fault2_actuator(k), P::fault2_sensor(k)};
     sim.step(u, d, f, out);
     r.u(k, 0) = u(0);
     r.y(k) = out.y(0);
@@ -142,6 +143,107 @@ TEST_CASE("detection: expected rates are the mean over many noise seeds", "[dete
   }
 }
 
+TEST_CASE("detection: a target false rate sets each design's threshold", "[detection]") {
+  const auto model = sfd::nominal_model(sfd::paper::plant());
+  const auto g = sfd::paper::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>();
+  // Counted: r_t is the empirical quantile of the fault-free |r|, computed here by the observer.
+  auto noisy = paper_record(2, 9);
+  noisy.false_rate = 0.05;
+  noisy.threshold = 0;  // not used
+  const auto counted = sfd::design::record_rates(model, g, noisy);
+  {
+    DynObserver obs(model.Al, model.B, model.C, g);
+    std::vector<double> fault_free;
+    for (Eigen::Index k = 0; k < noisy.y.size(); ++k) {
+      const double m = std::abs(obs.step(noisy.u.row(k).transpose(), noisy.y.segment(k, 1))(0));
+      if (k >= noisy.transient && !noisy.faulty[std::size_t(k)]) fault_free.push_back(m);
+    }
+    CHECK(counted.threshold == Approx(sfd::threshold_for_false_rate(fault_free, 0.05)).margin(1e-12));
+    auto fixed = noisy;
+    fixed.false_rate.reset();
+    fixed.threshold = counted.threshold * (1 + 1e-12);  // the quantile sample itself is no alarm, in either rounding
+    const auto slow = observer_rates(model, g, fixed);
+    CHECK(counted.missed == Approx(slow.missed_rate()).margin(1e-15));
+    CHECK(counted.false_alarms == Approx(slow.false_rate()).margin(1e-15));
+    CHECK(counted.false_alarms <= 0.05);
+  }
+  // Expected: the false rate is the target, and the threshold is right in the
+  // mean over 400 noise seeds.
+  for (double rate : {0.02, 0.1}) {
+    CAPTURE(rate);
+    auto clean = paper_record(1, 1, 2000, 0.0);
+    clean.output_noise = {0.01};
+    clean.false_rate = rate;
+    const auto expected = sfd::design::record_rates(model, g, clean);
+    CHECK(expected.false_alarms == Approx(rate).margin(1e-10));
+    CHECK(expected.threshold > 0.01);
+    auto fixed = clean;
+    fixed.output_noise.clear();
+    fixed.false_rate.reset();
+    fixed.threshold = expected.threshold;
+    double mean_false = 0, mean_missed = 0;
+    const int runs = 400;
+    for (int s = 0; s < runs; ++s) {
+      sfd::UniformNoise noise(5000 + std::uint64_t(s));
+      auto run = fixed;
+      for (Eigen::Index k = 0; k < run.y.size(); ++k) run.y(k) += noise(-0.01, 0.01);
+      const auto r = sfd::design::record_rates(model, g, run);
+      mean_false += r.false_alarms / runs;
+      mean_missed += r.missed / runs;
+    }
+    // Standard errors over seeds are below 1e-3 here (about ±0.5 points a seed).
+    CHECK(mean_false == Approx(rate).margin(2e-3));
+    CHECK(mean_missed == Approx(expected.missed).margin(2e-3));
+  }
+  // Calibration runs: r_t is where their pooled fault-free samples alarm at the rate.
+  for (bool expected : {false, true}) {
+    CAPTURE(expected);
+    auto run = paper_record(1, 3, 2000, expected ? 0.0 : 0.01);
+    auto quiet = paper_record(0, 4, 2000, expected ? 0.0 : 0.01);  // type 0: no fault
+    auto quiet2 = paper_record(0, 5, 2000, expected ? 0.0 : 0.01);
+    if (expected) run.output_noise = quiet.output_noise = quiet2.output_noise = {0.01};
+    REQUIRE(std::count(quiet.faulty.begin(), quiet.faulty.end(), 1) == 0);
+    run.false_rate = 0.05;
+    run.calibration = {quiet, quiet2};
+    const auto with = sfd::design::record_rates(model, g, run);
+    const Eigen::Index K = quiet.y.size();
+    if (!expected) {
+      // Counted: the quantile of the pooled |r|, from the observer run by run.
+      std::vector<double> pooled;
+      for (const auto* q : {&quiet, &quiet2}) {
+        DynObserver obs(model.Al, model.B, model.C, g);
+        for (Eigen::Index k = 0; k < K; ++k) {
+          const double m = std::abs(obs.step(q->u.row(k).transpose(), q->y.segment(k, 1))(0));
+          if (k >= q->transient) pooled.push_back(m);
+        }
+      }
+      CHECK(with.threshold == Approx(sfd::threshold_for_false_rate(pooled, 0.05)).margin(1e-12));
+    } else {
+      // Expected: the mean false rate over both runs' samples is the target.
+      auto fixed_quiet = quiet, fixed_quiet2 = quiet2;
+      fixed_quiet.threshold = fixed_quiet2.threshold = with.threshold;
+      const double mean = (sfd::design::record_rates(model, g, fixed_quiet).false_alarms +
+                           sfd::design::record_rates(model, g, fixed_quiet2).false_alarms) / 2;
+      CHECK(mean == Approx(0.05).margin(1e-10));
+    }
+    auto fixed = run;
+    fixed.false_rate.reset();
+    fixed.calibration.clear();
+    fixed.threshold = with.threshold * (1 + 1e-12);
+    const auto at = sfd::design::record_rates(model, g, fixed);
+    CHECK(with.missed == Approx(at.missed).margin(1e-9));
+    CHECK(with.false_alarms == Approx(at.false_alarms).margin(1e-9));
+  }
+  // The rule's inputs are checked.
+  auto bad = paper_record(1, 1, 700);
+  bad.false_rate = 1.0;
+  CHECK_THROWS_WITH(sfd::design::record_rates(model, g, bad), "record.false_rate: must lie in [0, 1), got 1");
+  bad.false_rate = 0.1;
+  std::fill(bad.faulty.begin(), bad.faulty.end(), 1);
+  CHECK_THROWS_WITH(sfd::design::record_rates(model, g, bad),
+                    "record.false_rate: needs fault-free samples to set the threshold on, there are none");
+}
+
 TEST_CASE("detection: undamped notches are the zero-assignment K1", "[detection]") {
   std::vector<sfd::design::detail::Notch> z(3);
   z[0].omega = 20;
@@ -212,6 +314,18 @@ TEST_CASE("detection: a design trained on the expected rates beats the paper gai
   CHECK(r.objective == Approx(100 * sum / 2));
   CHECK(r.objective < 100 * paper_sum / 2);
   CHECK(r.spectral_radius <= o.rho_max * (1 + 1e-9));
+
+  // At a target false rate instead, the design's false rate is the target and
+  // it misses less than the paper's gains at their own r_t for that rate.
+  for (auto& rec : training) rec.false_rate = 0.05;
+  const auto at_rate = sfd::design::design_for_detection(model, 0.01, training, o);
+  REQUIRE(at_rate.training.size() == 2);
+  for (std::size_t i = 0; i < 2; ++i) {
+    CHECK(at_rate.training[i].false_alarms == Approx(0.05).margin(1e-10));
+    const auto p = sfd::design::record_rates(model, paper, training[i]);
+    CHECK(p.false_alarms == Approx(0.05).margin(1e-10));
+    CHECK(at_rate.training[i].missed < p.missed);
+  }
 }
 
 TEST_CASE("detection: the result does not depend on the number of threads", "[detection][design]") {

@@ -1,8 +1,9 @@
 #pragma once
 /// \file design/detection_design.hpp
 /// Detection-oriented design (SPEC §4.5 and beyond): choose the observer for
-/// few missed and few false alarms at the user's threshold, measured on
-/// recorded or simulated training data, instead of for J = H∞,F / H−,F.
+/// few missed and few false alarms at the user's threshold — a fixed r_t, or
+/// the r_t that gives a target false-alarm rate — measured on recorded or
+/// simulated training data, instead of for J = H∞,F / H−,F.
 ///
 /// Search space (one output): the n + m closed-loop poles, as in the pole-space
 /// J design, plus optionally the notches of K1 — each assigned frequency's
@@ -28,6 +29,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -36,6 +38,7 @@
 #include "../indices.hpp"
 #include "../observer_synthesis.hpp"
 #include "../stability.hpp"
+#include "../threshold.hpp"
 #include "../zero_assignment.hpp"
 #include "nlopt_driver.hpp"
 #include "observer_design.hpp"
@@ -47,7 +50,15 @@ struct DetectionRecord {
   MatrixXd u;                       ///< samples × nu
   VectorXd y;                       ///< samples (one output)
   std::vector<unsigned char> faulty;  ///< 1 where a fault is active
-  double threshold = 0;             ///< r_t: alarm when |r(k)| > r_t
+  double threshold = 0;             ///< r_t: alarm when |r(k)| > r_t (unless `false_rate` is set)
+  /// A target false-alarm rate in [0, 1). When set, `threshold` is not used:
+  /// r_t is, for each design, where the fault-free samples of `calibration`
+  /// (pooled; this record's own if there is none) alarm at this rate, expected
+  /// over the output noise or counted.
+  std::optional<double> false_rate;
+  /// Fault-free runs that set r_t for `false_rate`, as sfd-simulate sets it from
+  /// fault-free runs of the scenario. Same inputs' sizes and output noise.
+  std::vector<DetectionRecord> calibration;
   int transient = 0;                ///< samples before this one are not counted
   /// Half-widths a_c of independent uniform noises on [−a_c, a_c] that are added
   /// to y at every sample, one per noise channel, and are left out of `y`. When
@@ -61,6 +72,7 @@ struct DetectionRecord {
 /// Fractions (0…1) of faulty samples without alarm and fault-free samples with one.
 struct RecordRates {
   double missed = 0, false_alarms = 0;
+  double threshold = 0;  ///< the r_t they were counted at
 };
 
 struct DetectionProgress {
@@ -100,7 +112,7 @@ struct DetectionResult {
   std::vector<double> notch_radii;        ///< ρ of K1's blocks
   int free_pairs_added = 0;               ///< free zero pairs that improved the objective
   double objective = 0;                   ///< weighted hard rates on the training records [percentage points]
-  std::vector<RecordRates> training;      ///< per record, hard threshold
+  std::vector<RecordRates> training;      ///< per record: hard (or expected) rates, and the r_t they used
   PerformanceIndex index;                 ///< J of the result (reported, not optimised)
   BandExtremum limit;                     ///< J*
   double ratio = 0;                       ///< J / J*
@@ -213,16 +225,48 @@ inline void residual_noise(const ResidualKernel& k, const std::vector<double>& a
 
 /// Missed and false fractions expected over the noise n: an alarm at k has
 /// probability P(|r(k) + n| > r_t) for the noise-free residual r(k).
-inline RecordRates expected_rates(const DetectionRecord& rec, const VectorXd& r, const BoxSumDistribution& n,
+inline RecordRates expected_rates(const DetectionRecord& rec, const VectorXd& r, const BoxSumDistribution& n, double rt,
                                   double faulty, double fault_free) {
   double missed = 0, false_alarms = 0;
-  const double rt = rec.threshold;
   for (Eigen::Index i = rec.transient; i < r.size(); ++i) {
     const double alarm = 1 - n.cdf(rt - r(i)) + n.cdf(-rt - r(i));
     if (rec.faulty[std::size_t(i)]) missed += 1 - alarm;
     else false_alarms += alarm;
   }
-  return {faulty > 0 ? missed / faulty : 0, fault_free > 0 ? false_alarms / fault_free : 0};
+  return {faulty > 0 ? missed / faulty : 0, fault_free > 0 ? false_alarms / fault_free : 0, rt};
+}
+
+/// φ(t) = the mean over fault-free residual samples r of P(|r + n| > t), and
+/// dφ/dt = −mean(f(t − r) + f(−t − r)).
+inline std::pair<double, double> expected_false_rate(const std::vector<double>& fault_free,
+                                                     const BoxSumDistribution& n, double t) {
+  double rate = 0, slope = 0;
+  for (double r : fault_free) {
+    rate += 1 - n.cdf(t - r) + n.cdf(-t - r);
+    slope -= n.density(t - r) + n.density(-t - r);
+  }
+  return {rate / double(fault_free.size()), slope / double(fault_free.size())};
+}
+
+/// The smallest r_t at which the expected false-alarm rate over fault-free
+/// residual samples (at least one) is `rate`. φ falls continuously from 1 at
+/// t = 0 to 0 at t = max|r| + S, so a Newton step kept inside the bracket (else
+/// bisection) finds it; φ is piecewise linear, so it ends in a few steps.
+inline double expected_threshold(const std::vector<double>& fault_free, const BoxSumDistribution& n, double rate) {
+  double lo = 0, hi = 0;
+  for (double r : fault_free) hi = std::max(hi, std::abs(r));
+  hi += n.support();
+  if (rate <= 0) return hi;  // no false alarm at all: beyond every sample's noise
+  double t = (lo + hi) / 2;
+  for (int iteration = 0; iteration < 100; ++iteration) {
+    const auto [phi, slope] = expected_false_rate(fault_free, n, t);
+    if (std::abs(phi - rate) <= 1e-12) break;
+    (phi > rate ? lo : hi) = t;
+    if (hi - lo <= 1e-15 * hi) break;
+    const double newton = slope < 0 ? t - (phi - rate) / slope : lo;
+    t = newton > lo && newton < hi ? newton : (lo + hi) / 2;
+  }
+  return t;
 }
 
 /// Faulty and fault-free samples of a record from its transient on (the rates' denominators).
@@ -232,17 +276,117 @@ inline std::pair<double, double> sample_classes(const DetectionRecord& rec) {
   return {faulty, fault_free};
 }
 
-/// Missed and false fractions; soft > 0 uses the logistic surrogate of relative width `soft`.
-inline RecordRates rates_from_magnitudes(const DetectionRecord& rec, const VectorXd& mag, double faulty,
+/// Missed and false fractions at r_t; soft > 0 uses the logistic surrogate of relative width `soft`.
+inline RecordRates rates_from_magnitudes(const DetectionRecord& rec, const VectorXd& mag, double rt, double faulty,
                                          double fault_free, double soft) {
   double missed = 0, false_alarms = 0;
-  const double rt = rec.threshold;
+  const double width = soft * rt;
   for (Eigen::Index i = rec.transient; i < mag.size(); ++i) {
-    const double alarm = soft > 0 ? 1 / (1 + std::exp(-(mag(i) - rt) / (soft * rt))) : double(mag(i) > rt);
+    const double alarm = width > 0 ? 1 / (1 + std::exp(-(mag(i) - rt) / width)) : double(mag(i) > rt);
     if (rec.faulty[std::size_t(i)]) missed += 1 - alarm;
     else false_alarms += alarm;
   }
-  return {faulty > 0 ? missed / faulty : 0, fault_free > 0 ? false_alarms / fault_free : 0};
+  return {faulty > 0 ? missed / faulty : 0, fault_free > 0 ? false_alarms / fault_free : 0, rt};
+}
+
+/// Appends the record's fault-free residual samples (from its transient on).
+inline void append_fault_free(const DetectionRecord& rec, const VectorXd& r, std::vector<double>& out) {
+  for (Eigen::Index i = rec.transient; i < r.size(); ++i)
+    if (!rec.faulty[std::size_t(i)]) out.push_back(r(i));
+}
+
+/// B u(k) of a record and of its calibration runs, computed once.
+struct PreparedRecord {
+  const DetectionRecord* record = nullptr;
+  MatrixXd Bu;
+  std::vector<MatrixXd> calibration_Bu;
+  double faulty = 0, fault_free = 0;
+};
+
+template <typename Model>
+PreparedRecord prepare_record(const Model& model, const DetectionRecord& rec) {
+  PreparedRecord p;
+  p.record = &rec;
+  p.Bu = model.B * rec.u.transpose();
+  for (const auto& c : rec.calibration) p.calibration_Bu.push_back(model.B * c.u.transpose());
+  std::tie(p.faulty, p.fault_free) = sample_classes(rec);
+  return p;
+}
+
+/// One thread's scratch for scoring records; `noise_of` names the record whose
+/// noise distribution `noise` holds (reset it for new gains).
+struct RecordScratch {
+  VectorXd residual, calibration_residual;
+  std::vector<double> fault_free;
+  NoiseScratch noise;
+  const DetectionRecord* noise_of = nullptr;
+};
+
+/// A record's threshold (by its rule) and rates for the observer `k`: hard
+/// (soft = 0), soft, or expected over its output noise. No allocation once the
+/// scratch has grown.
+inline RecordRates score_record(const ResidualKernel& k, const PreparedRecord& p, double soft, RecordScratch& s) {
+  const DetectionRecord& rec = *p.record;
+  s.residual.resize(rec.y.size());
+  residuals(k, p.Bu, rec.y, s.residual);
+  const bool noisy = !rec.output_noise.empty();
+  // Records of one system share their noise: its distribution is built once.
+  if (noisy && (!s.noise_of || s.noise_of->output_noise != rec.output_noise || s.noise_of->y.size() != rec.y.size())) {
+    residual_noise(k, rec.output_noise, rec.y.size(), s.noise);
+    s.noise_of = &rec;
+  }
+  double rt = rec.threshold;
+  if (rec.false_rate) {
+    s.fault_free.clear();
+    if (rec.calibration.empty()) append_fault_free(rec, s.residual, s.fault_free);
+    for (std::size_t j = 0; j < rec.calibration.size(); ++j) {
+      s.calibration_residual.resize(rec.calibration[j].y.size());
+      residuals(k, p.calibration_Bu[j], rec.calibration[j].y, s.calibration_residual);
+      append_fault_free(rec.calibration[j], s.calibration_residual, s.fault_free);
+    }
+    if (noisy) {
+      rt = expected_threshold(s.fault_free, s.noise.noise, *rec.false_rate);
+    } else {
+      for (double& v : s.fault_free) v = std::abs(v);
+      rt = threshold_for_false_rate_in_place(s.fault_free, *rec.false_rate);
+    }
+  }
+  if (noisy) return expected_rates(rec, s.residual, s.noise.noise, rt, p.faulty, p.fault_free);
+  s.residual = s.residual.cwiseAbs();
+  return rates_from_magnitudes(rec, s.residual, rt, p.faulty, p.fault_free, soft);
+}
+
+/// Checks a record: sizes, finite samples, its output noise and threshold rule
+/// (`where` names it in messages), and its calibration runs the same way.
+inline void check_record(const DetectionRecord& rec, Eigen::Index inputs, const std::string& where) {
+  using sfd::detail::raise;
+  const Eigen::Index K = rec.y.size();
+  sfd::detail::check_matrix(where + ".u", rec.u, K, inputs);
+  sfd::detail::check_finite(where + ".y", rec.y);
+  if (rec.faulty.size() != std::size_t(K)) raise(where + ".faulty", "has ", rec.faulty.size(), " entries for ", K, " samples");
+  if (rec.transient < 0 || rec.transient >= K) raise(where + ".transient", "must lie in [0, ", K, "), got ", rec.transient);
+  for (double a : rec.output_noise)
+    if (!(a >= 0) || !std::isfinite(a)) raise(where + ".output_noise", "must be finite and >= 0, got ", a);
+  if (!rec.false_rate) {
+    if (!(rec.threshold > 0) || !std::isfinite(rec.threshold))
+      raise(where + ".threshold", "must be finite and > 0, got ", rec.threshold);
+    return;
+  }
+  if (!(*rec.false_rate >= 0 && *rec.false_rate < 1))
+    raise(where + ".false_rate", "must lie in [0, 1), got ", *rec.false_rate);
+  double fault_free = 0;
+  for (std::size_t j = 0; j < rec.calibration.size(); ++j) {
+    const auto& c = rec.calibration[j];
+    const std::string cw = where + ".calibration[" + std::to_string(j) + "]";
+    sfd::detail::check_matrix(cw + ".u", c.u, c.y.size(), inputs);
+    sfd::detail::check_finite(cw + ".y", c.y);
+    if (c.faulty.size() != std::size_t(c.y.size())) raise(cw + ".faulty", "has ", c.faulty.size(), " entries for ", c.y.size(), " samples");
+    if (c.transient < 0 || c.transient > c.y.size()) raise(cw + ".transient", "must lie in [0, ", c.y.size(), "], got ", c.transient);
+    if (c.output_noise != rec.output_noise) raise(cw + ".output_noise", "must be the record's own output noise");
+    fault_free += sample_classes(c).second;
+  }
+  if (rec.calibration.empty()) fault_free = sample_classes(rec).second;
+  if (fault_free == 0) raise(where + ".false_rate", "needs fault-free samples to set the threshold on, there are none");
 }
 
 /// One zero block of K1: a pair ρ·e^{±jωT} (a scaled 2×2 rotation), or a real
@@ -300,27 +444,17 @@ void parallel_for(int tasks, unsigned threads, const F& f) {
 
 /// Hard-threshold rates of given gains on a record (the evaluation counterpart
 /// of the design objective), or their expectation over the record's output
-/// noise if it gives one. Throws sfd::Error for sizes that do not fit.
+/// noise if it gives one, at the record's threshold rule. Throws sfd::Error for
+/// sizes or a rule that do not fit.
 template <typename Dims>
 RecordRates record_rates(const NominalModel<double, Dims>& model, const DynamicGains& gains,
                          const DetectionRecord& rec) {
   gains.validate(model.Al.rows(), model.C.rows());
   if (model.C.rows() != 1) sfd::detail::raise("C", "record rates need one output, the plant has ", model.C.rows());
-  const auto kernel = detail::residual_kernel(model.Al, model.C, gains);
-  const Eigen::Index K = rec.y.size();
-  sfd::detail::check_matrix("record.u", rec.u, K, model.B.cols());
-  if (rec.faulty.size() != std::size_t(K)) sfd::detail::raise("record.faulty", "has ", rec.faulty.size(), " entries for ", K, " samples");
-  if (rec.transient < 0 || rec.transient > K) sfd::detail::raise("record.transient", "must lie in [0, ", K, "], got ", rec.transient);
-  for (double a : rec.output_noise)
-    if (!(a >= 0) || !std::isfinite(a)) sfd::detail::raise("record.output_noise", "must be finite and >= 0, got ", a);
-  const MatrixXd Bu = model.B * rec.u.transpose();
-  VectorXd r(K);
-  detail::residuals(kernel, Bu, rec.y, r);
-  const auto [faulty, fault_free] = detail::sample_classes(rec);
-  if (rec.output_noise.empty()) return detail::rates_from_magnitudes(rec, r.cwiseAbs(), faulty, fault_free, 0);
-  detail::NoiseScratch scratch;
-  detail::residual_noise(kernel, rec.output_noise, K, scratch);
-  return detail::expected_rates(rec, r, scratch.noise, faulty, fault_free);
+  detail::check_record(rec, model.B.cols(), "record");
+  detail::RecordScratch scratch;
+  return detail::score_record(detail::residual_kernel(model.Al, model.C, gains), detail::prepare_record(model, rec), 0,
+                              scratch);
 }
 
 /// Designs gains for few missed and false alarms on `training` (one output).
@@ -358,27 +492,11 @@ DetectionResult design_for_detection(const NominalModel<double, Dims>& model, do
   const MatrixXd K1_assigned = zero_assignment_K1(o.frequencies, T);  // validates the frequencies
 
   const Eigen::Index n = model.Al.rows();
-  struct Prepared {
-    const DetectionRecord* record;
-    MatrixXd Bu;  ///< n × samples: B u(k), the same for every design
-    double faulty = 0, fault_free = 0;
-  };
-  std::vector<Prepared> prepared;
+  std::vector<detail::PreparedRecord> prepared;
   double total_faulty = 0, total_free = 0;
   for (std::size_t i = 0; i < training.size(); ++i) {
-    const auto& rec = training[i];
-    const std::string where = "training[" + std::to_string(i) + "]";
-    const Eigen::Index K = rec.y.size();
-    sfd::detail::check_matrix(where + ".u", rec.u, K, model.B.cols());
-    sfd::detail::check_finite(where + ".y", rec.y);
-    if (rec.faulty.size() != std::size_t(K)) raise(where + ".faulty", "has ", rec.faulty.size(), " entries for ", K, " samples");
-    if (!(rec.threshold > 0) || !std::isfinite(rec.threshold))
-      raise(where + ".threshold", "must be finite and > 0, got ", rec.threshold);
-    if (rec.transient < 0 || rec.transient >= K) raise(where + ".transient", "must lie in [0, ", K, "), got ", rec.transient);
-    for (double a : rec.output_noise)
-      if (!(a >= 0) || !std::isfinite(a)) raise(where + ".output_noise", "must be finite and >= 0, got ", a);
-    const auto [faulty, fault_free] = detail::sample_classes(rec);
-    Prepared p{&rec, model.B * rec.u.transpose(), faulty, fault_free};
+    detail::check_record(training[i], model.B.cols(), "training[" + std::to_string(i) + "]");
+    auto p = detail::prepare_record(model, training[i]);
     total_faulty += p.faulty;
     total_free += p.fault_free;
     prepared.push_back(std::move(p));
@@ -424,26 +542,11 @@ DetectionResult design_for_detection(const NominalModel<double, Dims>& model, do
   // Percentage points: weighted mean over the records of missed + false.
   auto objective = [&](const DynamicGains& g, double soft, std::vector<RecordRates>* per_record) {
     const auto kernel = detail::residual_kernel(model.Al, model.C, g);
-    thread_local VectorXd residual;  // scratch, one per thread
-    thread_local detail::NoiseScratch scratch;
-    const DetectionRecord* noise_of = nullptr;  // the record whose noise `scratch` holds
+    thread_local detail::RecordScratch scratch;  // one per thread
+    scratch.noise_of = nullptr;                  // new gains, new noise distribution
     double total = 0;
     for (const auto& p : prepared) {
-      const DetectionRecord& rec = *p.record;
-      residual.resize(rec.y.size());
-      detail::residuals(kernel, p.Bu, rec.y, residual);
-      RecordRates r;
-      if (rec.output_noise.empty()) {
-        residual = residual.cwiseAbs();
-        r = detail::rates_from_magnitudes(rec, residual, p.faulty, p.fault_free, soft);
-      } else {
-        // Records of one system share their noise: its distribution is built once.
-        if (!noise_of || noise_of->output_noise != rec.output_noise || noise_of->y.size() != rec.y.size()) {
-          detail::residual_noise(kernel, rec.output_noise, rec.y.size(), scratch);
-          noise_of = &rec;
-        }
-        r = detail::expected_rates(rec, residual, scratch.noise, p.faulty, p.fault_free);
-      }
+      const RecordRates r = detail::score_record(kernel, p, soft, scratch);
       if (per_record) per_record->push_back(r);
       total += o.missed_weight * r.missed + o.false_weight * r.false_alarms;
     }
