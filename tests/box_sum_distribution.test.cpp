@@ -88,7 +88,7 @@ TEST_CASE("box sum: a filter's many terms against two million draws", "[noise]")
   }
 }
 
-TEST_CASE("box sum: no noise is a step at zero", "[noise]") {
+TEST_CASE("box sum: no noise is a step at zero; a non-finite sum is an error", "[noise]") {
   BoxSumDistribution d;
   std::vector<double> none;
   d.build(none);
@@ -99,4 +99,8 @@ TEST_CASE("box sum: no noise is a step at zero", "[noise]") {
   CHECK(d.cdf(-1e-12) == 0.0);
   CHECK(d.cdf(1e-12) == 1.0);
   CHECK(d.variance() == 0.0);
+  // The impulse response of an unstable filter overflows: an error, not NaN.
+  std::vector<double> growing;
+  for (int j = 0; j < 2000; ++j) growing.push_back(std::pow(1.5, j));
+  CHECK_THROWS_WITH(d.build(growing), Catch::StartsWith("noise: the sum of the scaled uniform terms is not finite"));
 }

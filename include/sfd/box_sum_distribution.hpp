@@ -20,6 +20,8 @@
 #include <functional>
 #include <vector>
 
+#include "error.hpp"
+
 namespace sfd {
 
 class BoxSumDistribution {
@@ -29,9 +31,14 @@ class BoxSumDistribution {
   static constexpr int max_lumped_boxes = 8;      ///< boxes that stand for all narrower terms
 
   /// Builds the distribution of Σ b_i U_i (the signs of b_i do not matter).
-  /// `halfwidths` is reordered. Allocates only when it needs more room than before.
+  /// `halfwidths` is reordered. Allocates only when it needs more room than
+  /// before. Throws sfd::Error if the sum is not finite (e.g. the terms of an
+  /// unstable filter's impulse response).
   void build(std::vector<double>& halfwidths) {
-    for (double& b : halfwidths) b = std::abs(b);
+    for (double& b : halfwidths) {
+      b = std::abs(b);
+      if (!std::isfinite(b)) not_finite();  // before sorting: NaN has no order
+    }
     const std::size_t exact = std::min(exact_terms, halfwidths.size());
     std::partial_sort(halfwidths.begin(), halfwidths.begin() + std::ptrdiff_t(exact), halfwidths.end(),
                       std::greater<double>());
@@ -52,6 +59,7 @@ class BoxSumDistribution {
         ? std::clamp(int(std::lround(rest_squares * rest_squares / rest_fourths)), 1, max_lumped_boxes) : 0;
     const double lumped_box = lumped > 0 ? std::sqrt(rest_squares / lumped) : 0.0;
     support += lumped * lumped_box;
+    if (!std::isfinite(support) || !std::isfinite(variance_)) not_finite();
     if (!(support > 0)) {  // no noise: a step at 0
       low_ = 0;
       step_ = 0;
@@ -99,6 +107,10 @@ class BoxSumDistribution {
 
  private:
   double x(std::size_t i) const { return low_ + step_ * double(i); }
+
+  [[noreturn]] static void not_finite() {
+    detail::raise("noise", "the sum of the scaled uniform terms is not finite (from an unstable residual filter?)");
+  }
 
   /// ∫ from −∞ to t of the CDF of one box on [−b, b].
   static double box_integral(double t, double b) {
