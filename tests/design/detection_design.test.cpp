@@ -244,6 +244,36 @@ TEST_CASE("detection: a target false rate sets each design's threshold", "[detec
                     "record.false_rate: needs fault-free samples to set the threshold on, there are none");
 }
 
+TEST_CASE("detection: scoring a record allocates nothing once the scratch has grown", "[detection]") {
+  const auto model = sfd::nominal_model(sfd::paper::plant());
+  const auto kernel = sfd::design::detail::residual_kernel(
+      model.Al, model.C, sfd::paper::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>());
+  auto expected = paper_record(1, 1, 2000, 0.0);
+  expected.output_noise = {0.01};
+  expected.false_rate = 0.05;
+  expected.calibration = {paper_record(0, 1, 2000, 0.0)};
+  expected.calibration[0].output_noise = {0.01};
+  auto counted = paper_record(2, 1);
+  counted.false_rate = 0.05;
+  for (const auto* rec : {&expected, &counted}) {
+    const auto p = sfd::design::detail::prepare_record(model, *rec);
+    sfd::design::detail::RecordScratch scratch;
+    const auto first = sfd::design::detail::score_record(kernel, p, 0.04, scratch);  // grows the scratch
+    const double* residual = scratch.residual.data();
+    const double* samples = scratch.fault_free.data();
+    const double* halfwidths = scratch.noise.halfwidths.data();
+    scratch.noise_of = nullptr;  // as for new gains: the noise distribution is built again
+    Eigen::internal::set_is_malloc_allowed(false);
+    const auto again = sfd::design::detail::score_record(kernel, p, 0.04, scratch);
+    Eigen::internal::set_is_malloc_allowed(true);
+    CHECK(scratch.residual.data() == residual);
+    CHECK(scratch.fault_free.data() == samples);
+    CHECK(scratch.noise.halfwidths.data() == halfwidths);
+    CHECK(again.missed == first.missed);
+    CHECK(again.threshold == first.threshold);
+  }
+}
+
 TEST_CASE("detection: undamped notches are the zero-assignment K1", "[detection]") {
   std::vector<sfd::design::detail::Notch> z(3);
   z[0].omega = 20;
