@@ -375,7 +375,9 @@ int main(int argc, char** argv) {
       progress_shown = false;
       std::string training = std::to_string(records.size()) + " training runs (" +
                              std::to_string(config.scenarios.size()) + " scenarios x ";
-      if (expected_over) {
+      if (expected_over && expected_over->empty()) {
+        training += "no seed: no random disturbance)";
+      } else if (expected_over) {
         training += "no seed: rates expected over the output noise, half-width";
         for (std::size_t i = 0; i < expected_over->size(); ++i) {
           char w[32];
