@@ -88,7 +88,7 @@ TEST_CASE("box sum: a filter's many terms against two million draws", "[noise]")
   }
 }
 
-TEST_CASE("box sum: no noise is a step at zero; a non-finite sum is an error", "[noise]") {
+TEST_CASE("box sum: no noise is a step at zero, a non-finite sum is an error", "[noise]") {
   BoxSumDistribution d;
   std::vector<double> none;
   d.build(none);
