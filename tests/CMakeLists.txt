@@ -12,7 +12,12 @@ target_link_libraries(sfd_tests PRIVATE sfd::sfd sfd::design sfd::app Catch2::Ca
 target_compile_definitions(sfd_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC SFD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Eigen's assertions (bounds, sizes, the malloc guard) stay on in the tests, also in Release.
 target_compile_options(sfd_tests PRIVATE -UNDEBUG)
-catch_discover_tests(sfd_tests)
+# A CTest name that matches no test case (CTest's discovery splits names at
+# ';') fails instead of passing silently; so does a case without assertions
+# (one run of them all: this Catch2 takes one --warn a run).
+catch_discover_tests(sfd_tests EXTRA_ARGS --warn NoTests)
+add_test(NAME tests.every_case_asserts COMMAND sfd_tests --warn NoAssertions)
+set_tests_properties(tests.every_case_asserts PROPERTIES COST 1000)  # the longest: start it first
 
 add_subdirectory(cli)
 add_subdirectory(firmware)

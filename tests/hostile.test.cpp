@@ -153,7 +153,7 @@ TEST_CASE("hostile: poles exactly on the circle are unstable, whatever rounding 
   }
 }
 
-TEST_CASE("hostile: a zero of Gyf in the fault band is an error naming it; off the band the design proceeds",
+TEST_CASE("hostile: a zero of Gyf in the fault band is an error naming it, off the band the design proceeds",
           "[hostile]") {
   for (double w0 : {0.6, 2.3456}) {
     CAPTURE(w0);
@@ -316,7 +316,7 @@ TEST_CASE("hostile: an unobservable (Al, C) is an error from every design, in an
   CHECK_FALSE(sfd::is_observable(A, C));
 }
 
-TEST_CASE("hostile: a tiny T is the same design in other units; pi/T below a frequency or overflowing is an error",
+TEST_CASE("hostile: a tiny T is the same design in other units, pi/T below a frequency or overflowing is an error",
           "[hostile]") {
   const auto model = sfd::nominal_model(sfd::paper::plant());
   const auto g = sfd::paper::gains();
