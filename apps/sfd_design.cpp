@@ -163,7 +163,8 @@ std::optional<std::vector<double>> output_noise_only(sfd::app::Config& c) {
 }
 
 /// Training records: every scenario of the file, once per seed, or once without
-/// its output noise, which the rates then average over (no seed). A scenario
+/// its output noise, which the rates then average over (no seed; `c` has that
+/// noise switched off already, by output_noise_only). A scenario
 /// with a target false rate gets a fault-free run of the same seed (or noise)
 /// to set r_t on, as sfd-simulate sets it from fault-free runs.
 std::vector<sfd::design::DetectionRecord> training_records(const sfd::app::Config& c,
@@ -172,7 +173,6 @@ std::vector<sfd::design::DetectionRecord> training_records(const sfd::app::Confi
   std::vector<sfd::design::DetectionRecord> records;
   sfd::app::Config plant_only = c;
   plant_only.observers.clear();
-  if (expected_over) output_noise_only(plant_only);
   const std::vector<std::uint64_t> runs = expected_over ? std::vector<std::uint64_t>{c.noise_seed} : seeds;
   for (const auto& sc : c.scenarios) {
     if (sc.rule.kind == sfd::app::ThresholdRule::Kind::PeakFactor)
@@ -337,19 +337,16 @@ int main(int argc, char** argv) {
     if (a.objective == "detection" && stopped_early)
       std::printf("note: interrupted before the detection design; writing the J design found so far\n");
     if (a.objective == "detection" && !stopped_early) {
-      sfd::app::Config probe = config;
-      auto expected_over = a.train_noise == "expected" ? output_noise_only(probe) : std::nullopt;
+      sfd::app::Config noise_free = config;  // for expected training: output noise at its mean
+      auto expected_over = a.train_noise == "expected" ? output_noise_only(noise_free) : std::nullopt;
       if (a.train_noise == "expected" && !expected_over) {
         std::printf("note: a random disturbance drives the plant, so training uses noise seeds %s instead of the "
                     "expectation over output noise\n",
                     seed_list(a.train_seeds).c_str());
-        for (auto seed : a.eval_seeds)
-          if (std::find(a.train_seeds.begin(), a.train_seeds.end(), seed) != a.train_seeds.end())
-            throw sfd::Error("--eval-seeds", "seed " + std::to_string(seed) +
-                                                 " is also a training seed: training and evaluation never share seeds");
+        sfd::app::check_disjoint_seeds(a.train_seeds, a.eval_seeds);
       }
       const std::vector<std::uint64_t> train_seeds = expected_over ? std::vector<std::uint64_t>{} : a.train_seeds;
-      const auto records = training_records(config, train_seeds, expected_over);
+      const auto records = training_records(expected_over ? noise_free : config, train_seeds, expected_over);
       sfd::design::DetectionOptions dopt;
       dopt.frequencies = r.frequencies;
       dopt.rho_max = o.rho_max;

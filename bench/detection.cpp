@@ -43,7 +43,7 @@ void BM_DetectionResiduals(benchmark::State& state) {
   sfd::VectorXd mag(samples);
   for (auto _ : state) {
     const auto kernel = sfd::design::detail::residual_kernel(model.Al, model.C, g);
-    for (int run = 0; run < runs; ++run) sfd::design::detail::residual_magnitudes(kernel, Bu[std::size_t(run)], y[std::size_t(run)], mag);
+    for (int run = 0; run < runs; ++run) sfd::design::detail::residuals(kernel, Bu[std::size_t(run)], y[std::size_t(run)], mag);
     benchmark::DoNotOptimize(mag.data());
   }
   state.SetItemsProcessed(state.iterations() * runs * samples);

@@ -83,6 +83,13 @@ ParseOutcome parse_simulate_arguments(int argc, const char* const* argv, Simulat
   });
 }
 
+void check_disjoint_seeds(const std::vector<std::uint64_t>& train, const std::vector<std::uint64_t>& eval) {
+  for (auto seed : eval)
+    if (std::find(train.begin(), train.end(), seed) != train.end())
+      throw sfd::Error("--eval-seeds", "seed " + std::to_string(seed) +
+                                           " is also a training seed: training and evaluation never share seeds");
+}
+
 ParseOutcome parse_design_arguments(int argc, const char* const* argv, DesignArguments& a) {
   CLI::App app{"Design the gains of a robust fault-detection observer (Zhou & Tan 2015) for the system in CONFIG.",
                "sfd-design"};
@@ -124,12 +131,8 @@ ParseOutcome parse_design_arguments(int argc, const char* const* argv, DesignArg
     if (a.train_noise.empty()) a.train_noise = train_seeds->count() ? "seeds" : "expected";
     if (a.train_noise == "expected" && train_seeds->count())
       throw sfd::Error("--train-seeds", "needs --train-noise seeds (expected training uses no seed)");
-    // Training and evaluation are kept apart by construction: no seed in both
-    // (sfd-design checks again if it has to fall back to seeds).
-    for (auto seed : a.eval_seeds)
-      if (a.train_noise == "seeds" && std::find(a.train_seeds.begin(), a.train_seeds.end(), seed) != a.train_seeds.end())
-        throw sfd::Error("--eval-seeds", "seed " + std::to_string(seed) +
-                                             " is also a training seed: training and evaluation never share seeds");
+    // Expected training uses no seed; sfd-design checks again if it has to fall back to seeds.
+    if (a.train_noise == "seeds") check_disjoint_seeds(a.train_seeds, a.eval_seeds);
   });
 }
 

@@ -54,6 +54,10 @@ struct EmbedArguments {
   bool use_double = false;
 };
 
+/// Throws sfd::Error if an evaluation seed is also a training seed: training
+/// and evaluation never share seeds.
+void check_disjoint_seeds(const std::vector<std::uint64_t>& train, const std::vector<std::uint64_t>& eval);
+
 ParseOutcome parse_simulate_arguments(int argc, const char* const* argv, SimulateArguments& out);
 ParseOutcome parse_design_arguments(int argc, const char* const* argv, DesignArguments& out);
 ParseOutcome parse_embed_arguments(int argc, const char* const* argv, EmbedArguments& out);

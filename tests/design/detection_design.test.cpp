@@ -84,12 +84,12 @@ TEST_CASE("detection: the residual kernel is the observer, fixed and dynamic siz
       g.K3 = sfd::test::random_matrix(rng, 4, m, 0.1);
     }
     const auto kernel = sfd::design::detail::residual_kernel(model.Al, model.C, g);
-    VectorXd mag(rec.y.size());
-    sfd::design::detail::residual_magnitudes(kernel, model.B * rec.u.transpose(), rec.y, mag);
+    VectorXd r(rec.y.size());
+    sfd::design::detail::residuals(kernel, model.B * rec.u.transpose(), rec.y, r);
     DynObserver obs(model.Al, model.B, model.C, g);
     double worst = 0;
     for (Eigen::Index k = 0; k < rec.y.size(); ++k)
-      worst = std::max(worst, std::abs(mag(k) - std::abs(obs.step(rec.u.row(k).transpose(), rec.y.segment(k, 1))(0))));
+      worst = std::max(worst, std::abs(r(k) - obs.step(rec.u.row(k).transpose(), rec.y.segment(k, 1))(0)));
     CHECK(worst <= 1e-12);
   }
 }

@@ -188,12 +188,6 @@ inline void residuals(const ResidualKernel& k, const MatrixXd& Bu, const VectorX
   }
 }
 
-/// |r(k)| for every sample into `out` (sized by the caller).
-inline void residual_magnitudes(const ResidualKernel& k, const MatrixXd& Bu, const VectorXd& y, VectorXd& out) {
-  residuals(k, Bu, y, out);
-  out = out.cwiseAbs();
-}
-
 /// One thread's scratch for the expected rates; it only allocates while growing.
 struct NoiseScratch {
   VectorXd v, next;
