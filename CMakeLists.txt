@@ -14,9 +14,19 @@ option(SFD_BUILD_BENCHMARKS "Build the benchmarks" ${SFD_MAIN_PROJECT})
 option(SFD_BUILD_EXAMPLES "Build the examples" ${SFD_MAIN_PROJECT})
 option(SFD_INSTALL "Generate install rules" ${SFD_MAIN_PROJECT})
 option(SFD_WERROR "Treat warnings as errors in sfd's own targets" OFF)
+option(SFD_CHECK_HEADERS "With the tests, check that every header compiles on its own" ON)
 option(SFD_BUILD_FUZZERS "Build the libFuzzer targets (needs Clang; the fuzz preset)" OFF)
 
 include(GNUInstallDirs)
+
+# Rebuilds of sfd itself go through ccache when it is installed; paths below the
+# source tree are hashed relative to it, so another clone of sfd shares the cache.
+option(SFD_USE_CCACHE "Compile sfd's own targets through ccache when it is found" ${SFD_MAIN_PROJECT})
+find_program(SFD_CCACHE ccache)
+if(SFD_USE_CCACHE AND SFD_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${PROJECT_SOURCE_DIR}
+      CCACHE_SLOPPINESS=pch_defines,time_macros,include_file_mtime,include_file_ctime ${SFD_CCACHE})
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
@@ -28,7 +38,7 @@ target_include_directories(sfd INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}
 target_link_libraries(sfd INTERFACE Eigen3::Eigen)
 target_compile_features(sfd INTERFACE cxx_std_17)
 
-# Gain design (SPEC §4.3): the only part that needs NLopt, behind its own target.
+# Gain design (docs/method.md §4.3): the only part that needs NLopt, behind its own target.
 option(SFD_WITH_DESIGN "Provide sfd::design (needs NLopt)" ON)
 if(SFD_WITH_DESIGN)
   find_package(NLopt 2.6 REQUIRED)
@@ -84,6 +94,6 @@ if(SFD_INSTALL)
   install(FILES ${PROJECT_BINARY_DIR}/sfdConfig.cmake ${PROJECT_BINARY_DIR}/sfdConfigVersion.cmake
           DESTINATION ${SFD_CMAKE_DIR})
   if(SFD_BUILD_APPS)
-    install(TARGETS sfd-simulate sfd-design sfd-embed RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+    install(TARGETS sfd-simulate sfd-design sfd-embed sfd-discretize RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   endif()
 endif()

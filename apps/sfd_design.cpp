@@ -1,5 +1,5 @@
 // sfd-design: design the gains of a robust fault-detection observer for a
-// sandwich system with backlash (SPEC §4): identify the dominant disturbance
+// sandwich system with backlash (docs/method.md §4): identify the dominant disturbance
 // frequencies, assign them as zeros, optimise the rest, write the gains.
 
 #include <algorithm>
@@ -25,6 +25,8 @@
 #include "sfd_app/embedded_header.hpp"
 #include "sfd_app/monte_carlo.hpp"
 #include "sfd/frequency_response.hpp"
+#include "sfd_app/plots.hpp"
+#include "sfd_app/progress.hpp"
 #include "sfd_app/simulation.hpp"
 #include "sfd_app/svg.hpp"
 
@@ -50,7 +52,7 @@ struct Identification {
   std::vector<sfd::SpectralPeak> peaks;
 };
 
-/// Dominant frequencies of the fault-free residual of one observer (SPEC §4.2).
+/// Dominant frequencies of the fault-free residual of one observer (docs/method.md §4.2).
 std::vector<double> identify(const sfd::app::Config& c, const std::string& observer, int peaks,
                              const sfd::FrequencyBand& fault_band, std::string& used, Identification& seen) {
   sfd::app::Config fault_free = c;
@@ -81,68 +83,9 @@ std::vector<double> identify(const sfd::app::Config& c, const std::string& obser
   return w;
 }
 
-std::string spectrum_svg(const Identification& id, const sfd::FrequencyBand& fault_band) {
-  sfd::app::Figure f;
-  f.title = "Amplitude spectrum of the fault-free residual of '" + id.observer + "' (Hann window)";
-  f.xlabel = "angular frequency [rad/s]";
-  double top = 50;
-  for (const auto& p : id.peaks) top = std::max(top, 2.5 * p.omega);
-  sfd::app::Panel p;
-  p.title = "identified peaks are circled";
-  p.ylabel = "amplitude  [units of y]";
-  sfd::app::Series s{"residual spectrum", {}, {}, "#1f77b4", false};
-  for (std::size_t k = 0; k < id.spectrum.omega.size() && id.spectrum.omega[k] <= top; ++k) {
-    s.x.push_back(id.spectrum.omega[k]);
-    s.y.push_back(id.spectrum.amplitude[k]);
-  }
-  p.series.push_back(s);
-  p.shaded = {{fault_band.low, fault_band.high}};
-  p.shaded_label = "fault band (excluded)";
-  for (const auto& pk : id.peaks) {
-    char label[48];
-    std::snprintf(label, sizeof label, "%.4g rad/s", pk.omega);
-    p.markers.push_back({pk.omega, pk.amplitude, label});
-  }
-  f.panels.push_back(p);
-  return sfd::app::render_svg(f);
-}
-
-/// ‖Gd‖ and ‖Gf‖ over [0, π/T] with the bands and the attained indices marked.
-std::string response_svg(const sfd::NominalModel<double, sfd::DynamicDims>& model, const sfd::design::DesignResult& r,
-                         const sfd::design::DesignOptions& o, double T) {
-  const auto e = sfd::error_dynamics(model, r.gains);
-  sfd::FrequencyResponse gd(sfd::disturbance_channel(e), T), gf(sfd::fault_channel(e), T);
-  sfd::app::Series d{"||Gd||_F", {}, {}, "#1f77b4", false}, fa{"||Gf||_F", {}, {}, "#2ca02c", true};
-  double peak = 0;
-  for (int i = 0; i <= 2000; ++i) {
-    const double w = sfd::pi / T * i / 2000;
-    d.x.push_back(w);
-    fa.x.push_back(w);
-    d.y.push_back(gd.frobenius_norm(w));
-    fa.y.push_back(gf.frobenius_norm(w));
-    peak = std::max({peak, d.y.back(), fa.y.back()});
-  }
-  for (auto* s : {&d, &fa})  // the assigned zeros would stretch a log axis over many decades
-    for (double& v : s->y) v = std::max(v, 1e-6 * peak);
-  sfd::app::Figure f;
-  f.title = "Frequency response of the designed observer";
-  f.xlabel = "angular frequency [rad/s]";
-  sfd::app::Panel p;
-  char title[200];
-  std::snprintf(title, sizeof title, "J = %.6g, J* = %.6g, J/J* = %.7f; rho = %.4f", r.index.J, r.limit.value, r.ratio,
-                r.spectral_radius);
-  p.title = title;
-  p.ylabel = "Frobenius norm (log scale)";
-  p.log_y = true;
-  p.series = {d, fa};
-  p.shaded = {{o.fault_band.low, o.fault_band.high}};
-  p.shaded_label = "fault band";
-  char a[64], b[64];
-  std::snprintf(a, sizeof a, "H-inf,F %.4g", r.index.hinf.value);
-  std::snprintf(b, sizeof b, "H-,F %.4g", r.index.hminus.value);
-  p.markers = {{r.index.hinf.omega, r.index.hinf.value, a}, {r.index.hminus.omega, r.index.hminus.value, b}};
-  f.panels.push_back(p);
-  return sfd::app::render_svg(f);
+/// The figures a design attained, for its frequency-response plot.
+sfd::app::DesignFigures design_figures(const sfd::design::DesignResult& r) {
+  return {r.index.hinf, r.index.hminus, r.index.J, r.limit.value, r.ratio, r.spectral_radius, true};
 }
 
 /// The half-widths of the random disturbances, if each one only reaches y (a
@@ -166,15 +109,23 @@ std::optional<std::vector<double>> output_noise_only(sfd::app::Config& c) {
 /// its output noise, which the rates then average over (no seed; `c` has that
 /// noise switched off already, by output_noise_only). A scenario
 /// with a target false rate gets a fault-free run of the same seed (or noise)
-/// to set r_t on, as sfd-simulate sets it from fault-free runs.
+/// to set r_t on, as sfd-simulate sets it from fault-free runs. With `phases`
+/// > 1 every scenario is also trained with other sine-disturbance phases (drawn
+/// from seeds first_phase_seed, +1, …), so that a design cannot rely on one
+/// phase relation between the disturbances.
+constexpr std::uint64_t first_phase_seed = 1001;
 std::vector<sfd::design::DetectionRecord> training_records(const sfd::app::Config& c,
                                                            const std::vector<std::uint64_t>& seeds,
-                                                           const std::optional<std::vector<double>>& expected_over) {
+                                                           const std::optional<std::vector<double>>& expected_over,
+                                                           int phases) {
   std::vector<sfd::design::DetectionRecord> records;
-  sfd::app::Config plant_only = c;
-  plant_only.observers.clear();
   const std::vector<std::uint64_t> runs = expected_over ? std::vector<std::uint64_t>{c.noise_seed} : seeds;
+  for (int phase = 0; phase < phases; ++phase)
   for (const auto& sc : c.scenarios) {
+    sfd::app::Config plant_only = c;
+    plant_only.observers.clear();
+    if (phase > 0) sfd::app::draw_disturbance_phases(plant_only, first_phase_seed + std::uint64_t(phase - 1));
+    const std::string phase_label = phase > 0 ? " phases " + std::to_string(first_phase_seed + phase - 1) : "";
     if (sc.rule.kind == sfd::app::ThresholdRule::Kind::PeakFactor)
       throw sfd::Error("scenarios." + sc.name + ".threshold",
                        "the detection objective needs a fixed threshold r_t or a false_rate in every scenario");
@@ -186,7 +137,7 @@ std::vector<sfd::design::DetectionRecord> training_records(const sfd::app::Confi
       r.faulty.assign(run.fault_active.begin(), run.fault_active.end());
       r.threshold = sc.threshold;
       r.transient = c.transient;
-      r.label = expected_over ? sc.name : sc.name + " seed " + std::to_string(seed);
+      r.label = (expected_over ? sc.name : sc.name + " seed " + std::to_string(seed)) + phase_label;
       if (expected_over) r.output_noise = *expected_over;
       return r;
     };
@@ -223,31 +174,86 @@ sfd::app::Scenario shifted(const sfd::app::Scenario& sc, int shift, int samples)
   return out;
 }
 
-/// Mean rates and confirmed delays over the evaluation seeds, one line per
-/// observer; adds each observer's missed + false to `sums` (by observer order).
-void print_evaluation(const sfd::app::Config& c, const sfd::app::Scenario& sc, const std::vector<std::uint64_t>& seeds,
-                      bool random_phases, const char* what, std::vector<double>& sums) {
+/// The mean rates and confirmed delays of every observer on one scenario, over seeds.
+struct ScenarioEvaluation {
+  sfd::app::Scenario scenario;
+  std::vector<sfd::app::ObserverStats> observers;  ///< in the configuration's observer order
+};
+
+ScenarioEvaluation evaluate(const sfd::app::Config& c, const sfd::app::Scenario& sc,
+                            const std::vector<std::uint64_t>& seeds, bool random_phases) {
   sfd::app::MonteCarloOptions mo;
   mo.seeds = seeds;
   mo.random_phases = random_phases;
-  const auto st = sfd::app::monte_carlo(c, sc, mo);
-  std::printf("  %s %s:\n    %-14s %8s %8s", what, sc.name.c_str(), "observer", "missed", "false");
-  for (const auto& e : st.front().events) std::printf(" %14s", e.c_str());
+  return {sc, sfd::app::monte_carlo(c, sc, mo)};
+}
+
+/// Missed + false of observer i, summed over the scenarios (unrounded means).
+double rate_sum(const std::vector<ScenarioEvaluation>& ev, std::size_t i) {
+  double sum = 0;
+  for (const auto& e : ev) sum += e.observers[i].missed.mean + e.observers[i].false_alarms.mean;
+  return sum;
+}
+
+/// One table: a row per observer (and per published reference), the mean
+/// missed and false rates of every scenario, their sum, the sum on the unseen
+/// scenarios, and the mean delay to the first of 5 alarms in a row per fault event.
+void print_summary(const std::vector<ScenarioEvaluation>& seen, const std::vector<ScenarioEvaluation>& unseen,
+                   std::size_t seed_count) {
+  std::printf("  %-16s", "");
+  for (const auto& e : seen) std::printf(" %17s", e.scenario.name.c_str());
+  std::printf(" %8s %8s  %s\n", "", "unseen", "delay to 5 alarms in a row [samples]");
+  std::printf("  %-16s", "observer");
+  for (std::size_t s = 0; s < seen.size(); ++s) std::printf(" %8s %8s", "missed", "false");
+  std::printf(" %8s %8s ", "sum", "sum");
+  for (const auto& e : seen)
+    for (const auto& name : e.observers.front().events) std::printf(" %11s", name.c_str());
   std::printf("\n");
-  sums.resize(st.size());
-  for (std::size_t i = 0; i < st.size(); ++i) {
-    const auto& o = st[i];
-    sums[i] += o.missed.mean + o.false_alarms.mean;
-    std::printf("    %-14s %7.2f%% %7.2f%%", o.name.c_str(), o.missed.mean, o.false_alarms.mean);
-    for (std::size_t e = 0; e < o.events.size(); ++e) {
-      char d[32];
-      if (o.unconfirmed[e] == seeds.size()) std::snprintf(d, sizeof d, "-");
-      else if (o.unconfirmed[e] > 0) std::snprintf(d, sizeof d, "%.1f (%zu -)", o.confirmed[e].mean, o.unconfirmed[e]);
-      else std::snprintf(d, sizeof d, "%.1f", o.confirmed[e].mean);
-      std::printf(" %14s", d);
+  // Published figures, when every scenario gives one under the same label.
+  if (!seen.empty())
+    for (const auto& ref : seen.front().scenario.references) {
+      std::vector<const sfd::app::ReferenceRates*> row;
+      for (const auto& e : seen)
+        for (const auto& r : e.scenario.references)
+          if (r.label == ref.label) row.push_back(&r);
+      if (row.size() != seen.size()) continue;
+      double sum = 0;
+      std::printf("  %-16s", ref.label.c_str());
+      for (const auto* r : row) {
+        std::printf(" %7.2f%% %7.2f%%", r->missed, r->false_alarms);
+        sum += r->missed + r->false_alarms;
+      }
+      std::printf(" %8.2f %8s\n", sum, "-");
+    }
+  for (std::size_t i = 0; i < (seen.empty() ? 0 : seen.front().observers.size()); ++i) {
+    std::printf("  %-16s", seen.front().observers[i].name.c_str());
+    for (const auto& e : seen) std::printf(" %7.2f%% %7.2f%%", e.observers[i].missed.mean, e.observers[i].false_alarms.mean);
+    std::printf(" %8.2f %8.2f ", rate_sum(seen, i), rate_sum(unseen, i));
+    for (const auto& e : seen) {
+      const auto& o = e.observers[i];
+      for (std::size_t k = 0; k < o.events.size(); ++k) {
+        char d[32];
+        if (o.unconfirmed[k] == seed_count) std::snprintf(d, sizeof d, "never");
+        else if (o.unconfirmed[k] > 0) std::snprintf(d, sizeof d, "%.1f (%zu -)", o.confirmed[k].mean, o.unconfirmed[k]);
+        else std::snprintf(d, sizeof d, "%.1f", o.confirmed[k].mean);
+        std::printf(" %11s", d);
+      }
     }
     std::printf("\n");
   }
+}
+
+/// Residual CSVs and plots of every scenario at one seed, beside the gains file.
+std::vector<std::string> write_residual_plots(const sfd::app::Config& c, const std::string& stem, std::uint64_t seed) {
+  std::vector<std::string> written;
+  for (const auto& sc : c.scenarios) {
+    const auto run = sfd::app::simulate(c, sc, seed);
+    const std::string base = stem + "." + sc.name;
+    sfd::app::write_run_csv(base + ".csv", c, run, false);
+    sfd::app::write_file_atomically(base + ".svg", sfd::app::render_svg(sfd::app::run_figure(c, run)));
+    written.push_back(base + ".svg");
+  }
+  return written;
 }
 
 std::string seed_list(const std::vector<std::uint64_t>& seeds) {
@@ -272,7 +278,7 @@ int main(int argc, char** argv) {
     return parsed.exit_code;
   }
 
-  bool progress_shown = false;
+  std::optional<sfd::app::Progress> progress;  // ended before anything else goes to stderr
   try {
     const auto config = sfd::app::load_config(a.config);
     const auto& d = config.design;
@@ -301,18 +307,16 @@ int main(int argc, char** argv) {
     }
     std::signal(SIGINT, on_interrupt);
     o.stop = &interrupted;
-    auto last = std::chrono::steady_clock::now();
+    std::optional<sfd::app::Progress> progress(std::in_place, "sfd-design", a.quiet);
     o.progress = [&](const sfd::design::DesignProgress& p) {
-      const auto now = std::chrono::steady_clock::now();
-      if (a.quiet || p.seconds < 1.0 || now - last < std::chrono::milliseconds(250)) return;
-      last = now;
-      std::fprintf(stderr, "\rsfd-design: start %d/%d, %d evaluations, best J/J* %.6f, %.1f s ", p.start, p.starts,
-                   p.evaluations, p.best_ratio, p.seconds);
-      progress_shown = true;
+      char line[160];
+      std::snprintf(line, sizeof line, "J design: start %d/%d, %d evaluations, best J/J* %.6f", p.start, p.starts,
+                    p.evaluations, p.best_ratio);
+      progress->update(line, double(p.start - 1) / p.starts);
     };
     if (o.disturbance_band.low == 0 && o.disturbance_band.high == 0) o.disturbance_band = sfd::FrequencyBand::full(T);
     const auto r = sfd::design::design_observer(sfd::nominal_model(config.plant), T, o);
-    if (progress_shown) std::fprintf(stderr, "\n");
+    progress.reset();
 
     std::printf("frequencies: ");
     for (std::size_t i = 0; i < r.frequencies.size(); ++i) std::printf("%s%.4f", i ? ", " : "", r.frequencies[i]);
@@ -333,6 +337,10 @@ int main(int argc, char** argv) {
     const auto model = sfd::nominal_model(config.plant);
     sfd::design::DesignResult shown = r;  // what is written and plotted
     nlohmann::json detection_record;
+    std::string stem = a.output;  // plots go beside the gains file
+    if (stem.size() > 5 && stem.compare(stem.size() - 5, 5, ".json") == 0) stem.resize(stem.size() - 5);
+    std::vector<std::string> residual_plots;
+    std::uint64_t residual_seed = 0;
     const bool stopped_early = r.status == sfd::design::DesignStatus::ForcedStop;
     if (a.objective == "detection" && stopped_early)
       std::printf("note: interrupted before the detection design; writing the J design found so far\n");
@@ -346,7 +354,13 @@ int main(int argc, char** argv) {
         sfd::app::check_disjoint_seeds(a.train_seeds, a.eval_seeds);
       }
       const std::vector<std::uint64_t> train_seeds = expected_over ? std::vector<std::uint64_t>{} : a.train_seeds;
-      const auto records = training_records(expected_over ? noise_free : config, train_seeds, expected_over);
+      if (a.train_phases > 1)
+        for (auto s : a.eval_seeds)
+          if (s >= first_phase_seed && s < first_phase_seed + std::uint64_t(a.train_phases - 1))
+            throw sfd::Error("--eval-seeds", "seed " + std::to_string(s) + " also draws training phases (--train-phases "
+                                                 "uses seeds " + std::to_string(first_phase_seed) + " on)");
+      const auto records =
+          training_records(expected_over ? noise_free : config, train_seeds, expected_over, a.train_phases);
       sfd::design::DetectionOptions dopt;
       dopt.frequencies = r.frequencies;
       dopt.rho_max = o.rho_max;
@@ -357,21 +371,24 @@ int main(int argc, char** argv) {
       dopt.disturbance_band = o.disturbance_band;
       dopt.free_zero_pairs = a.free_zero_pairs;
       dopt.stop = &interrupted;
-      const auto t0 = std::chrono::steady_clock::now();
-      auto last_shown = t0;
+      progress.emplace("sfd-design", a.quiet);
       dopt.progress = [&](const sfd::design::DetectionProgress& p) {
-        const auto now = std::chrono::steady_clock::now();
-        if (a.quiet || now - t0 < std::chrono::seconds(1) || now - last_shown < std::chrono::milliseconds(250)) return;
-        last_shown = now;
-        std::fprintf(stderr, "\rsfd-design: detection: %d/%d starts done, %d evaluations, best %.3f, %.1f s ",
-                     p.starts_done, p.starts, p.evaluations, p.best, p.seconds);
-        progress_shown = true;
+        char line[200];
+        if (p.phase == 0)
+          std::snprintf(line, sizeof line, "detection design, phase 1 of %d (the %d starts): %d done, %d evaluations, best %.3f",
+                        1 + dopt.free_zero_pairs, p.starts, p.starts_done, p.evaluations, p.best);
+        else
+          std::snprintf(line, sizeof line, "detection design, phase %d of %d (free zero pair %d): %d/%d tries done, "
+                        "%d evaluations, best %.3f", 1 + p.phase, 1 + dopt.free_zero_pairs, p.phase, p.starts_done,
+                        p.starts, p.evaluations, p.best);
+        const double within = p.starts > 0 ? double(p.starts_done) / p.starts : 0;
+        progress->update(line, (p.phase + within) / (1 + dopt.free_zero_pairs));
       };
       const auto det = sfd::design::design_for_detection(model, T, records, dopt);
-      if (progress_shown) std::fprintf(stderr, "\n");
-      progress_shown = false;
+      progress.reset();
       std::string training = std::to_string(records.size()) + " training runs (" +
-                             std::to_string(config.scenarios.size()) + " scenarios x ";
+                             std::to_string(config.scenarios.size()) + " scenarios x " +
+                             (a.train_phases > 1 ? std::to_string(a.train_phases) + " phase sets x " : std::string());
       if (expected_over && expected_over->empty()) {
         training += "no seed: no random disturbance)";
       } else if (expected_over) {
@@ -412,26 +429,24 @@ int main(int argc, char** argv) {
         sfd::app::Config eval = config;
         eval.observers.push_back({"J-optimal", r.gains});
         eval.observers.push_back({"detection", det.gains});
-        std::printf("evaluation on seeds %s (training used %s); "
-                    "delays: mean samples to the first of 5 alarms in a row\n",
+        std::printf("evaluation: mean over seeds %s (training used %s); a delay is the mean over the runs that "
+                    "confirmed the event, (n -) counts those that did not\n",
                     seed_list(a.eval_seeds).c_str(),
                     expected_over ? "no seed" : seed_list(train_seeds).c_str());
-        // The sums say how far each observer is from the first one (the paper's gains in the example).
-        auto print_sums = [&](const std::vector<double>& sums, const char* what) {
-          std::printf("  missed + false, summed over the %s scenarios:", what);
-          for (std::size_t i = 0; i < sums.size(); ++i) std::printf("%s %s %.2f", i ? "," : "", eval.observers[i].name.c_str(), sums[i]);
-          if (sums.size() > 1 && sums.front() > 0)
-            std::printf(" (detection: %.1f %% of %s's)", 100 * sums.back() / sums.front(), eval.observers.front().name.c_str());
-          std::printf("\n");
-        };
-        std::vector<double> seen_sums, unseen_sums;
-        for (const auto& sc : config.scenarios) print_evaluation(eval, sc, a.eval_seeds, false, "scenario", seen_sums);
-        print_sums(seen_sums, "evaluation");
+        std::vector<ScenarioEvaluation> seen_eval, unseen_eval;
+        for (const auto& sc : config.scenarios) seen_eval.push_back(evaluate(eval, sc, a.eval_seeds, false));
         for (const auto& sc : config.scenarios)
-          print_evaluation(eval, shifted(sc, a.shift, config.samples), a.eval_seeds, true,
-                           "unseen: onsets moved, other disturbance phases,", unseen_sums);
-        print_sums(unseen_sums, "unseen");
-
+          unseen_eval.push_back(evaluate(eval, shifted(sc, a.shift, config.samples), a.eval_seeds, true));
+        print_summary(seen_eval, unseen_eval, a.eval_seeds.size());
+        std::printf("  unseen: fault onsets moved by %d samples, other disturbance phases", a.shift);
+        const std::size_t last = eval.observers.size() - 1;
+        if (rate_sum(seen_eval, 0) > 0 && rate_sum(unseen_eval, 0) > 0)
+          std::printf("; the detection design's sum is %.1f %% of %s's (unseen %.1f %%)",
+                      100 * rate_sum(seen_eval, last) / rate_sum(seen_eval, 0), eval.observers.front().name.c_str(),
+                      100 * rate_sum(unseen_eval, last) / rate_sum(unseen_eval, 0));
+        std::printf("\n");
+        residual_plots = write_residual_plots(eval, stem, a.eval_seeds.front());
+        residual_seed = a.eval_seeds.front();
         shown.gains = det.gains;
         shown.index = det.index;
         shown.limit = det.limit;
@@ -489,22 +504,32 @@ int main(int argc, char** argv) {
       sfd::app::write_file_atomically(a.header, sfd::app::embedded_observer_header(config.plant, T, shown.gains, h));
       std::printf("header: %s\n", a.header.c_str());
     }
-    std::string stem = a.output;
-    if (stem.size() > 5 && stem.compare(stem.size() - 5, 5, ".json") == 0) stem.resize(stem.size() - 5);
-    sfd::app::write_file_atomically(stem + ".response.svg", response_svg(model, shown, o, T));
+    const sfd::app::FrequencyPlotStyle style{a.frequency_axis == "log", a.magnitude == "db"};
+    const auto e = sfd::error_dynamics(model, shown.gains);
+    sfd::app::write_file_atomically(
+        stem + ".response.svg",
+        sfd::app::render_svg(sfd::app::response_figure(sfd::disturbance_channel(e), sfd::fault_channel(e), T,
+                                                       o.fault_band, design_figures(shown), style)));
     std::printf("plots: %s.response.svg", stem.c_str());
     if (seen) {
-      sfd::app::write_file_atomically(stem + ".spectrum.svg", spectrum_svg(*seen, o.fault_band));
+      sfd::app::write_file_atomically(
+          stem + ".spectrum.svg",
+          sfd::app::render_svg(sfd::app::spectrum_figure(seen->observer, seen->spectrum, seen->peaks, o.fault_band, style)));
       std::printf(", %s.spectrum.svg", stem.c_str());
     }
     std::printf("\n");
+    if (!residual_plots.empty()) {
+      std::printf("residuals (seed %llu):", static_cast<unsigned long long>(residual_seed));
+      for (std::size_t i = 0; i < residual_plots.size(); ++i) std::printf("%s %s", i ? "," : "", residual_plots[i].c_str());
+      std::printf(" (and .csv)\n");
+    }
     return shown.status == sfd::design::DesignStatus::ForcedStop ? 130 : 0;
   } catch (const sfd::Error& e) {
-    if (progress_shown) std::fprintf(stderr, "\n");
+    progress.reset();
     std::fprintf(stderr, "sfd-design: error: %s\n", e.what());
     return 1;
   } catch (const std::exception& e) {
-    if (progress_shown) std::fprintf(stderr, "\n");
+    progress.reset();
     std::fprintf(stderr, "sfd-design: error: %s\n", e.what());
     return 3;
   }

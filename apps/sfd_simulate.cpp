@@ -15,6 +15,8 @@
 #include "sfd_app/csv.hpp"
 #include "sfd_app/monte_carlo.hpp"
 #include "sfd_app/recorded.hpp"
+#include "sfd_app/plots.hpp"
+#include "sfd_app/progress.hpp"
 #include "sfd_app/simulation.hpp"
 
 namespace {
@@ -68,14 +70,13 @@ void run_monte_carlo(const sfd::app::Config& c, const sfd::app::Scenario& sc, st
   o.random_phases = random_phases;
   o.consecutive = consecutive;
   const auto t0 = std::chrono::steady_clock::now();
-  bool shown = false;
+  std::optional<sfd::app::Progress> progress(std::in_place, "sfd-simulate", false);
   o.progress = [&](std::size_t done, std::size_t total) {
-    if (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(1)) return;
-    std::fprintf(stderr, "\rsfd-simulate: %s: %zu/%zu runs ", sc.name.c_str(), done, total);
-    shown = true;
+    progress->update("Monte Carlo, scenario " + sc.name + ": " + std::to_string(done) + "/" + std::to_string(total) +
+                         " runs", double(done) / double(total));
   };
   const auto st = sfd::app::monte_carlo(c, sc, o);
-  if (shown) std::fprintf(stderr, "\n");
+  progress.reset();
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("scenario %s: %zu runs, seeds %llu..%llu%s, %.2f s\n", sc.name.c_str(), runs,
               static_cast<unsigned long long>(first), static_cast<unsigned long long>(first + runs - 1),
@@ -113,15 +114,31 @@ int main(int argc, char** argv) {
     if (a.rms_window) config.rms_window = *a.rms_window;
     for (const auto& [name, file] : a.observers) sfd::app::add_observer_from_file(config, name, file);
     if (!a.recorded.empty()) {
-      sfd::app::RecordedOptions ro{a.u_columns, a.y_columns, a.fault_columns, a.time_column,
-                                   a.threshold.value_or(config.scenarios.front().threshold),
-                                   std::size_t(config.transient)};
+      // Thresholds as a simulation of the scenario would set them: a fixed r_t,
+      // or the rule calibrated on the configuration's simulated fault-free runs.
+      const auto& sc = config.scenario(scenarios.empty() ? config.scenarios.front().name : scenarios.front());
+      const std::uint64_t seed = a.seed.value_or(config.noise_seed);
+      std::string source = "scenario " + sc.name + ", fixed";
+      std::vector<double> thresholds;
+      if (a.threshold) {
+        thresholds.assign(config.observers.size(), *a.threshold);
+        source = "--threshold";
+      } else {
+        thresholds = sfd::app::observer_thresholds(config, sc, seed);
+        if (sc.rule.kind != sfd::app::ThresholdRule::Kind::Fixed)
+          source = "scenario " + sc.name + "'s rule on simulated fault-free runs";
+      }
+      sfd::app::RecordedOptions ro{a.u_columns, a.y_columns, a.fault_columns, a.time_column, thresholds,
+                                   std::size_t(config.transient), config.rms_window};
       const auto sum = sfd::app::run_recorded(config, a.recorded, a.recorded_out, ro);
       std::printf("recorded %s: %zu samples, residuals: %s\n", a.recorded.c_str(), sum.rows, a.recorded_out.c_str());
       if (!a.fault_columns.empty()) {
+        std::printf("  samples %d..%zu evaluated (%zu faulty, %zu fault-free); thresholds: %s%s\n", config.transient,
+                    sum.rows == 0 ? 0 : sum.rows - 1, sum.rates.front().faulty, sum.rates.front().fault_free,
+                    source.c_str(), config.rms_window > 1 ? ", on the moving RMS of |r|" : "");
         std::printf("  %-16s %10s %9s %9s\n", "observer", "threshold", "missed", "false");
         for (std::size_t i = 0; i < sum.observers.size(); ++i)
-          std::printf("  %-16s %10.4g %8.2f%% %8.2f%%\n", sum.observers[i].c_str(), ro.threshold,
+          std::printf("  %-16s %10.4g %8.2f%% %8.2f%%\n", sum.observers[i].c_str(), thresholds[i],
                       100 * sum.rates[i].missed_rate(), 100 * sum.rates[i].false_rate());
       }
       return 0;
@@ -141,7 +158,7 @@ int main(int argc, char** argv) {
       const auto csv = std::filesystem::path(a.out_dir) / (name + ".csv");
       const auto svg = std::filesystem::path(a.out_dir) / (name + ".svg");
       sfd::app::write_run_csv(csv, config, run, a.with_disturbances);
-      sfd::app::write_file_atomically(svg, sfd::app::run_svg(config, run));
+      sfd::app::write_file_atomically(svg, sfd::app::render_svg(sfd::app::run_figure(config, run)));
       print_run(config, run, csv.string(), svg.string(), consecutive);
     }
   } catch (const sfd::Error& e) {

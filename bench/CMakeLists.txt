@@ -1,9 +1,12 @@
 find_package(benchmark REQUIRED)
 
-# Benchmarks are registered with CTest under the label "bench" and are not part
-# of the test preset:  cmake --workflow --preset bench   (or ctest --preset bench)
+# Benchmarks are registered with CTest under the label "bench" and are neither
+# built nor run by the test preset (they cost as much to compile as the tests):
+#   cmake --workflow --preset bench   (builds the target "benchmarks", runs them)
+add_custom_target(benchmarks)
 function(sfd_benchmark name)
-  add_executable(${name} ${name}.cpp)
+  add_executable(${name} EXCLUDE_FROM_ALL ${name}.cpp)
+  add_dependencies(benchmarks ${name})
   target_link_libraries(${name} PRIVATE sfd::sfd benchmark::benchmark sfd_warnings ${ARGN})
   add_test(NAME bench.${name} COMMAND ${name} --benchmark_repetitions=3 --benchmark_report_aggregates_only=true)
   set_tests_properties(bench.${name} PROPERTIES LABELS bench)

@@ -1,6 +1,6 @@
 // End-to-end design of the paper example, one start, each method (wall time and
 // evaluations), and how often each method reaches J/J* ≤ 1.001 on 20 seeded
-// random sandwich systems (SPEC §4.5: the gain-space search often stalls).
+// random sandwich systems (docs/method.md §4.5: the gain-space search often stalls).
 #include <algorithm>
 #include <random>
 #include <vector>

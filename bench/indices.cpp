@@ -1,4 +1,4 @@
-// Cost of the frequency-domain indices (SPEC §4.1): one certified J for the
+// Cost of the frequency-domain indices (docs/method.md §4.1): one certified J for the
 // paper's design, a 1000-point sweep by the Hessenberg and the dense path, and
 // how H∞,F grows with the state dimension.
 #include <algorithm>

@@ -3,12 +3,14 @@
 #include <cmath>
 #include <cstdio>
 
-#include <sfd/sfd.hpp>
+#include <sfd/observer.hpp>
+#include <sfd/paper_example.hpp>
+#include <sfd/plant_simulator.hpp>
 
 int main() {
   using Dims = sfd::paper::Dims;  // n1 = n2 = 2, one input, one output, 3 disturbances, 2 faults
   const auto plant = sfd::paper::plant<double, Dims>();
-  const auto model = sfd::nominal_model(plant);  // backlash replaced by mu_l = 1 (SPEC §1.4)
+  const auto model = sfd::nominal_model(plant);  // backlash replaced by mu_l = 1 (docs/method.md §1.4)
 
   sfd::PlantSimulator<double, Dims> sim(plant);
   sfd::ObserverFor<double, Dims, 4> observer(model, sfd::paper::gains());

@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "sfd/band.hpp"
 #include "sfd/error.hpp"
 
 namespace sfd::app {
@@ -109,7 +110,7 @@ ParseOutcome parse_design_arguments(int argc, const char* const* argv, DesignArg
   app.add_option("--max-evaluations", a.max_evaluations, "evaluation budget per start");
   app.add_option("--header", a.header, "also write the design as a C++ header of float arrays for firmware (as sfd-embed)");
   app.add_option("--objective", a.objective,
-                 "j: minimise J = H-inf,F / H-,F (SPEC 4.3); detection: fewest missed + false alarms at the scenarios' "
+                 "j: minimise J = H-inf,F / H-,F (docs/method.md §4.3); detection: fewest missed + false alarms at the scenarios' "
                  "thresholds, trained on simulated runs")
       ->check(CLI::IsMember({"j", "detection"}))
       ->capture_default_str();
@@ -123,9 +124,20 @@ ParseOutcome parse_design_arguments(int argc, const char* const* argv, DesignArg
   app.add_option("--free-zero-pairs", a.free_zero_pairs, "detection: extra free zero pairs to try, one at a time")
       ->capture_default_str()
       ->check(CLI::Range(0, 4));
+  app.add_option("--train-phases", a.train_phases,
+                 "detection: train on each scenario with this many disturbance-phase sets: the file's, then phases "
+                 "drawn from seeds 1001, 1002, ... (never the evaluation seeds)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100));
   app.add_option("--shift", a.shift, "detection: fault onsets moved by this many samples in the unseen scenario")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000000));
+  app.add_option("--frequency-axis", a.frequency_axis, "plots: log or linear frequency axis")
+      ->check(CLI::IsMember({"log", "linear"}))
+      ->capture_default_str();
+  app.add_option("--magnitude", a.magnitude, "plots: magnitudes as abs (on a log axis) or db")
+      ->check(CLI::IsMember({"abs", "db"}))
+      ->capture_default_str();
   app.add_flag("-q,--quiet", a.quiet, "no progress on stderr");
   return parse_with(app, "sfd-design", argc, argv, [&] {
     if (a.train_noise.empty()) a.train_noise = train_seeds->count() ? "seeds" : "expected";
@@ -147,6 +159,16 @@ ParseOutcome parse_embed_arguments(int argc, const char* const* argv, EmbedArgum
   app.add_option("--namespace", a.name_space, "C++ namespace of the arrays")->capture_default_str();
   app.add_flag("--double", a.use_double, "double-precision arrays (default: float)");
   return parse_with(app, "sfd-embed", argc, argv, [] {});
+}
+
+ParseOutcome parse_discretize_arguments(int argc, const char* const* argv, DiscretizeArguments& a) {
+  CLI::App app{"Sample a continuous-time block x' = A x + B u with a zero-order hold: prints the discrete\n"
+               "A, B (x(k+1) = A x(k) + B u(k)) as JSON, ready for a configuration's plant section.",
+               "sfd-discretize"};
+  app.add_option("system", a.input, "continuous-time block: JSON {\"A\": [[...]], \"B\": [[...]]}")->required();
+  app.add_option("-T,--sample-time", a.sample_time, "sample time T [s]")->required();
+  app.add_option("-o,--output", a.output, "file to write (default: standard output)");
+  return parse_with(app, "sfd-discretize", argc, argv, [&] { check_sample_time(a.sample_time); });
 }
 
 }  // namespace sfd::app

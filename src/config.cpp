@@ -1,6 +1,9 @@
 #include "sfd_app/config.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <initializer_list>
 #include <fstream>
 #include <limits>
 #include <set>
@@ -26,6 +29,37 @@ const json& require(const json& obj, const std::string& where, const char* key) 
   auto it = obj.find(key);
   if (it == obj.end()) raise(join(where, key), "missing");
   return *it;
+}
+
+/// Edit distance, for "did you mean" on a misspelt key.
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (std::tolower(a[i - 1]) == std::tolower(b[j - 1]) ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+/// Every key of `obj` must be one of `known`: a misspelt key is an error
+/// naming its path and the nearest known key, never silently ignored.
+void only_keys(const json& obj, const std::string& where, std::initializer_list<const char*> known) {
+  if (!obj.is_object()) return;
+  for (auto it = obj.begin(); it != obj.end(); ++it) {
+    const std::string& key = it.key();
+    if (std::any_of(known.begin(), known.end(), [&](const char* k) { return key == k; })) continue;
+    const char* nearest = nullptr;
+    std::size_t best = std::max<std::size_t>(3, key.size() / 3) + 1;
+    for (const char* k : known)
+      if (const std::size_t d = edit_distance(key, k); d < best) best = d, nearest = k;
+    raise(join(where, key), "unknown key", nearest ? std::string("; did you mean '") + nearest + "'?" : std::string());
+  }
 }
 
 const json* optional(const json& obj, const char* key) {
@@ -357,6 +391,17 @@ void Config::disable_disturbance(const std::string& name) {
       return;
     }
   raise("disturbance", "no disturbance named '", name, "'");
+}
+
+ContinuousBlock load_continuous_block(const std::filesystem::path& path) {
+  const std::string where = path.string();
+  const json root = parse(read_file(path), where);
+  if (!root.is_object()) raise(where, "the top level must be a JSON object with \"A\" and \"B\"");
+  only_keys(root, "", {"A", "B", "description"});
+  ContinuousBlock b{matrix(require(root, "", "A"), "A"), matrix(require(root, "", "B"), "B")};
+  expect_shape(b.A, "A", b.A.rows(), b.A.rows(), "square");
+  expect_shape(b.B, "B", b.A.rows(), b.B.cols(), "one row per state");
+  return b;
 }
 
 Gains parse_gains_json(const std::string& text, double sample_time, const std::string& where) {

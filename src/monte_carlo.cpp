@@ -43,11 +43,7 @@ std::vector<ObserverStats> monte_carlo(const Config& config, const Scenario& sc,
     for (std::size_t i; (i = next++) < runs;) {
       try {
         Config c = config;
-        if (o.random_phases) {
-          UniformNoise phase(o.seeds[i] ^ 0xA5A5A5A5A5A5A5A5ull);
-          for (auto& d : c.disturbances)
-            if (d.signal.kind == Signal::Kind::Sine) d.signal.phase = 2 * pi * phase.unit();
-        }
+        if (o.random_phases) draw_disturbance_phases(c, o.seeds[i]);
         results[i] = simulate(c, sc, o.seeds[i], o.consecutive);
         results[i].u.resize(0, 0);  // keep only what the statistics need
         results[i].d.resize(0, 0);

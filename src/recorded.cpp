@@ -8,6 +8,7 @@
 
 #include "sfd/observer.hpp"
 #include "sfd_app/csv.hpp"
+#include "sfd_app/simulation.hpp"
 
 namespace sfd::app {
 namespace {
@@ -53,6 +54,11 @@ RecordedSummary run_recorded(const Config& c, const std::filesystem::path& input
     sum.observers.push_back(spec.name);
   }
   sum.rates.resize(observers.size());
+  if (o.thresholds.size() != observers.size())
+    detail::raise("threshold", o.thresholds.size(), " threshold(s) for ", observers.size(), " observer(s)");
+  for (double t : o.thresholds)
+    if (!std::isfinite(t) || t < 0) detail::raise("threshold", "must be finite and >= 0, got ", t);
+  std::vector<MovingRms> rms(observers.size(), MovingRms(o.rms_window));
 
   if (output.has_parent_path()) std::filesystem::create_directories(output.parent_path());
   const std::filesystem::path tmp = output.string() + ".partial";
@@ -109,8 +115,9 @@ RecordedSummary run_recorded(const Config& c, const std::filesystem::path& input
       for (std::size_t i = 0; i < observers.size(); ++i) {
         const auto& r = observers[i].step(u, y);
         for (Eigen::Index j = 0; j < r.size(); ++j) put(r(j), true);
+        const double evaluated = o.rms_window > 1 ? rms[i](r.norm()) : r.norm();
         if (k >= o.transient && !fi.empty()) {
-          const bool alarm = r.norm() > o.threshold;
+          const bool alarm = evaluated > o.thresholds[i];
           auto& a = sum.rates[i];
           if (faulty) {
             ++a.faulty;

@@ -10,7 +10,6 @@
 #include "sfd/stability.hpp"
 #include "sfd/threshold.hpp"
 #include "sfd_app/csv.hpp"
-#include "sfd_app/svg.hpp"
 
 namespace sfd::app {
 namespace {
@@ -51,21 +50,36 @@ std::vector<double> signal_samples(const Signal& s, int samples, double T, std::
   return out;
 }
 
-std::vector<double> moving_rms(const std::vector<double>& x, int window) {
+MovingRms::MovingRms(int window) {
   if (window < 1) detail::raise("rms_window", "must be >= 1, got ", window);
-  std::vector<double> out(x.size());
-  double sum = 0;  // running sum of squares; re-summed now and then against drift
-  for (std::size_t k = 0; k < x.size(); ++k) {
-    sum += x[k] * x[k];
-    if (k >= std::size_t(window)) sum -= x[k - std::size_t(window)] * x[k - std::size_t(window)];
-    if (k % 4096 == 4095) {
-      sum = 0;
-      for (std::size_t i = k + 1 - std::min<std::size_t>(k + 1, std::size_t(window)); i <= k; ++i) sum += x[i] * x[i];
-    }
-    const std::size_t n = std::min<std::size_t>(k + 1, std::size_t(window));
-    out[k] = std::sqrt(std::max(0.0, sum) / double(n));
+  squares_.assign(std::size_t(window), 0.0);
+}
+
+double MovingRms::operator()(double x) {
+  sum_ += x * x;
+  sum_ -= squares_[next_];
+  squares_[next_] = x * x;
+  next_ = (next_ + 1) % squares_.size();
+  count_ = std::min(count_ + 1, squares_.size());
+  if (++steps_ % 4096 == 0) {
+    sum_ = 0;
+    for (double q : squares_) sum_ += q;
   }
+  return std::sqrt(std::max(0.0, sum_) / double(count_));
+}
+
+std::vector<double> moving_rms(const std::vector<double>& x, int window) {
+  MovingRms rms(window);
+  std::vector<double> out;
+  out.reserve(x.size());
+  for (double v : x) out.push_back(rms(v));
   return out;
+}
+
+void draw_disturbance_phases(Config& c, std::uint64_t seed) {
+  UniformNoise phase(seed ^ 0xA5A5A5A5A5A5A5A5ull);
+  for (auto& d : c.disturbances)
+    if (d.signal.kind == Signal::Kind::Sine) d.signal.phase = 2 * pi * phase.unit();
 }
 
 double fault_value(const std::vector<FaultSegment>& segments, int k) {
@@ -183,42 +197,6 @@ SimulationRun run_only(const Config& c, const Scenario& sc, std::uint64_t seed) 
 }
 
 }  // namespace
-
-std::string run_svg(const Config& c, const SimulationRun& run) {
-  Figure fig;
-  fig.title = "Residuals, scenario " + run.scenario + " (seed " + std::to_string(run.seed) + ")";
-  fig.xlabel = "t [s]";
-  std::vector<std::pair<double, double>> faults;
-  for (std::size_t k = 0; k < run.fault_active.size(); ++k) {
-    if (!run.fault_active[k]) continue;
-    const double t0 = run.t[k];
-    while (k + 1 < run.fault_active.size() && run.fault_active[k + 1]) ++k;
-    faults.push_back({t0, run.t[k]});
-  }
-  static const char* colours[] = {"#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2"};
-  const bool one_output = run.y.cols() == 1 && c.rms_window == 1;  // otherwise plot what is evaluated
-  for (std::size_t i = 0; i < run.observers.size(); ++i) {
-    const auto& o = run.observers[i];
-    Panel p;
-    char title[160];
-    std::snprintf(title, sizeof title, "%s: missed %.1f %%, false %.1f %% (r_t = %.4g)", o.name.c_str(),
-                  100 * o.rates.missed_rate(), 100 * o.rates.false_rate(), o.threshold);
-    p.title = title;
-    p.ylabel = one_output ? "r(k)  [units of y]" : c.rms_window > 1 ? "RMS of |r|  [units of y]" : "|r(k)|  [units of y]";
-    Series s{one_output ? "r(k)" : "|r(k)|", run.t, {}, colours[i % 6], false};
-    for (Eigen::Index k = 0; k < o.r.rows(); ++k) s.y.push_back(one_output ? o.r(k, 0) : o.r_norm[std::size_t(k)]);
-    p.series.push_back(std::move(s));
-    p.hlines = one_output ? std::vector<double>{o.threshold, -o.threshold} : std::vector<double>{o.threshold};
-    p.hline_label = "threshold";
-    p.shaded = faults;
-    p.shaded_label = "fault active";
-    for (std::size_t k = std::size_t(c.transient); k < o.alarm.size(); ++k)
-      if (o.alarm[k]) p.ticks.push_back(run.t[k]);
-    p.ticks_label = "alarm";
-    fig.panels.push_back(std::move(p));
-  }
-  return render_svg(fig);
-}
 
 void write_run_csv(const std::filesystem::path& path, const Config& c, const SimulationRun& run,
                    bool with_disturbances) {

@@ -5,13 +5,21 @@ add_executable(sfd_tests
   main.cpp test_support.cpp
   alarms.test.cpp backlash.test.cpp error_dynamics.test.cpp noise.test.cpp observer.test.cpp
   plant.test.cpp zero_assignment.test.cpp frequency_response.test.cpp indices.test.cpp spectrum.test.cpp
-  box_sum_distribution.test.cpp detection.test.cpp pole_placement.test.cpp residual_filter.test.cpp hostile.test.cpp design/nlopt_driver.test.cpp design/observer_design.test.cpp design/detection_design.test.cpp
-  app/config.test.cpp app/monte_carlo.test.cpp app/recorded.test.cpp app/simulation.test.cpp app/svg.test.cpp)
+  box_sum_distribution.test.cpp detection.test.cpp discretize.test.cpp pole_placement.test.cpp residual_filter.test.cpp hostile.test.cpp design/nlopt_driver.test.cpp design/observer_design.test.cpp design/detection_design.test.cpp
+  app/config.test.cpp app/monte_carlo.test.cpp app/recorded.test.cpp app/plots.test.cpp app/simulation.test.cpp app/svg.test.cpp)
 target_link_libraries(sfd_tests PRIVATE sfd::sfd sfd::design sfd::app Catch2::Catch2 sfd_warnings)
 # Lets the allocation tests forbid Eigen's heap use at run time.
 target_compile_definitions(sfd_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC SFD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Eigen's assertions (bounds, sizes, the malloc guard) stay on in the tests, also in Release.
 target_compile_options(sfd_tests PRIVATE -UNDEBUG)
+# The library's headers are parsed once for the whole suite, and the test files
+# are compiled in a few batches, so that the inline code they share is compiled
+# a few times instead of once per file (the build's largest cost).
+target_precompile_headers(sfd_tests PRIVATE <catch2/catch.hpp> <sfd/sfd.hpp> <sfd/hinf_level_set.hpp>
+  <sfd/design/detection_design.hpp> <sfd_app/config.hpp> <sfd_app/simulation.hpp>)
+# Catch's main needs no optimisation, and is its largest file.
+set_source_files_properties(main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON SKIP_UNITY_BUILD_INCLUSION ON COMPILE_OPTIONS -O0)
+set_target_properties(sfd_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 13)
 # A CTest name that matches no test case (CTest's discovery splits names at
 # ';') fails instead of passing silently; so does a case without assertions
 # (one run of them all: this Catch2 takes one --warn a run).
@@ -22,6 +30,7 @@ set_tests_properties(tests.every_case_asserts PROPERTIES COST 1000)  # the longe
 add_subdirectory(cli)
 add_subdirectory(firmware)
 
+if(SFD_INSTALL)
 # Packaging: install sfd into a scratch prefix, then configure, build and run a
 # consumer project (the README's example) against it with find_package(sfd).
 set(SFD_TEST_PREFIX ${CMAKE_CURRENT_BINARY_DIR}/install-prefix)
@@ -37,6 +46,7 @@ add_test(NAME package.find_package
     -DGENERATOR=${CMAKE_GENERATOR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(package.find_package PROPERTIES FIXTURES_REQUIRED sfd_installed)
+endif()
 
 # The README's test command is the one CI runs.
 add_test(NAME readme.ci_command
@@ -47,20 +57,45 @@ add_test(NAME readme.ci_command
 add_test(NAME core.no_nlopt COMMAND ${CMAKE_COMMAND} -DINCLUDE=${PROJECT_SOURCE_DIR}/include/sfd
   -P ${CMAKE_CURRENT_SOURCE_DIR}/core_no_nlopt.cmake)
 
-# Every header stands alone: one translation unit per header, including only it.
-file(GLOB_RECURSE SFD_HEADERS RELATIVE ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/include/sfd/*.hpp)
-set(SFD_HEADER_UNITS "")
-foreach(h ${SFD_HEADERS})
-  string(MAKE_C_IDENTIFIER ${h} unit)
-  set(file ${CMAKE_CURRENT_BINARY_DIR}/standalone/${unit}.cpp)
-  file(CONFIGURE OUTPUT ${file} CONTENT "#include <${h}>\n#include <${h}>  // and include guards work\n")
-  list(APPEND SFD_HEADER_UNITS ${file})
-endforeach()
-add_library(sfd_standalone_headers OBJECT ${SFD_HEADER_UNITS})
-target_link_libraries(sfd_standalone_headers PRIVATE sfd::design sfd_warnings)
+# Every header stands alone: one translation unit per header, including only it
+# (twice: include guards work). Checked with -fsyntax-only, which is all the check
+# needs and about half the cost of compiling it.
+if(SFD_CHECK_HEADERS)
+  file(GLOB_RECURSE SFD_HEADERS RELATIVE ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/include/sfd/*.hpp)
+  set(checked "")
+  foreach(h ${SFD_HEADERS})
+    string(MAKE_C_IDENTIFIER ${h} unit)
+    set(file ${CMAKE_CURRENT_BINARY_DIR}/standalone/${unit}.cpp)
+    set(stamp ${CMAKE_CURRENT_BINARY_DIR}/standalone/${unit}.checked)
+    file(CONFIGURE OUTPUT ${file} CONTENT "#include <${h}>\n#include <${h}>  // and include guards work\n")
+    add_custom_command(OUTPUT ${stamp}
+      COMMAND ${CMAKE_CXX_COMPILER} -std=c++17 -fsyntax-only -Wall -Wextra -Wpedantic -Werror
+              -I${PROJECT_SOURCE_DIR}/include -isystem ${EIGEN3_INCLUDE_DIR} -MD -MT ${stamp} -MF ${stamp}.d ${file}
+      COMMAND ${CMAKE_COMMAND} -E touch ${stamp}
+      DEPENDS ${file} DEPFILE ${stamp}.d
+      COMMENT "Checking that ${h} stands alone" VERBATIM)
+    list(APPEND checked ${stamp})
+  endforeach()
+  add_custom_target(sfd_standalone_headers ALL DEPENDS ${checked})
+endif()
 
 # The embedded subset builds without exceptions or RTTI (the firmware test does
 # the same for Cortex-M when its toolchain is present).
 add_library(sfd_no_exceptions OBJECT no_exceptions.cpp)
 target_link_libraries(sfd_no_exceptions PRIVATE sfd::sfd sfd_warnings)
 target_compile_options(sfd_no_exceptions PRIVATE -fno-exceptions -fno-rtti)
+
+# Every documentation reference resolves inside the repository.
+add_test(NAME docs.references COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR}
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/doc_references.cmake)
+
+# The README's main-job output is what the main job prints (timings aside).
+if(TARGET sfd-design)
+  file(RELATIVE_PATH paper_out ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/paper)
+  string(REPLACE "sfd-design;" "$<TARGET_FILE:sfd-design>;" paper_command "${SFD_PAPER_COMMAND}")
+  add_test(NAME readme.main_job_output
+    COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/README.md -DNAME=paper -DSOURCE=${PROJECT_SOURCE_DIR}
+      -DOUT=${paper_out} -DSHOWN=build/default/paper "-DCOMMAND=${paper_command}"
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/readme_output.cmake)
+  set_tests_properties(readme.main_job_output PROPERTIES LABELS main-job COST 900 TIMEOUT 600)
+endif()

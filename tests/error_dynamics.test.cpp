@@ -122,7 +122,7 @@ TEST_CASE("error dynamics: exactness on random systems of other sizes (n1 = 3, n
   }
 }
 
-TEST_CASE("error dynamics: block structure of SPEC §3", "[error_dynamics]") {
+TEST_CASE("error dynamics: block structure of docs/method.md §3", "[error_dynamics]") {
   const auto model = sfd::nominal_model(sfd::paper::plant());
   const auto g = sfd::paper::gains();
   const auto s = sfd::error_dynamics(model, g);

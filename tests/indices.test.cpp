@@ -79,7 +79,7 @@ TEST_CASE("H-inf,F: the sweep equals the level-set value on 200 random stable sy
   }
 }
 
-TEST_CASE("indices: the paper's gains (SPEC §5.2)", "[indices][paper]") {
+TEST_CASE("indices: the paper's gains (docs/method.md §5.2)", "[indices][paper]") {
   const double T = sfd::paper::sample_time;
   const auto model = sfd::nominal_model(sfd::paper::plant());
   const auto g = sfd::paper::gains();

@@ -9,7 +9,7 @@
 using sfd::MatrixXd;
 using sfd::VectorXd;
 
-TEST_CASE("plant: nominal model of the paper example (SPEC §1.2, §1.4)", "[plant]") {
+TEST_CASE("plant: nominal model of the paper example (docs/method.md §1.2, §1.4)", "[plant]") {
   const auto m = sfd::nominal_model(sfd::paper::plant());
   MatrixXd Al(4, 4);
   Al << 0.8, 0, 0, 0,  //

@@ -11,7 +11,7 @@ using sfd::MatrixXd;
 
 TEST_CASE("residual filter: |R| times the plant's transfers equals the observer's, at every frequency",
           "[residual_filter]") {
-  // SPEC §4.5 for random gains on the paper plant and on random one-output plants.
+  // docs/method.md §4.5 for random gains on the paper plant and on random one-output plants.
   for (std::uint64_t seed = 1; seed <= 30; ++seed) {
     CAPTURE(seed);
     std::mt19937_64 rng(seed);

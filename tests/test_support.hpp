@@ -1,14 +1,18 @@
 #pragma once
 // Helpers shared by the tests: a random stable sandwich plant and the LTI
-// replay of SPEC §3 used as the independent truth for the observer.
+// replay of docs/method.md §3 used as the independent truth for the observer.
 
 #include <cstdint>
+#include <filesystem>
 #include <random>
 
 #include "sfd/error_dynamics.hpp"
 #include "sfd/plant.hpp"
 
 namespace sfd::test {
+
+/// The paper's example as the tools read it.
+inline const std::filesystem::path paper_json = std::filesystem::path(SFD_SOURCE_DIR) / "examples" / "paper.json";
 
 inline MatrixXd random_matrix(std::mt19937_64& rng, Eigen::Index r, Eigen::Index c, double scale = 1.0) {
   std::uniform_real_distribution<double> u(-scale, scale);

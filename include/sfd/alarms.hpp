@@ -1,6 +1,6 @@
 #pragma once
 /// \file alarms.hpp
-/// Missed- and false-alarm rates of a residual against a threshold (SPEC §5.1).
+/// Missed- and false-alarm rates of a residual against a threshold (docs/method.md §5.1).
 
 #include <cmath>
 #include <cstddef>

@@ -1,6 +1,6 @@
 #pragma once
 /// \file backlash.hpp
-/// The backlash (play) nonlinearity of SPEC §1.1, paper eqs (5)–(9).
+/// The backlash (play) nonlinearity of docs/method.md §1.1, paper eqs (5)–(9).
 
 #include "detail/checks.hpp"
 
@@ -34,7 +34,7 @@ struct BacklashParams {
   void validate() const { detail::raise_if(check()); }
 };
 
-/// Zone numbers as in SPEC §1.1.
+/// Zone numbers as in docs/method.md §1.1.
 enum class BacklashZone : int { DrivingUp = 1, Memory = 2, DrivingDown = 3 };
 
 /// One backlash step: v(k) = mu(k) x(k) + phi(k) in every zone.
@@ -64,7 +64,7 @@ class Backlash {
     x_prev_ = Scalar(0);
   }
 
-  /// Zone table of SPEC §1.1 applied to x(k); updates the memory.
+  /// Zone table of docs/method.md §1.1 applied to x(k); updates the memory.
   BacklashOutput<Scalar> step(Scalar x) noexcept {
     if (!started_) {
       x_prev_ = x;

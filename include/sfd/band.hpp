@@ -1,6 +1,6 @@
 #pragma once
 /// \file band.hpp
-/// A frequency band [low, high] in rad/s, inside [0, π/T] (SPEC §4.1).
+/// A frequency band [low, high] in rad/s, inside [0, π/T] (docs/method.md §4.1).
 
 #include <cmath>
 #include <string>

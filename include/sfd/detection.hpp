@@ -1,7 +1,7 @@
 #pragma once
 /// \file detection.hpp
 /// Detection delay per fault event and missed-alarm rates per fault channel
-/// (SPEC §5.1). With 5–10 % false alarms the first alarm after an onset is often
+/// (docs/method.md §5.1). With 5–10 % false alarms the first alarm after an onset is often
 /// a false one, so the first of `c` consecutive alarms is reported as well.
 
 #include <cmath>

@@ -1,6 +1,6 @@
 #pragma once
 /// \file error_dynamics.hpp
-/// The augmented error system of SPEC §3 (paper eqs 16–17): with ξ = [X − x̂; z],
+/// The augmented error system of docs/method.md §3 (paper eqs 16–17): with ξ = [X − x̂; z],
 ///   ξ(k+1) = Ã ξ + B̃d d* + B̃f f,   r(k) = C̃ ξ + D̃d d* + D̃f f.
 
 #include "observer.hpp"

@@ -1,6 +1,6 @@
 #pragma once
 /// \file indices.hpp
-/// The design indices of SPEC §4.1 and the bound of §4.4:
+/// The design indices of docs/method.md §4.1 and the bound of §4.4:
 ///   H∞,F(Ωd) = max_{ω∈Ωd} ‖Gd‖_F,  H−,F(Ωf) = min_{ω∈Ωf} ‖Gf‖_F,  J = H∞,F / H−,F,
 ///   J* = max_{ω∈Ωf} ‖Gyd*‖_F / ‖Gyf‖_F  (no gains of any order beat it for p = 1).
 
@@ -106,7 +106,7 @@ inline std::vector<double> assigned_frequencies(const MatrixXd& K1, double sampl
 }
 
 /// Throws sfd::Error if the fault band holds a frequency that K1 assigns: there
-/// every input, faults included, is blocked, so H−,F = 0 (SPEC §4.1).
+/// every input, faults included, is blocked, so H−,F = 0 (docs/method.md §4.1).
 inline void check_fault_band(const MatrixXd& K1, const FrequencyBand& fault_band, double sample_time) {
   for (double w : assigned_frequencies(K1, sample_time))
     if (w >= fault_band.low - 1e-12 && w <= fault_band.high + 1e-12)
@@ -154,7 +154,7 @@ struct PerformanceIndex {
   double J = 0;
 };
 
-/// Indices of the error dynamics over the two bands (SPEC §4.1), with the
+/// Indices of the error dynamics over the two bands (docs/method.md §4.1), with the
 /// eigenvalues of Ã already at hand.
 inline PerformanceIndex performance_index(const ErrorDynamics<double>& e, const FrequencyBand& disturbance_band,
                                           const FrequencyBand& fault_band, double sample_time, const Poles& poles) {
@@ -165,7 +165,7 @@ inline PerformanceIndex performance_index(const ErrorDynamics<double>& e, const 
   return p;
 }
 
-/// Indices of the error dynamics over the two bands (SPEC §4.1).
+/// Indices of the error dynamics over the two bands (docs/method.md §4.1).
 inline PerformanceIndex performance_index(const ErrorDynamics<double>& e, const FrequencyBand& disturbance_band,
                                           const FrequencyBand& fault_band, double sample_time) {
   return performance_index(e, disturbance_band, fault_band, sample_time, Poles(e.A));
@@ -182,7 +182,7 @@ PerformanceIndex performance_index(const NominalModel<double, Dims>& model, cons
   return performance_index(error_dynamics(model, g), disturbance_band, fault_band, sample_time);
 }
 
-/// J* of SPEC §4.4: max over the fault band of ‖Gyd*‖_F / ‖Gyf‖_F, the plant's
+/// J* of docs/method.md §4.4: max over the fault band of ‖Gyd*‖_F / ‖Gyf‖_F, the plant's
 /// own transfers. For one output no observer of this family has J < J* when
 /// Ωf ⊆ Ωd. +∞ (status Infinite) where Gyf vanishes.
 template <typename Dims>

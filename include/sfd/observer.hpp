@@ -1,6 +1,6 @@
 #pragma once
 /// \file observer.hpp
-/// The dynamic robust observer of SPEC §2 (paper eqs 14–15); m = 0 is the
+/// The dynamic robust observer of docs/method.md §2 (paper eqs 14–15); m = 0 is the
 /// conventional observer.
 
 #include <optional>
@@ -95,7 +95,7 @@ class Observer {
            const Gains& gains)
       : Observer(checked(check(Al, B, C, gains)), Al, B, C, gains) {}
 
-  /// Observer on the base-zone model of a plant (SPEC §1.4).
+  /// Observer on the base-zone model of a plant (docs/method.md §1.4).
   template <typename Dims>
   Observer(const NominalModel<Scalar, Dims>& model, const Gains& gains) : Observer(model.Al, model.B, model.C, gains) {}
 

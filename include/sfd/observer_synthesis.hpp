@@ -1,6 +1,6 @@
 #pragma once
 /// \file observer_synthesis.hpp
-/// Gains from closed-loop poles (SPEC §4.5): with A_aug = [Al −K3; 0 K1],
+/// Gains from closed-loop poles (docs/method.md §4.5): with A_aug = [Al −K3; 0 K1],
 /// C_aug = [C 0] and L_aug = [K4; −K2], Ã = A_aug − L_aug C_aug, so placing the
 /// poles of the pair (A_aug, C_aug) gives K2 and K4 for a chosen K3.
 

@@ -1,7 +1,7 @@
 #pragma once
 /// \file paper_example.hpp
-/// The worked example of Zhou & Tan (2015), section 4, as fixed in SPEC §5:
-/// plant, published gains (SPEC §4.3), conventional observer, fault profiles.
+/// The worked example of Zhou & Tan (2015), section 4, as fixed in docs/method.md §5:
+/// plant, published gains (docs/method.md §4.3), conventional observer, fault profiles.
 
 #include <cmath>
 
@@ -52,7 +52,7 @@ SandwichPlant<Scalar, D> plant() {
   return p;
 }
 
-/// Published gains (SPEC §4.3, OCR-repaired): K1 = blockdiag(R(20T), R(6T)).
+/// Published gains (docs/method.md §4.3, OCR-repaired): K1 = blockdiag(R(20T), R(6T)).
 template <typename Scalar = double, int N = 4, int P = 1, int M = 4>
 ObserverGains<Scalar, N, P, M> gains() {
   ObserverGains<Scalar, N, P, M> g;

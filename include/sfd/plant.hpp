@@ -1,7 +1,7 @@
 #pragma once
 /// \file plant.hpp
-/// The sandwich plant L1 – backlash – L2 as plain data (SPEC §1.2–1.3), and its
-/// base-zone linear model with the nonlinearity as a disturbance (SPEC §1.4).
+/// The sandwich plant L1 – backlash – L2 as plain data (docs/method.md §1.2–1.3), and its
+/// base-zone linear model with the nonlinearity as a disturbance (docs/method.md §1.4).
 
 #include "backlash.hpp"
 #include "detail/checks.hpp"
@@ -26,7 +26,7 @@ struct PlantDims {
 /// All sizes chosen at run time (what the CLI uses).
 using DynamicDims = PlantDims<Dynamic, Dynamic, Dynamic, Dynamic, Dynamic, Dynamic>;
 
-/// The true plant of SPEC §1.3, eq (13). Plain data; call validate() before use
+/// The true plant of docs/method.md §1.3, eq (13). Plain data; call validate() before use
 /// (the simulator and nominal_model() do).
 ///
 ///   x1(k+1) = A11 x1 + B11 u,            x(k) = C1 x1       (L1)
@@ -90,7 +90,7 @@ struct SandwichPlant {
 };
 
 /// The plant with the backlash replaced by mu_l and everything else moved into
-/// the generalised disturbance d* (SPEC §1.4). Exactly equivalent to the plant:
+/// the generalised disturbance d* (docs/method.md §1.4). Exactly equivalent to the plant:
 ///   X(k+1) = Al X + B u + Bd d* + Bf f,   y = C X + Dd d* + Df f,
 ///   d* = [dA X + dB u ; v - mu_l x ; d]  (size n + 1 + q).
 template <typename Scalar_, typename Dims_>
@@ -108,7 +108,7 @@ struct NominalModel {
   Matrix<Scalar, P, NF> Df;
 };
 
-/// Builds Al, B, C, Bd*, Dd* of SPEC §1.2/§1.4 from a plant. Throws sfd::Error
+/// Builds Al, B, C, Bd*, Dd* of docs/method.md §1.2/§1.4 from a plant. Throws sfd::Error
 /// if the plant is invalid.
 template <typename Scalar, typename Dims>
 NominalModel<Scalar, Dims> nominal_model(const SandwichPlant<Scalar, Dims>& plant) {

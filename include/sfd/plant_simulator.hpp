@@ -1,6 +1,6 @@
 #pragma once
 /// \file plant_simulator.hpp
-/// Steps the true nonlinear sandwich plant (SPEC §1.3, eq 13) and reports what a
+/// Steps the true nonlinear sandwich plant (docs/method.md §1.3, eq 13) and reports what a
 /// simulation knows but a user cannot measure: zone, backlash in/out, d*(k).
 
 #include <optional>
@@ -16,7 +16,7 @@ struct PlantStep {
   Scalar x{};                        ///< backlash input x(k) = C1 x1(k)
   Scalar v{};                        ///< backlash output v(k)
   BacklashZone zone{BacklashZone::Memory};
-  Vector<Scalar, Dims::ND> d_star;   ///< generalised disturbance d*(k) of SPEC §1.4
+  Vector<Scalar, Dims::ND> d_star;   ///< generalised disturbance d*(k) of docs/method.md §1.4
 };
 
 /// The plant with its state X = [x1; x2] and backlash memory.

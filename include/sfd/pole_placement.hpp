@@ -1,7 +1,7 @@
 #pragma once
 /// \file pole_placement.hpp
 /// Observer pole placement for one output: L such that eig(A − L c) is a given
-/// set (SPEC §4.5). Orthogonal reduction of the dual pair (Aᵀ, cᵀ) to
+/// set (docs/method.md §4.5). Orthogonal reduction of the dual pair (Aᵀ, cᵀ) to
 /// controller-Hessenberg form, then the free first row from the eigenvector
 /// conditions of the remaining rows — no characteristic polynomial, no
 /// Ackermann formula.

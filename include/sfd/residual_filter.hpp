@@ -1,7 +1,7 @@
 #pragma once
 /// \file residual_filter.hpp
 /// For one output the indices depend on the gains only through the poles of Ã
-/// (SPEC §4.4–4.5):  ‖Gd‖_F = |R(z)| ‖Gyd*‖_F,  ‖Gf‖_F = |R(z)| ‖Gyf‖_F  with
+/// (docs/method.md §4.4–4.5):  ‖Gd‖_F = |R(z)| ‖Gyd*‖_F,  ‖Gf‖_F = |R(z)| ‖Gyf‖_F  with
 ///   R(z) = det(zI − Al) det(zI − K1) / det(zI − Ã).
 /// So J can be evaluated from requested poles, before any gain exists.
 

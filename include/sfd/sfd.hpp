@@ -9,6 +9,7 @@
 #include "band_extremum.hpp"
 #include "box_sum_distribution.hpp"
 #include "detection.hpp"
+#include "discretize.hpp"
 #include "error.hpp"
 #include "error_dynamics.hpp"
 #include "frequency_response.hpp"

@@ -1,6 +1,6 @@
 #pragma once
 /// \file spectrum.hpp
-/// Amplitude spectrum of a residual and its dominant peaks (SPEC §4.2): Hann
+/// Amplitude spectrum of a residual and its dominant peaks (docs/method.md §4.2): Hann
 /// window, local maxima outside an excluded band, the h largest, each refined
 /// between bins (log-parabolic interpolation, then the maximum of the windowed
 /// DTFT, which removes the interpolation's bias).

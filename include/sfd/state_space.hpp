@@ -1,7 +1,7 @@
 #pragma once
 /// \file state_space.hpp
 /// A discrete-time LTI system (A, B, C, D) with run-time sizes, and the channels
-/// whose frequency responses the design works with (SPEC §3, §4.4).
+/// whose frequency responses the design works with (docs/method.md §3, §4.4).
 
 #include "error_dynamics.hpp"
 #include "plant.hpp"
@@ -39,13 +39,13 @@ StateSpace<Scalar> fault_channel(const ErrorDynamics<Scalar>& e) {
   return {e.A, e.Bf, e.C, e.Df};
 }
 
-/// Gyd*: the plant's own transfer from d* to y, (Al, Bd*, C, Dd*) (SPEC §4.4).
+/// Gyd*: the plant's own transfer from d* to y, (Al, Bd*, C, Dd*) (docs/method.md §4.4).
 template <typename Scalar, typename Dims>
 StateSpace<Scalar> plant_disturbance_channel(const NominalModel<Scalar, Dims>& m) {
   return {m.Al, m.Bd, m.C, m.Dd};
 }
 
-/// Gyf: the plant's own transfer from f to y, (Al, Bf, C, Df) (SPEC §4.4).
+/// Gyf: the plant's own transfer from f to y, (Al, Bf, C, Df) (docs/method.md §4.4).
 template <typename Scalar, typename Dims>
 StateSpace<Scalar> plant_fault_channel(const NominalModel<Scalar, Dims>& m) {
   return {m.Al, m.Bf, m.C, m.Df};

@@ -1,6 +1,6 @@
 #pragma once
 /// \file zero_assignment.hpp
-/// K1 from the dominant disturbance frequencies (SPEC §4.2): a rotation block
+/// K1 from the dominant disturbance frequencies (docs/method.md §4.2): a rotation block
 /// per frequency puts zeros of Gd at e^{±jωT}.
 
 #include <cmath>

@@ -47,6 +47,8 @@ struct DesignArguments {
   std::string train_noise;  ///< "expected" or "seeds" (after parsing; the default depends on --train-seeds)
   std::vector<std::uint64_t> train_seeds{101, 102, 103, 104, 105, 106}, eval_seeds;  ///< eval: 1..20 by default
   int shift = 150, free_zero_pairs = 2;
+  int train_phases = 1;  ///< detection: training runs per scenario, the first with the file's disturbance phases
+  std::string frequency_axis = "log", magnitude = "abs";  ///< how the frequency plots are drawn
 };
 
 struct EmbedArguments {
@@ -60,6 +62,12 @@ void check_disjoint_seeds(const std::vector<std::uint64_t>& train, const std::ve
 
 ParseOutcome parse_simulate_arguments(int argc, const char* const* argv, SimulateArguments& out);
 ParseOutcome parse_design_arguments(int argc, const char* const* argv, DesignArguments& out);
+struct DiscretizeArguments {
+  std::string input, output;  ///< output empty: stdout
+  double sample_time = 0;
+};
+
+ParseOutcome parse_discretize_arguments(int argc, const char* const* argv, DiscretizeArguments& out);
 ParseOutcome parse_embed_arguments(int argc, const char* const* argv, EmbedArguments& out);
 
 }  // namespace sfd::app

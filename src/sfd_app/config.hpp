@@ -111,6 +111,15 @@ Config parse_config(const std::string& json_text, const std::filesystem::path& p
 /// for a duplicate name, a missing file or gains that do not fit the plant.
 void add_observer_from_file(Config& config, const std::string& name, const std::filesystem::path& file);
 
+/// A continuous-time block x' = A x + B u, for sfd-discretize.
+struct ContinuousBlock {
+  MatrixXd A, B;
+};
+
+/// Reads a file {"A": rows, "B": rows or a flat column} (and an optional
+/// "description"; any other key is an error). Throws sfd::Error.
+ContinuousBlock load_continuous_block(const std::filesystem::path& path);
+
 /// Reads gains {K1 or K1_frequencies, K2, K3, K4} or {L} from a JSON object
 /// given as text; `where` prefixes field names in messages.
 Gains parse_gains_json(const std::string& text, double sample_time, const std::string& where);

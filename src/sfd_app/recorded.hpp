@@ -18,8 +18,9 @@ struct RecordedOptions {
   std::vector<std::string> y_columns;      ///< one per plant output, in order
   std::vector<std::string> fault_columns;  ///< optional ground truth: non-zero means faulty
   std::string time_column;                 ///< optional: checked to advance by sample_time
-  double threshold = 0;                    ///< alarm when ‖r(k)‖ > threshold
+  std::vector<double> thresholds;          ///< per observer: alarm when ‖r(k)‖ (or its moving RMS) > threshold
   std::size_t transient = 0;
+  int rms_window = 1;                      ///< evaluate the moving RMS of ‖r‖ over this many samples, as simulations do
 };
 
 struct RecordedSummary {

@@ -4,12 +4,14 @@
 
 #include <catch2/catch.hpp>
 
+#include "../test_support.hpp"
+
 #include "sfd/paper_example.hpp"
 #include "sfd/zero_assignment.hpp"
 
 namespace {
 
-const std::filesystem::path paper_json = std::filesystem::path(SFD_SOURCE_DIR) / "examples" / "paper.json";
+using sfd::test::paper_json;
 
 std::string paper_text() {
   std::ifstream in(paper_json);
@@ -29,7 +31,7 @@ sfd::app::Config load_mutated(const std::string& from, const std::string& to) {
 
 }  // namespace
 
-TEST_CASE("config: examples/paper.json is the paper example of SPEC §5", "[app][config]") {
+TEST_CASE("config: examples/paper.json is the paper example of docs/method.md §5", "[app][config]") {
   const auto c = sfd::app::load_config(paper_json);
   const auto p = sfd::paper::plant();
   CHECK(c.sample_time == sfd::paper::sample_time);

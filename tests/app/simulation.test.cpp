@@ -4,13 +4,15 @@
 
 #include <catch2/catch.hpp>
 
+#include "../test_support.hpp"
+
 #include "sfd/paper_example.hpp"
 #include "sfd/plant_simulator.hpp"
 #include "sfd_app/csv.hpp"
 
 namespace {
 
-const std::filesystem::path paper_json = std::filesystem::path(SFD_SOURCE_DIR) / "examples" / "paper.json";
+using sfd::test::paper_json;
 
 }  // namespace
 
@@ -101,4 +103,39 @@ TEST_CASE("faults: segments interpolate and are exact at their ends", "[app][fau
   CHECK(sfd::app::fault_value(s, 800) == 0.0);
   CHECK(sfd::app::fault_value(s, 801) == 0.0);
   CHECK(sfd::app::fault_value({{5, 5, 1.0, 2.0}}, 5) == 1.0);
+}
+
+TEST_CASE("simulation: delays and per-fault rates of the paper run", "[app][simulation]") {
+  const auto c = sfd::app::load_config(std::filesystem::path(SFD_SOURCE_DIR) / "examples" / "paper.json");
+  const auto run = sfd::app::simulate(c, c.scenarios[0], 1, 5);
+  for (const auto& o : run.observers) {
+    REQUIRE(o.events.size() == 2);
+    CHECK(o.events[0].onset == 400);
+    CHECK(o.events[0].end == 600);
+    CHECK(o.events[1].onset == 1200);
+    CHECK(o.channel_missed.size() == 2);
+    // The overall missed count is the sum over the (disjoint) channels.
+    const double sum = o.channel_missed[0] * 201 + o.channel_missed[1] * 201;
+    CHECK(sum == Approx(double(o.rates.missed)));
+  }
+}
+
+TEST_CASE("simulation: thresholds from fault-free runs, per observer", "[app][simulation]") {
+  auto c = sfd::app::load_config(std::filesystem::path(SFD_SOURCE_DIR) / "examples" / "paper.json");
+  c.scenarios[0].rule = {sfd::app::ThresholdRule::Kind::FalseRate, 0.05, {11, 12}};
+  const auto t = sfd::app::observer_thresholds(c, c.scenarios[0], 1);
+  REQUIRE(t.size() == 2);
+  CHECK(t[1] > 5 * t[0]);  // the conventional residual is much larger
+  // On the calibration seeds themselves, fault-free, the false-alarm rate is at most the target.
+  auto ff = c.scenarios[0];
+  for (auto& f : ff.faults) f.clear();
+  ff.rule = {sfd::app::ThresholdRule::Kind::Fixed, 0, {}};
+  for (std::uint64_t seed : {11, 12}) {
+    ff.threshold = t[0];
+    const auto run = sfd::app::simulate(c, ff, seed);
+    CHECK(run.observers[0].rates.false_rate() <= 0.05 + 1.0 / 1800);
+  }
+  c.scenarios[0].rule = {sfd::app::ThresholdRule::Kind::PeakFactor, 1.1, {11}};
+  const auto peak = sfd::app::observer_thresholds(c, c.scenarios[0], 1);
+  CHECK(peak[0] > t[0]);
 }

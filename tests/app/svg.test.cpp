@@ -1,90 +1,92 @@
 #include "sfd_app/svg.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <regex>
 
 #include <catch2/catch.hpp>
 
-#include "sfd_app/simulation.hpp"
+#include "svg_checks.hpp"
 
-namespace {
-
-/// Well-formedness as an XML parser sees it: every element closed in order,
-/// attributes quoted, nothing after the root. Returns "" or what is wrong.
-std::string xml_problem(const std::string& doc) {
-  std::vector<std::string> stack;
-  std::size_t i = doc.find("<svg");
-  if (doc.rfind("<?xml", 0) != 0 || i == std::string::npos) return "no XML declaration or no <svg> root";
-  while ((i = doc.find('<', i)) != std::string::npos) {
-    const std::size_t j = doc.find('>', i);
-    if (j == std::string::npos) return "unterminated tag";
-    const std::string tag = doc.substr(i + 1, j - i - 1);
-    if (tag.find('<') != std::string::npos) return "'<' inside a tag";
-    if (std::count(tag.begin(), tag.end(), '"') % 2) return "unbalanced quotes in <" + tag + ">";
-    if (tag[0] == '/') {
-      if (stack.empty() || stack.back() != tag.substr(1)) return "unexpected </" + tag.substr(1) + ">";
-      stack.pop_back();
-    } else if (tag.back() != '/') {
-      stack.push_back(tag.substr(0, tag.find_first_of(" \n")));
-    }
-    i = j + 1;
-    if (stack.empty()) return doc.find('<', i) == std::string::npos ? "" : "content after the root element";
-  }
-  return stack.empty() ? "" : "unclosed <" + stack.back() + ">";
+TEST_CASE("svg: the well-formedness check can fail", "[app][svg]") {
+  CHECK(svg_checks::xml_problem("<?xml version=\"1.0\"?><svg><g></svg>") != "");
+  CHECK(svg_checks::xml_problem("<?xml version=\"1.0\"?><svg><g a=\"1></g></svg>") != "");
+  CHECK(svg_checks::xml_problem("<?xml version=\"1.0\"?><svg><g></g></svg>") == "");
 }
 
-}  // namespace
-
-TEST_CASE("svg: a run's plot is well-formed and holds every series", "[app][svg]") {
-  const auto c = sfd::app::load_config(std::filesystem::path(SFD_SOURCE_DIR) / "examples" / "paper.json");
-  const auto run = sfd::app::simulate(c, c.scenarios[0], 1);
-  const std::string svg = sfd::app::run_svg(c, run);
-  CHECK(xml_problem(svg) == "");
-  std::ptrdiff_t polylines = 0;
-  for (std::size_t at = svg.find("<polyline"); at != std::string::npos; at = svg.find("<polyline", at + 1)) ++polylines;
-  CHECK(polylines == std::ptrdiff_t(run.observers.size()));
-  CHECK(svg.find("t [s]") != std::string::npos);
-  CHECK(svg.find("threshold") != std::string::npos);
-  CHECK(svg.find("paper: missed") != std::string::npos);
-  CHECK(svg.find("conventional: missed") != std::string::npos);
-  // Each residual polyline has one point per sample.
-  const auto at = svg.find("points=\"");
-  const auto end = svg.find('"', at + 8);
-  const std::string pts = svg.substr(at + 8, end - at - 8);
-  CHECK(std::count(pts.begin(), pts.end(), ',') == c.samples);
-  CHECK(xml_problem("<?xml version=\"1.0\"?><svg><g></svg>") != "");  // the checker can fail
+TEST_CASE("svg: 200 000 samples make a small file that keeps every extreme", "[app][svg]") {
+  sfd::app::Figure f;
+  f.title = "long run";
+  f.xlabel = "t [s]";
+  sfd::app::Panel p;
+  p.title = "residual";
+  p.ylabel = "r";
+  sfd::app::Series s{"r(k)", {}, {}, "#1f77b4", false};
+  const int n = 200000;
+  for (int k = 0; k < n; ++k) {
+    s.x.push_back(0.01 * k);
+    s.y.push_back(std::sin(0.37 * k) + (k == 123457 ? 9.0 : 0.0) - (k == 7 ? 5.0 : 0.0));
+    if (k % 3 == 0) p.ticks.push_back(0.01 * k);  // an alarm at every third sample
+  }
+  p.series.push_back(s);
+  p.hlines = {0.5, -0.5};
+  f.panels.push_back(p);
+  const auto r = sfd::app::render(f);
+  CHECK(r.svg.size() < 200000);  // 1 MB is the target; the file is far smaller
+  const auto points = svg_checks::polyline_points(r.svg);
+  REQUIRE(points.size() == 1);
+  CHECK(points[0].size() <= 4 * 701);
+  // The spike up at k = 123457 and the dip at k = 7 survive: the extremes of the
+  // drawn y coordinates are the panel's pixel positions of 9 and −5.
+  const auto [lo, hi] = std::minmax_element(points[0].begin(), points[0].end(),
+                                            [](auto a, auto b) { return a.second < b.second; });
+  const double y9 = lo->second, y_5 = hi->second;  // pixel y grows downwards
+  const double per_unit = (y_5 - y9) / 14.0;
+  CHECK(per_unit > 0);
+  // sin's extremes ±1 lie strictly between them.
+  for (const auto& pt : points[0]) CHECK((pt.second >= y9 - 1e-9 && pt.second <= y_5 + 1e-9));
+  // Alarm marks are merged into runs of pixel columns: one rectangle here.
+  CHECK(svg_checks::count(r.svg, "fill=\"#d62728\"") <= 2);  // the run, and its legend swatch
 }
 
-TEST_CASE("simulation: delays and per-fault rates of the paper run", "[app][simulation]") {
-  const auto c = sfd::app::load_config(std::filesystem::path(SFD_SOURCE_DIR) / "examples" / "paper.json");
-  const auto run = sfd::app::simulate(c, c.scenarios[0], 1, 5);
-  for (const auto& o : run.observers) {
-    REQUIRE(o.events.size() == 2);
-    CHECK(o.events[0].onset == 400);
-    CHECK(o.events[0].end == 600);
-    CHECK(o.events[1].onset == 1200);
-    CHECK(o.channel_missed.size() == 2);
-    // The overall missed count is the sum over the (disjoint) channels.
-    const double sum = o.channel_missed[0] * 201 + o.channel_missed[1] * 201;
-    CHECK(sum == Approx(double(o.rates.missed)));
+TEST_CASE("svg: text never overlaps and stays on the canvas, log axes label their decades", "[app][svg]") {
+  sfd::app::Figure f;
+  f.title = "A title long enough to matter, with markers crowded at one point";
+  f.xlabel = "angular frequency [rad/s]";
+  f.log_x = true;
+  sfd::app::Panel p;
+  p.title = "J = 11.466753, J* = 11.466753, J/J* = 1.0000000; rho(A~) = 0.9835";
+  p.ylabel = "Frobenius norm  (log scale)";
+  p.log_y = true;
+  sfd::app::Series s{"||Gd||_F", {}, {}, "#1f77b4", false};
+  for (int i = 0; i <= 400; ++i) {
+    const double w = 0.01 * std::pow(10.0, 4.5 * i / 400);
+    s.x.push_back(w);
+    s.y.push_back(1 / (0.05 + std::abs(w - 20)));
   }
+  p.series.push_back(s);
+  p.shadings = {{{{0, 1e-9}}, "a band far too narrow to see at this scale", "#dddddd"}};
+  // Five labels at the same point: each must find a free place or go to the legend.
+  for (int i = 0; i < 5; ++i) p.markers.push_back({20, 20, "marker label number " + std::to_string(i)});
+  f.panels.push_back(p);
+  f.panels.push_back(p);  // a second panel below: its title must not meet the first panel's x labels
+  const auto r = sfd::app::render(f);
+  CHECK(svg_checks::xml_problem(r.svg) == "");
+  CHECK(svg_checks::overlapping_text(r) == "");
+  CHECK(svg_checks::text_outside(r) == "");
+  for (const char* decade : {">0.1<", ">1<", ">10<", ">100<"}) CHECK(r.svg.find(decade) != std::string::npos);
+  // The narrow band is drawn at least 3 px wide.
+  const std::regex band("<rect x=\"[0-9.e+-]+\" y=\"[0-9.]+\" width=\"([0-9.e+-]+)\" height=\"210\" fill=\"#dddddd\"/>");
+  std::smatch m;
+  REQUIRE(std::regex_search(r.svg, m, band));
+  CHECK(std::stod(m[1]) >= 3);
 }
 
-TEST_CASE("simulation: thresholds from fault-free runs, per observer", "[app][simulation]") {
-  auto c = sfd::app::load_config(std::filesystem::path(SFD_SOURCE_DIR) / "examples" / "paper.json");
-  c.scenarios[0].rule = {sfd::app::ThresholdRule::Kind::FalseRate, 0.05, {11, 12}};
-  const auto t = sfd::app::observer_thresholds(c, c.scenarios[0], 1);
-  REQUIRE(t.size() == 2);
-  CHECK(t[1] > 5 * t[0]);  // the conventional residual is much larger
-  // On the calibration seeds themselves, fault-free, the false-alarm rate is at most the target.
-  auto ff = c.scenarios[0];
-  for (auto& f : ff.faults) f.clear();
-  ff.rule = {sfd::app::ThresholdRule::Kind::Fixed, 0, {}};
-  for (std::uint64_t seed : {11, 12}) {
-    ff.threshold = t[0];
-    const auto run = sfd::app::simulate(c, ff, seed);
-    CHECK(run.observers[0].rates.false_rate() <= 0.05 + 1.0 / 1800);
-  }
-  c.scenarios[0].rule = {sfd::app::ThresholdRule::Kind::PeakFactor, 1.1, {11}};
-  const auto peak = sfd::app::observer_thresholds(c, c.scenarios[0], 1);
-  CHECK(peak[0] > t[0]);
+TEST_CASE("svg: text boxes are never narrower than the glyphs", "[app][svg]") {
+  // DejaVu Sans advances (units of the em): digits 0.636, 'm' 0.974, 'W' 0.989, space 0.318.
+  CHECK(sfd::app::text_width("0123456789", 10) >= 63.6);
+  CHECK(sfd::app::text_width("mmmm", 10) >= 38.9);
+  CHECK(sfd::app::text_width("WWWW", 10) >= 39.5);
+  CHECK(sfd::app::text_width("    ", 10) >= 12.7);
+  CHECK(sfd::app::text_width("ab", 10, true) > sfd::app::text_width("ab", 10));
 }

@@ -113,11 +113,11 @@ cli_test(design_header TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--frequenc
 # The detection objective: trained on some seeds, evaluated on others, shifted scenario too.
 cli_test(detection TOOL sfd-design CONFIG ${PAPER}
   ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--max-evaluations|60|--train-seeds|101|--eval-seeds|1|2|-q"
-  EXIT 0 STDOUT "detection objective: 2 training runs \\(2 scenarios x seeds 101\\).*evaluation on seeds 1..2 \\(training used 101\\).*scenario type1:.*J-optimal.*detection .*unseen: onsets moved, other disturbance phases, type2\\+150:.*f_act@351")
+  EXIT 0 STDOUT "detection objective: 2 training runs \\(2 scenarios x seeds 101\\).*evaluation: mean over seeds 1..2 \\(training used 101\\).*type1 +type2 +unseen.*observer +missed +false +missed +false +sum +sum +f_act@400 +f_sens@1200 +f_act@201 +f_sens@1001\n +paper \\(printed\\) +13.75% +9.74% +17.00% +9.83% +50.32 +-\n +paper .*J-optimal .*detection .*unseen: fault onsets moved by 150 samples.*residuals \\(seed 1\\): gains.type1.svg, gains.type2.svg")
 # Without --train-seeds the training is the expectation over the output noise d3, and no seed.
 cli_test(detection_expected TOOL sfd-design CONFIG ${PAPER}
   ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--max-evaluations|40|--free-zero-pairs|0|--eval-seeds|1|2|-q"
-  EXIT 0 STDOUT "detection objective: 2 training runs \\(2 scenarios x no seed: rates expected over the output noise, half-width 0.01\\).*training: missed \\+ false.* type1 .*evaluation on seeds 1..2 \\(training used no seed\\).*missed \\+ false, summed over the evaluation scenarios: paper [0-9.]+, conventional [0-9.]+, J-optimal [0-9.]+, detection [0-9.]+ \\(detection: [0-9.]+ % of paper's\\).*summed over the unseen scenarios")
+  EXIT 0 STDOUT "detection objective: 2 training runs \\(2 scenarios x no seed: rates expected over the output noise, half-width 0.01\\).*training: missed \\+ false.* type1 .*evaluation: mean over seeds 1..2 \\(training used no seed\\).*\n +detection +[0-9.]+% +[0-9.]+% +[0-9.]+% +[0-9.]+% +[0-9.]+ +[0-9.]+ .*the detection design's sum is [0-9.]+ % of paper's \\(unseen [0-9.]+ %\\)")
 cli_test(detection_deterministic TOOL sfd-design CONFIG ${PAPER} FROM "\"type\": \"uniform\", \"low\": -0.01, \"high\": 0.01" TO "\"type\": \"off\""
   ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--max-evaluations|40|--free-zero-pairs|0|--eval-seeds|1|-q"
   EXIT 0 STDOUT "detection objective: 2 training runs \\(2 scenarios x no seed: no random disturbance\\), 1 start")

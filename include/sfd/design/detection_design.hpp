@@ -1,6 +1,6 @@
 #pragma once
 /// \file design/detection_design.hpp
-/// Detection-oriented design (SPEC §4.5 and beyond): choose the observer for
+/// Detection-oriented design (docs/method.md §6): choose the observer for
 /// few missed and few false alarms at the user's threshold — a fixed r_t, or
 /// the r_t that gives a target false-alarm rate — measured on recorded or
 /// simulated training data, instead of for J = H∞,F / H−,F.

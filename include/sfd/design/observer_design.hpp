@@ -1,6 +1,6 @@
 #pragma once
 /// \file design/observer_design.hpp
-/// Observer gain design (SPEC §4.2–4.5): K1 by zero assignment, then either
+/// Observer gain design (docs/method.md §4.2–4.5): K1 by zero assignment, then either
 ///  - the pole-space search (default for one output): the n + m poles of Ã,
 ///    radius ≤ ρmax by construction, J from the residual filter, gains by
 ///    pole placement; or
@@ -63,7 +63,7 @@ struct DesignResult {
   std::vector<double> frequencies;  ///< assigned by K1 [rad/s]
   Eigen::VectorXcd poles;           ///< eig(Ã) of the realised gains
   PerformanceIndex index;           ///< certified, from the realised gains
-  BandExtremum limit;               ///< J* (SPEC §4.4)
+  BandExtremum limit;               ///< J* (docs/method.md §4.4)
   double ratio = 0;                 ///< J / J*
   double spectral_radius = 0;       ///< ρ(Ã)
   int evaluations = 0;

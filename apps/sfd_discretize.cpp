@@ -1,0 +1,58 @@
+// sfd-discretize: sample a continuous-time block x' = A x + B u with a
+// zero-order hold and print the discrete A, B as JSON (docs/tutorial.md).
+
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include "sfd/discretize.hpp"
+#include "sfd/error.hpp"
+#include "sfd_app/arguments.hpp"
+#include "sfd_app/config.hpp"
+#include "sfd_app/csv.hpp"
+
+namespace {
+
+/// Rows as JSON arrays, 12 significant digits (the sampling is exact to rounding;
+/// 12 digits keep a pasted matrix within 1e-12 of it).
+std::string rows(const sfd::MatrixXd& M, const char* indent) {
+  std::string s = "[";
+  for (Eigen::Index r = 0; r < M.rows(); ++r) {
+    s += r ? std::string(",\n") + indent + " [" : "[";
+    for (Eigen::Index c = 0; c < M.cols(); ++c) {
+      char v[32];
+      std::snprintf(v, sizeof v, "%s%.12g", c ? ", " : "", M(r, c));
+      s += v;
+    }
+    s += "]";
+  }
+  return s + "]";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  sfd::app::DiscretizeArguments a;
+  const auto parsed = sfd::app::parse_discretize_arguments(argc, argv, a);
+  if (!parsed.run()) {
+    std::fputs(parsed.message.c_str(), parsed.exit_code == 0 ? stdout : stderr);
+    return parsed.exit_code;
+  }
+  try {
+    const auto block = sfd::app::load_continuous_block(a.input);
+    const auto d = sfd::zero_order_hold(block.A, block.B, a.sample_time);
+    char T[32];
+    std::snprintf(T, sizeof T, "%.12g", a.sample_time);
+    const std::string text = std::string("{\n  \"sample_time\": ") + T + ",\n  \"A\": " + rows(d.A, "      ") +
+                             ",\n  \"B\": " + rows(d.B, "      ") + "\n}\n";
+    if (a.output.empty()) std::fputs(text.c_str(), stdout);
+    else sfd::app::write_file_atomically(a.output, text);
+    return 0;
+  } catch (const sfd::Error& e) {
+    std::fprintf(stderr, "sfd-discretize: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "sfd-discretize: error: %s\n", e.what());
+    return 3;
+  }
+}

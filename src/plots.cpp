@@ -1,0 +1,156 @@
+#include "sfd_app/plots.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "sfd/frequency_response.hpp"
+
+namespace sfd::app {
+
+Figure run_figure(const Config& c, const SimulationRun& run) {
+  Figure fig;
+  fig.title = "Residuals, scenario " + run.scenario + " (seed " + std::to_string(run.seed) + ")";
+  fig.xlabel = "t [s]";
+  Shading faults{{}, "fault active", "#fdd0a2"};
+  for (std::size_t k = 0; k < run.fault_active.size(); ++k) {
+    if (!run.fault_active[k]) continue;
+    const double t0 = run.t[k];
+    while (k + 1 < run.fault_active.size() && run.fault_active[k + 1]) ++k;
+    faults.intervals.push_back({t0, run.t[k]});
+  }
+  const std::size_t transient = std::min(std::size_t(c.transient), run.t.size());
+  Shading settling{{}, "transient (not counted)", "#e4e4e4"};
+  if (transient > 0) settling.intervals.push_back({run.t.front(), run.t[transient - 1]});
+  static const char* colours[] = {"#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2"};
+  const bool one_output = run.y.cols() == 1 && c.rms_window == 1;  // otherwise plot what is evaluated
+  for (std::size_t i = 0; i < run.observers.size(); ++i) {
+    const auto& o = run.observers[i];
+    Panel p;
+    Series s{one_output ? "r(k)" : c.rms_window > 1 ? "RMS of |r|" : "|r(k)|", run.t, {}, colours[i % 6], false};
+    double peak = 0;
+    for (Eigen::Index k = 0; k < o.r.rows(); ++k) {
+      s.y.push_back(one_output ? o.r(k, 0) : o.r_norm[std::size_t(k)]);
+      if (std::size_t(k) >= transient && std::isfinite(s.y.back())) peak = std::max(peak, std::abs(s.y.back()));
+    }
+    // Keep ±r_t in sight: the range covers the residual up to 8 r_t.
+    const double shown = std::max(std::min(peak, 8 * o.threshold), 1.5 * o.threshold);
+    if (shown > 0) p.y_range = {one_output ? -1.05 * shown : 0.0, 1.05 * shown};
+    char title[200];
+    std::snprintf(title, sizeof title, "%s: missed %.1f %%, false %.1f %% (r_t = %.4g)%s", o.name.c_str(),
+                  100 * o.rates.missed_rate(), 100 * o.rates.false_rate(), o.threshold,
+                  peak > 1.05 * shown ? "; clipped at 8 r_t" : "");
+    p.title = title;
+    p.ylabel = one_output ? "r(k)  [units of y]" : c.rms_window > 1 ? "RMS of |r|  [units of y]" : "|r(k)|  [units of y]";
+    p.series.push_back(std::move(s));
+    p.hlines = one_output ? std::vector<double>{o.threshold, -o.threshold} : std::vector<double>{o.threshold};
+    p.hline_label = one_output ? "+/- threshold" : "threshold";
+    p.shadings = {settling, faults};
+    for (std::size_t k = transient; k < o.alarm.size(); ++k)
+      if (o.alarm[k]) p.ticks.push_back(run.t[k]);
+    p.ticks_label = "alarm";
+    fig.panels.push_back(std::move(p));
+  }
+  return fig;
+}
+
+namespace {
+
+/// Frequencies to draw over (0, π/T]: log-spaced from four decades below π/T
+/// (or linear from 0), plus the given points.
+std::vector<double> frequency_grid(double sample_time, const FrequencyPlotStyle& style, std::vector<double> extra) {
+  const double nyquist = pi / sample_time, low = nyquist * 1e-4;
+  std::vector<double> w;
+  constexpr int points = 2000;
+  for (int i = 0; i <= points; ++i)
+    w.push_back(style.log_frequency ? low * std::pow(nyquist / low, double(i) / points) : nyquist * i / points);
+  for (double x : extra)
+    if (x > (style.log_frequency ? low : 0) && x < nyquist) w.push_back(x);
+  std::sort(w.begin(), w.end());
+  return w;
+}
+
+std::string magnitude_label(const FrequencyPlotStyle& style, const char* what) {
+  return std::string(what) + (style.decibels ? "  [dB]" : "  (log scale)");
+}
+
+/// A marker's x on the axis drawn: ω = 0 sits at the left end of a log axis.
+double marker_x(double omega, double sample_time, const FrequencyPlotStyle& style) {
+  return style.log_frequency ? std::max(omega, pi / sample_time * 1e-4) : omega;
+}
+
+}  // namespace
+
+Figure response_figure(const StateSpace<double>& gd_sys, const StateSpace<double>& gf_sys, double T,
+                       const FrequencyBand& fault_band, const DesignFigures& d, const FrequencyPlotStyle& style) {
+  FrequencyResponse gd(gd_sys, T), gf(gf_sys, T);
+  Series sd{"||Gd||_F (disturbance)", {}, {}, "#1f77b4", false}, sf{"||Gf||_F (fault)", {}, {}, "#2ca02c", true};
+  double peak = 0;
+  for (double w : frequency_grid(T, style, {d.hinf.omega, d.hminus.omega, fault_band.low, fault_band.high})) {
+    sd.x.push_back(w);
+    sf.x.push_back(w);
+    sd.y.push_back(gd.frobenius_norm(w));
+    sf.y.push_back(gf.frobenius_norm(w));
+    peak = std::max({peak, sd.y.back(), sf.y.back()});
+  }
+  // The assigned zeros would stretch the axis over many decades: floor at 1e-6 of the peak (−120 dB).
+  auto magnitude = [&](double v) {
+    v = std::max(v, 1e-6 * peak);
+    return style.decibels ? 20 * std::log10(v) : v;
+  };
+  for (auto* s : {&sd, &sf})
+    for (double& v : s->y) v = magnitude(v);
+  Figure f;
+  f.title = "Frequency response of the observer's error dynamics";
+  f.xlabel = "angular frequency [rad/s]";
+  f.log_x = style.log_frequency;
+  Panel p;
+  char title[200];
+  if (d.has_bound)
+    std::snprintf(title, sizeof title, "J = %.6g, J* = %.6g, J/J* = %.7f; rho(A~) = %.4f", d.J, d.J_star, d.ratio,
+                  d.spectral_radius);
+  else
+    std::snprintf(title, sizeof title, "J = %.6g (no bound J* here); rho(A~) = %.4f", d.J, d.spectral_radius);
+  p.title = title;
+  p.ylabel = magnitude_label(style, "Frobenius norm");
+  p.log_y = !style.decibels;
+  p.series = {sd, sf};
+  p.shadings = {{{{fault_band.low, fault_band.high}}, "fault band", "#dddddd"}};
+  char a[96], b[96];
+  std::snprintf(a, sizeof a, "H-inf,F %.4g at %.4g rad/s", d.hinf.value, d.hinf.omega);
+  std::snprintf(b, sizeof b, "H-,F %.4g at %.4g rad/s", d.hminus.value, d.hminus.omega);
+  p.markers = {{marker_x(d.hinf.omega, T, style), magnitude(d.hinf.value), a},
+               {marker_x(d.hminus.omega, T, style), magnitude(d.hminus.value), b}};
+  f.panels.push_back(p);
+  return f;
+}
+
+Figure spectrum_figure(const std::string& observer, const Spectrum& spectrum, const std::vector<SpectralPeak>& peaks,
+                       const FrequencyBand& fault_band, const FrequencyPlotStyle& style) {
+  Figure f;
+  f.title = "Amplitude spectrum of the fault-free residual of '" + observer + "' (Hann window)";
+  f.xlabel = "angular frequency [rad/s]";
+  f.log_x = style.log_frequency;
+  double top = 50;
+  for (const auto& p : peaks) top = std::max(top, 2.5 * p.omega);
+  Panel p;
+  p.title = "identified peaks are circled";
+  p.ylabel = style.decibels ? "amplitude  [dB re 1 unit of y]" : "amplitude  [units of y]";
+  Series s{"residual spectrum", {}, {}, "#1f77b4", false};
+  auto level = [&](double v) { return style.decibels ? 20 * std::log10(std::max(v, 1e-12)) : v; };
+  for (std::size_t k = 0; k < spectrum.omega.size() && spectrum.omega[k] <= top; ++k) {
+    s.x.push_back(spectrum.omega[k]);
+    s.y.push_back(level(spectrum.amplitude[k]));
+  }
+  p.series.push_back(s);
+  p.shadings = {{{{fault_band.low, fault_band.high}}, "fault band (excluded)", "#dddddd"}};
+  for (const auto& pk : peaks) {
+    char label[48];
+    std::snprintf(label, sizeof label, "%.4g rad/s", pk.omega);
+    p.markers.push_back({pk.omega, level(pk.amplitude), label});
+  }
+  f.panels.push_back(p);
+  return f;
+}
+
+}  // namespace sfd::app
