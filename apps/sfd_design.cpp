@@ -195,41 +195,40 @@ double rate_sum(const std::vector<ScenarioEvaluation>& ev, std::size_t i) {
   return sum;
 }
 
-/// One table: a row per observer (and per published reference), the mean
-/// missed and false rates of every scenario, their sum, the sum on the unseen
-/// scenarios, and the mean delay to the first of 5 alarms in a row per fault event.
-void print_summary(const std::vector<ScenarioEvaluation>& seen, const std::vector<ScenarioEvaluation>& unseen,
-                   std::size_t seed_count) {
-  std::printf("  %-16s", "");
-  for (const auto& e : seen) std::printf(" %17s", e.scenario.name.c_str());
-  std::printf(" %8s %8s  %s\n", "", "unseen", "delay to 5 alarms in a row [samples]");
+/// A table: a row per observer (and per published reference), the mean missed
+/// and false rates of every scenario, their sum, and the mean delay to the first
+/// of 5 alarms in a row per fault event.
+void print_table(const char* title, const std::vector<ScenarioEvaluation>& ev, std::size_t seed_count) {
+  if (ev.empty()) return;
+  std::printf("  %-16s", title);
+  for (const auto& e : ev) std::printf(" %17s", e.scenario.name.c_str());
+  std::printf(" %8s  %s\n", "", "delay to 5 alarms in a row [samples]");
   std::printf("  %-16s", "observer");
-  for (std::size_t s = 0; s < seen.size(); ++s) std::printf(" %8s %8s", "missed", "false");
-  std::printf(" %8s %8s ", "sum", "sum");
-  for (const auto& e : seen)
+  for (std::size_t s = 0; s < ev.size(); ++s) std::printf(" %8s %8s", "missed", "false");
+  std::printf(" %8s ", "sum");
+  for (const auto& e : ev)
     for (const auto& name : e.observers.front().events) std::printf(" %11s", name.c_str());
   std::printf("\n");
   // Published figures, when every scenario gives one under the same label.
-  if (!seen.empty())
-    for (const auto& ref : seen.front().scenario.references) {
-      std::vector<const sfd::app::ReferenceRates*> row;
-      for (const auto& e : seen)
-        for (const auto& r : e.scenario.references)
-          if (r.label == ref.label) row.push_back(&r);
-      if (row.size() != seen.size()) continue;
-      double sum = 0;
-      std::printf("  %-16s", ref.label.c_str());
-      for (const auto* r : row) {
-        std::printf(" %7.2f%% %7.2f%%", r->missed, r->false_alarms);
-        sum += r->missed + r->false_alarms;
-      }
-      std::printf(" %8.2f %8s\n", sum, "-");
+  for (const auto& ref : ev.front().scenario.references) {
+    std::vector<const sfd::app::ReferenceRates*> row;
+    for (const auto& e : ev)
+      for (const auto& r : e.scenario.references)
+        if (r.label == ref.label) row.push_back(&r);
+    if (row.size() != ev.size()) continue;
+    double sum = 0;
+    std::printf("  %-16s", ref.label.c_str());
+    for (const auto* r : row) {
+      std::printf(" %7.2f%% %7.2f%%", r->missed, r->false_alarms);
+      sum += r->missed + r->false_alarms;
     }
-  for (std::size_t i = 0; i < (seen.empty() ? 0 : seen.front().observers.size()); ++i) {
-    std::printf("  %-16s", seen.front().observers[i].name.c_str());
-    for (const auto& e : seen) std::printf(" %7.2f%% %7.2f%%", e.observers[i].missed.mean, e.observers[i].false_alarms.mean);
-    std::printf(" %8.2f %8.2f ", rate_sum(seen, i), rate_sum(unseen, i));
-    for (const auto& e : seen) {
+    std::printf(" %8.2f\n", sum);
+  }
+  for (std::size_t i = 0; i < ev.front().observers.size(); ++i) {
+    std::printf("  %-16s", ev.front().observers[i].name.c_str());
+    for (const auto& e : ev) std::printf(" %7.2f%% %7.2f%%", e.observers[i].missed.mean, e.observers[i].false_alarms.mean);
+    std::printf(" %8.2f ", rate_sum(ev, i));
+    for (const auto& e : ev) {
       const auto& o = e.observers[i];
       for (std::size_t k = 0; k < o.events.size(); ++k) {
         char d[32];
@@ -437,8 +436,9 @@ int main(int argc, char** argv) {
         for (const auto& sc : config.scenarios) seen_eval.push_back(evaluate(eval, sc, a.eval_seeds, false));
         for (const auto& sc : config.scenarios)
           unseen_eval.push_back(evaluate(eval, shifted(sc, a.shift, config.samples), a.eval_seeds, true));
-        print_summary(seen_eval, unseen_eval, a.eval_seeds.size());
-        std::printf("  unseen: fault onsets moved by %d samples, other disturbance phases", a.shift);
+        print_table("seen scenarios", seen_eval, a.eval_seeds.size());
+        print_table("unseen", unseen_eval, a.eval_seeds.size());
+        std::printf("  unseen: the scenarios with fault onsets moved by %d samples and other disturbance phases", a.shift);
         const std::size_t last = eval.observers.size() - 1;
         if (rate_sum(seen_eval, 0) > 0 && rate_sum(unseen_eval, 0) > 0)
           std::printf("; the detection design's sum is %.1f %% of %s's (unseen %.1f %%)",

@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <string>
 
 #include "sfd/error.hpp"
@@ -26,8 +27,8 @@ int main(int argc, char** argv) {
     auto config = sfd::app::load_config(config_path);
     std::string origin;
     if (!a.gains.empty()) {
-      sfd::app::add_observer_from_file(config, "--gains", a.gains);
-      observer = "--gains";
+      observer = std::filesystem::path(a.gains).stem().string();  // the observer is named after its gains file
+      sfd::app::add_observer_from_file(config, observer, a.gains);
       origin = "From " + config_path + " with the gains of " + a.gains + ".";
     }
     const sfd::app::ObserverSpec* chosen = nullptr;

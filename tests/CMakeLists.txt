@@ -99,3 +99,10 @@ if(TARGET sfd-design)
       -P ${CMAKE_CURRENT_SOURCE_DIR}/readme_output.cmake)
   set_tests_properties(readme.main_job_output PROPERTIES LABELS main-job COST 900 TIMEOUT 600)
 endif()
+
+# The tutorial as a reader runs it: every command, every output as shown.
+if(TARGET sfd-design)
+  add_test(NAME docs.tutorial COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_doc.sh ${PROJECT_SOURCE_DIR}/docs/tutorial.md
+    ${CMAKE_CURRENT_BINARY_DIR}/tutorial $<TARGET_FILE_DIR:sfd-design>)
+  set_tests_properties(docs.tutorial PROPERTIES LABELS main-job COST 800 TIMEOUT 600)
+endif()

@@ -96,7 +96,7 @@ cli_test(paper TOOL sfd-embed CONFIG ${PAPER} ARGS "%CONFIG%|--observer|paper|-o
   STDOUT "paper.hpp: observer 'paper' \\(n = 4, m = 4\\), float arrays in namespace sfd_observer")
 cli_test(from_gains_file TOOL sfd-embed CONFIG ${PAPER}
   ARGS "%CONFIG%|--gains|${PROJECT_SOURCE_DIR}/tests/cli/paper_gains.json|--double|--namespace|designed" EXIT 0
-  STDOUT "observer.hpp: observer '--gains' \\(n = 4, m = 4\\), double arrays in namespace designed")
+  STDOUT "observer.hpp: observer 'paper_gains' \\(n = 4, m = 4\\), double arrays in namespace designed")
 cli_test(unknown_observer TOOL sfd-embed CONFIG ${PAPER} ARGS "%CONFIG%|--observer|mine" EXIT 1
   STDERR "^sfd-embed: error: --observer: no observer named 'mine' in .*config.json\n$")
 cli_test(bad_namespace TOOL sfd-embed CONFIG ${PAPER} ARGS "%CONFIG%|--namespace|2fast" EXIT 1
@@ -113,11 +113,11 @@ cli_test(design_header TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--frequenc
 # The detection objective: trained on some seeds, evaluated on others, shifted scenario too.
 cli_test(detection TOOL sfd-design CONFIG ${PAPER}
   ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--max-evaluations|60|--train-seeds|101|--eval-seeds|1|2|-q"
-  EXIT 0 STDOUT "detection objective: 2 training runs \\(2 scenarios x seeds 101\\).*evaluation: mean over seeds 1..2 \\(training used 101\\).*type1 +type2 +unseen.*observer +missed +false +missed +false +sum +sum +f_act@400 +f_sens@1200 +f_act@201 +f_sens@1001\n +paper \\(printed\\) +13.75% +9.74% +17.00% +9.83% +50.32 +-\n +paper .*J-optimal .*detection .*unseen: fault onsets moved by 150 samples.*residuals \\(seed 1\\): gains.type1.svg, gains.type2.svg")
+  EXIT 0 STDOUT "detection objective: 2 training runs \\(2 scenarios x seeds 101\\).*evaluation: mean over seeds 1..2 \\(training used 101\\).*seen scenarios +type1 +type2 .*observer +missed +false +missed +false +sum +f_act@400 +f_sens@1200 +f_act@201 +f_sens@1001\n +paper \\(printed\\) +13.75% +9.74% +17.00% +9.83% +50.32\n +paper .*J-optimal .*detection .*unseen +type1\\+150 +type2\\+150 .*f_act@351.*unseen: the scenarios with fault onsets moved by 150 samples.*residuals \\(seed 1\\): gains.type1.svg, gains.type2.svg")
 # Without --train-seeds the training is the expectation over the output noise d3, and no seed.
 cli_test(detection_expected TOOL sfd-design CONFIG ${PAPER}
   ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--max-evaluations|40|--free-zero-pairs|0|--eval-seeds|1|2|-q"
-  EXIT 0 STDOUT "detection objective: 2 training runs \\(2 scenarios x no seed: rates expected over the output noise, half-width 0.01\\).*training: missed \\+ false.* type1 .*evaluation: mean over seeds 1..2 \\(training used no seed\\).*\n +detection +[0-9.]+% +[0-9.]+% +[0-9.]+% +[0-9.]+% +[0-9.]+ +[0-9.]+ .*the detection design's sum is [0-9.]+ % of paper's \\(unseen [0-9.]+ %\\)")
+  EXIT 0 STDOUT "detection objective: 2 training runs \\(2 scenarios x no seed: rates expected over the output noise, half-width 0.01\\).*training: missed \\+ false.* type1 .*evaluation: mean over seeds 1..2 \\(training used no seed\\).*\n +detection +[0-9.]+% +[0-9.]+% +[0-9.]+% +[0-9.]+% +[0-9.]+ .*the detection design's sum is [0-9.]+ % of paper's \\(unseen [0-9.]+ %\\)")
 cli_test(detection_deterministic TOOL sfd-design CONFIG ${PAPER} FROM "\"type\": \"uniform\", \"low\": -0.01, \"high\": 0.01" TO "\"type\": \"off\""
   ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--max-evaluations|40|--free-zero-pairs|0|--eval-seeds|1|-q"
   EXIT 0 STDOUT "detection objective: 2 training runs \\(2 scenarios x no seed: no random disturbance\\), 1 start")
@@ -141,6 +141,21 @@ cli_test(detection_needs_threshold_rule TOOL sfd-design CONFIG ${PAPER} FROM "\"
 cli_test(detection_false_rate TOOL sfd-design CONFIG ${PAPER} FROM "\"threshold\": 0.025" TO "\"threshold\": {\"false_rate\": 0.05}"
   ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--max-evaluations|40|--free-zero-pairs|0|--eval-seeds|1|2|-q"
   EXIT 0 STDOUT "training: .* type1 [0-9.]+%/[0-9.]+%, type2 [0-9.]+%/[0-9.]+%; at the target false rate, r_t: type1 0[.][0-9]+\n")
+
+# Training on other disturbance phases too; their seeds never meet the evaluation seeds.
+cli_test(detection_train_phases TOOL sfd-design CONFIG ${PAPER}
+  ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--max-evaluations|20|--free-zero-pairs|0|--train-phases|2|--eval-seeds|1|-q"
+  EXIT 0 STDOUT "detection objective: 4 training runs \\(2 scenarios x 2 phase sets x no seed.*type1 phases 1001 ")
+cli_test(detection_train_phases_shared_seed TOOL sfd-design CONFIG ${PAPER}
+  ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--train-phases|3|--eval-seeds|1002|-q" EXIT 1
+  STDERR "^sfd-design: error: --eval-seeds: seed 1002 also draws training phases")
+# sfd-discretize
+cli_test(closed_form TOOL sfd-discretize CONFIG ${PROJECT_SOURCE_DIR}/tests/cli/integrator_block.json ARGS "%CONFIG%|-T|0.1"
+  EXIT 0 STDOUT "\"A\": \\[\\[1, 0.1\\],\n +\\[0, 1\\]\\],\n +\"B\": \\[\\[0.005\\],\n +\\[0.1\\]\\]")
+cli_test(misspelt_key TOOL sfd-discretize CONFIG ${PROJECT_SOURCE_DIR}/tests/cli/integrator_block.json FROM "\"B\"" TO "\"b\""
+  ARGS "%CONFIG%|-T|0.1" EXIT 1 STDERR "^sfd-discretize: error: b: unknown key; did you mean 'B'\\?\n$")
+cli_test(bad_sample_time TOOL sfd-discretize CONFIG ${PROJECT_SOURCE_DIR}/tests/cli/integrator_block.json ARGS "%CONFIG%|-T|-1"
+  EXIT 1 STDERR "^sfd-discretize: error: sample_time: must be finite and > 0, got -1\n$")
 
 # Ctrl-C: SIGINT during the J design and during the detection design.
 foreach(kind j detection)
