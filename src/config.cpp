@@ -55,7 +55,7 @@ void only_keys(const json& obj, const std::string& where, std::initializer_list<
     const std::string& key = it.key();
     if (std::any_of(known.begin(), known.end(), [&](const char* k) { return key == k; })) continue;
     const char* nearest = nullptr;
-    std::size_t best = std::max<std::size_t>(3, key.size() / 3) + 1;
+    std::size_t best = std::max<std::size_t>(2, key.size() / 3) + 1;  // a suggestion close enough to be the intended key
     for (const char* k : known)
       if (const std::size_t d = edit_distance(key, k); d < best) best = d, nearest = k;
     raise(join(where, key), "unknown key", nearest ? std::string("; did you mean '") + nearest + "'?" : std::string());
@@ -141,25 +141,31 @@ Signal signal(const json& j, const std::string& field, const std::filesystem::pa
     if (!en->is_boolean()) raise(join(field, "enabled"), "must be true or false");
     if (!en->get<bool>()) return s;
   }
+  only_keys(j, field, {"type", "enabled", "value", "amplitude", "frequency", "phase", "offset", "low", "high", "file", "column"});
   const std::string type = text(j, field, "type");
   if (type == "off") {
+    only_keys(j, field, {"type", "enabled"});
     s.kind = Signal::Kind::Off;
   } else if (type == "constant") {
     s.kind = Signal::Kind::Constant;
+    only_keys(j, field, {"type", "enabled", "value"});
     s.value = number(j, field, "value");
   } else if (type == "sine") {
     s.kind = Signal::Kind::Sine;
+    only_keys(j, field, {"type", "enabled", "amplitude", "frequency", "phase", "offset"});
     s.amplitude = number(j, field, "amplitude");
     s.frequency = number(j, field, "frequency");
     s.phase = number_or(j, field, "phase", 0.0);
     s.offset = number_or(j, field, "offset", 0.0);
   } else if (type == "uniform") {
     s.kind = Signal::Kind::Uniform;
+    only_keys(j, field, {"type", "enabled", "low", "high"});
     s.low = number(j, field, "low");
     s.high = number(j, field, "high");
     if (!(s.low <= s.high)) raise(join(field, "high"), "must be >= low (", s.low, "), got ", s.high);
   } else if (type == "csv") {
     s.kind = Signal::Kind::Csv;
+    only_keys(j, field, {"type", "enabled", "file", "column"});
     std::filesystem::path file = text(j, field, "file");
     if (file.is_relative()) file = base / file;
     const std::string column = text(j, field, "column");
@@ -181,6 +187,7 @@ std::vector<NamedSignal> signals(const json& j, const std::string& field, const 
   std::set<std::string> seen;
   for (std::size_t i = 0; i < j.size(); ++i) {
     const std::string where = index(field, i);
+    only_keys(j[i], where, {"name", "signal"});
     NamedSignal ns{text(j[i], where, "name"), signal(require(j[i], where, "signal"), join(where, "signal"), base, samples)};
     if (!seen.insert(ns.name).second) raise(join(where, "name"), "duplicate name '", ns.name, "'");
     out.push_back(std::move(ns));
@@ -189,6 +196,7 @@ std::vector<NamedSignal> signals(const json& j, const std::string& field, const 
 }
 
 Plant plant(const json& j, const std::string& where) {
+  only_keys(j, where, {"A11", "B11", "C1", "A22", "B22", "C2", "backlash", "mu_l", "dA", "dB", "E", "Dd", "Bf", "Df"});
   Plant p;
   p.A11 = matrix(require(j, where, "A11"), join(where, "A11"));
   p.B11 = matrix(require(j, where, "B11"), join(where, "B11"));
@@ -198,6 +206,7 @@ Plant plant(const json& j, const std::string& where) {
   p.C2 = matrix(require(j, where, "C2"), join(where, "C2"), /*flat_is_row=*/true);
   const json& b = require(j, where, "backlash");
   const std::string bw = join(where, "backlash");
+  only_keys(b, bw, {"m1", "m2", "D1", "D2", "v0"});
   p.backlash.m1 = number(b, bw, "m1");
   p.backlash.m2 = number(b, bw, "m2");
   p.backlash.D1 = number(b, bw, "D1");
@@ -251,6 +260,7 @@ void check_gains(const Gains& g, const std::string& where, Eigen::Index n, Eigen
 }
 
 FaultSegment segment(const json& j, const std::string& where, int samples) {
+  only_keys(j, where, {"from", "to", "value", "start", "end"});
   FaultSegment s;
   s.from = int(integer(require(j, where, "from"), join(where, "from"), 0, samples - 1));
   s.to = int(integer(require(j, where, "to"), join(where, "to"), 0, samples - 1));
@@ -266,18 +276,21 @@ FaultSegment segment(const json& j, const std::string& where, int samples) {
 }
 
 Scenario scenario(const json& j, const std::string& where, const std::vector<std::string>& fault_names, int samples) {
+  only_keys(j, where, {"name", "description", "threshold", "faults", "reference"});
   Scenario s;
   s.name = text(j, where, "name");
   if (const json* refs = optional(j, "reference")) {
     if (!refs->is_object()) raise(join(where, "reference"), "must be an object {label: {\"missed\", \"false\"}} in percent");
     for (auto it = refs->begin(); it != refs->end(); ++it) {
       const std::string rw = join(join(where, "reference"), it.key());
+      only_keys(it.value(), rw, {"missed", "false"});
       s.references.push_back({it.key(), number(it.value(), rw, "missed"), number(it.value(), rw, "false")});
     }
   }
   const json& t = require(j, where, "threshold");
   const std::string tw = join(where, "threshold");
   if (t.is_object()) {
+    only_keys(t, tw, {"false_rate", "max_factor", "seeds"});
     const bool rate = optional(t, "false_rate") != nullptr, peak = optional(t, "max_factor") != nullptr;
     if (rate == peak) raise(tw, "give a number, {\"false_rate\": x} or {\"max_factor\": x}");
     s.rule.kind = rate ? ThresholdRule::Kind::FalseRate : ThresholdRule::Kind::PeakFactor;
@@ -329,6 +342,8 @@ std::string read_file(const std::filesystem::path& path) {
 }
 
 DesignSection design_section(const json& j, double T) {
+  only_keys(j, "design", {"frequencies", "peaks", "identify_with", "fault_band", "disturbance_band", "rho_max", "method",
+                          "starts", "seed", "max_evaluations"});
   DesignSection d;
   const std::string w = "design";
   if (!j.is_object()) raise(w, "must be an object");
@@ -405,7 +420,10 @@ ContinuousBlock load_continuous_block(const std::filesystem::path& path) {
 }
 
 Gains parse_gains_json(const std::string& text, double sample_time, const std::string& where) {
-  return gains(parse(text, where), where, sample_time);
+  const json j = parse(text, where);
+  // What sfd-design writes beside the gains is a record, not read back.
+  only_keys(j, "", {"description", "K1", "K1_frequencies", "K2", "K3", "K4", "L", "assigned_frequencies", "design", "detection"});
+  return gains(j, where, sample_time);
 }
 
 Config load_config(const std::filesystem::path& path) { return parse_config(read_file(path), path); }
@@ -413,6 +431,8 @@ Config load_config(const std::filesystem::path& path) { return parse_config(read
 Config parse_config(const std::string& json_text, const std::filesystem::path& path) {
   const json root = parse(json_text, path.string());
   if (!root.is_object()) raise(path.string(), "the top level must be a JSON object");
+  only_keys(root, "", {"description", "sample_time", "samples", "transient", "noise_seed", "rms_window", "plant", "inputs",
+                       "disturbances", "faults", "scenarios", "observers", "design"});
   Config c;
   c.source = path;
   const std::filesystem::path base = path.parent_path();
@@ -486,6 +506,7 @@ Config parse_config(const std::string& json_text, const std::filesystem::path& p
   names.clear();
   for (std::size_t i = 0; i < oj.size(); ++i) {
     const std::string where = index("observers", i);
+    only_keys(oj[i], where, {"name", "description", "K1", "K1_frequencies", "K2", "K3", "K4", "L", "gains_file"});
     ObserverSpec o;
     o.name = text(oj[i], where, "name");
     if (!names.insert(o.name).second) raise(join(where, "name"), "duplicate name '", o.name, "'");

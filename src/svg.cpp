@@ -172,6 +172,7 @@ RenderedFigure render(const Figure& f) {
   double width = left + plot_width + right;
   width = std::max(width, text_width(f.title, title_font) + 40);
   for (const auto& p : f.panels) width = std::max(width, left + text_width(p.title, panel_title_font, true) + 20);
+  width = std::ceil(width);  // whole pixels: a PNG of the declared size
   const double height = top + double(f.panels.size()) * (panel_height + gap) + 10;
   const double x_end = left + plot_width;
 

@@ -106,3 +106,11 @@ if(TARGET sfd-design)
     ${CMAKE_CURRENT_BINARY_DIR}/tutorial $<TARGET_FILE_DIR:sfd-design>)
   set_tests_properties(docs.tutorial PROPERTIES LABELS main-job COST 800 TIMEOUT 600)
 endif()
+
+# Every plot the tools write, rendered to PNG (rsvg-convert, from librsvg2-bin).
+if(TARGET sfd-design)
+  find_program(SFD_RSVG_CONVERT rsvg-convert)
+  add_test(NAME plots.render_png COMMAND ${CMAKE_COMMAND} -DSIMULATE=$<TARGET_FILE:sfd-simulate>
+    -DDESIGN=$<TARGET_FILE:sfd-design> -DRSVG=${SFD_RSVG_CONVERT} -DCONFIG=${PROJECT_SOURCE_DIR}/examples/paper.json
+    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/render_plots -P ${CMAKE_CURRENT_SOURCE_DIR}/render_plots.cmake)
+endif()

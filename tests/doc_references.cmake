@@ -1,7 +1,7 @@
 # Every reference to documentation resolves inside the repository: a file
 # named docs/NAME.md exists, a section "docs/method.md §N" has a heading
 # "N." in that file, and nothing cites a document users do not get (the
-# SPEC kept beside the project, or ../shared).
+# SPEC kept beside the project, or the shared folder next to it).
 # Usage: cmake -DSOURCE=<repository root> -P doc_references.cmake
 cmake_minimum_required(VERSION 3.25)
 set(dirs apps bench cmake docs examples fuzz include scripts src tests)

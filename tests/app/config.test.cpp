@@ -122,17 +122,18 @@ TEST_CASE("config: every other check of the loader gives its message", "[app][co
     const char* message;
   };
   const Case cases[] = {
-      {"\"plant\": {", "\"plant\": 3, \"x\": {", "plant: must be a JSON object"},
+      // A dummy "description" (a key every level that has one ignores) keeps the JSON valid.
+      {"\"plant\": {", "\"plant\": 3, \"description\": {", "plant: must be a JSON object"},
       {"\"sample_time\": 0.01", "\"sample_time\": 1e-310", "sample_time: 1e-310 s is so small that pi/T overflows"},
       {"\"mu_l\": 1.0", "\"mu_l\": true", "plant.mu_l: must be a number, got true"},
       {"\"samples\": 2000", "\"samples\": \"many\"", "samples: must be an integer, got \"many\""},
       {"{\"name\": \"u\",", "{\"name\": \"\",", "inputs[0].name: must be a non-empty string"},
       {"\"B11\": [0.4, 0.0]", "\"B11\": \"wide\"", "plant.B11: must be an array of rows or a flat array, got \"wide\""},
       {"\"A11\": [[0.8, 0.0], [0.1, 0.45]]", "\"A11\": [[0.8, 0.0], 0.1]", "plant.A11[1]: must be an array (a row)"},
-      {"\"signal\": {\"type\": \"sine\", \"amplitude\": 6.0", "\"signal\": 7, \"x\": {\"type\": \"sine\", \"amplitude\": 6.0",
+      {"\"signal\": {\"type\": \"sine\", \"amplitude\": 6.0, \"frequency\": 6.0}", "\"signal\": 7",
        "inputs[0].signal: must be an object with a \"type\""},
       {"\"type\": \"uniform\",", "\"type\": \"uniform\", \"enabled\": 1,", "disturbances[2].signal.enabled: must be true or false"},
-      {"\"inputs\": [", "\"inputs\": 1, \"x\": [", "inputs: must be an array of {\"name\", \"signal\"}"},
+      {"\"inputs\": [", "\"inputs\": 1, \"description\": [", "inputs: must be an array of {\"name\", \"signal\"}"},
       {"{\"name\": \"d2\",", "{\"name\": \"d1\",", "disturbances[1].name: duplicate name 'd1'"},
       {"\"name\": \"conventional\", \"L\": [0, 0, 0.1, 0.1]", "\"name\": \"conventional\", \"L\": [0, 0, 0.1, 0.1], \"K4\": [1]",
        "observers[1].K4: give either L (conventional observer) or K1…K4, not both"},
@@ -148,11 +149,11 @@ TEST_CASE("config: every other check of the loader gives its message", "[app][co
       {"\"threshold\": 0.025", "\"threshold\": {\"max_factor\": 0}", "scenarios[0].threshold.max_factor: must be > 0, got 0"},
       {"\"threshold\": 0.025", "\"threshold\": {\"false_rate\": 0.1, \"seeds\": []}",
        "scenarios[0].threshold.seeds: must be a non-empty array of noise seeds"},
-      {"\"faults\": {\n        \"f_act\": [{\"from\": 400", "\"faults\": 1, \"x\": {\n        \"f_act\": [{\"from\": 400",
+      {"\"faults\": {\n        \"f_act\": [{\"from\": 400", "\"faults\": 1, \"description\": {\n        \"f_act\": [{\"from\": 400",
        "scenarios[0].faults: must be an object {fault name: [segments]}"},
       {"\"f_act\": [{\"from\": 400, \"to\": 600, \"value\": 0.3}]", "\"f_act\": {\"from\": 400}",
        "scenarios[0].faults.f_act: must be an array of segments"},
-      {"\"design\": {", "\"design\": 1, \"x\": {", "design: must be an object"},
+      {"\"design\": {", "\"design\": 1, \"description\": {", "design: must be an object"},
       {"\"peaks\": 2,", "\"peaks\": 2, \"frequencies\": 20,", "design.frequencies: must be an array of rad/s values"},
       {"\"identify_with\": \"conventional\"", "\"identify_with\": 3", "design.identify_with: must be an observer name"},
       {"\"fault_band\": [0.0, 1.0]", "\"fault_band\": [0.0]", "design.fault_band: must be [low, high] in rad/s"},
@@ -160,11 +161,22 @@ TEST_CASE("config: every other check of the loader gives its message", "[app][co
        "\"inputs\": []", "inputs: has 0 entries, B11 has 1 columns"},
       {"\"faults\": [\"f_act\", \"f_sens\"]", "\"faults\": \"f_act\"", "faults: must be an array of fault names"},
       {"\"faults\": [\"f_act\", \"f_sens\"]", "\"faults\": [\"f_act\", 2]", "faults[1]: must be a non-empty string"},
-      {"\"scenarios\": [", "\"scenarios\": [], \"x\": [", "scenarios: must be a non-empty array"},
+      {"\"scenarios\": [", "\"scenarios\": [], \"description\": [", "scenarios: must be a non-empty array"},
       {"\"name\": \"type2\"", "\"name\": \"type1\"", "scenarios[1].name: duplicate name 'type1'"},
-      {"\"observers\": [", "\"observers\": [], \"x\": [", "observers: must be a non-empty array"},
+      {"\"observers\": [", "\"observers\": [], \"description\": [", "observers: must be a non-empty array"},
       {"{\"name\": \"conventional\", \"L\": [0, 0, 0.1, 0.1]}", "{\"name\": \"conventional\", \"gains_file\": 3}",
        "observers[1].gains_file: must be a path"},
+      // Strict keys at every level: a misspelt key names its path and, when one is close, the key meant.
+      {"\"D1\": 0.05", "\"d1\": 0.05, \"D1\": 0.05", "plant.backlash.d1: unknown key; did you mean 'D1'?"},
+      {"{\"from\": 400, \"to\": 600, \"value\": 0.3}", "{\"from\": 400, \"to\": 600, \"valeu\": 0.3}",
+       "scenarios[0].faults.f_act[0].valeu: unknown key; did you mean 'value'?"},
+      {"\"threshold\": 0.025", "\"threshold\": {\"false_rates\": 0.1}",
+       "scenarios[0].threshold.false_rates: unknown key; did you mean 'false_rate'?"},
+      {"{\"missed\": 13.75, \"false\": 9.74}", "{\"missed\": 13.75, \"fals\": 9.74}",
+       "scenarios[0].reference.paper (printed).fals: unknown key; did you mean 'false'?"},
+      {"\"name\": \"conventional\", \"L\"", "\"name\": \"conventional\", \"gain\": 1, \"L\"", "observers[1].gain: unknown key"},
+      {"{\"name\": \"u\",", "{\"nam\": \"x\", \"name\": \"u\",", "inputs[0].nam: unknown key; did you mean 'name'?"},
+      {"\"type1\",", "\"type1\", \"thresold\": 1,", "scenarios[0].thresold: unknown key; did you mean 'threshold'?"},
   };
   for (const auto& c : cases) {
     CAPTURE(c.from, c.to);
@@ -187,4 +199,14 @@ TEST_CASE("config: every other check of the loader gives its message", "[app][co
   CHECK_THROWS_WITH(sfd::app::add_observer_from_file(config, "", "g.json"), "observer: needs a name: NAME=FILE");
   CHECK_THROWS_WITH(sfd::app::add_observer_from_file(config, "paper", "g.json"),
                     "observer: an observer named 'paper' exists already");
+}
+
+TEST_CASE("config: a gains file takes sfd-design's record but no unknown key", "[app][config][errors]") {
+  const std::string k = "\"K1_frequencies\": [20, 6], \"K2\": [[1], [1], [1], [1]], \"K3\": [[1, 1, 1, 1], [1, 1, 1, 1], "
+                        "[1, 1, 1, 1], [1, 1, 1, 1]], \"K4\": [1, 1, 1, 1]";
+  const auto g = sfd::app::parse_gains_json("{" + k + ", \"design\": {\"J\": 1}, \"assigned_frequencies\": [20, 6]}", 0.01, "g.json");
+  CHECK(g.K1.rows() == 4);
+  CHECK_THROWS_WITH(sfd::app::parse_gains_json("{" + k + ", \"K5\": 1}", 0.01, "g.json"), "K5: unknown key; did you mean 'K1'?");
+  CHECK_THROWS_WITH(sfd::app::parse_gains_json("{" + k + ", \"desgin\": {}}", 0.01, "g.json"),
+                    "desgin: unknown key; did you mean 'design'?");
 }

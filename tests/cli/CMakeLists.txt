@@ -125,10 +125,10 @@ cli_test(detection_expected_with_seeds TOOL sfd-design CONFIG ${PAPER}
   ARGS "%CONFIG%|--objective|detection|--train-noise|expected|--train-seeds|7" EXIT 1
   STDERR "^sfd-design: error: --train-seeds: needs --train-noise seeds \\(expected training uses no seed\\)\n$")
 # Noise that drives the plant (d1 made random) passes the backlash: no closed form, so seeds again.
-cli_test(detection_process_noise TOOL sfd-design CONFIG ${PAPER} FROM "\"type\": \"sine\", \"amplitude\": 1.0" TO "\"type\": \"uniform\", \"low\": -1, \"high\": 1, \"amplitude\": 1.0"
+cli_test(detection_process_noise TOOL sfd-design CONFIG ${PAPER} FROM "{\"type\": \"sine\", \"amplitude\": 1.0, \"frequency\": 20.0}" TO "{\"type\": \"uniform\", \"low\": -1, \"high\": 1}"
   ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--max-evaluations|20|--free-zero-pairs|0|--eval-seeds|1|-q"
   EXIT 0 STDOUT "note: a random disturbance drives the plant, so training uses noise seeds 101..106 instead of the expectation over output noise.*12 training runs \\(2 scenarios x seeds 101..106\\)")
-cli_test(detection_process_noise_shared_seed TOOL sfd-design CONFIG ${PAPER} FROM "\"type\": \"sine\", \"amplitude\": 1.0" TO "\"type\": \"uniform\", \"low\": -1, \"high\": 1, \"amplitude\": 1.0"
+cli_test(detection_process_noise_shared_seed TOOL sfd-design CONFIG ${PAPER} FROM "{\"type\": \"sine\", \"amplitude\": 1.0, \"frequency\": 20.0}" TO "{\"type\": \"uniform\", \"low\": -1, \"high\": 1}"
   ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--eval-seeds|101|-q" EXIT 1
   STDERR "error: --eval-seeds: seed 101 is also a training seed")
 cli_test(detection_shared_seed TOOL sfd-design CONFIG ${PAPER}
@@ -149,6 +149,18 @@ cli_test(detection_train_phases TOOL sfd-design CONFIG ${PAPER}
 cli_test(detection_train_phases_shared_seed TOOL sfd-design CONFIG ${PAPER}
   ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--train-phases|3|--eval-seeds|1002|-q" EXIT 1
   STDERR "^sfd-design: error: --eval-seeds: seed 1002 also draws training phases")
+# Strict keys: a misspelt key is an error naming its path and the nearest known key.
+cli_test(misspelt_design_key CONFIG ${PAPER} FROM "\"peaks\": 2" TO "\"peak\": 2" ARGS "%CONFIG%" EXIT 1
+  STDERR "^sfd-simulate: error: design.peak: unknown key; did you mean 'peaks'\\?\n$")
+cli_test(misspelt_signal_key CONFIG ${PAPER} FROM "\"amplitude\": 1.0" TO "\"amplitde\": 1.0" ARGS "%CONFIG%" EXIT 1
+  STDERR "^sfd-simulate: error: disturbances\\[0\\].signal.amplitde: unknown key; did you mean 'amplitude'\\?\n$")
+cli_test(key_of_another_signal_type CONFIG ${PAPER} FROM "\"low\": -0.01, \"high\": 0.01}" TO "\"low\": -0.01, \"high\": 0.01, \"amplitude\": 3}"
+  ARGS "%CONFIG%" EXIT 1 STDERR "^sfd-simulate: error: disturbances\\[2\\].signal.amplitude: unknown key\n$")
+cli_test(misspelt_plant_key CONFIG ${PAPER} FROM "\"mu_l\": 1.0" TO "\"mu_L\": 1.0" ARGS "%CONFIG%" EXIT 1
+  STDERR "^sfd-simulate: error: plant.mu_L: unknown key; did you mean 'mu_l'\\?\n$")
+cli_test(unknown_top_key CONFIG ${PAPER} FROM "\"transient\": 200" TO "\"units\": \"Hz\", \"transient\": 200" ARGS "%CONFIG%"
+  EXIT 1 STDERR "^sfd-simulate: error: units: unknown key\n$")
+
 # sfd-discretize
 cli_test(closed_form TOOL sfd-discretize CONFIG ${PROJECT_SOURCE_DIR}/tests/cli/integrator_block.json ARGS "%CONFIG%|-T|0.1"
   EXIT 0 STDOUT "\"A\": \\[\\[1, 0.1\\],\n +\\[0, 1\\]\\],\n +\"B\": \\[\\[0.005\\],\n +\\[0.1\\]\\]")
