@@ -4,12 +4,10 @@
 
 #include <algorithm>
 #include <atomic>
-#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <exception>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -24,11 +22,9 @@
 #include "sfd_app/csv.hpp"
 #include "sfd_app/embedded_header.hpp"
 #include "sfd_app/monte_carlo.hpp"
-#include "sfd/frequency_response.hpp"
 #include "sfd_app/plots.hpp"
 #include "sfd_app/progress.hpp"
 #include "sfd_app/simulation.hpp"
-#include "sfd_app/svg.hpp"
 
 namespace {
 
