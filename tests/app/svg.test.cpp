@@ -25,7 +25,7 @@ TEST_CASE("svg: 200 000 samples make a small file that keeps every extreme", "[a
   const int n = 200000;
   for (int k = 0; k < n; ++k) {
     s.x.push_back(0.01 * k);
-    s.y.push_back(std::sin(0.37 * k) + (k == 123457 ? 9.0 : 0.0) - (k == 7 ? 5.0 : 0.0));
+    s.y.push_back(k == 123457 ? 9.0 : k == 7 ? -5.0 : std::sin(0.37 * k));
     if (k % 3 == 0) p.ticks.push_back(0.01 * k);  // an alarm at every third sample
   }
   p.series.push_back(s);
@@ -36,15 +36,16 @@ TEST_CASE("svg: 200 000 samples make a small file that keeps every extreme", "[a
   const auto points = svg_checks::polyline_points(r.svg);
   REQUIRE(points.size() == 1);
   CHECK(points[0].size() <= 4 * 701);
-  // The spike up at k = 123457 and the dip at k = 7 survive: the extremes of the
-  // drawn y coordinates are the panel's pixel positions of 9 and −5.
-  const auto [lo, hi] = std::minmax_element(points[0].begin(), points[0].end(),
-                                            [](auto a, auto b) { return a.second < b.second; });
-  const double y9 = lo->second, y_5 = hi->second;  // pixel y grows downwards
-  const double per_unit = (y_5 - y9) / 14.0;
-  CHECK(per_unit > 0);
-  // sin's extremes ±1 lie strictly between them.
-  for (const auto& pt : points[0]) CHECK((pt.second >= y9 - 1e-9 && pt.second <= y_5 + 1e-9));
+  // The spike up to 9 at k = 123457 and the dip to −5 at k = 7 survive the
+  // decimation: they are the drawn extremes, and between them the sine's own
+  // extremes ±1 sit where a linear axis puts them (8 and 10 units below 9).
+  std::vector<double> ys;
+  for (const auto& pt : points[0]) ys.push_back(pt.second);  // pixel y grows downwards
+  std::sort(ys.begin(), ys.end());
+  const double y9 = ys.front(), y_5 = ys.back(), per_unit = (y_5 - y9) / 14.0;
+  REQUIRE(per_unit > 0);
+  CHECK(ys[1] == Approx(y9 + 8 * per_unit).margin(0.5));             // sin's maximum, 1
+  CHECK(ys[ys.size() - 2] == Approx(y9 + 10 * per_unit).margin(0.5));  // sin's minimum, −1
   // Alarm marks are merged into runs of pixel columns: one rectangle here.
   CHECK(svg_checks::count(r.svg, "fill=\"#d62728\"") <= 2);  // the run, and its legend swatch
 }
