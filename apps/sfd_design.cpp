@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <optional>
@@ -20,6 +19,7 @@
 #include "sfd_app/arguments.hpp"
 #include "sfd_app/config.hpp"
 #include "sfd_app/csv.hpp"
+#include "sfd_app/output_file.hpp"
 #include "sfd_app/embedded_header.hpp"
 #include "sfd_app/monte_carlo.hpp"
 #include "sfd_app/plots.hpp"
@@ -29,7 +29,9 @@
 namespace {
 
 std::atomic<bool> interrupted{false};
-extern "C" void on_interrupt(int) { interrupted = true; }
+// The first SIGINT or SIGTERM asks the design to stop and keep its best so
+// far; a second one ends the process (its temporary files removed).
+bool on_interrupt(int) { return !interrupted.exchange(true); }
 
 nlohmann::json rows(const sfd::MatrixXd& M) {
   nlohmann::json j = nlohmann::json::array();
@@ -81,7 +83,28 @@ std::vector<double> identify(const sfd::app::Config& c, const std::string& obser
 
 /// The figures a design attained, for its frequency-response plot.
 sfd::app::DesignFigures design_figures(const sfd::design::DesignResult& r) {
-  return {r.index.hinf, r.index.hminus, r.index.J, r.limit.value, r.ratio, r.spectral_radius, true};
+  return {r.index.hinf, r.index.hminus, r.index.J, r.limit.value, r.ratio, r.spectral_radius, r.no_bound.empty()};
+}
+
+/// "J* = …, J/J* = …" where J* bounds J, else why there is no bound; flags an
+/// index the level-set test could not certify.
+std::string bound_text(const sfd::PerformanceIndex& index, const sfd::BandExtremum& limit, double ratio,
+                       const std::string& no_bound, bool with_limit) {
+  char line[160];
+  if (no_bound.empty() && with_limit)
+    std::snprintf(line, sizeof line, "J* = %.6f, J/J* = %.7f", limit.value, ratio);
+  else if (no_bound.empty())
+    std::snprintf(line, sizeof line, "J/J* = %.5f", ratio);
+  else
+    std::snprintf(line, sizeof line, "no bound J* (%s)", no_bound.c_str());
+  std::string out = line;
+  if (!index.hinf.certified || !index.hminus.certified || (no_bound.empty() && !limit.certified))
+    out += " [NOT certified: the level-set test failed; these are a sweep's values]";
+  return out;
+}
+
+void print_warnings(const std::vector<std::string>& warnings) {
+  for (const auto& w : warnings) std::fprintf(stderr, "sfd-design: warning: %s\n", w.c_str());
 }
 
 /// The half-widths of the random disturbances, if each one only reaches y (a
@@ -245,7 +268,7 @@ std::vector<std::string> write_residual_plots(const sfd::app::Config& c, const s
     const auto run = sfd::app::simulate(c, sc, seed);
     const std::string base = stem + "." + sc.name;
     sfd::app::write_run_csv(base + ".csv", c, run, false);
-    sfd::app::write_file_atomically(base + ".svg", sfd::app::render_svg(sfd::app::run_figure(c, run)));
+    sfd::app::write_output(base + ".svg", sfd::app::render_svg(sfd::app::run_figure(c, run)));
     written.push_back(base + ".svg");
   }
   return written;
@@ -272,6 +295,7 @@ int main(int argc, char** argv) {
     std::fputs(parsed.message.c_str(), parsed.exit_code == 0 ? stdout : stderr);
     return parsed.exit_code;
   }
+  sfd::app::install_cleanup_handlers(on_interrupt);
 
   std::optional<sfd::app::Progress> progress;  // ended before anything else goes to stderr
   try {
@@ -300,7 +324,6 @@ int main(int argc, char** argv) {
       o.frequencies = identify(config, d.identify_with, a.peaks.value_or(d.peaks), o.fault_band, used, *seen);
       source = "identified from the fault-free residual of '" + used + "'";
     }
-    std::signal(SIGINT, on_interrupt);
     o.stop = &interrupted;
     std::optional<sfd::app::Progress> progress(std::in_place, "sfd-design", a.quiet);
     o.progress = [&](const sfd::design::DesignProgress& p) {
@@ -324,9 +347,10 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "sfd-design: error: no feasible design (%s)\n", r.message.c_str());
       return 4;
     }
-    std::printf("J = %.6f (H-inf,F %.6f at %.4f rad/s, H-,F %.6f at %.4f rad/s), J* = %.6f, J/J* = %.7f\n",
-                r.index.J, r.index.hinf.value, r.index.hinf.omega, r.index.hminus.value, r.index.hminus.omega,
-                r.limit.value, r.ratio);
+    std::printf("J = %.6f (H-inf,F %.6f at %.4f rad/s, H-,F %.6f at %.4f rad/s), %s\n", r.index.J,
+                r.index.hinf.value, r.index.hinf.omega, r.index.hminus.value, r.index.hminus.omega,
+                bound_text(r.index, r.limit, r.ratio, r.no_bound, true).c_str());
+    print_warnings(r.warnings);
     std::printf("rho(A~) = %.6f (rho_max %.6g)\n", r.spectral_radius, o.rho_max);
 
     const auto model = sfd::nominal_model(config.plant);
@@ -419,7 +443,9 @@ int main(int argc, char** argv) {
         std::printf("\n  notches:");
         for (std::size_t i = 0; i < det.notch_frequencies.size(); ++i)
           std::printf(" %.4f rad/s radius %.5f;", det.notch_frequencies[i], det.notch_radii[i]);
-        std::printf(" J/J* = %.5f, rho(A~) = %.6f\n", det.ratio, det.spectral_radius);
+        std::printf(" %s, rho(A~) = %.6f\n", bound_text(det.index, det.limit, det.ratio, det.no_bound, false).c_str(),
+                    det.spectral_radius);
+        print_warnings(det.warnings);
 
         sfd::app::Config eval = config;
         eval.observers.push_back({"J-optimal", r.gains});
@@ -446,7 +472,9 @@ int main(int argc, char** argv) {
         shown.gains = det.gains;
         shown.index = det.index;
         shown.limit = det.limit;
+        shown.no_bound = det.no_bound;
         shown.ratio = det.ratio;
+        shown.warnings = det.warnings;
         shown.spectral_radius = det.spectral_radius;
         const auto e = sfd::error_dynamics(model, det.gains);
         shown.poles = sfd::eigenvalues(e.A);
@@ -471,11 +499,15 @@ int main(int argc, char** argv) {
     if (!detection_record.is_null()) j["detection"] = detection_record;
     nlohmann::json poles = nlohmann::json::array();
     for (Eigen::Index i = 0; i < shown.poles.size(); ++i) poles.push_back({shown.poles(i).real(), shown.poles(i).imag()});
-    j["design"] = {{"method", sfd::design::to_string(r.method)},
+    j["design"] = {{"method", detection_record.is_null() ? sfd::design::to_string(r.method) : "detection"},
                    {"status", sfd::design::to_string(shown.status)},
                    {"J", shown.index.J},
                    {"J_star", shown.limit.value},
-                   {"J_over_J_star", shown.ratio},
+                   {"J_over_J_star", shown.no_bound.empty() ? nlohmann::json(shown.ratio) : nlohmann::json()},
+                   {"J_star_bound", shown.no_bound.empty() ? nlohmann::json(true) : nlohmann::json(shown.no_bound)},
+                   {"certified", shown.index.hinf.certified && shown.index.hminus.certified &&
+                                     (!shown.no_bound.empty() || shown.limit.certified)},
+                   {"warnings", shown.warnings},
                    {"H_inf_F", shown.index.hinf.value},
                    {"H_inf_F_omega", shown.index.hinf.omega},
                    {"H_minus_F", shown.index.hminus.value},
@@ -489,26 +521,27 @@ int main(int argc, char** argv) {
                    {"seconds", shown.seconds},
                    {"seed", o.seed},
                    {"starts", o.starts}};
-    sfd::app::write_file_atomically(a.output, j.dump(2) + "\n");
+    sfd::app::write_output(a.output, j.dump(2) + "\n");
     std::printf("gains: %s\n", a.output.c_str());
     if (!a.header.empty()) {
       sfd::app::EmbeddedHeaderOptions h;
       h.origin = "Designed by sfd-design from " + a.config + " (" +
                  (a.objective == "detection" ? std::string("detection objective")
                                            : std::string(sfd::design::to_string(r.method)) + "-space") +
-                 ", J/J* = " + std::to_string(shown.ratio) + ").";
-      sfd::app::write_file_atomically(a.header, sfd::app::embedded_observer_header(config.plant, T, shown.gains, h));
+                 (shown.no_bound.empty() ? ", J/J* = " + std::to_string(shown.ratio) : std::string(", no bound J*")) +
+                 ").";
+      sfd::app::write_output(a.header, sfd::app::embedded_observer_header(config.plant, T, shown.gains, h));
       std::printf("header: %s\n", a.header.c_str());
     }
     const sfd::app::FrequencyPlotStyle style{a.frequency_axis == "log", a.magnitude == "db"};
     const auto e = sfd::error_dynamics(model, shown.gains);
-    sfd::app::write_file_atomically(
+    sfd::app::write_output(
         stem + ".response.svg",
         sfd::app::render_svg(sfd::app::response_figure(sfd::disturbance_channel(e), sfd::fault_channel(e), T,
                                                        o.fault_band, design_figures(shown), style)));
     std::printf("plots: %s.response.svg", stem.c_str());
     if (seen) {
-      sfd::app::write_file_atomically(
+      sfd::app::write_output(
           stem + ".spectrum.svg",
           sfd::app::render_svg(sfd::app::spectrum_figure(seen->observer, seen->spectrum, seen->peaks, o.fault_band, style)));
       std::printf(", %s.spectrum.svg", stem.c_str());

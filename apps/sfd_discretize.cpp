@@ -10,6 +10,7 @@
 #include "sfd_app/arguments.hpp"
 #include "sfd_app/config.hpp"
 #include "sfd_app/csv.hpp"
+#include "sfd_app/output_file.hpp"
 
 namespace {
 
@@ -38,6 +39,7 @@ int main(int argc, char** argv) {
     std::fputs(parsed.message.c_str(), parsed.exit_code == 0 ? stdout : stderr);
     return parsed.exit_code;
   }
+  sfd::app::install_cleanup_handlers();
   try {
     const auto block = sfd::app::load_continuous_block(a.input);
     const auto d = sfd::zero_order_hold(block.A, block.B, a.sample_time);
@@ -46,7 +48,7 @@ int main(int argc, char** argv) {
     const std::string text = std::string("{\n  \"sample_time\": ") + T + ",\n  \"A\": " + rows(d.A, "      ") +
                              ",\n  \"B\": " + rows(d.B, "      ") + "\n}\n";
     if (a.output.empty()) std::fputs(text.c_str(), stdout);
-    else sfd::app::write_file_atomically(a.output, text);
+    else sfd::app::write_output(a.output, text);
     return 0;
   } catch (const sfd::Error& e) {
     std::fprintf(stderr, "sfd-discretize: error: %s\n", e.what());

@@ -11,6 +11,7 @@
 #include "sfd_app/arguments.hpp"
 #include "sfd_app/config.hpp"
 #include "sfd_app/csv.hpp"
+#include "sfd_app/output_file.hpp"
 #include "sfd_app/embedded_header.hpp"
 
 int main(int argc, char** argv) {
@@ -20,6 +21,7 @@ int main(int argc, char** argv) {
     std::fputs(parsed.message.c_str(), parsed.exit_code == 0 ? stdout : stderr);
     return parsed.exit_code;
   }
+  sfd::app::install_cleanup_handlers();
   const std::string& config_path = a.config;
   std::string observer = a.observer;
 
@@ -44,7 +46,7 @@ int main(int argc, char** argv) {
     options.single_precision = !a.use_double;
     options.origin = origin;
     const std::string text = sfd::app::embedded_observer_header(config.plant, config.sample_time, chosen->gains, options);
-    sfd::app::write_file_atomically(a.output, text);
+    sfd::app::write_output(a.output, text);
     std::printf("%s: observer '%s' (n = %lld, m = %lld), %s arrays in namespace %s\n", a.output.c_str(),
                 chosen->name.c_str(), static_cast<long long>(chosen->gains.K3.rows()),
                 static_cast<long long>(chosen->gains.K1.rows()), a.use_double ? "double" : "float", a.name_space.c_str());

@@ -2,6 +2,7 @@
 // run the configured observers, write residual CSVs and print alarm rates.
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -13,6 +14,7 @@
 #include "sfd_app/arguments.hpp"
 #include "sfd_app/config.hpp"
 #include "sfd_app/csv.hpp"
+#include "sfd_app/output_file.hpp"
 #include "sfd_app/monte_carlo.hpp"
 #include "sfd_app/recorded.hpp"
 #include "sfd_app/plots.hpp"
@@ -21,45 +23,63 @@
 
 namespace {
 
-void print_run(const sfd::app::Config& c, const sfd::app::SimulationRun& run, const std::string& csv,
-               const std::string& svg, std::size_t consecutive) {
-  const auto& r0 = run.observers.front().rates;
-  std::printf("scenario %s: seed %llu, samples %d..%d evaluated (%zu faulty, %zu fault-free)\n", run.scenario.c_str(),
-              static_cast<unsigned long long>(run.seed), c.transient, c.samples - 1, r0.faulty, r0.fault_free);
-  std::printf("  %-16s %10s %9s %9s %9s", "observer", "threshold", "missed", "false", "rho(A~)");
-  const auto& events = run.observers.front().events;
+/// The evaluation table: one row per observer (threshold, rates, ρ(Ã), delays
+/// of every fault event), the references, missed per fault, the outputs.
+void print_evaluation(std::FILE* out, const std::string& heading,
+                      const std::vector<sfd::app::ObserverEvaluation>& observers,
+                      const std::vector<std::string>& fault_names, const std::vector<sfd::app::ReferenceRates>& references,
+                      std::size_t consecutive, double sample_time, const std::string& outputs) {
+  std::fprintf(out, "%s\n", heading.c_str());
+  std::fprintf(out, "  %-16s %10s %9s %9s %9s", "observer", "threshold", "missed", "false", "rho(A~)");
+  const auto& events = observers.front().events;
   for (const auto& e : events) {
-    const std::string head = c.fault_names[e.channel] + "@" + std::to_string(e.onset);
-    std::printf("  %14s", head.c_str());
+    const std::string head = fault_names[e.channel] + "@" + std::to_string(e.onset);
+    std::fprintf(out, "  %14s", head.c_str());
   }
-  std::printf("\n");
-  for (const auto& o : run.observers) {
-    std::printf("  %-16s %10.4g %8.2f%% %8.2f%% %9.6f", o.name.c_str(), o.threshold, 100 * o.rates.missed_rate(),
-                100 * o.rates.false_rate(), o.spectral_radius);
+  std::fprintf(out, "\n");
+  for (const auto& o : observers) {
+    std::fprintf(out, "  %-16s %10.4g %8.2f%% %8.2f%% %9.6f", o.name.c_str(), o.threshold, 100 * o.rates.missed_rate(),
+                 100 * o.rates.false_rate(), o.spectral_radius);
     for (const auto& e : o.events) {
       std::string d = e.detected ? std::to_string(e.delay()) : "-";
       d += " / ";
       d += e.confirmed ? std::to_string(e.confirmed_delay()) : "-";
-      std::printf("  %14s", d.c_str());
+      std::fprintf(out, "  %14s", d.c_str());
     }
-    std::printf("\n");
+    std::fprintf(out, "\n");
   }
-  for (const auto& ref : c.scenario(run.scenario).references)
-    std::printf("  %-16s %10s %8.2f%% %8.2f%%   (reference)\n", ref.label.c_str(), "", ref.missed, ref.false_alarms);
+  for (const auto& ref : references)
+    std::fprintf(out, "  %-16s %10s %8.2f%% %8.2f%%   (reference)\n", ref.label.c_str(), "", ref.missed, ref.false_alarms);
   if (!events.empty())
-    std::printf("  delays: samples from onset to the first alarm / to the first of %zu alarms in a row (T = %g s)\n",
-                consecutive, c.sample_time);
-  if (c.fault_names.size() > 1) {
-    std::printf("  missed per fault:");
-    for (const auto& o : run.observers) {
-      std::printf(" %s", o.name.c_str());
-      for (std::size_t j = 0; j < c.fault_names.size(); ++j)
-        std::printf("%s%s %.1f%%", j ? ", " : " (", c.fault_names[j].c_str(), 100 * o.channel_missed[j]);
-      std::printf(");");
+    std::fprintf(out, "  delays: samples from onset to the first alarm / to the first of %zu alarms in a row (T = %g s)\n",
+                 consecutive, sample_time);
+  if (fault_names.size() > 1) {
+    std::fprintf(out, "  missed per fault:");
+    for (const auto& o : observers) {
+      std::fprintf(out, " %s", o.name.c_str());
+      for (std::size_t j = 0; j < fault_names.size(); ++j) {
+        // A fault absent from the run has no faulty sample to miss: no rate, not 0/0.
+        const double missed = o.channel_missed[j];
+        if (std::isnan(missed)) std::fprintf(out, "%s%s -", j ? ", " : " (", fault_names[j].c_str());
+        else std::fprintf(out, "%s%s %.1f%%", j ? ", " : " (", fault_names[j].c_str(), 100 * missed);
+      }
+      std::fprintf(out, ");");
     }
-    std::printf("\n");
+    std::fprintf(out, "\n");
   }
-  std::printf("  residuals: %s, plot: %s\n", csv.c_str(), svg.c_str());
+  std::fprintf(out, "  %s\n", outputs.c_str());
+}
+
+void print_run(const sfd::app::Config& c, const sfd::app::SimulationRun& run, const std::string& csv,
+               const std::string& svg, std::size_t consecutive) {
+  const auto& r0 = run.observers.front().rates;
+  char heading[400];
+  std::snprintf(heading, sizeof heading, "scenario %s: seed %llu, samples %d..%d evaluated (%zu faulty, %zu fault-free)",
+                run.scenario.c_str(), static_cast<unsigned long long>(run.seed), c.transient, c.samples - 1, r0.faulty,
+                r0.fault_free);
+  std::vector<sfd::app::ObserverEvaluation> observers(run.observers.begin(), run.observers.end());
+  print_evaluation(stdout, heading, observers, c.fault_names, c.scenario(run.scenario).references, consecutive,
+                   c.sample_time, "residuals: " + csv + ", plot: " + svg);
 }
 
 void run_monte_carlo(const sfd::app::Config& c, const sfd::app::Scenario& sc, std::uint64_t first, std::size_t runs,
@@ -105,6 +125,7 @@ int main(int argc, char** argv) {
     std::fputs(parsed.message.c_str(), parsed.exit_code == 0 ? stdout : stderr);
     return parsed.exit_code;
   }
+  sfd::app::install_cleanup_handlers();
   const std::size_t consecutive = a.consecutive;
   auto& scenarios = a.scenarios;
 
@@ -113,6 +134,13 @@ int main(int argc, char** argv) {
     for (const auto& name : a.disabled) config.disable_disturbance(name);
     if (a.rms_window) config.rms_window = *a.rms_window;
     for (const auto& [name, file] : a.observers) sfd::app::add_observer_from_file(config, name, file);
+    if (a.check) {
+      for (const auto& name : scenarios) config.scenario(name);
+      std::printf("%s: ok (%lld states, %lld output(s), %zu scenario(s), %zu observer(s))\n", a.config.c_str(),
+                  static_cast<long long>(config.plant.n()), static_cast<long long>(config.plant.p()),
+                  config.scenarios.size(), config.observers.size());
+      return 0;
+    }
     if (!a.recorded.empty()) {
       // Thresholds as a simulation of the scenario would set them: a fixed r_t,
       // or the rule calibrated on the configuration's simulated fault-free runs.
@@ -125,21 +153,42 @@ int main(int argc, char** argv) {
         source = "--threshold";
       } else {
         thresholds = sfd::app::observer_thresholds(config, sc, seed);
-        if (sc.rule.kind != sfd::app::ThresholdRule::Kind::Fixed)
-          source = "scenario " + sc.name + "'s rule on simulated fault-free runs";
+        if (sc.rule.kind != sfd::app::ThresholdRule::Kind::Fixed) {
+          source = "scenario " + sc.name + "'s rule on simulated fault-free runs (seeds";
+          for (auto s : sfd::app::calibration_seeds(sc, seed)) source += " " + std::to_string(s);
+          source += ")";
+        }
       }
-      sfd::app::RecordedOptions ro{a.u_columns, a.y_columns, a.fault_columns, a.time_column, thresholds,
-                                   std::size_t(config.transient), config.rms_window};
-      const auto sum = sfd::app::run_recorded(config, a.recorded, a.recorded_out, ro);
-      std::printf("recorded %s: %zu samples, residuals: %s\n", a.recorded.c_str(), sum.rows, a.recorded_out.c_str());
-      if (!a.fault_columns.empty()) {
-        std::printf("  samples %d..%zu evaluated (%zu faulty, %zu fault-free); thresholds: %s%s\n", config.transient,
-                    sum.rows == 0 ? 0 : sum.rows - 1, sum.rates.front().faulty, sum.rates.front().fault_free,
-                    source.c_str(), config.rms_window > 1 ? ", on the moving RMS of |r|" : "");
-        std::printf("  %-16s %10s %9s %9s\n", "observer", "threshold", "missed", "false");
-        for (std::size_t i = 0; i < sum.observers.size(); ++i)
-          std::printf("  %-16s %10.4g %8.2f%% %8.2f%%\n", sum.observers[i].c_str(), thresholds[i],
-                      100 * sum.rates[i].missed_rate(), 100 * sum.rates[i].false_rate());
+      sfd::app::RecordedOptions ro;
+      ro.u_columns = a.u_columns;
+      ro.y_columns = a.y_columns;
+      ro.fault_columns = a.fault_columns;
+      ro.time_column = a.time_column;
+      ro.time_tolerance = a.time_tolerance;
+      ro.thresholds = thresholds;
+      ro.transient = std::size_t(config.transient);
+      ro.rms_window = config.rms_window;
+      ro.consecutive = consecutive;
+      const std::filesystem::path out_dir(a.out_dir);
+      const std::filesystem::path csv = a.recorded_out.empty() ? out_dir / "recorded.csv" : std::filesystem::path(a.recorded_out);
+      const std::filesystem::path svg = out_dir / "recorded.svg";
+      const auto sum = sfd::app::run_recorded(config, a.recorded, csv, ro);
+      sfd::app::write_output(svg, sfd::app::render_svg(sum.plot));
+      // The data may be on stdout: the summary goes to stderr then.
+      std::FILE* report = csv == "-" ? stderr : stdout;
+      const std::string outputs = "residuals: " + (csv == "-" ? std::string("standard output") : csv.string()) +
+                                  ", plot: " + svg.string();
+      if (a.fault_columns.empty()) {
+        std::fprintf(report, "recorded %s: %zu samples; no --fault-columns, so no rates\n  %s\n", a.recorded.c_str(),
+                     sum.rows, outputs.c_str());
+      } else {
+        char heading[600];
+        const auto& r0 = sum.observers.front().rates;
+        std::snprintf(heading, sizeof heading,
+                      "recorded %s: %zu samples, %d..%zu evaluated (%zu faulty, %zu fault-free); thresholds: %s%s",
+                      a.recorded.c_str(), sum.rows, config.transient, sum.rows == 0 ? 0 : sum.rows - 1, r0.faulty,
+                      r0.fault_free, source.c_str(), config.rms_window > 1 ? ", on the moving RMS of |r|" : "");
+        print_evaluation(report, heading, sum.observers, a.fault_columns, {}, consecutive, config.sample_time, outputs);
       }
       return 0;
     }
@@ -158,7 +207,7 @@ int main(int argc, char** argv) {
       const auto csv = std::filesystem::path(a.out_dir) / (name + ".csv");
       const auto svg = std::filesystem::path(a.out_dir) / (name + ".svg");
       sfd::app::write_run_csv(csv, config, run, a.with_disturbances);
-      sfd::app::write_file_atomically(svg, sfd::app::render_svg(sfd::app::run_figure(config, run)));
+      sfd::app::write_output(svg, sfd::app::render_svg(sfd::app::run_figure(config, run)));
       print_run(config, run, csv.string(), svg.string(), consecutive);
     }
   } catch (const sfd::Error& e) {

@@ -1,6 +1,7 @@
 // Cost of the frequency-domain indices (docs/method.md §4.1): one certified J for the
-// paper's design, a 1000-point sweep by the Hessenberg and the dense path, and
-// how H∞,F grows with the state dimension.
+// paper's design and the sweep alone that the design searches use, one level
+// set, a 1000-point sweep by the Hessenberg and the dense path, and how
+// certified H∞,F grows with the state dimension.
 #include <algorithm>
 #include <random>
 
@@ -27,6 +28,26 @@ void BM_J_Paper(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_J_Paper)->Unit(benchmark::kMicrosecond)->ComputeStatistics("max", worst);
+
+void BM_J_Paper_SweepOnly(benchmark::State& state) {
+  const double T = sfd::paper::sample_time;
+  const auto& e = paper_system();
+  const sfd::Poles poles(e.A);
+  for (auto _ : state) {
+    const auto p = sfd::performance_index(e, sfd::FrequencyBand::full(T), sfd::FrequencyBand{0.0, 1.0}, T, poles,
+                                          /*certify=*/false);
+    benchmark::DoNotOptimize(p.J);
+  }
+}
+BENCHMARK(BM_J_Paper_SweepOnly)->Unit(benchmark::kMicrosecond)->ComputeStatistics("max", worst);
+
+void BM_LevelSet_Paper(benchmark::State& state) {
+  const double T = sfd::paper::sample_time;
+  const auto sets = sfd::LevelSets::frobenius(sfd::disturbance_channel(paper_system()));
+  bool ok = false;
+  for (auto _ : state) benchmark::DoNotOptimize(sets.crossings(5.0, T, ok).size());
+}
+BENCHMARK(BM_LevelSet_Paper)->Unit(benchmark::kMicrosecond)->ComputeStatistics("max", worst);
 
 void BM_Sweep1000_Hessenberg(benchmark::State& state) {
   const double T = sfd::paper::sample_time;

@@ -28,7 +28,10 @@ void BM_RecordedCsv(benchmark::State& state) {
       std::fprintf(f, "%.17g,%.17g,%.17g\n", 0.01 * double(k), 6 * std::sin(0.06 * double(k)), std::sin(0.02 * double(k)));
     std::fclose(f);
   }
-  const sfd::app::RecordedOptions o{{"u"}, {"y"}, {}, "t", {0.025, 0.025}, 200, 1};
+  sfd::app::RecordedOptions o;
+  o.time_column = "t";
+  o.thresholds = {0.025, 0.025};
+  o.transient = 200;
   for (auto _ : state) benchmark::DoNotOptimize(sfd::app::run_recorded(config, dir / "in.csv", dir / "out.csv", o).rows);
   state.SetItemsProcessed(state.iterations() * rows);
   std::filesystem::remove_all(dir);

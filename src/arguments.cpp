@@ -27,8 +27,11 @@ std::string error_line(const char* tool, const std::string& what, const char* su
 template <typename Check>
 ParseOutcome parse_with(CLI::App& app, const char* tool, int argc, const char* const* argv, Check check) {
   if (argc < 1 || argv == nullptr) return {2, error_line(tool, "no program name in the argument vector")};
+  app.set_version_flag("--version", std::string(tool) + " " SFD_VERSION, "print the version and exit");
   try {
     app.parse(argc, argv);
+  } catch (const CLI::CallForVersion&) {
+    return {0, std::string(tool) + " " SFD_VERSION "\n"};
   } catch (const CLI::CallForAllHelp&) {
     return {0, app.help("", CLI::AppFormatMode::All)};
   } catch (const CLI::ParseError& e) {
@@ -59,8 +62,13 @@ ParseOutcome parse_simulate_arguments(int argc, const char* const* argv, Simulat
   app.add_option("--consecutive", a.consecutive, "alarms in a row that confirm a detection")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
-  app.add_option("--recorded", a.recorded, "run the observers on measured data (CSV) instead of simulating");
-  app.add_option("--recorded-out", a.recorded_out, "residual CSV written in --recorded mode")->capture_default_str();
+  app.add_option("--recorded", a.recorded, "run the observers on measured data (CSV; - for stdin) instead of simulating");
+  app.add_option("--recorded-out", a.recorded_out,
+                 "residual CSV written in --recorded mode (- for stdout; default OUT_DIR/recorded.csv)");
+  app.add_option("--time-tolerance", a.time_tolerance,
+                 "with --time-column: a step may differ from sample_time by this fraction of it")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-12, 0.999999));
   app.add_option("--u-columns", a.u_columns, "input column(s) of the recorded CSV")->capture_default_str();
   app.add_option("--y-columns", a.y_columns, "output column(s) of the recorded CSV")->capture_default_str();
   app.add_option("--fault-columns", a.fault_columns, "ground-truth fault column(s): non-zero = faulty");
@@ -74,6 +82,22 @@ ParseOutcome parse_simulate_arguments(int argc, const char* const* argv, Simulat
   app.add_option("--rms-window", a.rms_window, "evaluate the moving RMS of the residual over W samples")
       ->check(CLI::Range(1, 100000000));
   app.add_flag("--write-disturbances", a.with_disturbances, "append the disturbance signals to the CSV");
+  // An option the chosen mode would not use is an error, not silently ignored.
+  for (const char* recorded_only : {"--recorded-out", "--time-tolerance", "--u-columns", "--y-columns",
+                                    "--fault-columns", "--time-column", "--threshold"})
+    app.get_option(recorded_only)->needs(app.get_option("--recorded"));
+  for (const char* monte_carlo_only : {"--threads", "--random-phases"})
+    app.get_option(monte_carlo_only)->needs(app.get_option("--monte-carlo"));
+  app.get_option("--monte-carlo")->excludes(app.get_option("--recorded"));
+  app.get_option("--write-disturbances")->excludes(app.get_option("--recorded"));
+  auto* check = app.add_flag("--check", a.check,
+                             "load CONFIG (and --observer files, --scenario and --off names), report the first "
+                             "problem or 'ok', run nothing");
+  for (const char* run_option : {"--seed", "--out-dir", "--consecutive", "--recorded", "--recorded-out",
+                                 "--time-tolerance", "--u-columns",
+                                 "--y-columns", "--fault-columns", "--time-column", "--threshold", "--monte-carlo",
+                                 "--threads", "--random-phases", "--rms-window", "--write-disturbances"})
+    check->excludes(app.get_option(run_option));
   return parse_with(app, "sfd-simulate", argc, argv, [&] {
     for (const auto& spec : observer_specs) {
       const auto eq = spec.find('=');

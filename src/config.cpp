@@ -137,11 +137,11 @@ void expect_shape(const MatrixXd& M, const std::string& field, Eigen::Index rows
 Signal signal(const json& j, const std::string& field, const std::filesystem::path& base, int samples) {
   Signal s;
   if (!j.is_object()) raise(field, "must be an object with a \"type\"");
+  only_keys(j, field, {"type", "enabled", "value", "amplitude", "frequency", "phase", "offset", "low", "high", "file", "column"});
   if (const json* en = optional(j, "enabled")) {
     if (!en->is_boolean()) raise(join(field, "enabled"), "must be true or false");
     if (!en->get<bool>()) return s;
   }
-  only_keys(j, field, {"type", "enabled", "value", "amplitude", "frequency", "phase", "offset", "low", "high", "file", "column"});
   const std::string type = text(j, field, "type");
   if (type == "off") {
     only_keys(j, field, {"type", "enabled"});
@@ -422,7 +422,8 @@ ContinuousBlock load_continuous_block(const std::filesystem::path& path) {
 Gains parse_gains_json(const std::string& text, double sample_time, const std::string& where) {
   const json j = parse(text, where);
   // What sfd-design writes beside the gains is a record, not read back.
-  only_keys(j, "", {"description", "K1", "K1_frequencies", "K2", "K3", "K4", "L", "assigned_frequencies", "design", "detection"});
+  only_keys(j, "", {"$schema", "description", "K1", "K1_frequencies", "K2", "K3", "K4", "L", "assigned_frequencies",
+                    "design", "detection"});
   return gains(j, where, sample_time);
 }
 
@@ -431,7 +432,7 @@ Config load_config(const std::filesystem::path& path) { return parse_config(read
 Config parse_config(const std::string& json_text, const std::filesystem::path& path) {
   const json root = parse(json_text, path.string());
   if (!root.is_object()) raise(path.string(), "the top level must be a JSON object");
-  only_keys(root, "", {"description", "sample_time", "samples", "transient", "noise_seed", "rms_window", "plant", "inputs",
+  only_keys(root, "", {"$schema", "description", "sample_time", "samples", "transient", "noise_seed", "rms_window", "plant", "inputs",
                        "disturbances", "faults", "scenarios", "observers", "design"});
   Config c;
   c.source = path;
@@ -512,6 +513,8 @@ Config parse_config(const std::string& json_text, const std::filesystem::path& p
     if (!names.insert(o.name).second) raise(join(where, "name"), "duplicate name '", o.name, "'");
     if (const json* gf = optional(oj[i], "gains_file")) {
       if (!gf->is_string()) raise(join(where, "gains_file"), "must be a path");
+      for (const char* k : {"K1", "K1_frequencies", "K2", "K3", "K4", "L"})
+        if (optional(oj[i], k)) raise(join(where, k), "give gains_file or the gains, not both");
       std::filesystem::path file = gf->get<std::string>();
       if (file.is_relative()) file = base / file;
       o.gains = parse_gains_json(read_file(file), c.sample_time, file.string());

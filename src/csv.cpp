@@ -7,22 +7,115 @@
 #include <fstream>
 #include <sstream>
 #include <system_error>
+#include <utility>
+#include <istream>
 
 #include "sfd/error.hpp"
+#include "sfd_app/output_file.hpp"
 
 namespace sfd::app {
-void split_csv_line(const std::string& line, std::vector<std::string>& cells) {
-  cells.clear();
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = line.find(',', start);
-    const std::size_t stop = comma == std::string::npos ? line.size() : comma;
-    const auto b = line.find_first_not_of(" \t\r", start);
-    const auto e = line.find_last_not_of(" \t\r", stop == 0 ? 0 : stop - 1);
-    cells.push_back(b == std::string::npos || b >= stop || e < b ? std::string() : line.substr(b, e - b + 1));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
+namespace {
+
+/// The header's delimiter: the most frequent of ',', ';' and tab outside quotes (',' if none).
+char sniff_delimiter(const std::string& line) {
+  std::size_t count[3] = {0, 0, 0};
+  bool quoted = false;
+  for (char ch : line) {
+    if (ch == '"') quoted = !quoted;
+    else if (!quoted) count[0] += ch == ',', count[1] += ch == ';', count[2] += ch == '\t';
   }
+  const char candidates[3] = {',', ';', '\t'};
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < 3; ++i)
+    if (count[i] > count[best]) best = i;
+  return candidates[best];
+}
+
+bool blank(char ch, char delimiter) { return (ch == ' ' || ch == '\t' || ch == '\r') && ch != delimiter; }
+
+}  // namespace
+
+CsvReader::CsvReader(std::istream& in, std::string source) : in_(in), source_(std::move(source)) {
+  std::string line;
+  if (!next_line(line)) detail::raise(source_, "no header row (the file is empty or only comments)");
+  delimiter_ = sniff_delimiter(line);
+  split(line, header_);
+}
+
+bool CsvReader::next_line(std::string& line) {
+  while (std::getline(in_, line)) {
+    ++line_;
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    return true;
+  }
+  return false;
+}
+
+void CsvReader::split(const std::string& line, std::vector<std::string>& cells) const {
+  cells.clear();
+  std::string cell;
+  std::size_t i = 0;
+  const std::size_t n = line.size();
+  while (true) {
+    while (i < n && blank(line[i], delimiter_)) ++i;
+    cell.clear();
+    if (i < n && line[i] == '"') {  // quoted: up to the closing quote, "" is a quote
+      ++i;
+      while (true) {
+        if (i >= n) detail::raise(where(), "a quoted field is not closed on its line");
+        if (line[i] == '"') {
+          if (i + 1 < n && line[i + 1] == '"') cell += '"', i += 2;
+          else {
+            ++i;
+            break;
+          }
+        } else {
+          cell += line[i++];
+        }
+      }
+      while (i < n && blank(line[i], delimiter_)) ++i;
+      if (i < n && line[i] != delimiter_)
+        detail::raise(where(), "text after the closing quote of field ", cells.size() + 1);
+    } else {
+      const std::size_t stop = line.find(delimiter_, i);
+      std::size_t end = stop == std::string::npos ? n : stop;
+      std::size_t last = end;
+      while (last > i && blank(line[last - 1], delimiter_)) --last;
+      cell.assign(line, i, last - i);
+      i = end;
+    }
+    cells.push_back(cell);
+    if (i >= n) break;
+    ++i;  // the delimiter
+  }
+}
+
+bool CsvReader::next(std::vector<std::string>& cells) {
+  std::string line;
+  if (!next_line(line)) return false;
+  split(line, cells);
+  if (cells.size() != header_.size())
+    detail::raise(where(), "has ", cells.size(), " cells, the header has ", header_.size());
+  return true;
+}
+
+std::string CsvReader::where() const { return source_ + ":" + std::to_string(line_); }
+
+std::size_t CsvReader::column(const std::string& name, const std::string& field) const {
+  for (std::size_t j = 0; j < header_.size(); ++j)
+    if (header_[j] == name) return j;
+  std::string found;
+  for (const auto& h : header_) found += (found.empty() ? "'" : ", '") + h + "'";
+  const char* shown = delimiter_ == '\t' ? "tab" : delimiter_ == ';' ? "';'" : "','";
+  detail::raise(field, "no column named '", name, "' in ", source_, " (columns found, split at ", shown, ": ", found,
+                ")");
+}
+
+std::string excerpt(const std::string& cell) {
+  std::string out;
+  for (char ch : cell.substr(0, 40)) out += static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f ? '?' : ch;
+  return cell.size() > 40 ? out + "..." : out;
 }
 
 bool parse_csv_number(const std::string& s, double& v) {
@@ -35,7 +128,9 @@ bool parse_csv_number(const std::string& s, double& v) {
 std::size_t CsvTable::column_index(const std::string& name, const std::string& field) const {
   for (std::size_t j = 0; j < header.size(); ++j)
     if (header[j] == name) return j;
-  detail::raise(field, "no column named '", name, "'");
+  std::string found;
+  for (const auto& h : header) found += (found.empty() ? "'" : ", '") + h + "'";
+  detail::raise(field, "no column named '", name, "' (columns found: ", found, ")");
 }
 
 CsvTable read_csv(const std::filesystem::path& path) {
@@ -45,28 +140,18 @@ CsvTable read_csv(const std::filesystem::path& path) {
 }
 
 CsvTable read_csv(std::istream& in, const std::string& source) {
+  CsvReader reader(in, source);
   CsvTable t;
-  std::string line;
-  if (!std::getline(in, line)) detail::raise(source, "file is empty (expected a header row)");
-  split_csv_line(line, t.header);
+  t.header = reader.header();
   t.columns.resize(t.header.size());
-  std::size_t row = 1;
   std::vector<std::string> cells;
-  while (std::getline(in, line)) {
-    ++row;
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    split_csv_line(line, cells);
-    if (cells.size() != t.header.size())
-      detail::raise(source + ":" + std::to_string(row), "has ", cells.size(), " cells, the header has ",
-                    t.header.size());
+  while (reader.next(cells))
     for (std::size_t j = 0; j < cells.size(); ++j) {
       double v = 0;
       if (!parse_csv_number(cells[j], v))
-        detail::raise(source + ":" + std::to_string(row), "column '", t.header[j],
-                      "': not a finite number: '", cells[j], "'");
+        detail::raise(reader.where(), "column '", t.header[j], "': not a finite number: '", excerpt(cells[j]), "'");
       t.columns[j].push_back(v);
     }
-  }
   return t;
 }
 
@@ -75,51 +160,21 @@ void write_csv(const std::filesystem::path& path, const std::vector<std::string>
   const std::size_t rows = columns.empty() ? 0 : columns.front()->size();
   for (const auto* c : columns)
     if (c->size() != rows) detail::raise(path.string(), "internal: columns of unequal length");
-  std::error_code ec;
-  if (path.has_parent_path() && (std::filesystem::create_directories(path.parent_path(), ec), ec))
-    detail::raise(path.string(), "cannot create directory ", path.parent_path().string(), ": ", ec.message());
-  const std::filesystem::path tmp = path.string() + ".partial";
-  {
-    std::FILE* f = std::fopen(tmp.string().c_str(), "w");
-    if (!f) detail::raise(path.string(), "cannot write file");
-    for (std::size_t j = 0; j < header.size(); ++j) std::fprintf(f, "%s%s", j ? "," : "", header[j].c_str());
+  OutputFile out(path);
+  std::FILE* f = out.stream();
+  for (std::size_t j = 0; j < header.size(); ++j) std::fprintf(f, "%s%s", j ? "," : "", header[j].c_str());
+  std::fputc('\n', f);
+  char buf[32];
+  for (std::size_t i = 0; i < rows; ++i) {
+    for (std::size_t j = 0; j < columns.size(); ++j) {
+      if (j) std::fputc(',', f);
+      // Shortest round-trip text: exact, and much faster than printf("%.17g").
+      const auto res = std::to_chars(buf, buf + sizeof buf, (*columns[j])[i]);
+      std::fwrite(buf, 1, std::size_t(res.ptr - buf), f);
+    }
     std::fputc('\n', f);
-    for (std::size_t i = 0; i < rows; ++i) {
-      for (std::size_t j = 0; j < columns.size(); ++j) std::fprintf(f, "%s%.17g", j ? "," : "", (*columns[j])[i]);
-      std::fputc('\n', f);
-    }
-    const bool ok = std::ferror(f) == 0;
-    if (std::fclose(f) != 0 || !ok) {
-      std::filesystem::remove(tmp);
-      detail::raise(path.string(), "write failed");
-    }
   }
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    const std::string why = ec.message();
-    std::filesystem::remove(tmp, ec);
-    detail::raise(path.string(), "cannot write file: ", why);
-  }
-}
-
-void write_file_atomically(const std::filesystem::path& path, const std::string& text) {
-  std::error_code ec;
-  if (path.has_parent_path() && (std::filesystem::create_directories(path.parent_path(), ec), ec))
-    detail::raise(path.string(), "cannot create directory ", path.parent_path().string(), ": ", ec.message());
-  const std::filesystem::path tmp = path.string() + ".partial";
-  std::FILE* f = std::fopen(tmp.string().c_str(), "w");
-  if (!f) detail::raise(path.string(), "cannot write file");
-  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  if (std::fclose(f) != 0 || !ok) {
-    std::filesystem::remove(tmp);
-    detail::raise(path.string(), "write failed");
-  }
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    const std::string why = ec.message();
-    std::filesystem::remove(tmp, ec);
-    detail::raise(path.string(), "cannot write file: ", why);
-  }
+  out.commit();
 }
 
 }  // namespace sfd::app

@@ -8,50 +8,130 @@
 
 namespace sfd::app {
 
-Figure run_figure(const Config& c, const SimulationRun& run) {
-  Figure fig;
-  fig.title = "Residuals, scenario " + run.scenario + " (seed " + std::to_string(run.seed) + ")";
-  fig.xlabel = "t [s]";
-  Shading faults{{}, "fault active", "#fdd0a2"};
-  for (std::size_t k = 0; k < run.fault_active.size(); ++k) {
-    if (!run.fault_active[k]) continue;
-    const double t0 = run.t[k];
-    while (k + 1 < run.fault_active.size() && run.fault_active[k + 1]) ++k;
-    faults.intervals.push_back({t0, run.t[k]});
-  }
-  const std::size_t transient = std::min(std::size_t(c.transient), run.t.size());
-  Shading settling{{}, "transient (not counted)", "#e4e4e4"};
-  if (transient > 0) settling.intervals.push_back({run.t.front(), run.t[transient - 1]});
-  static const char* colours[] = {"#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2"};
-  const bool one_output = run.y.cols() == 1 && c.rms_window == 1;  // otherwise plot what is evaluated
-  for (std::size_t i = 0; i < run.observers.size(); ++i) {
-    const auto& o = run.observers[i];
-    Panel p;
-    Series s{one_output ? "r(k)" : c.rms_window > 1 ? "RMS of |r|" : "|r(k)|", run.t, {}, colours[i % 6], false};
-    double peak = 0;
-    for (Eigen::Index k = 0; k < o.r.rows(); ++k) {
-      s.y.push_back(one_output ? o.r(k, 0) : o.r_norm[std::size_t(k)]);
-      if (std::size_t(k) >= transient && std::isfinite(s.y.back())) peak = std::max(peak, std::abs(s.y.back()));
+void StreamingSeries::add(double x, double y, bool flagged, bool counted) {
+  if (counted && std::isfinite(y)) peak_ = std::max(peak_, std::abs(y));
+  if (b_.empty() || in_last_ == per_bucket_) {
+    if (b_.size() == 2 * buckets_) {  // full: merge neighbours, twice the samples per bucket
+      for (std::size_t i = 0; i < buckets_; ++i) {
+        const Bucket &l = b_[2 * i], &r = b_[2 * i + 1];
+        Bucket m = l;
+        if (r.ymin < m.ymin) m.ymin = r.ymin, m.xmin = r.xmin;
+        if (r.ymax > m.ymax) m.ymax = r.ymax, m.xmax = r.xmax;
+        if (!m.flagged && r.flagged) m.flagged = true, m.xflag = r.xflag;
+        b_[i] = m;
+      }
+      b_.resize(buckets_);
+      per_bucket_ *= 2;
     }
+    b_.push_back({x, y, x, y, x, flagged});
+    in_last_ = 1;
+    return;
+  }
+  Bucket& last = b_.back();
+  if (y < last.ymin) last.ymin = y, last.xmin = x;
+  if (y > last.ymax) last.ymax = y, last.xmax = x;
+  if (!last.flagged && flagged) last.flagged = true, last.xflag = x;
+  ++in_last_;
+}
+
+void StreamingSeries::output(Series& series, std::vector<double>& flagged, double& peak) const {
+  series.x.clear();
+  series.y.clear();
+  for (const Bucket& b : b_) {
+    const bool min_first = b.xmin <= b.xmax;
+    series.x.push_back(min_first ? b.xmin : b.xmax);
+    series.y.push_back(min_first ? b.ymin : b.ymax);
+    if (b.xmin != b.xmax) {
+      series.x.push_back(min_first ? b.xmax : b.xmin);
+      series.y.push_back(min_first ? b.ymax : b.ymin);
+    }
+    if (b.flagged) flagged.push_back(b.xflag);
+  }
+  peak = peak_;
+}
+
+void FaultIntervals::add(double x, bool active) {
+  if (active && open_) {
+    intervals_.back().second = x;
+  } else if (active) {
+    intervals_.push_back({x, x});
+    open_ = true;
+  } else {
+    open_ = false;
+  }
+  if (intervals_.size() > 4096 && !open_) {  // too many to draw: close the smallest gaps
+    std::vector<std::pair<double, double>> merged{intervals_.front()};
+    const double span = intervals_.back().second - intervals_.front().first, gap = span / 2048;
+    for (std::size_t i = 1; i < intervals_.size(); ++i)
+      if (intervals_[i].first - merged.back().second <= gap) merged.back().second = intervals_[i].second;
+      else merged.push_back(intervals_[i]);
+    intervals_ = std::move(merged);
+  }
+}
+
+Figure residual_figure(const ResidualPlot& plot) {
+  Figure fig;
+  fig.title = plot.title;
+  fig.xlabel = "t [s]";
+  const Shading faults{plot.faults, "fault active", "#fdd0a2"};
+  Shading settling{{}, "transient (not counted)", "#e4e4e4"};
+  if (plot.transient) settling.intervals.push_back(*plot.transient);
+  static const char* colours[] = {"#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2"};
+  const std::string kind = plot.signed_residual ? "r(k)" : plot.rms ? "RMS of |r|" : "|r(k)|";
+  for (std::size_t i = 0; i < plot.panels.size(); ++i) {
+    const auto& panel = plot.panels[i];
+    const auto& o = panel.evaluation;
+    Panel p;
+    Series s = panel.residual;
+    s.label = kind;
+    s.colour = colours[i % 6];
     // Keep ±r_t in sight: the range covers the residual up to 8 r_t.
-    const double shown = std::max(std::min(peak, 8 * o.threshold), 1.5 * o.threshold);
-    if (shown > 0) p.y_range = {one_output ? -1.05 * shown : 0.0, 1.05 * shown};
+    const double shown = std::max(std::min(panel.peak, 8 * o.threshold), 1.5 * o.threshold);
+    if (shown > 0) p.y_range = {plot.signed_residual ? -1.05 * shown : 0.0, 1.05 * shown};
     char title[200];
     std::snprintf(title, sizeof title, "%s: missed %.1f %%, false %.1f %% (r_t = %.4g)%s", o.name.c_str(),
                   100 * o.rates.missed_rate(), 100 * o.rates.false_rate(), o.threshold,
-                  peak > 1.05 * shown ? "; clipped at 8 r_t" : "");
+                  panel.peak > 1.05 * shown ? "; clipped at 8 r_t" : "");
     p.title = title;
-    p.ylabel = one_output ? "r(k)  [units of y]" : c.rms_window > 1 ? "RMS of |r|  [units of y]" : "|r(k)|  [units of y]";
+    p.ylabel = kind + "  [units of y]";
     p.series.push_back(std::move(s));
-    p.hlines = one_output ? std::vector<double>{o.threshold, -o.threshold} : std::vector<double>{o.threshold};
-    p.hline_label = one_output ? "+/- threshold" : "threshold";
+    p.hlines = plot.signed_residual ? std::vector<double>{o.threshold, -o.threshold} : std::vector<double>{o.threshold};
+    p.hline_label = plot.signed_residual ? "+/- threshold" : "threshold";
     p.shadings = {settling, faults};
-    for (std::size_t k = transient; k < o.alarm.size(); ++k)
-      if (o.alarm[k]) p.ticks.push_back(run.t[k]);
+    p.ticks = panel.alarms;
     p.ticks_label = "alarm";
     fig.panels.push_back(std::move(p));
   }
   return fig;
+}
+
+Figure run_figure(const Config& c, const SimulationRun& run) {
+  ResidualPlot plot;
+  plot.title = "Residuals, scenario " + run.scenario + " (seed " + std::to_string(run.seed) + ")";
+  for (std::size_t k = 0; k < run.fault_active.size(); ++k) {
+    if (!run.fault_active[k]) continue;
+    const double t0 = run.t[k];
+    while (k + 1 < run.fault_active.size() && run.fault_active[k + 1]) ++k;
+    plot.faults.push_back({t0, run.t[k]});
+  }
+  const std::size_t transient = std::min(std::size_t(c.transient), run.t.size());
+  if (transient > 0) plot.transient = {run.t.front(), run.t[transient - 1]};
+  plot.signed_residual = run.y.cols() == 1 && c.rms_window == 1;  // otherwise plot what is evaluated
+  plot.rms = c.rms_window > 1;
+  for (const auto& o : run.observers) {
+    ResidualPanel p;
+    p.evaluation = o;
+    p.residual.x = run.t;
+    for (Eigen::Index k = 0; k < o.r.rows(); ++k) {
+      p.residual.y.push_back(plot.signed_residual ? o.r(k, 0) : o.r_norm[std::size_t(k)]);
+      if (std::size_t(k) >= transient && std::isfinite(p.residual.y.back()))
+        p.peak = std::max(p.peak, std::abs(p.residual.y.back()));
+    }
+    for (std::size_t k = transient; k < o.alarm.size(); ++k)
+      if (o.alarm[k]) p.alarms.push_back(run.t[k]);
+    plot.panels.push_back(std::move(p));
+  }
+  return residual_figure(plot);
 }
 
 namespace {

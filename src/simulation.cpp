@@ -99,10 +99,14 @@ SimulationRun run_only(const Config& c, const Scenario& sc, std::uint64_t seed);
 
 }  // namespace
 
+std::vector<std::uint64_t> calibration_seeds(const Scenario& sc, std::uint64_t seed) {
+  if (!sc.rule.seeds.empty()) return sc.rule.seeds;
+  return {seed + 1, seed + 2, seed + 3};
+}
+
 std::vector<double> observer_thresholds(const Config& c, const Scenario& sc, std::uint64_t seed) {
   if (sc.rule.kind == ThresholdRule::Kind::Fixed) return std::vector<double>(c.observers.size(), sc.threshold);
-  std::vector<std::uint64_t> seeds = sc.rule.seeds;
-  if (seeds.empty()) seeds = {seed + 1, seed + 2, seed + 3};
+  const std::vector<std::uint64_t> seeds = calibration_seeds(sc, seed);
   Scenario fault_free = sc;
   for (auto& f : fault_free.faults) f.clear();
   std::vector<std::vector<double>> pooled(c.observers.size());
@@ -121,17 +125,29 @@ std::vector<double> observer_thresholds(const Config& c, const Scenario& sc, std
 SimulationRun simulate(const Config& c, const Scenario& sc, std::uint64_t seed, std::size_t consecutive) {
   SimulationRun run = run_only(c, sc, seed);
   const auto thresholds = observer_thresholds(c, sc, seed);
-  std::vector<std::vector<bool>> active(std::size_t(run.f.cols()), std::vector<bool>(run.k.size()));
-  for (Eigen::Index j = 0; j < run.f.cols(); ++j)
-    for (Eigen::Index k = 0; k < run.f.rows(); ++k) active[std::size_t(j)][std::size_t(k)] = run.f(k, j) != 0.0;
+  std::vector<AlarmEvaluator> eval(run.observers.size(),
+                                   AlarmEvaluator(std::size_t(run.f.cols()), std::size_t(c.transient), consecutive));
+  std::vector<bool> active(std::size_t(run.f.cols()));
+  for (std::size_t i = 0; i < run.observers.size(); ++i) {
+    if (!(thresholds[i] >= 0) || !std::isfinite(thresholds[i]))
+      detail::raise("threshold", "observer '", run.observers[i].name, "': must be finite and >= 0, got ", thresholds[i]);
+    run.observers[i].threshold = thresholds[i];
+    run.observers[i].alarm.resize(run.k.size());
+  }
+  for (Eigen::Index k = 0; k < run.f.rows(); ++k) {
+    for (Eigen::Index j = 0; j < run.f.cols(); ++j) active[std::size_t(j)] = run.f(k, j) != 0.0;
+    for (std::size_t i = 0; i < run.observers.size(); ++i) {
+      auto& o = run.observers[i];
+      const bool alarm = o.r_norm[std::size_t(k)] > o.threshold;
+      o.alarm[std::size_t(k)] = alarm;
+      eval[i].add(alarm, active);
+    }
+  }
   for (std::size_t i = 0; i < run.observers.size(); ++i) {
     auto& o = run.observers[i];
-    o.threshold = thresholds[i];
-    o.alarm.resize(o.r_norm.size());
-    for (std::size_t k = 0; k < o.r_norm.size(); ++k) o.alarm[k] = o.r_norm[k] > o.threshold;
-    o.rates = alarm_rates(o.r_norm, run.fault_active, o.threshold, std::size_t(c.transient));
-    for (const auto& a : active) o.channel_missed.push_back(channel_missed_rate(o.alarm, a, std::size_t(c.transient)));
-    o.events = fault_events(o.alarm, active, std::size_t(c.transient), consecutive);
+    o.rates = eval[i].rates();
+    o.channel_missed = eval[i].channel_missed();
+    o.events = eval[i].events();
   }
   return run;
 }

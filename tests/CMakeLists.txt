@@ -4,8 +4,8 @@ include(Catch)
 add_executable(sfd_tests
   main.cpp test_support.cpp
   alarms.test.cpp backlash.test.cpp error_dynamics.test.cpp noise.test.cpp observer.test.cpp
-  plant.test.cpp zero_assignment.test.cpp frequency_response.test.cpp indices.test.cpp spectrum.test.cpp
-  box_sum_distribution.test.cpp detection.test.cpp discretize.test.cpp pole_placement.test.cpp residual_filter.test.cpp hostile.test.cpp design/nlopt_driver.test.cpp design/observer_design.test.cpp design/detection_design.test.cpp
+  plant.test.cpp zero_assignment.test.cpp frequency_response.test.cpp indices.test.cpp level_set.test.cpp spectrum.test.cpp
+  box_sum_distribution.test.cpp evaluation.test.cpp discretize.test.cpp pole_placement.test.cpp residual_filter.test.cpp hostile.test.cpp design/nlopt_driver.test.cpp design/observer_design.test.cpp design/detection_design.test.cpp
   app/config.test.cpp app/monte_carlo.test.cpp app/recorded.test.cpp app/plots.test.cpp app/simulation.test.cpp app/svg.test.cpp)
 target_link_libraries(sfd_tests PRIVATE sfd::sfd sfd::design sfd::app Catch2::Catch2 sfd_warnings)
 # Lets the allocation tests forbid Eigen's heap use at run time.
@@ -15,7 +15,7 @@ target_compile_options(sfd_tests PRIVATE -UNDEBUG)
 # The library's headers are parsed once for the whole suite, and the test files
 # are compiled in a few batches, so that the inline code they share is compiled
 # a few times instead of once per file (the build's largest cost).
-target_precompile_headers(sfd_tests PRIVATE <catch2/catch.hpp> <sfd/sfd.hpp> <sfd/hinf_level_set.hpp>
+target_precompile_headers(sfd_tests PRIVATE <catch2/catch.hpp> <sfd/sfd.hpp> "${CMAKE_CURRENT_SOURCE_DIR}/hamiltonian_hinf.hpp"
   <sfd/design/detection_design.hpp> <sfd_app/config.hpp> <sfd_app/simulation.hpp>)
 # Catch's main needs no optimisation, and is its largest file.
 set_source_files_properties(main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON SKIP_UNITY_BUILD_INCLUSION ON COMPILE_OPTIONS -O0)
@@ -105,6 +105,16 @@ if(TARGET sfd-design)
   add_test(NAME docs.tutorial COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_doc.sh ${PROJECT_SOURCE_DIR}/docs/tutorial.md
     ${CMAKE_CURRENT_BINARY_DIR}/tutorial $<TARGET_FILE_DIR:sfd-design>)
   set_tests_properties(docs.tutorial PROPERTIES LABELS main-job COST 800 TIMEOUT 600)
+endif()
+
+# The JSON Schemas of docs/schema: the examples satisfy them, and schema and
+# loader agree on a table of valid and invalid files (python3-jsonschema).
+if(TARGET sfd-design)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  file(GLOB sfd_example_configs ${PROJECT_SOURCE_DIR}/examples/*.json)
+  add_test(NAME schema.examples_and_loader COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/schema_check.py
+    $<TARGET_FILE:sfd-simulate> $<TARGET_FILE:sfd-design> ${PROJECT_SOURCE_DIR}/docs/schema
+    ${CMAKE_CURRENT_BINARY_DIR}/schema ${sfd_example_configs})
 endif()
 
 # Every plot the tools write, rendered to PNG (rsvg-convert, from librsvg2-bin).

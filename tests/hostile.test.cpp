@@ -12,7 +12,7 @@
 #include "sfd/balance.hpp"
 #include "sfd/design/detection_design.hpp"
 #include "sfd/design/observer_design.hpp"
-#include "sfd/hinf_level_set.hpp"
+#include "hamiltonian_hinf.hpp"
 #include "sfd/indices.hpp"
 #include "sfd/observer_synthesis.hpp"
 #include "sfd/paper_example.hpp"
@@ -89,7 +89,7 @@ TEST_CASE("hostile: rho within 1e-9 of 1 gives the closed-form peak, nearer than
     CHECK(h.value >= best * (1 - 1e-9));
     CHECK(h.value == Approx(1 / (2 * gap)).epsilon(1e-4));  // |G| ≈ 1/(2(1 − r)) at the resonance
     // The level-set algorithm, independent of the sweep, agrees.
-    const auto ls = sfd::hinf_norm_level_set(s, T, 1e-10);
+    const auto ls = sfd::test::hinf_norm_hamiltonian(s, T, 1e-10);
     CHECK(ls.value == Approx(h.value).epsilon(1e-8));
   }
   for (double gap : {1e-11, 0.0, -1e-9}) {
@@ -99,7 +99,7 @@ TEST_CASE("hostile: rho within 1e-9 of 1 gives the closed-form peak, nearer than
     CHECK(h.status == sfd::ExtremumStatus::Unstable);
     CHECK(std::isinf(h.value));
     CHECK(sfd::hminus_f(s, FrequencyBand::full(T), T).status == sfd::ExtremumStatus::Unstable);
-    CHECK(sfd::hinf_norm_level_set(s, T).status == sfd::ExtremumStatus::Unstable);
+    CHECK(sfd::test::hinf_norm_hamiltonian(s, T).status == sfd::ExtremumStatus::Unstable);
   }
   // A design may ask for a margin of 1e-9, not for one rounding cannot see.
   auto o = paper_options();

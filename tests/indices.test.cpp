@@ -2,7 +2,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "sfd/hinf_level_set.hpp"
+#include "hamiltonian_hinf.hpp"
 #include "sfd/paper_example.hpp"
 #include "test_support.hpp"
 
@@ -53,7 +53,7 @@ TEST_CASE("H-inf,F: a lightly damped resonance, and the sharp peak a grid misses
     CHECK(res.value == Approx(peak).epsilon(1e-8));
     CHECK(res.omega == Approx(theta_peak / T).epsilon(1e-6));
     CHECK(res.value_accuracy <= 1e-8 * res.value);
-    const auto ls = sfd::hinf_norm_level_set(s, T);
+    const auto ls = sfd::test::hinf_norm_hamiltonian(s, T);
     CHECK(ls.value == Approx(peak).epsilon(1e-8));
     if (r > 0.999) {
       // A 1000-point uniform grid is off by a factor of two or more here.
@@ -73,7 +73,7 @@ TEST_CASE("H-inf,F: the sweep equals the level-set value on 200 random stable sy
     std::mt19937_64 rng(seed);
     const auto s = random_system(rng, 2 + Eigen::Index(seed % 11), 1 + Eigen::Index(seed % 3));
     const auto sweep = sfd::hinf_f(s, FrequencyBand::full(T), T);
-    const auto ls = sfd::hinf_norm_level_set(s, T);
+    const auto ls = sfd::test::hinf_norm_hamiltonian(s, T);
     CAPTURE(sweep.value, sweep.omega, ls.value, ls.omega);
     CHECK(sweep.value == Approx(ls.value).epsilon(1e-8));
   }
@@ -101,7 +101,7 @@ TEST_CASE("indices: the paper's gains (docs/method.md §5.2)", "[indices][paper]
   CHECK(idx.J / limit.value >= 1.0);
   CHECK(idx.J / limit.value == Approx(1.019458).epsilon(1e-6));
   // Level set certifies the full-band sweep (p = 1).
-  CHECK(sfd::hinf_norm_level_set(sfd::disturbance_channel(e), T).value == Approx(idx.hinf.value).epsilon(1e-8));
+  CHECK(sfd::test::hinf_norm_hamiltonian(sfd::disturbance_channel(e), T).value == Approx(idx.hinf.value).epsilon(1e-8));
   // Conventional observer.
   const auto ec = sfd::error_dynamics(model, sfd::paper::conventional_gains());
   const auto hc = sfd::hinf_f(sfd::disturbance_channel(ec), FrequencyBand::full(T), T);
@@ -148,5 +148,5 @@ TEST_CASE("indices: configuration errors and unstable systems", "[indices][error
   const auto u = sfd::hinf_f(unstable, FrequencyBand::full(T), T);
   CHECK(std::isinf(u.value));
   CHECK(u.status == sfd::ExtremumStatus::Unstable);
-  CHECK(std::isinf(sfd::hinf_norm_level_set(unstable, T).value));
+  CHECK(std::isinf(sfd::test::hinf_norm_hamiltonian(unstable, T).value));
 }

@@ -27,6 +27,9 @@ struct BandExtremum {
   double value_accuracy = 0;  ///< largest change of the function across that bracket
   int evaluations = 0;
   ExtremumStatus status = ExtremumStatus::Converged;
+  /// Proved by a level set (level_set.hpp): no frequency of the band lies beyond
+  /// `value` by more than 1e-10 relative. False for a sweep alone.
+  bool certified = false;
 };
 
 /// A pole or zero near the unit circle: its frequency [rad/s] and the half-width
@@ -47,7 +50,8 @@ inline std::vector<double> band_grid(const FrequencyBand& band, int uniform,
   const int m = std::max(uniform, 2);
   const double spacing = (band.high - band.low) / (m - 1);
   w.reserve(std::size_t(m) + 15 * critical.size());
-  for (int i = 0; i < m; ++i) w.push_back(band.low + spacing * i);
+  for (int i = 0; i + 1 < m; ++i) w.push_back(band.low + spacing * i);
+  w.push_back(band.high);  // exactly: low + spacing·(m − 1) can round past it
   static constexpr double offsets[] = {0.25, 0.5, 1, 2, 4, 8, 16};
   for (const auto& c : critical) {
     if (c.width >= spacing) continue;  // the uniform grid resolves this resonance
@@ -143,11 +147,11 @@ BandExtremum band_extremum(F&& f, const FrequencyBand& band, int sign, const std
   std::vector<double> v(grid.size());
   for (std::size_t i = 0; i < grid.size(); ++i) v[i] = sign * f(grid[i]);
   best.evaluations = int(grid.size());
-  for (double x : v)
-    if (std::isinf(x) && x > 0 && sign > 0) {
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (std::isinf(v[i]) && v[i] > 0 && sign > 0) {
       best.status = ExtremumStatus::Infinite;
       best.value = std::numeric_limits<double>::infinity();
-      best.omega = grid[std::size_t(&x - v.data())];
+      best.omega = grid[i];
       return best;
     }
   const std::size_t n = grid.size();

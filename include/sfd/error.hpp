@@ -38,12 +38,18 @@ class Error : public std::invalid_argument {
 
 namespace detail {
 
+/// The parts written one after another (numbers as an ostream writes them).
+template <typename... Parts>
+std::string text(const Parts&... parts) {
+  std::ostringstream os;
+  (os << ... << parts);
+  return os.str();
+}
+
 /// Cold path: build the message from the parts and throw sfd::Error.
 template <typename... Parts>
 [[noreturn]] void raise(const std::string& field, const Parts&... parts) {
-  std::ostringstream os;
-  (os << ... << parts);
-  throw Error(field, os.str());
+  throw Error(field, text(parts...));
 }
 
 /// "scope.field", or "field" when there is no scope.

@@ -15,6 +15,7 @@
 #include "band_extremum.hpp"
 #include "error_dynamics.hpp"
 #include "frequency_response.hpp"
+#include "level_set.hpp"
 #include "stability.hpp"
 #include "state_space.hpp"
 
@@ -54,36 +55,52 @@ inline std::vector<CriticalFrequency> pole_frequencies(const MatrixXd& A, double
   return Poles(A).frequencies(sample_time);
 }
 
-/// H∞,F over `band` (rad/s) of a stable system. For ρ(A) ≥ 1 − circle_tolerance (on
-/// or outside the circle, stability.hpp) returns +∞ with
-/// status Unstable, as the established tools do. Throws sfd::Error for a bad band.
+namespace detail {
+/// The band extremum of ‖G‖_F by the sweep alone (grid + Brent): fast, for
+/// search loops; a narrow peak between grid points can escape it.
+inline BandExtremum frobenius_sweep(FrequencyResponse& fr, const FrequencyBand& band, int sign, const Poles& poles) {
+  return band_extremum([&](double w) { return fr.frobenius_norm(w); }, band, sign,
+                       poles.frequencies(fr.sample_time()), uniform_points(band, fr.sample_time()));
+}
+
+/// The sweep, then its level-set certificate (level_set.hpp).
+inline BandExtremum frobenius_extremum(const StateSpace<double>& sys, const FrequencyBand& band, int sign,
+                                       double sample_time, const Poles& poles, bool certify) {
+  FrequencyResponse fr(sys, sample_time);
+  BandExtremum r = frobenius_sweep(fr, band, sign, poles);
+  if (certify && strictly_stable(poles.spectral_radius))
+    certify_extremum(r, [&](double w) { return fr.frobenius_norm(w); }, LevelSets::frobenius(sys), band, sign,
+                     sample_time);
+  return r;
+}
+}  // namespace detail
+
+/// H∞,F over `band` (rad/s) of a stable system, certified (result.certified).
+/// For ρ(A) ≥ 1 − circle_tolerance (on or outside the circle, stability.hpp)
+/// returns +∞ with status Unstable, as the established tools do. Throws
+/// sfd::Error for a bad band. `certify = false` gives the sweep alone.
 inline BandExtremum hinf_f(const StateSpace<double>& sys, const FrequencyBand& band, double sample_time,
-                           const Poles& poles) {
+                           const Poles& poles, bool certify = true) {
   band.validate(sample_time, "disturbance_band");
-  BandExtremum r;
   if (!strictly_stable(poles.spectral_radius)) {
+    BandExtremum r;
     r.value = std::numeric_limits<double>::infinity();
     r.status = ExtremumStatus::Unstable;
     return r;
   }
-  FrequencyResponse fr(sys, sample_time);
-  return band_extremum([&](double w) { return fr.frobenius_norm(w); }, band, +1, poles.frequencies(sample_time),
-                       detail::uniform_points(band, sample_time));
+  return detail::frobenius_extremum(sys, band, +1, sample_time, poles, certify);
 }
 
 inline BandExtremum hinf_f(const StateSpace<double>& sys, const FrequencyBand& band, double sample_time) {
   return hinf_f(sys, band, sample_time, Poles(sys.A));
 }
 
-/// H−,F over `band` (rad/s). Computed for any system; status Unstable when
-/// ρ(A) ≥ 1 − circle_tolerance.
+/// H−,F over `band` (rad/s), certified for a stable system. Computed for any
+/// system; status Unstable (and not certified) when ρ(A) ≥ 1 − circle_tolerance.
 inline BandExtremum hminus_f(const StateSpace<double>& sys, const FrequencyBand& band, double sample_time,
-                             const Poles& poles) {
+                             const Poles& poles, bool certify = true) {
   band.validate(sample_time, "fault_band");
-  FrequencyResponse fr(sys, sample_time);
-  BandExtremum r =
-      band_extremum([&](double w) { return fr.frobenius_norm(w); }, band, -1, poles.frequencies(sample_time),
-                    detail::uniform_points(band, sample_time));
+  BandExtremum r = detail::frobenius_extremum(sys, band, -1, sample_time, poles, certify);
   if (!strictly_stable(poles.spectral_radius)) r.status = ExtremumStatus::Unstable;
   return r;
 }
@@ -155,12 +172,14 @@ struct PerformanceIndex {
 };
 
 /// Indices of the error dynamics over the two bands (docs/method.md §4.1), with the
-/// eigenvalues of Ã already at hand.
+/// eigenvalues of Ã already at hand; certified unless `certify` is false (the
+/// sweep alone, for search loops whose result is certified afterwards).
 inline PerformanceIndex performance_index(const ErrorDynamics<double>& e, const FrequencyBand& disturbance_band,
-                                          const FrequencyBand& fault_band, double sample_time, const Poles& poles) {
+                                          const FrequencyBand& fault_band, double sample_time, const Poles& poles,
+                                          bool certify = true) {
   PerformanceIndex p;
-  p.hinf = hinf_f(disturbance_channel(e), disturbance_band, sample_time, poles);
-  p.hminus = hminus_f(fault_channel(e), fault_band, sample_time, poles);
+  p.hinf = hinf_f(disturbance_channel(e), disturbance_band, sample_time, poles, certify);
+  p.hminus = hminus_f(fault_channel(e), fault_band, sample_time, poles, certify);
   p.J = p.hminus.value > 0 ? p.hinf.value / p.hminus.value : std::numeric_limits<double>::infinity();
   return p;
 }
@@ -183,20 +202,45 @@ PerformanceIndex performance_index(const NominalModel<double, Dims>& model, cons
 }
 
 /// J* of docs/method.md §4.4: max over the fault band of ‖Gyd*‖_F / ‖Gyf‖_F, the plant's
-/// own transfers. For one output no observer of this family has J < J* when
-/// Ωf ⊆ Ωd. +∞ (status Infinite) where Gyf vanishes.
+/// own transfers, certified by a level set where it is finite. It bounds J
+/// only where bound_missing() says nothing. +∞ (status Infinite) where Gyf vanishes.
 template <typename Dims>
 BandExtremum design_limit(const NominalModel<double, Dims>& model, const FrequencyBand& fault_band, double sample_time) {
   fault_band.validate(sample_time, "fault_band");
-  FrequencyResponse gd(plant_disturbance_channel(model), sample_time);
-  FrequencyResponse gf(plant_fault_channel(model), sample_time);
-  MatrixXd Al = model.Al;
+  const StateSpace<double> yd = plant_disturbance_channel(model), yf = plant_fault_channel(model);
+  FrequencyResponse gd(yd, sample_time), gf(yf, sample_time);
   auto ratio = [&](double w) {
     const double num = gd.frobenius_norm(w), den = gf.frobenius_norm(w);
     return den > 0 ? num / den : std::numeric_limits<double>::infinity();
   };
-  return band_extremum(ratio, fault_band, +1, pole_frequencies(Al, sample_time),
-                       detail::uniform_points(fault_band, sample_time));
+  BandExtremum r = band_extremum(ratio, fault_band, +1, pole_frequencies(model.Al, sample_time),
+                                 detail::uniform_points(fault_band, sample_time));
+  if (r.status == ExtremumStatus::Converged)
+    certify_extremum(r, ratio, LevelSets::ratio(yd, yf), fault_band, +1, sample_time);
+  return r;
+}
+
+/// Why J* is no lower bound on J for this design problem, or "" if it is one:
+/// the bound of docs/method.md §4.4 holds for one output and Ωf ⊆ Ωd.
+inline std::string bound_missing(Eigen::Index outputs, const FrequencyBand& disturbance_band,
+                                 const FrequencyBand& fault_band) {
+  if (outputs != 1)
+    return "J* bounds J for one output only; this plant has " + std::to_string(outputs);
+  if (fault_band.low < disturbance_band.low || fault_band.high > disturbance_band.high)
+    return "the fault band is not inside the disturbance band, so J can fall below J*";
+  return "";
+}
+
+/// J / J* where J* bounds J (`missing` from bound_missing() is empty), NaN
+/// elsewhere. Certified values below the bound contradict its proof: that is
+/// an internal error, thrown, never a number.
+inline double bound_ratio(const PerformanceIndex& index, const BandExtremum& limit, const std::string& missing) {
+  if (!missing.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const double ratio = index.J / limit.value;
+  if (index.hinf.certified && index.hminus.certified && limit.certified && ratio < 1 - 1e-9)
+    detail::raise("internal error", "certified J/J* = ", ratio,
+                  " < 1 for one output; the bound of docs/method.md §4.4 forbids it. Please report this design");
+  return ratio;
 }
 
 }  // namespace sfd

@@ -27,13 +27,15 @@ struct SimulateArguments {
   std::string out_dir = "sfd-out";
   bool with_disturbances = false;
   std::size_t consecutive = 5;
-  std::string recorded, recorded_out = "residuals.csv", time_column;
+  std::string recorded, recorded_out, time_column;  ///< recorded_out empty: OUT_DIR/recorded.csv
+  double time_tolerance = 0.01;
   std::vector<std::string> u_columns{"u"}, y_columns{"y"}, fault_columns;
   std::optional<double> threshold;
   std::size_t monte_carlo_runs = 0;
   unsigned threads = 0;
   bool random_phases = false;
   std::optional<int> rms_window;
+  bool check = false;  ///< load and check the files only
 };
 
 struct DesignArguments {

@@ -1,7 +1,7 @@
 #pragma once
 /// \file csv.hpp
 /// Minimal numeric CSV for the apps: read named columns with errors naming row
-/// and column; write through a temporary file so no half-written file is left.
+/// and column; written through an OutputFile, so no half-written file is left.
 
 #include <filesystem>
 #include <iosfwd>
@@ -20,12 +20,46 @@ struct CsvTable {
   std::size_t rows() const { return columns.empty() ? 0 : columns.front().size(); }
 };
 
-/// Splits one CSV line at commas into `cells`, each trimmed of blanks.
-void split_csv_line(const std::string& line, std::vector<std::string>& cells);
+/// A delimited text table read row by row, in the dialects loggers write:
+/// the delimiter is the one of ',', ';' and tab that the header line uses most
+/// (outside quotes); a field may be quoted ("a,b", with "" for a quote); blank
+/// lines and lines starting with '#' are skipped; fields are trimmed of blanks.
+class CsvReader {
+ public:
+  /// Reads up to the header. Throws sfd::Error if there is none.
+  CsvReader(std::istream& in, std::string source);
+
+  const std::vector<std::string>& header() const { return header_; }
+  char delimiter() const { return delimiter_; }
+
+  /// The next data row, as many cells as the header has; false at the end.
+  /// Throws sfd::Error naming "SOURCE:LINE" for another cell count or an
+  /// unterminated quote.
+  bool next(std::vector<std::string>& cells);
+
+  /// "SOURCE:LINE" of the row last read.
+  std::string where() const;
+
+  /// Index of column `name`. Throws sfd::Error naming `field` and listing the columns found.
+  std::size_t column(const std::string& name, const std::string& field) const;
+
+ private:
+  bool next_line(std::string& line);
+  void split(const std::string& line, std::vector<std::string>& cells) const;
+
+  std::istream& in_;
+  std::string source_;
+  std::vector<std::string> header_;
+  char delimiter_ = ',';
+  std::size_t line_ = 0;
+};
 
 /// Parses a cell as a finite number (shortest round-trip text, decimal or
 /// exponent form); false for anything else, NaN and infinities included.
 bool parse_csv_number(const std::string& cell, double& value);
+
+/// A cell as quoted in a message: at most 40 characters, control bytes as '?'.
+std::string excerpt(const std::string& cell);
 
 /// Reads a comma-separated file with a header row; every cell must be a finite
 /// number. Throws sfd::Error ("FILE:ROW: column NAME: ...") on any bad cell.
@@ -34,12 +68,9 @@ CsvTable read_csv(const std::filesystem::path& path);
 /// read_csv on a stream; `source` names it in messages.
 CsvTable read_csv(std::istream& in, const std::string& source);
 
-/// Writes header + columns (all of equal length) to `path` atomically: the data
-/// go to a temporary file in the same folder, renamed on success.
+/// Writes header + columns (all of equal length) to `path` through an
+/// OutputFile (output_file.hpp): complete or not at all; "-" is stdout.
 void write_csv(const std::filesystem::path& path, const std::vector<std::string>& header,
                const std::vector<const std::vector<double>*>& columns);
-
-/// Writes text to `path` through a temporary file renamed on success.
-void write_file_atomically(const std::filesystem::path& path, const std::string& text);
 
 }  // namespace sfd::app

@@ -3,7 +3,9 @@
 /// The figures the tools write: residuals of a run, the frequency response of a
 /// design, the residual spectrum that identification used.
 
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "sfd/band.hpp"
@@ -15,9 +17,64 @@
 
 namespace sfd::app {
 
-/// Residual per observer against ±r_t, fault intervals and the transient
-/// shaded, alarms marked. The y range keeps the threshold visible against a
-/// large residual: at most 8 r_t (a residual beyond it is drawn at the edge).
+/// A series reduced while it streams, for logs of any length: samples go
+/// into at most 2 × `buckets` buckets of equal count, each keeping its
+/// minimum and maximum (in order) and its first flagged x; when full,
+/// neighbours merge. What a plot shows of the series is kept exactly.
+class StreamingSeries {
+ public:
+  explicit StreamingSeries(std::size_t buckets = 1024) : buckets_(buckets) {}
+  /// `counted`: y enters the peak (e.g. after the transient).
+  void add(double x, double y, bool flagged, bool counted);
+  /// The points (min and max of each bucket), the flagged x (one per bucket)
+  /// and the largest finite |y| counted.
+  void output(Series& series, std::vector<double>& flagged, double& peak) const;
+
+ private:
+  struct Bucket {
+    double xmin = 0, ymin = 0, xmax = 0, ymax = 0, xflag = 0;
+    bool flagged = false;
+  };
+  std::size_t buckets_, per_bucket_ = 1, in_last_ = 0;
+  std::vector<Bucket> b_;
+  double peak_ = 0;
+};
+
+/// Intervals [first, last] of x where a flag is set, for shading; at most a
+/// few thousand, merging the closest when there are more.
+class FaultIntervals {
+ public:
+  void add(double x, bool active);
+  std::vector<std::pair<double, double>> intervals() const { return intervals_; }
+
+ private:
+  std::vector<std::pair<double, double>> intervals_;
+  bool open_ = false;
+};
+
+/// One observer's panel of a residual plot.
+struct ResidualPanel {
+  ObserverEvaluation evaluation;  ///< name, r_t, rates
+  Series residual;                ///< r(k) (one output) or the evaluated |r|
+  std::vector<double> alarms;     ///< x of alarms after the transient
+  double peak = 0;                ///< largest |residual| after the transient
+};
+
+struct ResidualPlot {
+  std::string title;
+  std::vector<std::pair<double, double>> faults;     ///< where any fault is active
+  std::optional<std::pair<double, double>> transient;
+  bool signed_residual = true;  ///< r(k) of one output against ±r_t; else |r| or its RMS against r_t
+  bool rms = false;             ///< the evaluated residual is a moving RMS
+  std::vector<ResidualPanel> panels;
+};
+
+/// Residual per observer against its threshold, fault intervals and the
+/// transient shaded, alarms marked. The y range keeps the threshold visible
+/// against a large residual: at most 8 r_t (a residual beyond it is drawn at the edge).
+Figure residual_figure(const ResidualPlot& plot);
+
+/// residual_figure of a simulated run.
 Figure run_figure(const Config& config, const SimulationRun& run);
 
 /// How a frequency response is drawn.

@@ -1,38 +1,50 @@
 #pragma once
 /// \file recorded.hpp
-/// Observers on recorded data: a CSV of measured u(k), y(k) streamed row by row
-/// (bounded memory for any length), residuals streamed out, and alarm rates
-/// when ground-truth fault columns are given.
+/// Observers on recorded data: a log of measured u(k), y(k) streamed row by row
+/// (memory does not grow with its length), residuals streamed out, and — given
+/// ground-truth fault columns — the same evaluation a simulation gets: alarm
+/// rates, missed rate per fault, delays per fault event, and the plot.
 
 #include <filesystem>
+#include <iosfwd>
 #include <string>
 #include <vector>
 
-#include "sfd/alarms.hpp"
 #include "sfd_app/config.hpp"
+#include "sfd_app/output_file.hpp"
+#include "sfd_app/simulation.hpp"
+#include "sfd_app/svg.hpp"
 
 namespace sfd::app {
 
 struct RecordedOptions {
-  std::vector<std::string> u_columns;      ///< one per plant input, in order
-  std::vector<std::string> y_columns;      ///< one per plant output, in order
-  std::vector<std::string> fault_columns;  ///< optional ground truth: non-zero means faulty
+  std::vector<std::string> u_columns{"u"};  ///< one per plant input, in order
+  std::vector<std::string> y_columns{"y"};  ///< one per plant output, in order
+  std::vector<std::string> fault_columns;  ///< optional ground truth, one channel each: non-zero means faulty
   std::string time_column;                 ///< optional: checked to advance by sample_time
+  double time_tolerance = 0.01;            ///< a time step may differ from sample_time by this fraction of it
   std::vector<double> thresholds;          ///< per observer: alarm when ‖r(k)‖ (or its moving RMS) > threshold
   std::size_t transient = 0;
   int rms_window = 1;                      ///< evaluate the moving RMS of ‖r‖ over this many samples, as simulations do
+  std::size_t consecutive = 5;             ///< alarms in a row that confirm a detection
 };
 
 struct RecordedSummary {
   std::size_t rows = 0;
-  std::vector<std::string> observers;
-  std::vector<AlarmRates> rates;  ///< per observer; meaningful with fault columns
+  std::vector<ObserverEvaluation> observers;  ///< rates, per-fault rates and events: meaningful with fault columns
+  Figure plot;                                ///< the residuals, reduced while streaming
 };
 
-/// Runs every observer of `config` on `input`, writes k, [t,] r_<observer>…
-/// to `output` (through a temporary file, renamed when complete). Throws
-/// sfd::Error naming file, row and column for a missing column, a non-numeric
-/// or non-finite cell, or a time step other than sample_time.
+/// Runs every observer of `config` on the log `in` (`source` names it in
+/// messages) and writes k, [t,] r_<observer>… to `residuals` (not committed).
+/// Throws sfd::Error naming source, line and column for a missing column (and
+/// listing those found), a non-numeric or non-finite cell, or a time step off
+/// sample_time by more than the tolerance.
+RecordedSummary run_recorded(const Config& config, std::istream& in, const std::string& source,
+                             OutputFile& residuals, const RecordedOptions& options);
+
+/// The same from file to file: "-" reads standard input, writes standard
+/// output. Refuses an output that is the input.
 RecordedSummary run_recorded(const Config& config, const std::filesystem::path& input,
                              const std::filesystem::path& output, const RecordedOptions& options);
 

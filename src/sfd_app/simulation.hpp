@@ -8,21 +8,25 @@
 #include <vector>
 
 #include "sfd/alarms.hpp"
-#include "sfd/detection.hpp"
+#include "sfd/evaluation.hpp"
 #include "sfd_app/config.hpp"
 
 namespace sfd::app {
 
-struct ObserverRun {
+/// What the evaluation of one observer's residual gives (docs/method.md §5.1).
+struct ObserverEvaluation {
   std::string name;
-  MatrixXd r;                    ///< samples x p residual
-  std::vector<double> r_norm;    ///< the evaluated residual: ‖r(k)‖, or its moving RMS (Config::rms_window)
-  double threshold = 0;          ///< r_t used for this observer
-  std::vector<bool> alarm;       ///< ‖r(k)‖ > r_t
+  double threshold = 0;                ///< r_t used for this observer
   AlarmRates rates;
-  std::vector<double> channel_missed;  ///< missed rate per fault channel
-  std::vector<FaultEvent> events;      ///< detection delay per fault event
-  double spectral_radius = 0;    ///< ρ(Ã) of this observer on the plant's base model
+  std::vector<double> channel_missed;  ///< missed rate per fault channel (NaN: never active)
+  std::vector<FaultEvent> events;      ///< detection delays per fault event
+  double spectral_radius = 0;          ///< ρ(Ã) of this observer on the plant's base model
+};
+
+struct ObserverRun : ObserverEvaluation {
+  MatrixXd r;                  ///< samples x p residual
+  std::vector<double> r_norm;  ///< the evaluated residual: ‖r(k)‖, or its moving RMS (Config::rms_window)
+  std::vector<bool> alarm;     ///< evaluated residual > r_t
 };
 
 struct SimulationRun {
@@ -70,6 +74,10 @@ double fault_value(const std::vector<FaultSegment>& segments, int k);
 /// Throws sfd::Error if an observer's residual stops being finite.
 /// `consecutive` alarms in a row confirm a detection (docs/method.md §5.1).
 SimulationRun simulate(const Config& config, const Scenario& scenario, std::uint64_t seed, std::size_t consecutive = 5);
+
+/// The noise seeds a scenario's threshold rule calibrates on: its own `seeds`,
+/// else seed + 1 … seed + 3 (never the evaluation seed itself).
+std::vector<std::uint64_t> calibration_seeds(const Scenario& scenario, std::uint64_t seed);
 
 /// Per-observer thresholds of a scenario's rule: the fixed r_t, or from the
 /// pooled fault-free residuals (after the transient) of the rule's seeds

@@ -2,6 +2,11 @@
 
 #include <cmath>
 #include <fstream>
+#include <sstream>
+
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <catch2/catch.hpp>
 
@@ -12,67 +17,188 @@
 
 namespace {
 using sfd::test::paper_json;
+
+sfd::app::RecordedOptions options(std::vector<std::string> faults, std::vector<double> thresholds,
+                                  std::size_t transient = 0, int rms_window = 1, std::size_t consecutive = 5) {
+  sfd::app::RecordedOptions o;
+  o.u_columns = {"u"};
+  o.y_columns = {"y"};
+  o.fault_columns = std::move(faults);
+  o.time_column = "t";
+  o.thresholds = std::move(thresholds);
+  o.transient = transient;
+  o.rms_window = rms_window;
+  o.consecutive = consecutive;
+  return o;
 }
 
-TEST_CASE("recorded data: fed the simulated u, y it reproduces the simulated residuals and rates", "[app][recorded]") {
+std::vector<std::string> files_in(const std::filesystem::path& dir) {
+  std::vector<std::string> out;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) out.push_back(e.path().filename().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+}  // namespace
+
+TEST_CASE("recorded data: simulate mode on a simulation's own CSV, for every evaluation option", "[app][recorded]") {
   auto c = sfd::app::load_config(paper_json);
   const auto dir = std::filesystem::temp_directory_path() / "sfd_recorded_test";
-  // Per scenario, and again with a moving-RMS evaluation and per-observer thresholds from a rule.
-  for (int s = 0; s < 4; ++s) {
+  // Per scenario; a moving-RMS evaluation with per-observer thresholds from a
+  // rule; other numbers of consecutive alarms and another transient.
+  for (int s = 0; s < 6; ++s) {
     CAPTURE(s);
     auto sc = c.scenarios[std::size_t(s % 2)];
     c.rms_window = s < 2 ? 1 : 25;
+    c.transient = s < 4 ? 200 : 350;
+    const std::size_t consecutive = s < 4 ? 5 : 1 + std::size_t(s);
     if (s >= 2) sc.rule = {sfd::app::ThresholdRule::Kind::FalseRate, 0.05, {}};
-    const auto run = sfd::app::simulate(c, sc, 4);
+    const auto run = sfd::app::simulate(c, sc, 4, consecutive);
     sfd::app::write_run_csv(dir / "run.csv", c, run, false);
     std::vector<double> thresholds;
     for (const auto& obs : run.observers) thresholds.push_back(obs.threshold);
     if (s >= 2) CHECK(thresholds[0] != thresholds[1]);
-    sfd::app::RecordedOptions o{{"u"}, {"y"}, {"f_act", "f_sens"}, "t", thresholds, std::size_t(c.transient),
-                                c.rms_window};
+    const auto o = options({"f_act", "f_sens"}, thresholds, std::size_t(c.transient), c.rms_window, consecutive);
     const auto sum = sfd::app::run_recorded(c, dir / "run.csv", dir / "res.csv", o);
     CHECK(sum.rows == std::size_t(c.samples));
     const auto res = sfd::app::read_csv(dir / "res.csv");
     REQUIRE(res.header == std::vector<std::string>{"k", "t", "r_paper", "r_conventional"});
     for (std::size_t i = 0; i < run.observers.size(); ++i) {
+      CAPTURE(i);
       const auto& col = res.columns[2 + i];
       double err = 0;
       for (std::size_t k = 0; k < col.size(); ++k) err = std::max(err, std::abs(col[k] - run.observers[i].r(Eigen::Index(k), 0)));
-      CHECK(err == 0.0);  // %.17g round-trips u and y exactly, so the observer sees the same numbers
-      CHECK(sum.rates[i].missed == run.observers[i].rates.missed);
-      CHECK(sum.rates[i].false_alarms == run.observers[i].rates.false_alarms);
+      CHECK(err == 0.0);  // round-trip text gives the observer the same numbers
+      const auto& got = sum.observers[i];
+      const auto& want = run.observers[i];
+      CHECK(got.rates.faulty == want.rates.faulty);
+      CHECK(got.rates.missed == want.rates.missed);
+      CHECK(got.rates.false_alarms == want.rates.false_alarms);
+      REQUIRE(got.channel_missed.size() == want.channel_missed.size());
+      for (std::size_t j = 0; j < got.channel_missed.size(); ++j)
+        CHECK((got.channel_missed[j] == want.channel_missed[j] ||
+               (std::isnan(got.channel_missed[j]) && std::isnan(want.channel_missed[j]))));
+      REQUIRE(got.events.size() == want.events.size());
+      for (std::size_t e = 0; e < got.events.size(); ++e) {
+        CHECK(got.events[e].onset == want.events[e].onset);
+        CHECK(got.events[e].end == want.events[e].end);
+        CHECK(got.events[e].detected == want.events[e].detected);
+        CHECK(got.events[e].first_alarm == want.events[e].first_alarm);
+        CHECK(got.events[e].confirmed == want.events[e].confirmed);
+        CHECK(got.events[e].confirmed_alarm == want.events[e].confirmed_alarm);
+      }
+      CHECK(got.spectral_radius == want.spectral_radius);
     }
+    REQUIRE(sum.plot.panels.size() == run.observers.size());
   }
 }
 
-TEST_CASE("recorded data: bad files name row and column and leave no output behind", "[app][recorded][errors]") {
+TEST_CASE("recorded data: bad files name line and column and leave no output behind", "[app][recorded][errors]") {
   const auto c = sfd::app::load_config(paper_json);
   const auto dir = std::filesystem::temp_directory_path() / "sfd_recorded_bad";
+  std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
-  std::filesystem::remove(dir / "out.csv");
-  sfd::app::RecordedOptions o{{"u"}, {"y"}, {}, "t", {0.025, 0.025}, 0, 1};
+  auto o = options({}, {0.025, 0.025});
   auto run = [&](const std::string& text) {
     std::ofstream(dir / "in.csv") << text;
     return sfd::app::run_recorded(c, dir / "in.csv", dir / "out.csv", o);
   };
-  CHECK_THROWS_WITH(run("t,u\n0,1\n"), Catch::EndsWith("in.csv: no column named 'y'"));
+  CHECK_THROWS_WITH(run("t,u\n0,1\n"),
+                    Catch::Contains("--y-columns: no column named 'y' in ") &&
+                        Catch::EndsWith("in.csv (columns found, split at ',': 't', 'u')"));
+  CHECK_THROWS_WITH(run("t;motor_cmd;y\n0;1;2\n"), Catch::EndsWith("(columns found, split at ';': 't', 'motor_cmd', 'y')"));
   CHECK_THROWS_WITH(run("t,u,y\n0,1,2\n0.01,1,x\n"), Catch::EndsWith("in.csv:3: column 'y': not a finite number: 'x'"));
+  CHECK_THROWS_WITH(run("t,u,y\n0,1,2\n0.01,1," + std::string(100, 'z') + "\n"),
+                    Catch::EndsWith("not a finite number: '" + std::string(40, 'z') + "...'"));
   CHECK_THROWS_WITH(run("t,u,y\n0,1,2\n0.01,nan,2\n"), Catch::EndsWith("in.csv:3: column 'u': not a finite number: 'nan'"));
   CHECK_THROWS_WITH(run("t,u,y\n0,1,2\n0.01,1,2\n0.03,1,2\n"),
-                    Catch::EndsWith("in.csv:4: column 't': time step 0.02 s, the configuration's sample_time is 0.01 s"));
+                    Catch::EndsWith("in.csv:4: column 't': time step 0.02 s (from 0.01 to 0.03), the configuration's "
+                                    "sample_time is 0.01 s: off by 100 %, more than the tolerance of 1 % (--time-tolerance)"));
   CHECK_THROWS_WITH(run("t,u,y\n0,1,2\n0.01,1\n"), Catch::EndsWith("in.csv:3: has 2 cells, the header has 3"));
-  CHECK_FALSE(std::filesystem::exists(dir / "out.csv"));
-  CHECK_FALSE(std::filesystem::exists(dir / "out.csv.partial"));
+  CHECK_THROWS_WITH(run("t,u,y\n0,1,2\n\"0.01,1,2\n"), Catch::EndsWith("in.csv:3: a quoted field is not closed on its line"));
+  CHECK(files_in(dir) == std::vector<std::string>{"in.csv"});  // no output, no temporary file
   o.y_columns = {"y", "y"};
   CHECK_THROWS_WITH(run("t,u,y\n0,1,2\n"), "y columns: the plant has 1 output(s), 2 column(s) given");
   o.y_columns = {"y"};
   CHECK_THROWS_WITH(sfd::app::run_recorded(c, dir / "absent.csv", dir / "out.csv", o), Catch::EndsWith("absent.csv: cannot open file"));
   o.thresholds = {0.025, std::nan("")};
-  CHECK_THROWS_WITH(run("t,u,y\n0,1,2\n"), "threshold: must be finite and >= 0, got nan");
+  CHECK_THROWS_WITH(run("t,u,y\n0,1,2\n"), "threshold: observer 'conventional': must be finite and >= 0, got nan");
+  o.thresholds = {0.025, -1};
+  CHECK_THROWS_WITH(run("t,u,y\n0,1,2\n"), "threshold: observer 'conventional': must be finite and >= 0, got -1");
   o.thresholds = {0.025};
   CHECK_THROWS_WITH(run("t,u,y\n0,1,2\n"), "threshold: 1 threshold(s) for 2 observer(s)");
   o.thresholds = {0.025, 0.025};
+  CHECK_THROWS_WITH(sfd::app::run_recorded(c, dir / "in.csv", dir / "in.csv", o),
+                    Catch::Contains("--recorded-out: '") && Catch::Contains("is the input file"));
   const auto ok = run("t,u,y\n0,1,2\n0.01,1,2\n");
   CHECK(ok.rows == 2);
   CHECK(std::filesystem::exists(dir / "out.csv"));
+}
+
+TEST_CASE("recorded data: logger dialects and jitter", "[app][recorded]") {
+  const auto c = sfd::app::load_config(paper_json);
+  const auto dir = std::filesystem::temp_directory_path() / "sfd_recorded_dialects";
+  std::filesystem::create_directories(dir);
+  auto o = options({"fault"}, {0.025, 0.025});
+  // The same three samples, written as three loggers would.
+  const std::string plain = "t,u,y,fault\n0,1,2,0\n0.01,1,2.5,1\n0.02,1,2.25,0\n";
+  const std::string semicolon = "# logger v2\n# started 12:00\n\"t\";\"u\";\"y\";\"fault\"\n0;1;2;0\n\n0.01;1;2.5;1\n0.02;1;2.25;0\n";
+  const std::string tabs = "t\tu\ty\tfault\n0\t1\t2\t0\n0.01\t 1\t2.5\t1\n0.02\t1\t2.25\t0\n";
+  std::vector<std::vector<double>> residuals;
+  for (const auto& text : {plain, semicolon, tabs}) {
+    std::ofstream(dir / "in.csv") << text;
+    const auto sum = sfd::app::run_recorded(c, dir / "in.csv", dir / "out.csv", o);
+    CHECK(sum.rows == 3);
+    CHECK(sum.observers[0].rates.faulty == 1);
+    residuals.push_back(sfd::app::read_csv(dir / "out.csv").columns[2]);
+  }
+  CHECK(residuals[1] == residuals[0]);
+  CHECK(residuals[2] == residuals[0]);
+  // Float32 time stamps jitter by far less than 1 % of T; a looser tolerance admits more.
+  std::ofstream(dir / "in.csv") << "t,u,y,fault\n1000,1,2,0\n1000.0100098,1,2,0\n1000.0199585,1,2,0\n";
+  CHECK(sfd::app::run_recorded(c, dir / "in.csv", dir / "out.csv", o).rows == 3);
+  std::ofstream(dir / "in.csv") << "t,u,y,fault\n0,1,2,0\n0.0104,1,2,0\n";
+  CHECK_THROWS(sfd::app::run_recorded(c, dir / "in.csv", dir / "out.csv", o));
+  o.time_tolerance = 0.05;
+  CHECK(sfd::app::run_recorded(c, dir / "in.csv", dir / "out.csv", o).rows == 2);
+  o.time_tolerance = 0;
+  CHECK_THROWS_WITH(sfd::app::run_recorded(c, dir / "in.csv", dir / "out.csv", o),
+                    "time tolerance: must lie in (0, 1) (a fraction of sample_time), got 0");
+}
+
+TEST_CASE("recorded data: streams from a stream, writes through what is not a regular file", "[app][recorded]") {
+  const auto c = sfd::app::load_config(paper_json);
+  const auto dir = std::filesystem::temp_directory_path() / "sfd_recorded_through";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const auto o = options({}, {0.025, 0.025});
+  std::istringstream in("t,u,y\n0,1,2\n0.01,1,2\n");
+  {
+    sfd::app::OutputFile out(dir / "from_stream.csv");
+    CHECK(sfd::app::run_recorded(c, in, "a stream", out, o).rows == 2);
+    out.commit();
+  }
+  CHECK(sfd::app::read_csv(dir / "from_stream.csv").rows() == 2);
+  // A symbolic link is written through: the link stays, its target gets the data.
+  std::ofstream(dir / "target.csv") << "old\n";
+  std::filesystem::create_symlink(dir / "target.csv", dir / "link.csv");
+  std::ofstream(dir / "in.csv") << "t,u,y\n0,1,2\n0.01,1,2\n";
+  sfd::app::run_recorded(c, dir / "in.csv", dir / "link.csv", o);
+  CHECK(std::filesystem::is_symlink(dir / "link.csv"));
+  CHECK(sfd::app::read_csv(dir / "target.csv").rows() == 2);
+  // So is a FIFO (read here by a child process): it is not replaced by a regular file.
+  REQUIRE(::mkfifo((dir / "fifo").c_str(), 0600) == 0);
+  const pid_t child = ::fork();
+  if (child == 0) {
+    {
+      std::ifstream fifo(dir / "fifo");
+      std::ofstream copy(dir / "from_fifo.csv");
+      copy << fifo.rdbuf();
+    }  // flushed and closed before _exit, which runs no destructors
+    ::_exit(0);
+  }
+  sfd::app::run_recorded(c, dir / "in.csv", dir / "fifo", o);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  CHECK(std::filesystem::is_fifo(dir / "fifo"));
+  CHECK(sfd::app::read_csv(dir / "from_fifo.csv").rows() == 2);
 }

@@ -90,7 +90,7 @@ TEST_CASE("csv: bad cells name file, row and column", "[app][csv][errors]") {
   CHECK_THROWS_WITH(sfd::app::read_csv(dir / "c.csv"), Catch::EndsWith("c.csv:2: column 'u': not a finite number: 'nan'"));
   std::ofstream(dir / "d.csv") << "k,u\n0,1\n";
   const auto t = sfd::app::read_csv(dir / "d.csv");
-  CHECK_THROWS_WITH(t.column_index("v", "signal.column"), "signal.column: no column named 'v'");
+  CHECK_THROWS_WITH(t.column_index("v", "signal.column"), "signal.column: no column named 'v' (columns found: 'k', 'u')");
 }
 
 TEST_CASE("faults: segments interpolate and are exact at their ends", "[app][faults]") {

@@ -84,7 +84,14 @@ cli_test(with_designed_observer CONFIG ${PAPER}
 cli_test(observer_bad_spec CONFIG ${PAPER} ARGS "%CONFIG%|--observer|nofile" EXIT 1
   STDERR "error: --observer: expected NAME=GAINS.json, got 'nofile'\n$")
 cli_test(recorded_missing_column CONFIG ${PAPER} ARGS "%CONFIG%|--recorded|${PROJECT_SOURCE_DIR}/examples/paper.json|--y-columns|speed"
-  EXIT 1 STDERR "paper.json: no column named 'u'\n$")
+  EXIT 1 STDERR "error: --u-columns: no column named 'u' in .*paper.json \\(columns found, split at ',': '{'\\)\n$")
+# Options of another mode are errors, not silently ignored.
+cli_test(recorded_option_without_recorded CONFIG ${PAPER} ARGS "%CONFIG%|--u-columns|motor" EXIT 2
+  STDERR "--u-columns requires --recorded")
+cli_test(check_ok CONFIG ${PAPER} ARGS "%CONFIG%|--check" EXIT 0
+  STDOUT "config.json: ok \\(4 states, 1 output\\(s\\), 2 scenario\\(s\\), 2 observer\\(s\\)\\)\n$")
+cli_test(check_with_run_option CONFIG ${PAPER} ARGS "%CONFIG%|--check|--monte-carlo|3" EXIT 2 STDERR "excludes")
+cli_test(version CONFIG ${PAPER} ARGS "--version" EXIT 0 STDOUT "^sfd-simulate [0-9]+\\.[0-9]+\\.[0-9]+\n$")
 cli_test(recorded_missing_file CONFIG ${PAPER} ARGS "%CONFIG%|--recorded|absent.csv" EXIT 1
   STDERR "error: absent.csv: cannot open file\n$")
 cli_test(monte_carlo CONFIG ${PAPER} ARGS "%CONFIG%|--monte-carlo|4|--threads|2|--scenario|type1" EXIT 0

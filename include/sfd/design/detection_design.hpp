@@ -113,9 +113,11 @@ struct DetectionResult {
   int free_pairs_added = 0;               ///< free zero pairs that improved the objective
   double objective = 0;                   ///< weighted hard rates on the training records [percentage points]
   std::vector<RecordRates> training;      ///< per record: hard (or expected) rates, and the r_t they used
-  PerformanceIndex index;                 ///< J of the result (reported, not optimised)
-  BandExtremum limit;                     ///< J*
-  double ratio = 0;                       ///< J / J*
+  PerformanceIndex index;                 ///< J of the result (reported, not optimised), certified
+  BandExtremum limit;                     ///< J*, certified
+  std::string no_bound;                   ///< why J* bounds nothing here; "" where it is a bound
+  double ratio = 0;                       ///< J / J*; NaN where J* is no bound
+  std::vector<std::string> warnings;      ///< what a user should know before trusting the design
   double spectral_radius = 0;
   int evaluations = 0;
   int best_start = 0;
@@ -721,7 +723,10 @@ DetectionResult design_for_detection(const NominalModel<double, Dims>& model, do
   res.spectral_radius = poles.spectral_radius;
   res.index = performance_index(e, o.disturbance_band, o.fault_band, T, poles);
   res.limit = design_limit(model, o.fault_band, T);
-  res.ratio = res.index.J / res.limit.value;
+  res.no_bound = bound_missing(model.C.rows(), o.disturbance_band, o.fault_band);
+  res.ratio = bound_ratio(res.index, res.limit, res.no_bound);
+  res.warnings =
+      design::detail::design_warnings(res.index, res.spectral_radius, o.rho_max, o.disturbance_band, o.fault_band);
   return res;
 }
 

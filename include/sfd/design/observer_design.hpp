@@ -63,8 +63,10 @@ struct DesignResult {
   std::vector<double> frequencies;  ///< assigned by K1 [rad/s]
   Eigen::VectorXcd poles;           ///< eig(Ã) of the realised gains
   PerformanceIndex index;           ///< certified, from the realised gains
-  BandExtremum limit;               ///< J* (docs/method.md §4.4)
-  double ratio = 0;                 ///< J / J*
+  BandExtremum limit;               ///< J* (docs/method.md §4.4), certified
+  std::string no_bound;             ///< why J* bounds nothing here; "" where it is a bound
+  double ratio = 0;                 ///< J / J*; NaN where J* is no bound
+  std::vector<std::string> warnings;  ///< what a user should know before trusting the design
   double spectral_radius = 0;       ///< ρ(Ã)
   int evaluations = 0;
   int best_start = 0;
@@ -145,6 +147,31 @@ inline std::vector<double> start_parameters(const Eigen::VectorXcd& plant_poles,
       x[i] = std::min(hi, std::max(lo, x[i] + 0.1 * (rng.unit() - 0.5) * (hi - lo)));
     }
   return x;
+}
+
+/// What a user should know before trusting a design: a margin reached, a band
+/// that leaves the faults' frequencies to the disturbances, an index the
+/// level-set test could not certify.
+inline std::vector<std::string> design_warnings(const PerformanceIndex& index, double rho, double rho_max,
+                                                const FrequencyBand& disturbance_band, const FrequencyBand& fault_band) {
+  using sfd::detail::text;
+  std::vector<std::string> w;
+  if (fault_band.low < disturbance_band.low || fault_band.high > disturbance_band.high)
+    w.push_back(text("the disturbance band [", disturbance_band.low, ", ", disturbance_band.high,
+                     "] rad/s does not cover the fault band [", fault_band.low, ", ", fault_band.high,
+                     "] rad/s: disturbances at the faults' frequencies are not counted, so a small J promises "
+                     "nothing about false alarms"));
+  if (rho >= 1 - 1e-3)
+    w.push_back(text("rho(A~) = ", rho, " is within 1e-3 of 1: the residual rings for about ",
+                     std::lround(1 / (1 - rho)), " samples after every change, and alarms outlast faults"));
+  else if (rho >= rho_max - 1e-3)
+    w.push_back(text("rho(A~) = ", rho, " is at the margin rho_max = ", rho_max,
+                     ": the search pressed against it; a larger rho_max may lower J, at a slower residual"));
+  for (const auto* e : {&index.hinf, &index.hminus})
+    if (!e->certified && e->status == ExtremumStatus::Converged)
+      w.push_back(text(e == &index.hinf ? "H-inf,F" : "H-,F",
+                       " could not be certified by the level-set test; the value shown is a sweep's"));
+  return w;
 }
 
 inline void validate_options(const DesignOptions& o, double T) {
@@ -320,7 +347,7 @@ DesignResult design_observer(const NominalModel<double, Dims>& model, double sam
         const Poles poles(e.A);
         c = poles.spectral_radius - options.rho_max;
         if (!strictly_stable(poles.spectral_radius)) return 1e10;
-        return performance_index(e, options.disturbance_band, options.fault_band, T, poles).J;
+        return performance_index(e, options.disturbance_band, options.fault_band, T, poles, /*certify=*/false).J;
       };
       const Outcome out = minimise_cobyla(prob);
       last_status = out.status;
@@ -355,7 +382,10 @@ DesignResult design_observer(const NominalModel<double, Dims>& model, double sam
   res.poles = eigenvalues(e.A);
   res.spectral_radius = res.poles.cwiseAbs().maxCoeff();
   res.index = performance_index(e, options.disturbance_band, options.fault_band, T);
-  res.ratio = res.index.J / Jstar;
+  res.no_bound = bound_missing(p, options.disturbance_band, options.fault_band);
+  res.ratio = bound_ratio(res.index, res.limit, res.no_bound);
+  res.warnings = detail::design_warnings(res.index, res.spectral_radius, options.rho_max, options.disturbance_band,
+                                         options.fault_band);
   if (stopped) {
     res.status = DesignStatus::ForcedStop;
     res.message = "stopped during start " + std::to_string(progress.start) + " of " + std::to_string(options.starts) +

@@ -1,9 +1,10 @@
 #pragma once
-/// \file hinf_level_set.hpp
-/// The H∞ norm sup_ω σ_max(G(e^{jωT})) by the level-set iteration of Bruinsma &
-/// Steinbuch (1990), applied after the bilinear map z = (1 + s)/(1 − s).
-/// Independent of any frequency grid; for min(p, inputs) = 1 it equals H∞,F
-/// over [0, π/T], which is how the tests certify the sweep of indices.hpp.
+/// \file hamiltonian_hinf.hpp
+/// A test oracle: the H∞ norm sup_ω σ_max(G(e^{jωT})) by the level-set
+/// iteration of Bruinsma & Steinbuch (1990) on the continuous-time Hamiltonian
+/// after the bilinear map z = (1 + s)/(1 − s) — another route than the
+/// library's discrete-time pencil (level_set.hpp). For min(p, inputs) = 1 it
+/// equals H∞,F over [0, π/T].
 
 #include <algorithm>
 #include <cmath>
@@ -15,12 +16,12 @@
 #include <Eigen/LU>
 #include <Eigen/SVD>
 
-#include "band_extremum.hpp"
-#include "frequency_response.hpp"
-#include "indices.hpp"
-#include "stability.hpp"
+#include "sfd/band_extremum.hpp"
+#include "sfd/frequency_response.hpp"
+#include "sfd/indices.hpp"
+#include "sfd/stability.hpp"
 
-namespace sfd {
+namespace sfd::test {
 
 struct LevelSetResult {
   double value = 0;  ///< the H∞ norm (a lower bound within rel_tol of the supremum)
@@ -39,7 +40,7 @@ inline double sigma_max(const StateSpace<double>& sys, double omega, double T) {
 
 /// H∞ norm of a stable discrete-time system to relative accuracy `rel_tol`.
 /// ρ(A) ≥ 1 − circle_tolerance gives +∞ with status Unstable. Throws sfd::Error for a bad system.
-inline LevelSetResult hinf_norm_level_set(const StateSpace<double>& sys, double sample_time, double rel_tol = 1e-10) {
+inline LevelSetResult hinf_norm_hamiltonian(const StateSpace<double>& sys, double sample_time, double rel_tol = 1e-10) {
   sys.validate();
   LevelSetResult res;
   if (!strictly_stable(spectral_radius(sys.A))) {
@@ -111,4 +112,4 @@ inline LevelSetResult hinf_norm_level_set(const StateSpace<double>& sys, double 
   return res;
 }
 
-}  // namespace sfd
+}  // namespace sfd::test

@@ -1,0 +1,169 @@
+#pragma once
+/// \file evaluation.hpp
+/// The alarm statistics of one residual, one sample at a time (docs/method.md §5.1):
+/// missed and false alarms, the missed rate of every fault channel, and every
+/// fault event with its delays. Memory grows with the number of fault events,
+/// not with the samples, so a simulation and a recorded log of any length are
+/// evaluated by the same code and give the same numbers.
+
+#include <algorithm>
+#include <cstddef>
+#include <limits>
+#include <vector>
+
+#include "alarms.hpp"
+#include "error.hpp"
+
+namespace sfd {
+
+/// One maximal run of samples where a fault channel is non-zero. With 5–10 %
+/// false alarms the first alarm after an onset is often a false one, so the
+/// first of `c` consecutive alarms is reported as well.
+struct FaultEvent {
+  std::size_t channel = 0;
+  std::size_t onset = 0;  ///< first faulty sample
+  std::size_t end = 0;    ///< last faulty sample
+  bool detected = false;  ///< an alarm within [onset, end]
+  std::size_t first_alarm = 0;      ///< valid when detected
+  bool confirmed = false;           ///< c consecutive alarms starting within [onset, end]
+  std::size_t confirmed_alarm = 0;  ///< first sample of those c alarms, valid when confirmed
+  std::size_t delay() const { return first_alarm - onset; }
+  std::size_t confirmed_delay() const { return confirmed_alarm - onset; }
+};
+
+class AlarmEvaluator {
+ public:
+  /// `channels` fault channels; samples k < transient are not counted, nor
+  /// events with an onset before it; `consecutive` alarms in a row confirm a
+  /// detection. Throws sfd::Error for consecutive = 0.
+  AlarmEvaluator(std::size_t channels, std::size_t transient, std::size_t consecutive = 5)
+      : transient_(transient), consecutive_(consecutive), faulty_(channels, 0), missed_(channels, 0),
+        was_active_(channels, false) {
+    if (consecutive == 0) detail::raise("consecutive", "must be >= 1");
+  }
+
+  /// Sample k (the next one): whether an alarm is raised, and which channels are
+  /// non-zero (`active[j]`, one entry per channel). Throws sfd::Error for a wrong count.
+  void add(bool alarm, const std::vector<bool>& active) {
+    if (active.size() != faulty_.size())
+      detail::raise("active", active.size(), " fault channel(s) at sample ", k_, ", expected ", faulty_.size());
+    bool any = false;
+    for (std::size_t j = 0; j < active.size(); ++j) {
+      any = any || active[j];
+      if (was_active_[j] && !active[j]) close(j);  // the event ended at k − 1
+      if (active[j] && !was_active_[j] && k_ >= transient_) {
+        Pending e;
+        e.event.channel = j;
+        e.event.onset = k_;
+        pending_.push_back(e);
+      }
+      was_active_[j] = active[j];
+      if (k_ >= transient_ && active[j]) {
+        ++faulty_[j];
+        missed_[j] += !alarm;
+      }
+    }
+    if (k_ >= transient_) {
+      if (any) {
+        ++rates_.faulty;
+        rates_.missed += !alarm;
+      } else {
+        ++rates_.fault_free;
+        rates_.false_alarms += alarm;
+      }
+    }
+    bool settled = false;
+    for (auto& p : pending_) {
+      step(p, alarm);
+      settled = settled || (p.done && p.closed);
+    }
+    if (settled) settle();
+    ++k_;
+  }
+
+  std::size_t samples() const { return k_; }
+  const AlarmRates& rates() const { return rates_; }
+
+  /// Missed rate per channel: faulty samples without alarm over faulty samples;
+  /// NaN for a channel that was never active after the transient.
+  std::vector<double> channel_missed() const {
+    std::vector<double> out;
+    for (std::size_t j = 0; j < faulty_.size(); ++j)
+      out.push_back(faulty_[j] ? double(missed_[j]) / double(faulty_[j]) : std::numeric_limits<double>::quiet_NaN());
+    return out;
+  }
+
+  /// Every event so far, by channel and onset; one still open at the last
+  /// sample ends there.
+  std::vector<FaultEvent> events() const {
+    std::vector<FaultEvent> out = finished_;
+    for (const auto& p : pending_) {
+      FaultEvent e = p.event;
+      if (!p.closed) e.end = k_ == 0 ? 0 : k_ - 1;
+      out.push_back(e);
+    }
+    std::sort(out.begin(), out.end(), [](const FaultEvent& a, const FaultEvent& b) {
+      return a.channel != b.channel ? a.channel < b.channel : a.onset < b.onset;
+    });
+    return out;
+  }
+
+ private:
+  struct Pending {
+    FaultEvent event;
+    std::size_t run = 0;      // alarms in a row since the onset
+    bool closed = false;      // the channel went back to zero: event.end is known
+    bool quiet_at_k = false;  // no alarm at the latest sample (that could be the end)
+    bool done = false;        // nothing later can change the event
+  };
+
+  // The channel went to zero at k: its open event ended at k − 1.
+  void close(std::size_t channel) {
+    for (auto& p : pending_)
+      if (!p.closed && p.event.channel == channel) {
+        p.closed = true;
+        p.event.end = k_ - 1;
+        if (p.quiet_at_k) p.done = true;  // quiet on its last sample: the search stops there
+      }
+    settle();
+  }
+
+  // Settled events (end known, search over) leave the working list.
+  void settle() {
+    pending_.erase(std::remove_if(pending_.begin(), pending_.end(),
+                                  [&](const Pending& p) {
+                                    if (p.done && p.closed) finished_.push_back(p.event);
+                                    return p.done && p.closed;
+                                  }),
+                   pending_.end());
+  }
+
+  // Sample k_ for one event: first alarm inside the event, then the first run
+  // of `consecutive` alarms, which confirms it if the run starts inside.
+  void step(Pending& p, bool alarm) {
+    if (p.done) return;
+    const bool inside = !p.closed;  // an open event contains k_
+    if (alarm) {
+      p.quiet_at_k = false;
+      if (!p.event.detected && inside) p.event.detected = true, p.event.first_alarm = k_;
+      if (++p.run == consecutive_) {
+        const std::size_t start = k_ + 1 - consecutive_;
+        if (inside || start <= p.event.end) p.event.confirmed = true, p.event.confirmed_alarm = start;
+        p.done = true;
+      }
+    } else {
+      p.run = 0;
+      p.quiet_at_k = true;
+      if (!inside) p.done = true;  // quiet after the end: no run can start inside any more
+    }
+  }
+
+  std::size_t transient_, consecutive_, k_ = 0;
+  AlarmRates rates_;
+  std::vector<std::size_t> faulty_, missed_;
+  std::vector<bool> was_active_;
+  std::vector<Pending> pending_;
+  std::vector<FaultEvent> finished_;
+};
+
+}  // namespace sfd

@@ -1,0 +1,153 @@
+#include "sfd_app/output_file.hpp"
+
+#include <atomic>
+#include <csignal>
+#include <cstdlib>
+#include <cstring>
+#include <system_error>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "sfd/error.hpp"
+
+namespace sfd::app {
+namespace {
+
+// Temporary files in progress, for the signal handler: fixed slots of plain
+// chars, claimed and released with atomics (a handler may read them any time).
+constexpr int slots = 64;
+char paths[slots][4096];
+std::atomic<bool> used[slots];
+bool (*user_handler)(int) = nullptr;
+
+int claim(const std::string& path) {
+  if (path.size() >= sizeof paths[0]) return -1;
+  for (int i = 0; i < slots; ++i) {
+    bool expected = false;
+    if (used[i].compare_exchange_strong(expected, true)) {
+      used[i] = false;  // not visible to the handler until the path is complete
+      std::memcpy(paths[i], path.c_str(), path.size() + 1);
+      used[i] = true;
+      return i;
+    }
+  }
+  return -1;  // more than 64 at once: that file is not cleaned up on a signal
+}
+
+void release(int slot) {
+  if (slot >= 0) used[slot] = false;
+}
+
+extern "C" void on_signal(int sig) {
+  if (user_handler && user_handler(sig)) return;
+  for (int i = 0; i < slots; ++i)
+    if (used[i]) ::unlink(paths[i]);  // async-signal-safe
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
+}
+
+}  // namespace
+
+OutputFile::OutputFile(const std::filesystem::path& path) : target_(path) {
+  if (path == "-") {
+    f_ = stdout;
+    to_stdout_ = true;
+    return;
+  }
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+    if (S_ISDIR(st.st_mode)) detail::raise(path.string(), "is a directory");
+    f_ = std::fopen(path.c_str(), "w");  // a device, FIFO or link: write through it
+    if (!f_) detail::raise(path.string(), "cannot write: ", std::strerror(errno));
+    return;
+  }
+  std::error_code ec;
+  const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : ".";
+  if (path.has_parent_path() && (std::filesystem::create_directories(folder, ec), ec))
+    detail::raise(path.string(), "cannot create directory ", folder.string(), ": ", ec.message());
+  std::string pattern = (folder / ("." + path.filename().string() + ".XXXXXX")).string();
+  const int fd = ::mkstemp(pattern.data());
+  if (fd < 0) detail::raise(path.string(), "cannot write in ", folder.string(), ": ", std::strerror(errno));
+  ::fchmod(fd, 0666 & ~[] {
+    const mode_t m = ::umask(0);
+    ::umask(m);
+    return m;
+  }());  // the permissions a plain fopen would give
+  temporary_ = pattern;
+  slot_ = claim(pattern);
+  f_ = ::fdopen(fd, "w");
+  if (!f_) {
+    ::close(fd);
+    discard();
+    detail::raise(path.string(), "cannot write file");
+  }
+}
+
+OutputFile::~OutputFile() {
+  if (!committed_) discard();
+}
+
+void OutputFile::discard() noexcept {
+  if (f_ && !to_stdout_) std::fclose(f_);
+  f_ = nullptr;
+  if (!temporary_.empty()) {
+    std::error_code ec;
+    std::filesystem::remove(temporary_, ec);
+  }
+  release(slot_);
+  slot_ = -1;
+}
+
+void OutputFile::commit() {
+  if (committed_) return;
+  bool ok = std::fflush(f_) == 0 && std::ferror(f_) == 0;
+  if (to_stdout_) {
+    committed_ = true;
+    if (!ok) detail::raise("standard output", "write failed");
+    return;
+  }
+  if (!temporary_.empty()) ok = ok && ::fsync(::fileno(f_)) == 0;
+  ok = std::fclose(f_) == 0 && ok;
+  f_ = nullptr;
+  if (!ok) {
+    discard();
+    detail::raise(target_.string(), "write failed: ", std::strerror(errno));
+  }
+  if (!temporary_.empty()) {
+    std::error_code ec;
+    std::filesystem::rename(temporary_, target_, ec);
+    if (ec) {
+      const std::string why = ec.message();
+      discard();
+      detail::raise(target_.string(), "cannot write file: ", why);
+    }
+    release(slot_);
+    slot_ = -1;
+  }
+  committed_ = true;
+}
+
+void write_output(const std::filesystem::path& path, const std::string& text) {
+  OutputFile out(path);
+  if (std::fwrite(text.data(), 1, text.size(), out.stream()) != text.size())
+    detail::raise(path.string(), "write failed");
+  out.commit();
+}
+
+void check_not_input(const std::filesystem::path& output, const std::filesystem::path& input, const std::string& what) {
+  if (output == "-" || input == "-") return;
+  std::error_code ec;
+  if (std::filesystem::equivalent(output, input, ec))
+    detail::raise(what, "'", output.string(), "' is the input file '", input.string(),
+                  "': writing it would destroy the data being read");
+}
+
+void install_cleanup_handlers(bool (*handler)(int)) {
+  user_handler = handler;
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+}
+
+}  // namespace sfd::app

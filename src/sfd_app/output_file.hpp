@@ -1,0 +1,57 @@
+#pragma once
+/// \file output_file.hpp
+/// Every file the tools write goes through OutputFile, so that none is ever
+/// left half-written or lost:
+///  - "-" is standard output;
+///  - an existing target that is not a regular file (a device such as
+///    /dev/stdout, a FIFO, a symbolic link) is written through, never replaced;
+///  - anything else is written to a unique temporary file beside the target
+///    (mkstemp), flushed to disk (fsync) and renamed over it only when complete.
+///    The temporary file is removed if writing fails, if the OutputFile is
+///    dropped uncommitted, and on SIGINT or SIGTERM (see install_cleanup_handlers).
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+namespace sfd::app {
+
+class OutputFile {
+ public:
+  /// Opens `path` for writing as above. Throws sfd::Error (naming the path) if
+  /// it cannot be created.
+  explicit OutputFile(const std::filesystem::path& path);
+  ~OutputFile();
+  OutputFile(const OutputFile&) = delete;
+  OutputFile& operator=(const OutputFile&) = delete;
+
+  std::FILE* stream() const { return f_; }
+  bool is_stdout() const { return to_stdout_; }
+
+  /// Flushes, syncs and moves the data into place. Throws sfd::Error if any
+  /// write failed; the target then keeps its old contents.
+  void commit();
+
+ private:
+  void discard() noexcept;
+
+  std::filesystem::path target_, temporary_;  // temporary_ empty: written in place
+  std::FILE* f_ = nullptr;
+  bool to_stdout_ = false, committed_ = false;
+  int slot_ = -1;  // entry in the signal-cleanup registry
+};
+
+/// Writes `text` to `path` through an OutputFile.
+void write_output(const std::filesystem::path& path, const std::string& text);
+
+/// Throws sfd::Error if `output` names the same file as `input` (which writing
+/// would destroy); `what` names the output option in the message.
+void check_not_input(const std::filesystem::path& output, const std::filesystem::path& input, const std::string& what);
+
+/// SIGINT and SIGTERM remove every temporary file in progress, then end the
+/// process with the signal's usual status (130, 143). Call once from main();
+/// `on_signal`, if given, runs first (e.g. to ask long work to stop instead:
+/// return true to keep running).
+void install_cleanup_handlers(bool (*on_signal)(int) = nullptr);
+
+}  // namespace sfd::app

@@ -1,0 +1,172 @@
+#include "sfd/evaluation.hpp"
+
+#include <random>
+
+#include <catch2/catch.hpp>
+
+#include "sfd/noise.hpp"
+#include "sfd/threshold.hpp"
+
+namespace {
+std::vector<bool> bits(const char* s) {
+  std::vector<bool> v;
+  for (; *s; ++s)
+    if (*s == '1' || *s == '0') v.push_back(*s == '1');
+  return v;
+}
+
+/// The evaluator fed a whole record at once.
+sfd::AlarmEvaluator evaluate(const std::vector<bool>& alarm, const std::vector<std::vector<bool>>& active,
+                             std::size_t transient, std::size_t consecutive) {
+  sfd::AlarmEvaluator e(active.size(), transient, consecutive);
+  std::vector<bool> now(active.size());
+  for (std::size_t k = 0; k < alarm.size(); ++k) {
+    for (std::size_t j = 0; j < active.size(); ++j) now[j] = active[j][k];
+    e.add(alarm[k], now);
+  }
+  return e;
+}
+
+/// The slow obvious reading of docs/method.md §5.1, with the whole record at
+/// hand: for each event, scan forward from its onset.
+std::vector<sfd::FaultEvent> events_by_scanning(const std::vector<bool>& alarm,
+                                                const std::vector<std::vector<bool>>& active, std::size_t transient,
+                                                std::size_t consecutive) {
+  const std::size_t N = alarm.size();
+  std::vector<sfd::FaultEvent> events;
+  for (std::size_t j = 0; j < active.size(); ++j)
+    for (std::size_t k = 0; k < N;) {
+      if (!active[j][k]) {
+        ++k;
+        continue;
+      }
+      sfd::FaultEvent e;
+      e.channel = j;
+      e.onset = k;
+      while (k < N && active[j][k]) ++k;
+      e.end = k - 1;
+      if (e.onset < transient) continue;
+      for (std::size_t i = e.onset; i <= e.end; ++i)
+        if (alarm[i]) {
+          e.detected = true;
+          e.first_alarm = i;
+          break;
+        }
+      // The first run of `consecutive` alarms from the onset on; the search
+      // gives up at the first quiet sample at or after the end.
+      for (std::size_t start = e.onset; start < N; ++start) {
+        std::size_t run = 0;
+        while (start + run < N && alarm[start + run] && run < consecutive) ++run;
+        if (run == consecutive) {
+          if (start <= e.end) e.confirmed = true, e.confirmed_alarm = start;
+          break;
+        }
+        if (start + run < N && start + run >= e.end) break;  // quiet at or after the end
+        start += run;                                        // skip the short run and its quiet sample
+      }
+      events.push_back(e);
+    }
+  return events;
+}
+}  // namespace
+
+TEST_CASE("evaluation: delays per event, hand-counted", "[evaluation]") {
+  //                               k: 0123456789012345678901234
+  const auto alarm = bits(/*     */ "0100011011111000010000111");
+  const std::vector<std::vector<bool>> active{
+      bits(/* channel 0 */ "0000111111100000000000000"),   // onset 4, end 10
+      bits(/* channel 1 */ "0000000000000001111000000"),   // onset 15, end 18
+      bits(/* channel 2 */ "0000000000000000000011111")};  // onset 20, end 24
+  const auto evaluator = evaluate(alarm, active, 2, 3);
+  const auto ev = evaluator.events();
+  REQUIRE(ev.size() == 3);
+  // Channel 0: first alarm at 5 (delay 1); alarms 5,6 then 7 is 0; 8..12 gives 3 in a row from 8 (delay 4).
+  CHECK(ev[0].onset == 4);
+  CHECK(ev[0].end == 10);
+  CHECK(ev[0].detected);
+  CHECK(ev[0].delay() == 1);
+  CHECK(ev[0].confirmed);
+  CHECK(ev[0].confirmed_delay() == 4);
+  // Channel 1: one alarm at 17 (delay 2), never 3 in a row.
+  CHECK(ev[1].detected);
+  CHECK(ev[1].delay() == 2);
+  CHECK_FALSE(ev[1].confirmed);
+  // Channel 2: alarms 22, 23, 24 → first at 22, confirmed at 22.
+  CHECK(ev[2].delay() == 2);
+  CHECK(ev[2].confirmed);
+  CHECK(ev[2].confirmed_delay() == 2);
+  // Missed per channel after the transient: channel 0 has 7 faulty samples, missed at 4 and 7 → 2/7.
+  CHECK(evaluator.channel_missed()[0] == Approx(2.0 / 7));
+  CHECK(evaluator.channel_missed()[1] == Approx(3.0 / 4));
+  // Overall: samples 2..24, faulty 7 + 4 + 5 = 16 with 2 + 3 + 2 missed; 7 fault-free, alarms at 11 and 12.
+  CHECK(evaluator.rates().faulty == 16);
+  CHECK(evaluator.rates().missed == 7);
+  CHECK(evaluator.rates().fault_free == 7);
+  CHECK(evaluator.rates().false_alarms == 2);
+  // An event that starts inside the transient is skipped; an undetected one is reported as such.
+  const auto ev2 = evaluate(bits("0000000000"), {bits("1100011000")}, 2, 3).events();
+  REQUIRE(ev2.size() == 1);
+  CHECK(ev2[0].onset == 5);
+  CHECK_FALSE(ev2[0].detected);
+  // A channel never active has no missed rate (not 0 %).
+  CHECK(std::isnan(evaluate(bits("0101"), {bits("0000")}, 0, 2).channel_missed()[0]));
+  sfd::AlarmEvaluator e(2, 0, 3);
+  CHECK_THROWS_WITH(e.add(true, {true}), "active: 1 fault channel(s) at sample 0, expected 2");
+  CHECK_THROWS_WITH(sfd::AlarmEvaluator(1, 0, 0), "consecutive: must be >= 1");
+}
+
+TEST_CASE("evaluation: one sample at a time equals scanning the whole record, 3000 random records",
+          "[evaluation]") {
+  std::mt19937_64 rng(7);
+  std::size_t compared = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    CAPTURE(trial);
+    const std::size_t N = 1 + rng() % 60, channels = 1 + rng() % 3, transient = rng() % 8,
+                      consecutive = 1 + rng() % 5;
+    const double alarm_density = 0.2 + 0.7 * double(rng() % 100) / 100;
+    std::vector<bool> alarm(N);
+    for (std::size_t k = 0; k < N; ++k) alarm[k] = double(rng() % 1000) / 1000 < alarm_density;
+    std::vector<std::vector<bool>> active(channels, std::vector<bool>(N));
+    for (auto& a : active) {
+      bool on = rng() % 2;
+      for (std::size_t k = 0; k < N; ++k) {
+        if (rng() % 6 == 0) on = !on;
+        a[k] = on;
+      }
+    }
+    const auto got = evaluate(alarm, active, transient, consecutive).events();
+    const auto want = events_by_scanning(alarm, active, transient, consecutive);
+    REQUIRE(got.size() == want.size());
+    for (std::size_t i = 0; i < got.size(); ++i) {
+      CAPTURE(i, want[i].channel, want[i].onset, want[i].end);
+      CHECK(got[i].channel == want[i].channel);
+      CHECK(got[i].onset == want[i].onset);
+      CHECK(got[i].end == want[i].end);
+      CHECK(got[i].detected == want[i].detected);
+      if (want[i].detected) CHECK(got[i].first_alarm == want[i].first_alarm);
+      CHECK(got[i].confirmed == want[i].confirmed);
+      if (want[i].confirmed) CHECK(got[i].confirmed_alarm == want[i].confirmed_alarm);
+      ++compared;
+    }
+  }
+  CHECK(compared > 5000);
+}
+
+TEST_CASE("threshold: the false-rate rule is the empirical quantile of a known distribution", "[threshold]") {
+  sfd::UniformNoise u(3);
+  std::vector<double> r(100000);
+  for (auto& x : r) x = u.unit();  // uniform on [0, 1): P(x > t) = 1 − t
+  for (double rate : {0.01, 0.05, 0.1, 0.5}) {
+    CAPTURE(rate);
+    const double t = sfd::threshold_for_false_rate(r, rate);
+    CHECK(t == Approx(1 - rate).margin(0.005));
+    std::size_t above = 0;
+    for (double x : r) above += x > t;
+    CHECK(above <= std::size_t(rate * r.size()));
+    CHECK(above >= std::size_t(rate * r.size()) - 1);
+  }
+  CHECK(sfd::threshold_for_false_rate({1, 2, 3, 4}, 0.0) == 4);
+  CHECK(sfd::threshold_from_peak({0.5, -0.0, 2.0}, 1.5) == 3.0);
+  CHECK_THROWS_WITH(sfd::threshold_for_false_rate({1.0}, 1.0), "false_rate: must lie in [0, 1), got 1");
+  CHECK_THROWS_WITH(sfd::threshold_for_false_rate({}, 0.1), "threshold: needs fault-free samples");
+}
