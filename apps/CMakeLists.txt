@@ -9,6 +9,9 @@ target_link_libraries(sfd-embed PRIVATE sfd::app sfd_warnings)
 add_executable(sfd-discretize sfd_discretize.cpp)
 target_link_libraries(sfd-discretize PRIVATE sfd::app sfd_warnings)
 
+add_executable(sfd-analyze sfd_analyze.cpp)
+target_link_libraries(sfd-analyze PRIVATE sfd::app sfd_warnings)
+
 add_executable(sfd-design sfd_design.cpp)
 target_link_libraries(sfd-design PRIVATE sfd::app sfd::design nlohmann_json::nlohmann_json sfd_warnings)
 

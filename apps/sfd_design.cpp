@@ -20,6 +20,7 @@
 #include "sfd_app/config.hpp"
 #include "sfd_app/csv.hpp"
 #include "sfd_app/output_file.hpp"
+#include "sfd_app/records.hpp"
 #include "sfd_app/embedded_header.hpp"
 #include "sfd_app/monte_carlo.hpp"
 #include "sfd_app/plots.hpp"
@@ -33,15 +34,7 @@ std::atomic<bool> interrupted{false};
 // far; a second one ends the process (its temporary files removed).
 bool on_interrupt(int) { return !interrupted.exchange(true); }
 
-nlohmann::json rows(const sfd::MatrixXd& M) {
-  nlohmann::json j = nlohmann::json::array();
-  for (Eigen::Index r = 0; r < M.rows(); ++r) {
-    nlohmann::json row = nlohmann::json::array();
-    for (Eigen::Index c = 0; c < M.cols(); ++c) row.push_back(M(r, c));
-    j.push_back(row);
-  }
-  return j;
-}
+using sfd::app::rows;
 
 /// What identification saw, for the spectrum plot.
 struct Identification {
@@ -499,6 +492,7 @@ int main(int argc, char** argv) {
     if (!detection_record.is_null()) j["detection"] = detection_record;
     nlohmann::json poles = nlohmann::json::array();
     for (Eigen::Index i = 0; i < shown.poles.size(); ++i) poles.push_back({shown.poles(i).real(), shown.poles(i).imag()});
+    j["error_dynamics"] = sfd::app::error_dynamics_record(sfd::error_dynamics(model, shown.gains), T);
     j["design"] = {{"method", detection_record.is_null() ? sfd::design::to_string(r.method) : "detection"},
                    {"status", sfd::design::to_string(shown.status)},
                    {"J", shown.index.J},

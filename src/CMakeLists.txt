@@ -2,10 +2,10 @@
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 2 REQUIRED)
 
-add_library(sfd_app STATIC arguments.cpp config.cpp csv.cpp embedded_header.cpp monte_carlo.cpp output_file.cpp plots.cpp progress.cpp recorded.cpp simulation.cpp svg.cpp)
+add_library(sfd_app STATIC arguments.cpp config.cpp csv.cpp embedded_header.cpp monte_carlo.cpp output_file.cpp plots.cpp progress.cpp recorded.cpp records.cpp simulation.cpp svg.cpp)
 find_package(Threads REQUIRED)
 target_link_libraries(sfd_app PRIVATE Threads::Threads)
 add_library(sfd::app ALIAS sfd_app)
 target_include_directories(sfd_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(sfd_app PRIVATE SFD_VERSION="${PROJECT_VERSION}")
-target_link_libraries(sfd_app PUBLIC sfd::sfd PRIVATE nlohmann_json::nlohmann_json CLI11::CLI11 sfd_warnings)
+target_link_libraries(sfd_app PUBLIC sfd::sfd nlohmann_json::nlohmann_json PRIVATE CLI11::CLI11 sfd_warnings)

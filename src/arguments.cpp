@@ -195,4 +195,19 @@ ParseOutcome parse_discretize_arguments(int argc, const char* const* argv, Discr
   return parse_with(app, "sfd-discretize", argc, argv, [&] { check_sample_time(a.sample_time); });
 }
 
+ParseOutcome parse_analyze_arguments(int argc, const char* const* argv, AnalyzeArguments& a) {
+  CLI::App app{"Certified indices (H-inf,F, H-,F, J, J*), stability and the error dynamics of an observer of CONFIG\n"
+               "or of a gains file, as text and JSON.",
+               "sfd-analyze"};
+  app.add_option("config", a.config, "system description (JSON)")->required();
+  auto* by_name = app.add_option("--observer", a.observer, "observer of CONFIG to analyse (default: the first)");
+  app.add_option("--gains", a.gains, "analyse the gains in this file (sfd-design's output) instead")->excludes(by_name);
+  app.add_option("--fault-band", a.fault_band, "fault band LOW HIGH [rad/s] (default: the gains file's, else CONFIG's)")
+      ->expected(2);
+  app.add_option("--disturbance-band", a.disturbance_band, "disturbance band LOW HIGH [rad/s] (default as --fault-band)")
+      ->expected(2);
+  app.add_option("--json", a.json, "write the figures and the error dynamics as JSON to this file (- for stdout)");
+  return parse_with(app, "sfd-analyze", argc, argv, [] {});
+}
+
 }  // namespace sfd::app

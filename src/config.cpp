@@ -423,7 +423,7 @@ Gains parse_gains_json(const std::string& text, double sample_time, const std::s
   const json j = parse(text, where);
   // What sfd-design writes beside the gains is a record, not read back.
   only_keys(j, "", {"$schema", "description", "K1", "K1_frequencies", "K2", "K3", "K4", "L", "assigned_frequencies",
-                    "design", "detection"});
+                    "design", "detection", "error_dynamics"});
   return gains(j, where, sample_time);
 }
 

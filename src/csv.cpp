@@ -53,13 +53,18 @@ bool CsvReader::next_line(std::string& line) {
 }
 
 void CsvReader::split(const std::string& line, std::vector<std::string>& cells) const {
-  cells.clear();
-  std::string cell;
-  std::size_t i = 0;
+  // Cells are assigned in place: their buffers are reused from row to row.
+  std::size_t count = 0, i = 0;
   const std::size_t n = line.size();
+  auto next_cell = [&]() -> std::string& {
+    if (count == cells.size()) cells.emplace_back();
+    std::string& c = cells[count++];
+    c.clear();
+    return c;
+  };
   while (true) {
     while (i < n && blank(line[i], delimiter_)) ++i;
-    cell.clear();
+    std::string& cell = next_cell();
     if (i < n && line[i] == '"') {  // quoted: up to the closing quote, "" is a quote
       ++i;
       while (true) {
@@ -75,20 +80,19 @@ void CsvReader::split(const std::string& line, std::vector<std::string>& cells) 
         }
       }
       while (i < n && blank(line[i], delimiter_)) ++i;
-      if (i < n && line[i] != delimiter_)
-        detail::raise(where(), "text after the closing quote of field ", cells.size() + 1);
+      if (i < n && line[i] != delimiter_) detail::raise(where(), "text after the closing quote of field ", count);
     } else {
       const std::size_t stop = line.find(delimiter_, i);
-      std::size_t end = stop == std::string::npos ? n : stop;
+      const std::size_t end = stop == std::string::npos ? n : stop;
       std::size_t last = end;
       while (last > i && blank(line[last - 1], delimiter_)) --last;
       cell.assign(line, i, last - i);
       i = end;
     }
-    cells.push_back(cell);
     if (i >= n) break;
     ++i;  // the delimiter
   }
+  cells.resize(count);
 }
 
 bool CsvReader::next(std::vector<std::string>& cells) {

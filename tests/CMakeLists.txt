@@ -117,6 +117,12 @@ if(TARGET sfd-design)
     ${CMAKE_CURRENT_BINARY_DIR}/schema ${sfd_example_configs})
 endif()
 
+# sfd-analyze's figures against its own error dynamics, evaluated in plain Python.
+if(TARGET sfd-analyze)
+  add_test(NAME analyze.error_dynamics COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/analyze_check.py
+    $<TARGET_FILE:sfd-analyze> ${PROJECT_SOURCE_DIR}/examples/paper.json ${CMAKE_CURRENT_BINARY_DIR}/analyze)
+endif()
+
 # Every plot the tools write, rendered to PNG (rsvg-convert, from librsvg2-bin).
 if(TARGET sfd-design)
   find_program(SFD_RSVG_CONVERT rsvg-convert)

@@ -69,7 +69,13 @@ struct DiscretizeArguments {
   double sample_time = 0;
 };
 
+struct AnalyzeArguments {
+  std::string config, observer, gains, json;  ///< json empty: none; "-": stdout
+  std::vector<double> fault_band, disturbance_band;
+};
+
 ParseOutcome parse_discretize_arguments(int argc, const char* const* argv, DiscretizeArguments& out);
+ParseOutcome parse_analyze_arguments(int argc, const char* const* argv, AnalyzeArguments& out);
 ParseOutcome parse_embed_arguments(int argc, const char* const* argv, EmbedArguments& out);
 
 }  // namespace sfd::app

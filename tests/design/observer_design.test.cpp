@@ -145,3 +145,53 @@ TEST_CASE("design: a stop after the first start reports the stop and keeps that 
   CHECK(r.best_start == 1);
   CHECK(r.ratio <= 1.001);
 }
+
+TEST_CASE("design: J* is reported as a bound only where it is one, with the reason elsewhere", "[design][bound]") {
+  const auto model = sfd::nominal_model(sfd::paper::plant());
+  // The paper's problem: one output, fault band inside the disturbance band.
+  auto o = paper_options(DesignMethod::PoleSpace);
+  o.starts = 1;
+  const auto bounded = sfd::design::design_observer(model, 0.01, o);
+  CHECK(bounded.no_bound.empty());
+  CHECK(bounded.index.hinf.certified);
+  CHECK(bounded.index.hminus.certified);
+  CHECK(bounded.limit.certified);
+  CHECK(bounded.ratio >= 1 - 1e-9);
+  // A disturbance band that leaves the fault band out: J can fall below J*,
+  // so there is no ratio, a reason, and a warning.
+  o.disturbance_band = {10, 20};
+  const auto outside = sfd::design::design_observer(model, 0.01, o);
+  CAPTURE(outside.index.J, outside.limit.value);
+  CHECK(std::isnan(outside.ratio));
+  CHECK_THAT(outside.no_bound, Catch::Contains("not inside the disturbance band"));
+  REQUIRE_FALSE(outside.warnings.empty());
+  CHECK_THAT(outside.warnings.front(), Catch::Contains("does not cover the fault band"));
+  // Two outputs: no bound for any band.
+  std::mt19937_64 rng(5);
+  const auto two = sfd::nominal_model(sfd::test::random_plant(rng, 2, 2, 1, 2, 2, 2));
+  DesignOptions o2;
+  o2.frequencies = {20.0};
+  o2.starts = 1;
+  o2.max_evaluations = 300;
+  const auto r2 = sfd::design::design_observer(two, 0.01, o2);
+  CHECK(std::isnan(r2.ratio));
+  CHECK_THAT(r2.no_bound, Catch::Contains("one output only; this plant has 2"));
+  CHECK(r2.index.hinf.certified);
+  CHECK(r2.index.hminus.certified);
+}
+
+TEST_CASE("design: a certified J below a certified J* for one output is an internal error", "[design][bound]") {
+  sfd::PerformanceIndex index;
+  index.J = 0.5;
+  index.hinf.certified = index.hminus.certified = true;
+  sfd::BandExtremum limit;
+  limit.value = 1.0;
+  limit.certified = true;
+  CHECK_THROWS_WITH(sfd::bound_ratio(index, limit, ""), Catch::StartsWith("internal error: certified J/J* = 0.5 < 1"));
+  CHECK(std::isnan(sfd::bound_ratio(index, limit, "no bound here")));
+  limit.certified = false;  // a sweep's J* proves nothing either way
+  CHECK(sfd::bound_ratio(index, limit, "") == 0.5);
+  index.J = 1.0 - 1e-10;  // within the certificates' tolerance
+  limit.certified = true;
+  CHECK(sfd::bound_ratio(index, limit, "") == Approx(1.0));
+}
