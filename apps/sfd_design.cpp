@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <optional>
@@ -30,9 +31,15 @@
 namespace {
 
 std::atomic<bool> interrupted{false};
-// The first SIGINT or SIGTERM asks the design to stop and keep its best so
-// far; a second one ends the process (its temporary files removed).
-bool on_interrupt(int) { return !interrupted.exchange(true); }
+// SIGINT or SIGTERM asks the design to stop and keep its best so far (each
+// time: one Ctrl-C may arrive twice, from a terminal and from a wrapper such as
+// timeout(1) signalling its process group).
+std::atomic<int> stopped_by{0};
+bool on_interrupt(int sig) {
+  stopped_by = sig;
+  interrupted = true;
+  return true;
+}
 
 using sfd::app::rows;
 
@@ -42,6 +49,27 @@ struct Identification {
   sfd::Spectrum spectrum;
   std::vector<sfd::SpectralPeak> peaks;
 };
+
+/// Warnings for identified frequencies within a spectral bin of a sine input:
+/// the residual shows the input there (the linear model cannot follow the
+/// backlash), and a zero assigned at it tunes the design to this test input.
+std::vector<std::string> input_frequency_warnings(const sfd::app::Config& c, const Identification& seen) {
+  std::vector<std::string> out;
+  const double bin = seen.spectrum.omega.size() > 1 ? seen.spectrum.omega[1] - seen.spectrum.omega[0] : 0.0;
+  for (const auto& p : seen.peaks)
+    for (const auto& in : c.inputs)
+      if (in.signal.kind == sfd::app::Signal::Kind::Sine && std::abs(p.omega - in.signal.frequency) <= bin) {
+        char line[400];
+        std::snprintf(line, sizeof line,
+                      "the identified frequency %.4f rad/s is the frequency of input '%s' (%g rad/s, within a "
+                      "spectral bin of %.4f rad/s): the zero there hides the backlash's response to this test input. "
+                      "That suits a command that is this sine in operation too; for any other, give "
+                      "design.frequencies (or --frequencies) with the disturbance frequencies alone",
+                      p.omega, in.name.c_str(), in.signal.frequency, bin);
+        out.push_back(line);
+      }
+  return out;
+}
 
 /// Dominant frequencies of the fault-free residual of one observer (docs/method.md §4.2).
 std::vector<double> identify(const sfd::app::Config& c, const std::string& observer, int peaks,
@@ -343,6 +371,9 @@ int main(int argc, char** argv) {
     std::printf("J = %.6f (H-inf,F %.6f at %.4f rad/s, H-,F %.6f at %.4f rad/s), %s\n", r.index.J,
                 r.index.hinf.value, r.index.hinf.omega, r.index.hminus.value, r.index.hminus.omega,
                 bound_text(r.index, r.limit, r.ratio, r.no_bound, true).c_str());
+    std::vector<std::string> identification_warnings;
+    if (seen) identification_warnings = input_frequency_warnings(config, *seen);
+    print_warnings(identification_warnings);
     print_warnings(r.warnings);
     std::printf("rho(A~) = %.6f (rho_max %.6g)\n", r.spectral_radius, o.rho_max);
 
@@ -493,6 +524,7 @@ int main(int argc, char** argv) {
     nlohmann::json poles = nlohmann::json::array();
     for (Eigen::Index i = 0; i < shown.poles.size(); ++i) poles.push_back({shown.poles(i).real(), shown.poles(i).imag()});
     j["error_dynamics"] = sfd::app::error_dynamics_record(sfd::error_dynamics(model, shown.gains), T);
+    shown.warnings.insert(shown.warnings.begin(), identification_warnings.begin(), identification_warnings.end());
     j["design"] = {{"method", detection_record.is_null() ? sfd::design::to_string(r.method) : "detection"},
                    {"status", sfd::design::to_string(shown.status)},
                    {"J", shown.index.J},
@@ -546,7 +578,8 @@ int main(int argc, char** argv) {
       for (std::size_t i = 0; i < residual_plots.size(); ++i) std::printf("%s %s", i ? "," : "", residual_plots[i].c_str());
       std::printf(" (and .csv)\n");
     }
-    return shown.status == sfd::design::DesignStatus::ForcedStop ? 130 : 0;
+    // Stopped by a signal: the shell's status for it (130 for SIGINT, 143 for SIGTERM).
+    return shown.status == sfd::design::DesignStatus::ForcedStop ? 128 + (stopped_by ? stopped_by.load() : SIGINT) : 0;
   } catch (const sfd::Error& e) {
     progress.reset();
     std::fprintf(stderr, "sfd-design: error: %s\n", e.what());

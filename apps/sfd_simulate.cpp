@@ -174,19 +174,20 @@ int main(int argc, char** argv) {
       const std::filesystem::path svg = out_dir / "recorded.svg";
       const auto sum = sfd::app::run_recorded(config, a.recorded, csv, ro);
       sfd::app::write_output(svg, sfd::app::render_svg(sum.plot));
+      const std::string shown_input = a.recorded == "-" ? "standard input" : a.recorded;
       // The data may be on stdout: the summary goes to stderr then.
       std::FILE* report = csv == "-" ? stderr : stdout;
       const std::string outputs = "residuals: " + (csv == "-" ? std::string("standard output") : csv.string()) +
                                   ", plot: " + svg.string();
       if (a.fault_columns.empty()) {
-        std::fprintf(report, "recorded %s: %zu samples; no --fault-columns, so no rates\n  %s\n", a.recorded.c_str(),
+        std::fprintf(report, "recorded %s: %zu samples; no --fault-columns, so no rates\n  %s\n", shown_input.c_str(),
                      sum.rows, outputs.c_str());
       } else {
         char heading[600];
         const auto& r0 = sum.observers.front().rates;
         std::snprintf(heading, sizeof heading,
                       "recorded %s: %zu samples, %d..%zu evaluated (%zu faulty, %zu fault-free); thresholds: %s%s",
-                      a.recorded.c_str(), sum.rows, config.transient, sum.rows == 0 ? 0 : sum.rows - 1, r0.faulty,
+                      shown_input.c_str(), sum.rows, config.transient, sum.rows == 0 ? 0 : sum.rows - 1, r0.faulty,
                       r0.fault_free, source.c_str(), config.rms_window > 1 ? ", on the moving RMS of |r|" : "");
         print_evaluation(report, heading, sum.observers, a.fault_columns, {}, consecutive, config.sample_time, outputs);
       }

@@ -17,11 +17,15 @@ void require(bool ok) {
   if (!ok) std::abort();
 }
 
-/// One line "tool: error: ...\n" without control bytes, or help with a usage line.
+/// One line "tool: error: ...\n" without control bytes, help with a usage line,
+/// or the version line "tool X.Y.Z\n".
 void check_message(const sfd::app::ParseOutcome& p, const std::string& tool) {
   require(p.exit_code >= -1 && p.exit_code <= 2);
   if (p.run()) return require(p.message.empty());
-  if (p.exit_code == 0) return require(p.message.find("Usage") != std::string::npos);
+  if (p.exit_code == 0)
+    return require(p.message.find("Usage") != std::string::npos ||
+                   (p.message.compare(0, tool.size() + 1, tool + " ") == 0 && p.message.back() == '\n' &&
+                    p.message.find('\n') == p.message.size() - 1));
   const std::string prefix = tool + ": error: ";
   require(p.message.compare(0, prefix.size(), prefix) == 0);
   require(p.message.back() == '\n');

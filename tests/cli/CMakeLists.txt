@@ -176,18 +176,25 @@ cli_test(misspelt_key TOOL sfd-discretize CONFIG ${PROJECT_SOURCE_DIR}/tests/cli
 cli_test(bad_sample_time TOOL sfd-discretize CONFIG ${PROJECT_SOURCE_DIR}/tests/cli/integrator_block.json ARGS "%CONFIG%|-T|-1"
   EXIT 1 STDERR "^sfd-discretize: error: sample_time: must be finite and > 0, got -1\n$")
 
-# Ctrl-C: SIGINT during the J design and during the detection design.
-foreach(kind j detection)
-  if(kind STREQUAL "j")
-    set(args "-o|g.json|--frequencies|20|6|--starts|100000|-q")
-    set(expect "stopped during start [0-9]+ of 100000; the best design found so far is kept")
-  else()
+# Ctrl-C: SIGINT during the J design and during the detection design; SIGTERM
+# (a scheduler's stop) the same way.
+foreach(kind j detection terminate)
+  set(signal INT)
+  set(delay 3)
+  if(kind STREQUAL "detection")
     set(args "-o|g.json|--frequencies|20|6|--starts|2|--objective|detection|-q")
     set(expect "detection objective: .* start\\(s\\): stopped")
+    set(delay 8)  # past the J design and the training runs, also on a loaded machine
+  else()
+    set(args "-o|g.json|--frequencies|20|6|--starts|100000|-q")
+    set(expect "stopped during start [0-9]+ of 100000; the best design found so far is kept")
+  endif()
+  if(kind STREQUAL "terminate")
+    set(signal TERM)
   endif()
   add_test(NAME cli.design.interrupt_${kind} COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:sfd-design> -DCONFIG=${PAPER}
-           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/sfd-design.interrupt_${kind} "-DARGS=${args}" -DDELAY=3 "-DEXPECT=${expect}"
-           -P ${CMAKE_CURRENT_SOURCE_DIR}/interrupt.cmake)
+           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/sfd-design.interrupt_${kind} "-DARGS=${args}" -DDELAY=${delay}
+           "-DEXPECT=${expect}" -DSIGNAL=${signal} -P ${CMAKE_CURRENT_SOURCE_DIR}/interrupt.cmake)
   set_tests_properties(cli.design.interrupt_${kind} PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 120)
 endforeach()
 

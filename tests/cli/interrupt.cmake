@@ -1,7 +1,8 @@
 cmake_minimum_required(VERSION 3.25)
 # Ctrl-C during a long sfd-design: SIGINT after DELAY seconds must end the
 # design cleanly, exit 130, and write the best design found so far.
-#   EXE, CONFIG, WORK, ARGS ('|'-separated), DELAY, EXPECT (stdout regex: the stop reported)
+#   EXE, CONFIG, WORK, ARGS ('|'-separated), DELAY, EXPECT (stdout regex: the stop reported),
+#   SIGNAL (INT or TERM; the exit code is then 130 or 143)
 find_program(TIMEOUT timeout)
 if(NOT TIMEOUT)
   message(STATUS "SKIPPED: no timeout(1) to send SIGINT with")
@@ -10,13 +11,21 @@ endif()
 file(REMOVE_RECURSE ${WORK})
 file(MAKE_DIRECTORY ${WORK})
 string(REPLACE "|" ";" args "${ARGS}")
-execute_process(COMMAND ${TIMEOUT} --preserve-status -s INT ${DELAY} ${EXE} ${CONFIG} ${args}
+if(NOT SIGNAL)
+  set(SIGNAL INT)
+endif()
+if(SIGNAL STREQUAL "TERM")
+  set(code 143)
+else()
+  set(code 130)
+endif()
+execute_process(COMMAND ${TIMEOUT} --preserve-status -s ${SIGNAL} ${DELAY} ${EXE} ${CONFIG} ${args}
                 WORKING_DIRECTORY ${WORK} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 message(STATUS "exit ${rc}\nstdout:\n${out}\nstderr:\n${err}")
-if(NOT rc EQUAL 130)
-  message(FATAL_ERROR "expected exit code 130 after SIGINT, got ${rc}")
+if(NOT rc EQUAL code)
+  message(FATAL_ERROR "expected exit code ${code} after SIG${SIGNAL}, got ${rc}")
 endif()
-# 130 alone could be the default SIGINT death; the program must have handled it.
+# The code alone could be the default death by the signal; the program must have handled it.
 if(NOT out MATCHES "${EXPECT}")
   message(FATAL_ERROR "the design did not report the stop")
 endif()

@@ -159,7 +159,7 @@ TEST_CASE("design: J* is reported as a bound only where it is one, with the reas
   CHECK(bounded.ratio >= 1 - 1e-9);
   // A disturbance band that leaves the fault band out: J can fall below J*,
   // so there is no ratio, a reason, and a warning.
-  o.disturbance_band = {10, 20};
+  o.disturbance_band = {30, 100};
   const auto outside = sfd::design::design_observer(model, 0.01, o);
   CAPTURE(outside.index.J, outside.limit.value);
   CHECK(std::isnan(outside.ratio));
