@@ -11,6 +11,7 @@
 #include <atomic>
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -357,8 +358,19 @@ DesignResult design_observer(const NominalModel<double, Dims>& model, double sam
     }
     const auto e = error_dynamics(model, candidate);
     const double rho = spectral_radius(e.A);
-    if (rho > options.rho_max * (1 + 1e-9)) continue;
+    if (rho > options.rho_max * (1 + 1e-9)) {  // say why, or the result would only say "infeasible"
+      last_status = DesignStatus::Failed;
+      last_message = sfd::detail::text("start ", s + 1, ": the realised gains put rho(A~) at ", rho,
+                                       ", above rho_max = ", options.rho_max, " (pole placement lost accuracy)");
+      continue;
+    }
     const auto idx = performance_index(e, options.disturbance_band, options.fault_band, T);
+    if (!std::isfinite(idx.J)) {
+      last_status = DesignStatus::Failed;
+      last_message = sfd::detail::text("start ", s + 1, ": the realised design's J is not finite (H-inf,F ",
+                                       idx.hinf.value, ", H-,F ", idx.hminus.value, ")");
+      continue;
+    }
     if (idx.J < best_J) {
       best_J = idx.J;
       best_gains = candidate;
