@@ -166,6 +166,14 @@ TEST_CASE("design: J* is reported as a bound only where it is one, with the reas
   CHECK_THAT(outside.no_bound, Catch::Contains("not inside the disturbance band"));
   REQUIRE_FALSE(outside.warnings.empty());
   CHECK_THAT(outside.warnings.front(), Catch::Contains("does not cover the fault band"));
+  // The assigned 20 rad/s on the band's edge: the search presses the poles to ρmax and
+  // the placement lands a hair outside; pulled back in, the design is feasible.
+  o.disturbance_band = {10, 20};
+  const auto edge = sfd::design::design_observer(model, 0.01, o);
+  CAPTURE(edge.message);
+  REQUIRE(edge.gains.K4.size() > 0);
+  CHECK(edge.spectral_radius <= o.rho_max * (1 + 1e-9));
+  CHECK(std::isnan(edge.ratio));
   // Two outputs: no bound for any band.
   std::mt19937_64 rng(5);
   const auto two = sfd::nominal_model(sfd::test::random_plant(rng, 2, 2, 1, 2, 2, 2));

@@ -274,6 +274,7 @@ DesignResult design_observer(const NominalModel<double, Dims>& model, double sam
       return std::nullopt;
     };
     DynamicGains candidate;
+    Eigen::VectorXcd requested;  // the poles asked of the placement (pole space)
     if (res.method == DesignMethod::PoleSpace) {
       prob.x0 = start_poles;
       for (Eigen::Index k = 0; k + 1 < count; k += 2) {
@@ -308,6 +309,7 @@ DesignResult design_observer(const NominalModel<double, Dims>& model, double sam
       const auto realised = place(out.x, "pole placement: ");
       if (!realised) continue;
       candidate = *realised;
+      requested = detail::poles_from_parameters(out.x, count, options.rho_max);
     } else {
       // Gain space: start from placed poles, search the entries of K2, K3, K4.
       DynamicGains g0;
@@ -356,8 +358,18 @@ DesignResult design_observer(const NominalModel<double, Dims>& model, double sam
       if (!out.feasible) continue;
       candidate = unpack(out.x);
     }
-    const auto e = error_dynamics(model, candidate);
-    const double rho = spectral_radius(e.A);
+    auto e = error_dynamics(model, candidate);
+    double rho = spectral_radius(e.A);
+    if (rho > options.rho_max * (1 + 1e-9) && requested.size() > 0) {
+      // Placement of poles pressed against ρmax can land a little outside: ask
+      // once more for the poles pulled in by that excess (and a margin).
+      const auto again = detail::realise(model, K1, K3_start, requested * (options.rho_max / rho) * (1 - 1e-6));
+      if (again.placement.status == PlacementStatus::Placed) {
+        const auto e2 = error_dynamics(model, again.gains);
+        const double rho2 = spectral_radius(e2.A);
+        if (rho2 <= options.rho_max * (1 + 1e-9)) candidate = again.gains, e = e2, rho = rho2;
+      }
+    }
     if (rho > options.rho_max * (1 + 1e-9)) {  // say why, or the result would only say "infeasible"
       last_status = DesignStatus::Failed;
       last_message = sfd::detail::text("start ", s + 1, ": the realised gains put rho(A~) at ", rho,
