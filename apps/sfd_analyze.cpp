@@ -29,9 +29,12 @@ sfd::FrequencyBand band(const std::vector<double>& given, const nlohmann::json* 
     from = "the command line";
     return {given[0], given[1]};
   }
-  if (record && record->contains(key) && (*record)[key].is_array() && (*record)[key].size() == 2) {
+  if (record && record->contains(key)) {
+    const auto& b = (*record)[key];
+    if (!b.is_array() || b.size() != 2 || !b[0].is_number() || !b[1].is_number())
+      throw sfd::Error(std::string("design.") + key, "in the gains file must be [low, high] in rad/s");
     from = "the gains file";
-    return {(*record)[key][0].get<double>(), (*record)[key][1].get<double>()};
+    return {b[0].get<double>(), b[1].get<double>()};
   }
   from = "the configuration";
   return fallback;

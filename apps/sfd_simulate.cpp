@@ -144,6 +144,9 @@ int main(int argc, char** argv) {
     if (!a.recorded.empty()) {
       // Thresholds as a simulation of the scenario would set them: a fixed r_t,
       // or the rule calibrated on the configuration's simulated fault-free runs.
+      if (scenarios.size() > 1)
+        throw sfd::Error("--scenario", "--recorded takes the thresholds of one scenario, " +
+                                           std::to_string(scenarios.size()) + " given");
       const auto& sc = config.scenario(scenarios.empty() ? config.scenarios.front().name : scenarios.front());
       const std::uint64_t seed = a.seed.value_or(config.noise_seed);
       std::string source = "scenario " + sc.name + ", fixed";

@@ -90,6 +90,8 @@ ParseOutcome parse_simulate_arguments(int argc, const char* const* argv, Simulat
     app.get_option(monte_carlo_only)->needs(app.get_option("--monte-carlo"));
   app.get_option("--monte-carlo")->excludes(app.get_option("--recorded"));
   app.get_option("--write-disturbances")->excludes(app.get_option("--recorded"));
+  for (const char* file_option : {"--out-dir", "--write-disturbances"})  // Monte Carlo writes no files
+    app.get_option("--monte-carlo")->excludes(app.get_option(file_option));
   auto* check = app.add_flag("--check", a.check,
                              "load CONFIG (and --observer files, --scenario and --off names), report the first "
                              "problem or 'ok', run nothing");

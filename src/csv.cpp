@@ -16,6 +16,13 @@
 namespace sfd::app {
 namespace {
 
+/// 'a', 'b', 'c': the columns of a header, for a message.
+std::string quoted_list(const std::vector<std::string>& header) {
+  std::string found;
+  for (const auto& h : header) found += (found.empty() ? "'" : ", '") + h + "'";
+  return found;
+}
+
 /// The header's delimiter: the most frequent of ',', ';' and tab outside quotes (',' if none).
 char sniff_delimiter(const std::string& line) {
   std::size_t count[3] = {0, 0, 0};
@@ -109,8 +116,7 @@ std::string CsvReader::where() const { return source_ + ":" + std::to_string(lin
 std::size_t CsvReader::column(const std::string& name, const std::string& field) const {
   for (std::size_t j = 0; j < header_.size(); ++j)
     if (header_[j] == name) return j;
-  std::string found;
-  for (const auto& h : header_) found += (found.empty() ? "'" : ", '") + h + "'";
+  const std::string found = quoted_list(header_);
   const char* shown = delimiter_ == '\t' ? "tab" : delimiter_ == ';' ? "';'" : "','";
   detail::raise(field, "no column named '", name, "' in ", source_, " (columns found, split at ", shown, ": ", found,
                 ")");
@@ -132,9 +138,7 @@ bool parse_csv_number(const std::string& s, double& v) {
 std::size_t CsvTable::column_index(const std::string& name, const std::string& field) const {
   for (std::size_t j = 0; j < header.size(); ++j)
     if (header[j] == name) return j;
-  std::string found;
-  for (const auto& h : header) found += (found.empty() ? "'" : ", '") + h + "'";
-  detail::raise(field, "no column named '", name, "' (columns found: ", found, ")");
+  detail::raise(field, "no column named '", name, "' (columns found: ", quoted_list(header), ")");
 }
 
 CsvTable read_csv(const std::filesystem::path& path) {

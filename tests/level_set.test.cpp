@@ -172,7 +172,6 @@ TEST_CASE("level set: certified band extrema on 1200 adversarial systems", "[lev
       CHECK(fr.frobenius_norm(cert.omega) == Approx(cert.value).epsilon(1e-12));
       CHECK(cert.omega >= band.low);
       CHECK(cert.omega <= band.high);
-      CHECK(sign * (truth - cert.value) <= 1e-9 * cert.value);
       worst = std::max(worst, std::abs(truth - cert.value) / cert.value);
       CHECK(std::abs(truth - cert.value) <= 1e-9 * cert.value);
       if (sign * (sweep.value - cert.value) < -1e-9 * cert.value) ++sweep_missed;
@@ -213,7 +212,6 @@ TEST_CASE("level set: crossings of a first-order system are where |G| meets the 
 TEST_CASE("level set: J* of a ratio is certified and bounds J for one output", "[level_set][indices]") {
   // Random one-output plants and gains: a certified J never falls below a certified J*.
   const double T = 0.01;
-  int designs = 0;
   for (std::uint64_t seed = 1; seed <= 60; ++seed) {
     CAPTURE(seed);
     std::mt19937_64 rng(seed);
@@ -236,7 +234,5 @@ TEST_CASE("level set: J* of a ratio is certified and bounds J for one output", "
       brute = std::max(brute, dense_norm(yd, w, T) / dense_norm(yf, w, T));
     }
     CHECK(brute <= r.value * (1 + 1e-9));
-    ++designs;
   }
-  CHECK(designs == 60);
 }

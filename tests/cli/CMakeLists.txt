@@ -88,6 +88,9 @@ cli_test(recorded_missing_column CONFIG ${PAPER} ARGS "%CONFIG%|--recorded|${PRO
 # Options of another mode are errors, not silently ignored.
 cli_test(recorded_option_without_recorded CONFIG ${PAPER} ARGS "%CONFIG%|--u-columns|motor" EXIT 2
   STDERR "--u-columns requires --recorded")
+cli_test(recorded_two_scenarios CONFIG ${PAPER} ARGS "%CONFIG%|--recorded|x.csv|--scenario|type1|--scenario|type2"
+  EXIT 1 STDERR "error: --scenario: --recorded takes the thresholds of one scenario, 2 given\n$")
+cli_test(monte_carlo_out_dir CONFIG ${PAPER} ARGS "%CONFIG%|--monte-carlo|2|--out-dir|mc" EXIT 2 STDERR "excludes")
 cli_test(check_ok CONFIG ${PAPER} ARGS "%CONFIG%|--check" EXIT 0
   STDOUT "config.json: ok \\(4 states, 1 output\\(s\\), 2 scenario\\(s\\), 2 observer\\(s\\)\\)\n$")
 cli_test(check_with_run_option CONFIG ${PAPER} ARGS "%CONFIG%|--check|--monte-carlo|3" EXIT 2 STDERR "excludes")
