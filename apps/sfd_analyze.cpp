@@ -19,6 +19,7 @@
 #include "sfd_app/config.hpp"
 #include "sfd_app/output_file.hpp"
 #include "sfd_app/records.hpp"
+#include "sfd_app/summary.hpp"
 
 namespace {
 
@@ -59,12 +60,15 @@ int main(int argc, char** argv) {
   }
   sfd::app::install_cleanup_handlers();
   try {
+    if (a.summary_json == "-") sfd::app::keep_stdout_for_data();
+    for (const auto& input : {a.config, a.gains})
+      if (!a.summary_json.empty() && !input.empty()) sfd::app::check_not_input(a.summary_json, input, "--summary-json");
     auto config = sfd::app::load_config(a.config);
     const double T = config.sample_time;
     std::string name = a.observer;
     nlohmann::json record;
     if (!a.gains.empty()) {
-      name = std::filesystem::path(a.gains).stem().string();
+      name = sfd::app::name_from_file(a.gains);
       sfd::app::add_observer_from_file(config, name, a.gains);
       std::ifstream in(a.gains);
       std::ostringstream text;
@@ -118,10 +122,11 @@ int main(int argc, char** argv) {
     }
     std::printf("\n");
 
-    if (!a.json.empty()) {
+    if (!a.summary_json.empty()) {
       nlohmann::json poles_j = nlohmann::json::array();
       for (Eigen::Index i = 0; i < poles.values.size(); ++i) poles_j.push_back({poles.values(i).real(), poles.values(i).imag()});
-      nlohmann::json j = {{"observer", chosen->name},
+      nlohmann::json j = sfd::app::summary_head("sfd-analyze");
+      j.update({{"observer", chosen->name},
                           {"fault_band", {fault.low, fault.high}},
                           {"disturbance_band", {disturbance.low, disturbance.high}},
                           {"H_inf_F", sfd::app::extremum_record(index.hinf)},
@@ -132,16 +137,16 @@ int main(int argc, char** argv) {
                           {"J_over_J_star", no_bound.empty() ? nlohmann::json(ratio) : nlohmann::json()},
                           {"rho", poles.spectral_radius},
                           {"poles", poles_j},
-                          {"error_dynamics", sfd::app::error_dynamics_record(e, T)}};
-      sfd::app::write_output(a.json, j.dump(2) + "\n");
-      if (a.json != "-") std::printf("json: %s\n", a.json.c_str());
+                          {"error_dynamics", sfd::app::error_dynamics_record(e, T)}});
+      sfd::app::write_output(a.summary_json, j.dump(2) + "\n");
+      if (a.summary_json != "-") std::printf("summary: %s\n", a.summary_json.c_str());
     }
     return 0;
   } catch (const sfd::Error& e) {
-    std::fprintf(stderr, "sfd-analyze: error: %s\n", e.what());
+    std::fputs(sfd::app::error_line("sfd-analyze", e.what()).c_str(), stderr);
     return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "sfd-analyze: error: %s\n", e.what());
+    std::fputs(sfd::app::error_line("sfd-analyze", e.what()).c_str(), stderr);
     return 3;
   }
 }

@@ -20,6 +20,7 @@
 #include "sfd_app/arguments.hpp"
 #include "sfd_app/config.hpp"
 #include "sfd_app/csv.hpp"
+#include "sfd_app/fingerprint.hpp"
 #include "sfd_app/output_file.hpp"
 #include "sfd_app/records.hpp"
 #include "sfd_app/embedded_header.hpp"
@@ -27,6 +28,7 @@
 #include "sfd_app/plots.hpp"
 #include "sfd_app/progress.hpp"
 #include "sfd_app/simulation.hpp"
+#include "sfd_app/summary.hpp"
 
 namespace {
 
@@ -295,18 +297,6 @@ std::vector<std::string> write_residual_plots(const sfd::app::Config& c, const s
   return written;
 }
 
-std::string seed_list(const std::vector<std::uint64_t>& seeds) {
-  std::string s;
-  for (std::size_t i = 0; i < seeds.size(); ++i) {
-    // Runs of consecutive seeds as a..b.
-    std::size_t j = i;
-    while (j + 1 < seeds.size() && seeds[j + 1] == seeds[j] + 1) ++j;
-    s += (s.empty() ? "" : ", ") + std::to_string(seeds[i]) + (j > i ? ".." + std::to_string(seeds[j]) : "");
-    i = j;
-  }
-  return s;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -319,8 +309,13 @@ int main(int argc, char** argv) {
   sfd::app::install_cleanup_handlers(on_interrupt);
 
   std::optional<sfd::app::Progress> progress;  // ended before anything else goes to stderr
+  nlohmann::json summary = sfd::app::summary_head("sfd-design");  // what --summary-json writes
   try {
+    if (a.summary_json == "-" || a.output == "-") sfd::app::keep_stdout_for_data();
+    for (const auto& output : {a.output, a.header, a.summary_json})
+      if (!output.empty()) sfd::app::check_not_input(output, a.config, "the output");
     const auto config = sfd::app::load_config(a.config);
+    summary["config"] = a.config;
     const auto& d = config.design;
     const double T = config.sample_time;
     sfd::design::DesignOptions o;
@@ -360,12 +355,16 @@ int main(int argc, char** argv) {
     std::printf("frequencies: ");
     for (std::size_t i = 0; i < r.frequencies.size(); ++i) std::printf("%s%.4f", i ? ", " : "", r.frequencies[i]);
     std::printf(" rad/s (%s)\n", source.c_str());
+    summary["frequencies"] = r.frequencies;
+    summary["frequencies_from"] = source;
     std::printf("method: %s-space, %d start(s), seed %llu: %s, %d evaluations, %.3f s\n",
                 sfd::design::to_string(r.method), o.starts, static_cast<unsigned long long>(o.seed),
                 sfd::design::to_string(r.status), r.evaluations, r.seconds);
     if (!r.message.empty()) std::printf("note: %s\n", r.message.c_str());
     if (r.gains.K1.size() == 0 || r.gains.K4.size() == 0) {
       std::fprintf(stderr, "sfd-design: error: no feasible design (%s)\n", r.message.c_str());
+      summary["error"] = "no feasible design (" + r.message + ")";
+      if (!a.summary_json.empty()) sfd::app::write_output(a.summary_json, summary.dump(2) + "\n");
       return 4;
     }
     std::printf("J = %.6f (H-inf,F %.6f at %.4f rad/s, H-,F %.6f at %.4f rad/s), %s\n", r.index.J,
@@ -376,6 +375,21 @@ int main(int argc, char** argv) {
     print_warnings(identification_warnings);
     print_warnings(r.warnings);
     std::printf("rho(A~) = %.6f (rho_max %.6g)\n", r.spectral_radius, o.rho_max);
+    summary["j_design"] = {{"method", sfd::design::to_string(r.method)},
+                           {"status", sfd::design::to_string(r.status)},
+                           {"message", r.message},
+                           {"evaluations", r.evaluations},
+                           {"seconds", r.seconds},
+                           {"J", r.index.J},
+                           {"H_inf_F", sfd::app::extremum_record(r.index.hinf)},
+                           {"H_minus_F", sfd::app::extremum_record(r.index.hminus)},
+                           {"J_star", sfd::app::extremum_record(r.limit)},
+                           {"J_star_bound", r.no_bound.empty() ? nlohmann::json(true) : nlohmann::json(r.no_bound)},
+                           {"J_over_J_star", r.no_bound.empty() ? nlohmann::json(r.ratio) : nlohmann::json()},
+                           {"rho", r.spectral_radius},
+                           {"rho_max", o.rho_max},
+                           {"warnings", r.warnings}};
+    summary["identification_warnings"] = identification_warnings;
 
     const auto model = sfd::nominal_model(config.plant);
     sfd::design::DesignResult shown = r;  // what is written and plotted
@@ -393,7 +407,7 @@ int main(int argc, char** argv) {
       if (a.train_noise == "expected" && !expected_over) {
         std::printf("note: a random disturbance drives the plant, so training uses noise seeds %s instead of the "
                     "expectation over output noise\n",
-                    seed_list(a.train_seeds).c_str());
+                    sfd::app::seed_ranges(a.train_seeds).c_str());
         sfd::app::check_disjoint_seeds(a.train_seeds, a.eval_seeds);
       }
       const std::vector<std::uint64_t> train_seeds = expected_over ? std::vector<std::uint64_t>{} : a.train_seeds;
@@ -443,7 +457,7 @@ int main(int argc, char** argv) {
         }
         training += ")";
       } else {
-        training += "seeds " + seed_list(train_seeds) + ")";
+        training += "seeds " + sfd::app::seed_ranges(train_seeds) + ")";
       }
       std::printf("detection objective: %s, %d start(s): %s, %d evaluations, %.1f s\n", training.c_str(), dopt.starts,
                   sfd::design::to_string(det.status), det.evaluations, det.seconds);
@@ -452,6 +466,8 @@ int main(int argc, char** argv) {
         shown.status = det.status;
       } else if (det.gains.K4.size() == 0) {
         std::fprintf(stderr, "sfd-design: error: no detection design (%s)\n", det.message.c_str());
+        summary["error"] = "no detection design (" + det.message + ")";
+        if (!a.summary_json.empty()) sfd::app::write_output(a.summary_json, summary.dump(2) + "\n");
         return 4;
       } else {
         std::printf("  training: missed + false, mean over runs = %.3f points;", det.objective);
@@ -476,8 +492,8 @@ int main(int argc, char** argv) {
         eval.observers.push_back({"detection", det.gains});
         std::printf("evaluation: mean over seeds %s (training used %s); a delay is the mean over the runs that "
                     "confirmed the event, (n -) counts those that did not\n",
-                    seed_list(a.eval_seeds).c_str(),
-                    expected_over ? "no seed" : seed_list(train_seeds).c_str());
+                    sfd::app::seed_ranges(a.eval_seeds).c_str(),
+                    expected_over ? "no seed" : sfd::app::seed_ranges(train_seeds).c_str());
         std::vector<ScenarioEvaluation> seen_eval, unseen_eval;
         for (const auto& sc : config.scenarios) seen_eval.push_back(evaluate(eval, sc, a.eval_seeds, false));
         for (const auto& sc : config.scenarios)
@@ -505,6 +521,47 @@ int main(int argc, char** argv) {
         shown.evaluations = det.evaluations;
         shown.seconds = det.seconds;
         shown.status = det.status;
+        nlohmann::json training_runs = nlohmann::json::array();
+        for (std::size_t i = 0; i < det.training.size(); ++i)
+          training_runs.push_back({{"label", records[i].label},
+                                   {"missed_rate", det.training[i].missed},
+                                   {"false_rate", det.training[i].false_alarms},
+                                   {"threshold", det.training[i].threshold},
+                                   {"target_false_rate", records[i].false_rate ? nlohmann::json(*records[i].false_rate)
+                                                                               : nlohmann::json()}});
+        auto tables = [&](const std::vector<ScenarioEvaluation>& ev) {
+          nlohmann::json t = nlohmann::json::array();
+          for (const auto& e : ev) {
+            nlohmann::json obs = nlohmann::json::array();
+            for (const auto& ob : e.observers) obs.push_back(sfd::app::observer_stats_record(ob));
+            nlohmann::json refs = nlohmann::json::array();
+            for (const auto& ref : e.scenario.references)
+              refs.push_back({{"label", ref.label}, {"missed_percent", ref.missed}, {"false_percent", ref.false_alarms}});
+            t.push_back({{"scenario", e.scenario.name}, {"observers", obs}, {"references", refs}});
+          }
+          return t;
+        };
+        summary["detection_design"] = {{"status", sfd::design::to_string(det.status)},
+                                       {"evaluations", det.evaluations},
+                                       {"seconds", det.seconds},
+                                       {"training", training},
+                                       {"training_objective_points", det.objective},
+                                       {"training_runs", training_runs},
+                                       {"notch_frequencies", det.notch_frequencies},
+                                       {"notch_radii", det.notch_radii},
+                                       {"J", det.index.J},
+                                       {"H_inf_F", sfd::app::extremum_record(det.index.hinf)},
+                                       {"H_minus_F", sfd::app::extremum_record(det.index.hminus)},
+                                       {"J_star_bound", det.no_bound.empty() ? nlohmann::json(true)
+                                                                             : nlohmann::json(det.no_bound)},
+                                       {"J_over_J_star", det.no_bound.empty() ? nlohmann::json(det.ratio)
+                                                                              : nlohmann::json()},
+                                       {"rho", det.spectral_radius},
+                                       {"warnings", det.warnings}};
+        summary["evaluation"] = {{"seeds", a.eval_seeds},
+                                 {"shift", a.shift},
+                                 {"seen", tables(seen_eval)},
+                                 {"unseen", tables(unseen_eval)}};
         detection_record = {{"objective", "detection"},
                             {"training_noise", expected_over ? "expected" : "seeds"},
                             {"training_seeds", train_seeds},
@@ -520,6 +577,7 @@ int main(int argc, char** argv) {
     j["K3"] = rows(shown.gains.K3);
     j["K4"] = rows(shown.gains.K4);
     j["assigned_frequencies"] = r.frequencies;
+    j["plant_fingerprint"] = sfd::app::plant_fingerprint(config.plant, T);
     if (!detection_record.is_null()) j["detection"] = detection_record;
     nlohmann::json poles = nlohmann::json::array();
     for (Eigen::Index i = 0; i < shown.poles.size(); ++i) poles.push_back({shown.poles(i).real(), shown.poles(i).imag()});
@@ -549,6 +607,8 @@ int main(int argc, char** argv) {
                    {"starts", o.starts}};
     sfd::app::write_output(a.output, j.dump(2) + "\n");
     std::printf("gains: %s\n", a.output.c_str());
+    summary["design"] = j["design"];
+    summary["outputs"]["gains"] = a.output;
     if (!a.header.empty()) {
       sfd::app::EmbeddedHeaderOptions h;
       h.origin = "Designed by sfd-design from " + a.config + " (" +
@@ -558,6 +618,7 @@ int main(int argc, char** argv) {
                  ").";
       sfd::app::write_output(a.header, sfd::app::embedded_observer_header(config.plant, T, shown.gains, h));
       std::printf("header: %s\n", a.header.c_str());
+      summary["outputs"]["header"] = a.header;
     }
     const sfd::app::FrequencyPlotStyle style{a.frequency_axis == "log", a.magnitude == "db"};
     const auto e = sfd::error_dynamics(model, shown.gains);
@@ -566,27 +627,33 @@ int main(int argc, char** argv) {
         sfd::app::render_svg(sfd::app::response_figure(sfd::disturbance_channel(e), sfd::fault_channel(e), T,
                                                        o.fault_band, design_figures(shown), style)));
     std::printf("plots: %s.response.svg", stem.c_str());
+    summary["outputs"]["plots"].push_back(stem + ".response.svg");
     if (seen) {
       sfd::app::write_output(
           stem + ".spectrum.svg",
           sfd::app::render_svg(sfd::app::spectrum_figure(seen->observer, seen->spectrum, seen->peaks, o.fault_band, style)));
       std::printf(", %s.spectrum.svg", stem.c_str());
+      summary["outputs"]["plots"].push_back(stem + ".spectrum.svg");
     }
     std::printf("\n");
     if (!residual_plots.empty()) {
       std::printf("residuals (seed %llu):", static_cast<unsigned long long>(residual_seed));
       for (std::size_t i = 0; i < residual_plots.size(); ++i) std::printf("%s %s", i ? "," : "", residual_plots[i].c_str());
       std::printf(" (and .csv)\n");
+      summary["outputs"]["residual_plots"] = residual_plots;
+      summary["outputs"]["residual_seed"] = residual_seed;
     }
+    summary["interrupted"] = shown.status == sfd::design::DesignStatus::ForcedStop;
+    if (!a.summary_json.empty()) sfd::app::write_output(a.summary_json, summary.dump(2) + "\n");
     // Stopped by a signal: the shell's status for it (130 for SIGINT, 143 for SIGTERM).
     return shown.status == sfd::design::DesignStatus::ForcedStop ? 128 + (stopped_by ? stopped_by.load() : SIGINT) : 0;
   } catch (const sfd::Error& e) {
     progress.reset();
-    std::fprintf(stderr, "sfd-design: error: %s\n", e.what());
+    std::fputs(sfd::app::error_line("sfd-design", e.what()).c_str(), stderr);
     return 1;
   } catch (const std::exception& e) {
     progress.reset();
-    std::fprintf(stderr, "sfd-design: error: %s\n", e.what());
+    std::fputs(sfd::app::error_line("sfd-design", e.what()).c_str(), stderr);
     return 3;
   }
 }

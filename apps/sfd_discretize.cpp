@@ -11,6 +11,8 @@
 #include "sfd_app/config.hpp"
 #include "sfd_app/csv.hpp"
 #include "sfd_app/output_file.hpp"
+#include "sfd_app/records.hpp"
+#include "sfd_app/summary.hpp"
 
 namespace {
 
@@ -47,14 +49,27 @@ int main(int argc, char** argv) {
     std::snprintf(T, sizeof T, "%.12g", a.sample_time);
     const std::string text = std::string("{\n  \"sample_time\": ") + T + ",\n  \"A\": " + rows(d.A, "      ") +
                              ",\n  \"B\": " + rows(d.B, "      ") + "\n}\n";
+    if (a.summary_json == "-") sfd::app::keep_stdout_for_data();
+    for (const auto& output : {a.output, a.summary_json})
+      if (!output.empty()) sfd::app::check_not_input(output, a.input, "the output");
     if (a.output.empty()) std::fputs(text.c_str(), stdout);
     else sfd::app::write_output(a.output, text);
+    if (!a.summary_json.empty()) {
+      auto j = sfd::app::summary_head("sfd-discretize");
+      j.update({{"input", a.input},
+                {"states", d.A.rows()},
+                {"inputs", d.B.cols()},
+                {"sample_time", a.sample_time},
+                {"A", sfd::app::rows(d.A)},
+                {"B", sfd::app::rows(d.B)}});
+      sfd::app::write_output(a.summary_json, j.dump(2) + "\n");
+    }
     return 0;
   } catch (const sfd::Error& e) {
-    std::fprintf(stderr, "sfd-discretize: error: %s\n", e.what());
+    std::fputs(sfd::app::error_line("sfd-discretize", e.what()).c_str(), stderr);
     return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "sfd-discretize: error: %s\n", e.what());
+    std::fputs(sfd::app::error_line("sfd-discretize", e.what()).c_str(), stderr);
     return 3;
   }
 }

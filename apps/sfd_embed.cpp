@@ -13,6 +13,10 @@
 #include "sfd_app/csv.hpp"
 #include "sfd_app/output_file.hpp"
 #include "sfd_app/embedded_header.hpp"
+#include "sfd_app/summary.hpp"
+#include "sfd/error_dynamics.hpp"
+#include "sfd/plant.hpp"
+#include "sfd/stability.hpp"
 
 int main(int argc, char** argv) {
   sfd::app::EmbedArguments a;
@@ -26,10 +30,14 @@ int main(int argc, char** argv) {
   std::string observer = a.observer;
 
   try {
+    if (a.summary_json == "-" || a.output == "-") sfd::app::keep_stdout_for_data();
+    for (const auto& input : {a.config, a.gains})
+      for (const auto& output : {a.output, a.summary_json})
+        if (!input.empty() && !output.empty()) sfd::app::check_not_input(output, input, "the output");
     auto config = sfd::app::load_config(config_path);
     std::string origin;
     if (!a.gains.empty()) {
-      observer = std::filesystem::path(a.gains).stem().string();  // the observer is named after its gains file
+      observer = sfd::app::name_from_file(a.gains);  // the observer is named after its gains file
       sfd::app::add_observer_from_file(config, observer, a.gains);
       origin = "From " + config_path + " with the gains of " + a.gains + ".";
     }
@@ -50,12 +58,24 @@ int main(int argc, char** argv) {
     std::printf("%s: observer '%s' (n = %lld, m = %lld), %s arrays in namespace %s\n", a.output.c_str(),
                 chosen->name.c_str(), static_cast<long long>(chosen->gains.K3.rows()),
                 static_cast<long long>(chosen->gains.K1.rows()), a.use_double ? "double" : "float", a.name_space.c_str());
+    if (!a.summary_json.empty()) {
+      auto j = sfd::app::summary_head("sfd-embed");
+      j.update({{"header", a.output},
+                {"observer", chosen->name},
+                {"n", chosen->gains.K3.rows()},
+                {"m", chosen->gains.K1.rows()},
+                {"precision", a.use_double ? "double" : "float"},
+                {"namespace", a.name_space},
+                {"rho", sfd::spectral_radius(sfd::error_dynamics(sfd::nominal_model(config.plant), chosen->gains).A)},
+                {"sample_time", config.sample_time}});
+      sfd::app::write_output(a.summary_json, j.dump(2) + "\n");
+    }
     return 0;
   } catch (const sfd::Error& e) {
-    std::fprintf(stderr, "sfd-embed: error: %s\n", e.what());
+    std::fputs(sfd::app::error_line("sfd-embed", e.what()).c_str(), stderr);
     return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "sfd-embed: error: %s\n", e.what());
+    std::fputs(sfd::app::error_line("sfd-embed", e.what()).c_str(), stderr);
     return 3;
   }
 }

@@ -11,6 +11,9 @@
 #include <vector>
 
 #include "sfd/error.hpp"
+#include "sfd/error_dynamics.hpp"
+#include "sfd/plant.hpp"
+#include "sfd/stability.hpp"
 #include "sfd_app/arguments.hpp"
 #include "sfd_app/config.hpp"
 #include "sfd_app/csv.hpp"
@@ -20,6 +23,7 @@
 #include "sfd_app/plots.hpp"
 #include "sfd_app/progress.hpp"
 #include "sfd_app/simulation.hpp"
+#include "sfd_app/summary.hpp"
 
 namespace {
 
@@ -82,25 +86,10 @@ void print_run(const sfd::app::Config& c, const sfd::app::SimulationRun& run, co
                    c.sample_time, "residuals: " + csv + ", plot: " + svg);
 }
 
-void run_monte_carlo(const sfd::app::Config& c, const sfd::app::Scenario& sc, std::uint64_t first, std::size_t runs,
-                     unsigned threads, bool random_phases, std::size_t consecutive) {
-  sfd::app::MonteCarloOptions o;
-  for (std::size_t i = 0; i < runs; ++i) o.seeds.push_back(first + i);
-  o.threads = threads;
-  o.random_phases = random_phases;
-  o.consecutive = consecutive;
-  const auto t0 = std::chrono::steady_clock::now();
-  std::optional<sfd::app::Progress> progress(std::in_place, "sfd-simulate", false);
-  o.progress = [&](std::size_t done, std::size_t total) {
-    progress->update("Monte Carlo, scenario " + sc.name + ": " + std::to_string(done) + "/" + std::to_string(total) +
-                         " runs", double(done) / double(total));
-  };
-  const auto st = sfd::app::monte_carlo(c, sc, o);
-  progress.reset();
-  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("scenario %s: %zu runs, seeds %llu..%llu%s, %.2f s\n", sc.name.c_str(), runs,
-              static_cast<unsigned long long>(first), static_cast<unsigned long long>(first + runs - 1),
-              random_phases ? ", random disturbance phases" : "", secs);
+/// The Monte Carlo table of one scenario under its heading line.
+void print_monte_carlo(const std::string& heading, const std::vector<sfd::app::ObserverStats>& st, std::size_t consecutive,
+                       std::size_t runs) {
+  std::printf("%s\n", heading.c_str());
   std::printf("  %-16s %-34s %-34s\n", "observer", "missed %: mean [min, max] p95", "false %: mean [min, max] p95");
   auto fmt = [](const sfd::app::Stats& s) {
     char b[64];
@@ -114,6 +103,63 @@ void run_monte_carlo(const sfd::app::Config& c, const sfd::app::Scenario& sc, st
                   s.events[e].c_str(), fmt(s.delay[e]).c_str(), consecutive, fmt(s.confirmed[e]).c_str(),
                   s.undetected[e], s.unconfirmed[e], runs);
   }
+}
+
+void run_monte_carlo(const sfd::app::Config& c, const sfd::app::Scenario& sc, std::uint64_t first, std::size_t runs,
+                     unsigned threads, bool random_phases, std::size_t consecutive,
+                     sfd::app::MonteCarloSummaryWriter* summary, const std::string& setup_fingerprint) {
+  sfd::app::MonteCarloOptions o;
+  for (std::size_t i = 0; i < runs; ++i) o.seeds.push_back(first + i);
+  if (first + (runs - 1) < first) throw sfd::Error("--seed", "the run seeds would pass 2^64 - 1");
+  o.threads = threads;
+  o.random_phases = random_phases;
+  o.consecutive = consecutive;
+  if (summary) {
+    summary->begin_scenario({sc.name, c.fault_names, setup_fingerprint, consecutive, random_phases});
+    o.on_run = [&](const sfd::app::RunRecord& r) { summary->add_run(r); };
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  std::optional<sfd::app::Progress> progress(std::in_place, "sfd-simulate", false);
+  o.progress = [&](std::size_t done, std::size_t total) {
+    progress->update("Monte Carlo, scenario " + sc.name + ": " + std::to_string(done) + "/" + std::to_string(total) +
+                         " runs", double(done) / double(total));
+  };
+  const auto st = sfd::app::monte_carlo(c, sc, o);
+  progress.reset();
+  if (summary) summary->end_scenario(st);
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  char heading[400];
+  std::snprintf(heading, sizeof heading, "scenario %s: %zu runs, seeds %llu..%llu%s, %.2f s", sc.name.c_str(), runs,
+                static_cast<unsigned long long>(first), static_cast<unsigned long long>(first + runs - 1),
+                random_phases ? ", random disturbance phases" : "", secs);
+  print_monte_carlo(heading, st, consecutive, runs);
+}
+
+/// --merge: the statistics of Monte Carlo summaries taken together.
+void merge_summaries(const std::vector<std::string>& files, const std::string& summary_json) {
+  std::vector<std::filesystem::path> paths(files.begin(), files.end());
+  for (const auto& p : paths) sfd::app::check_not_input(summary_json, p, "--summary-json");
+  const auto merged = sfd::app::merge_monte_carlo(paths);
+  std::optional<sfd::app::MonteCarloSummaryWriter> out;
+  if (!summary_json.empty()) {
+    auto head = sfd::app::summary_head("sfd-simulate");
+    head["mode"] = "monte_carlo_merged";
+    head["merged_from"] = files;
+    out.emplace(summary_json, head);
+  }
+  for (const auto& m : merged) {
+    const auto st = m.summary.stats();
+    if (out) {  // the statistics, not the runs again
+      out->begin_scenario(m.setup);
+      out->end_scenario(st);
+    }
+    const std::string heading = "scenario " + m.setup.scenario + ": " + std::to_string(m.summary.runs()) +
+                                " runs, seeds " + sfd::app::seed_ranges(m.seeds) +
+                                (m.setup.random_phases ? ", random disturbance phases" : "") + ", merged from " +
+                                std::to_string(m.files.size()) + " summaries";
+    print_monte_carlo(heading, st, m.setup.consecutive, m.summary.runs());
+  }
+  if (out) out->finish();
 }
 
 }  // namespace
@@ -130,15 +176,46 @@ int main(int argc, char** argv) {
   auto& scenarios = a.scenarios;
 
   try {
+    if (a.summary_json == "-" || a.recorded_out == "-") sfd::app::keep_stdout_for_data();
+    if (!a.merge.empty()) {
+      merge_summaries(a.merge, a.summary_json);
+      return 0;
+    }
+    if (!a.summary_json.empty()) {
+      sfd::app::check_not_input(a.summary_json, a.config, "--summary-json");
+      if (!a.recorded.empty()) sfd::app::check_not_input(a.summary_json, a.recorded, "--summary-json");
+    }
     sfd::app::Config config = sfd::app::load_config(a.config);
     for (const auto& name : a.disabled) config.disable_disturbance(name);
     if (a.rms_window) config.rms_window = *a.rms_window;
     for (const auto& [name, file] : a.observers) sfd::app::add_observer_from_file(config, name, file);
+    // An unstable observer still runs (its residual shows how it fails), but loudly.
+    std::vector<std::string> warnings;
+    for (const auto& o : config.observers) {
+      const double rho = sfd::spectral_radius(sfd::error_dynamics(sfd::nominal_model(config.plant), o.gains).A);
+      if (sfd::strictly_stable(rho)) continue;
+      char w[300];
+      std::snprintf(w, sizeof w, "observer '%s': rho(A~) = %.6f >= 1 on this plant: its error grows without bound, so "
+                    "its alarms say nothing about faults", o.name.c_str(), rho);
+      warnings.push_back(w);
+      std::fprintf(stderr, "sfd-simulate: warning: %s\n", w);
+    }
     if (a.check) {
       for (const auto& name : scenarios) config.scenario(name);
       std::printf("%s: ok (%lld states, %lld output(s), %zu scenario(s), %zu observer(s))\n", a.config.c_str(),
                   static_cast<long long>(config.plant.n()), static_cast<long long>(config.plant.p()),
                   config.scenarios.size(), config.observers.size());
+      if (!a.summary_json.empty()) {
+        auto j = sfd::app::summary_head("sfd-simulate");
+        j["mode"] = "check";
+        j["config"] = a.config;
+        j["warnings"] = warnings;
+        j["states"] = config.plant.n();
+        j["outputs"] = config.plant.p();
+        for (const auto& s : config.scenarios) j["scenarios"].push_back(s.name);
+        for (const auto& o : config.observers) j["observers"].push_back(o.name);
+        sfd::app::write_output(a.summary_json, j.dump(2) + "\n");
+      }
       return 0;
     }
     if (!a.recorded.empty()) {
@@ -178,13 +255,12 @@ int main(int argc, char** argv) {
       const auto sum = sfd::app::run_recorded(config, a.recorded, csv, ro);
       sfd::app::write_output(svg, sfd::app::render_svg(sum.plot));
       const std::string shown_input = a.recorded == "-" ? "standard input" : a.recorded;
-      // The data may be on stdout: the summary goes to stderr then.
-      std::FILE* report = csv == "-" ? stderr : stdout;
-      const std::string outputs = "residuals: " + (csv == "-" ? std::string("standard output") : csv.string()) +
-                                  ", plot: " + svg.string();
-      if (a.fault_columns.empty()) {
-        std::fprintf(report, "recorded %s: %zu samples; no --fault-columns, so no rates\n  %s\n", shown_input.c_str(),
-                     sum.rows, outputs.c_str());
+      const std::string shown_csv = csv == "-" ? std::string("standard output") : csv.string();
+      const std::string outputs = "residuals: " + shown_csv + ", plot: " + svg.string();
+      const bool rates = !a.fault_columns.empty();
+      if (!rates) {
+        std::printf("recorded %s: %zu samples; no --fault-columns, so no rates\n  %s\n", shown_input.c_str(), sum.rows,
+                    outputs.c_str());
       } else {
         char heading[600];
         const auto& r0 = sum.observers.front().rates;
@@ -192,7 +268,29 @@ int main(int argc, char** argv) {
                       "recorded %s: %zu samples, %d..%zu evaluated (%zu faulty, %zu fault-free); thresholds: %s%s",
                       shown_input.c_str(), sum.rows, config.transient, sum.rows == 0 ? 0 : sum.rows - 1, r0.faulty,
                       r0.fault_free, source.c_str(), config.rms_window > 1 ? ", on the moving RMS of |r|" : "");
-        print_evaluation(report, heading, sum.observers, a.fault_columns, {}, consecutive, config.sample_time, outputs);
+        print_evaluation(stdout, heading, sum.observers, a.fault_columns, {}, consecutive, config.sample_time, outputs);
+      }
+      if (!a.summary_json.empty()) {
+        auto j = sfd::app::summary_head("sfd-simulate");
+        j["mode"] = "recorded";
+        j["config"] = a.config;
+        j["input"] = shown_input;
+        j["samples"] = sum.rows;
+        j["transient"] = config.transient;
+        j["consecutive"] = consecutive;
+        j["rms_window"] = config.rms_window;
+        j["thresholds_from"] = source;
+        j["fault_columns"] = a.fault_columns;
+        for (const auto& o : sum.observers) {
+          if (rates) {
+            j["observers"].push_back(sfd::app::evaluation_record(o, a.fault_columns));
+          } else {  // no ground truth: no rates to report
+            j["observers"].push_back({{"name", o.name}, {"threshold", o.threshold}, {"rho", o.spectral_radius}});
+          }
+        }
+        j["outputs"] = {{"residuals", shown_csv}, {"plot", svg.string()}};
+        j["warnings"] = warnings;
+        sfd::app::write_output(a.summary_json, j.dump(2) + "\n");
       }
       return 0;
     }
@@ -200,11 +298,28 @@ int main(int argc, char** argv) {
       for (const auto& s : config.scenarios) scenarios.push_back(s.name);
     const std::uint64_t used_seed = a.seed.value_or(config.noise_seed);
     if (a.monte_carlo_runs > 0) {
+      std::vector<std::filesystem::path> inputs{a.config};
+      std::string options = "rms_window " + std::to_string(config.rms_window) + "\n";
+      for (const auto& name : a.disabled) options += "off " + name + "\n";
+      for (const auto& [name, file] : a.observers) {
+        options += "observer " + name + "\n";
+        inputs.push_back(file);
+      }
+      const std::string setup = sfd::app::setup_fingerprint(inputs, options);
+      std::optional<sfd::app::MonteCarloSummaryWriter> summary;
+      if (!a.summary_json.empty()) {
+        auto head = sfd::app::summary_head("sfd-simulate");
+        head["config"] = a.config;
+        head["warnings"] = warnings;
+        summary.emplace(a.summary_json, head);
+      }
       for (const auto& name : scenarios)
         run_monte_carlo(config, config.scenario(name), used_seed, a.monte_carlo_runs, a.threads, a.random_phases,
-                        consecutive);
+                        consecutive, summary ? &*summary : nullptr, setup);
+      if (summary) summary->finish();
       return 0;
     }
+    nlohmann::json runs = nlohmann::json::array();
     for (const auto& name : scenarios) {
       const auto& sc = config.scenario(name);
       const auto run = sfd::app::simulate(config, sc, used_seed, consecutive);
@@ -213,12 +328,33 @@ int main(int argc, char** argv) {
       sfd::app::write_run_csv(csv, config, run, a.with_disturbances);
       sfd::app::write_output(svg, sfd::app::render_svg(sfd::app::run_figure(config, run)));
       print_run(config, run, csv.string(), svg.string(), consecutive);
+      nlohmann::json r = {{"scenario", name},
+                          {"seed", run.seed},
+                          {"samples", config.samples},
+                          {"transient", config.transient},
+                          {"consecutive", consecutive},
+                          {"rms_window", config.rms_window},
+                          {"observers", nlohmann::json::array()},
+                          {"references", nlohmann::json::array()},
+                          {"outputs", {{"residuals", csv.string()}, {"plot", svg.string()}}}};
+      for (const auto& o : run.observers) r["observers"].push_back(sfd::app::evaluation_record(o, config.fault_names));
+      for (const auto& ref : sc.references)
+        r["references"].push_back({{"label", ref.label}, {"missed_percent", ref.missed}, {"false_percent", ref.false_alarms}});
+      runs.push_back(r);
+    }
+    if (!a.summary_json.empty()) {
+      auto j = sfd::app::summary_head("sfd-simulate");
+      j["mode"] = "simulate";
+      j["config"] = a.config;
+      j["warnings"] = warnings;
+      j["runs"] = runs;
+      sfd::app::write_output(a.summary_json, j.dump(2) + "\n");
     }
   } catch (const sfd::Error& e) {
-    std::fprintf(stderr, "sfd-simulate: error: %s\n", e.what());
+    std::fputs(sfd::app::error_line("sfd-simulate", e.what()).c_str(), stderr);
     return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "sfd-simulate: error: %s\n", e.what());
+    std::fputs(sfd::app::error_line("sfd-simulate", e.what()).c_str(), stderr);
     return 3;
   }
   return 0;

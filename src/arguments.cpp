@@ -11,9 +11,9 @@ namespace sfd::app {
 
 namespace {
 
-/// "tool: error: what" on one line: a command line may carry newlines and
-/// control bytes, and the message quotes it.
-std::string error_line(const char* tool, const std::string& what, const char* suffix = "") {
+}  // namespace
+
+std::string error_line(const char* tool, const std::string& what, const char* suffix) {
   std::string line = std::string(tool) + ": error: ";
   for (char ch : what) {
     if (ch == '\n') line += "\\n";
@@ -22,6 +22,8 @@ std::string error_line(const char* tool, const std::string& what, const char* su
   }
   return line + suffix + "\n";
 }
+
+namespace {
 
 /// Parses, then runs `check` (the value checks that need no file).
 template <typename Check>
@@ -53,9 +55,9 @@ ParseOutcome parse_simulate_arguments(int argc, const char* const* argv, Simulat
                "write residuals to CSV and print missed/false-alarm rates.",
                "sfd-simulate"};
   std::vector<std::string> observer_specs;
-  app.add_option("config", a.config, "system + scenario description (JSON)")->required();
+  auto* config = app.add_option("config", a.config, "system + scenario description (JSON)");
   app.add_option("-s,--scenario", a.scenarios, "scenario(s) to run (default: all in the file)");
-  app.add_option("--seed", a.seed, "noise seed (overrides noise_seed in the file)");
+  app.add_option("--seed", a.seed, "noise seed (overrides noise_seed in the file)")->check(CLI::NonNegativeNumber);
   app.add_option("-o,--out-dir", a.out_dir, "folder for the residual CSVs, one per scenario")->capture_default_str();
   app.add_option("--off", a.disabled, "switch off the disturbance(s) with this name");
   app.add_option("--observer", observer_specs, "add an observer from a gains file: NAME=GAINS.json");
@@ -82,6 +84,12 @@ ParseOutcome parse_simulate_arguments(int argc, const char* const* argv, Simulat
   app.add_option("--rms-window", a.rms_window, "evaluate the moving RMS of the residual over W samples")
       ->check(CLI::Range(1, 100000000));
   app.add_flag("--write-disturbances", a.with_disturbances, "append the disturbance signals to the CSV");
+  app.add_option("--summary-json", a.summary_json,
+                 "also write the printed figures as JSON (- for stdout; the report then goes to stderr); with "
+                 "--monte-carlo, every run's record too, so that summaries of disjoint seed ranges merge (--merge)");
+  auto* merge = app.add_option("--merge", a.merge,
+                               "print (and with --summary-json write) the statistics of the runs in these Monte Carlo "
+                               "summaries, merged: exactly those of one run over all their seeds");
   // An option the chosen mode would not use is an error, not silently ignored.
   for (const char* recorded_only : {"--recorded-out", "--time-tolerance", "--u-columns", "--y-columns",
                                     "--fault-columns", "--time-column", "--threshold"})
@@ -100,7 +108,15 @@ ParseOutcome parse_simulate_arguments(int argc, const char* const* argv, Simulat
                                  "--y-columns", "--fault-columns", "--time-column", "--threshold", "--monte-carlo",
                                  "--threads", "--random-phases", "--rms-window", "--write-disturbances"})
     check->excludes(app.get_option(run_option));
+  app.callback([&] {
+    if (a.merge.empty() && config->count() == 0) throw CLI::RequiredError("config");
+  });
+  for (auto* option : app.get_options())  // a merge reads summaries only
+    if (option != merge && option->get_name() != "--summary-json" && option->get_name() != "--help")
+      merge->excludes(option);
   return parse_with(app, "sfd-simulate", argc, argv, [&] {
+    if (a.summary_json == "-" && a.recorded_out == "-")
+      throw sfd::Error("--summary-json", "and --recorded-out cannot both be standard output");
     for (const auto& spec : observer_specs) {
       const auto eq = spec.find('=');
       if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
@@ -127,7 +143,6 @@ ParseOutcome parse_design_arguments(int argc, const char* const* argv, DesignArg
   app.add_option("--method", a.method, "pole (default for one output) or gain (the paper's COBYLA over K2, K3, K4)")
       ->check(CLI::IsMember({"pole", "gain"}));
   app.add_option("--starts", a.starts, "number of seeded starts")->check(CLI::Range(1, 1000000));
-  app.add_option("--seed", a.seed, "seed of the starts");
   app.add_option("--rho-max", a.rho_max, "stability margin: rho(A~) <= rho_max, in (0, 1)");
   app.add_option("--fault-band", a.fault_band, "fault band LOW HIGH [rad/s]")->expected(2);
   app.add_option("--disturbance-band", a.disturbance_band, "disturbance band LOW HIGH [rad/s]")->expected(2);
@@ -145,8 +160,11 @@ ParseOutcome parse_design_arguments(int argc, const char* const* argv, DesignArg
                      "(one training run per seed, the default when --train-seeds is given or noise drives the plant)")
       ->check(CLI::IsMember({"expected", "seeds"}));
   auto* train_seeds =
-      app.add_option("--train-seeds", a.train_seeds, "detection: noise seeds of the training runs")->capture_default_str();
-  app.add_option("--eval-seeds", a.eval_seeds, "detection: noise seeds of the evaluation runs (disjoint from training)");
+      app.add_option("--train-seeds", a.train_seeds, "detection: noise seeds of the training runs")
+          ->capture_default_str()
+          ->check(CLI::NonNegativeNumber);
+  app.add_option("--eval-seeds", a.eval_seeds, "detection: noise seeds of the evaluation runs (disjoint from training)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--free-zero-pairs", a.free_zero_pairs, "detection: extra free zero pairs to try, one at a time")
       ->capture_default_str()
       ->check(CLI::Range(0, 4));
@@ -165,7 +183,12 @@ ParseOutcome parse_design_arguments(int argc, const char* const* argv, DesignArg
       ->check(CLI::IsMember({"abs", "db"}))
       ->capture_default_str();
   app.add_flag("-q,--quiet", a.quiet, "no progress on stderr");
+  app.add_option("--summary-json", a.summary_json,
+                 "also write the printed figures as JSON (- for stdout; the report then goes to stderr)");
+  app.add_option("--seed", a.seed, "seed of the starts")->check(CLI::NonNegativeNumber);
   return parse_with(app, "sfd-design", argc, argv, [&] {
+    if (a.summary_json == "-" && a.output == "-")
+      throw sfd::Error("--summary-json", "and --output cannot both be standard output");
     if (a.train_noise.empty()) a.train_noise = train_seeds->count() ? "seeds" : "expected";
     if (a.train_noise == "expected" && train_seeds->count())
       throw sfd::Error("--train-seeds", "needs --train-noise seeds (expected training uses no seed)");
@@ -184,7 +207,11 @@ ParseOutcome parse_embed_arguments(int argc, const char* const* argv, EmbedArgum
   app.add_option("-o,--output", a.output, "header to write")->capture_default_str();
   app.add_option("--namespace", a.name_space, "C++ namespace of the arrays")->capture_default_str();
   app.add_flag("--double", a.use_double, "double-precision arrays (default: float)");
-  return parse_with(app, "sfd-embed", argc, argv, [] {});
+  app.add_option("--summary-json", a.summary_json, "also write what was exported as JSON (- for stdout)");
+  return parse_with(app, "sfd-embed", argc, argv, [&] {
+    if (a.summary_json == "-" && a.output == "-")
+      throw sfd::Error("--summary-json", "and --output cannot both be standard output");
+  });
 }
 
 ParseOutcome parse_discretize_arguments(int argc, const char* const* argv, DiscretizeArguments& a) {
@@ -194,7 +221,13 @@ ParseOutcome parse_discretize_arguments(int argc, const char* const* argv, Discr
   app.add_option("system", a.input, "continuous-time block: JSON {\"A\": [[...]], \"B\": [[...]]}")->required();
   app.add_option("-T,--sample-time", a.sample_time, "sample time T [s]")->required();
   app.add_option("-o,--output", a.output, "file to write (default: standard output)");
-  return parse_with(app, "sfd-discretize", argc, argv, [&] { check_sample_time(a.sample_time); });
+  app.add_option("--summary-json", a.summary_json,
+                 "also write the block's sizes, T and the discrete A, B as JSON (- for stdout: then give -o)");
+  return parse_with(app, "sfd-discretize", argc, argv, [&] {
+    check_sample_time(a.sample_time);
+    if (a.summary_json == "-" && (a.output.empty() || a.output == "-"))
+      throw sfd::Error("--summary-json", "and the output cannot both be standard output (give -o FILE)");
+  });
 }
 
 ParseOutcome parse_analyze_arguments(int argc, const char* const* argv, AnalyzeArguments& a) {
@@ -208,7 +241,8 @@ ParseOutcome parse_analyze_arguments(int argc, const char* const* argv, AnalyzeA
       ->expected(2);
   app.add_option("--disturbance-band", a.disturbance_band, "disturbance band LOW HIGH [rad/s] (default as --fault-band)")
       ->expected(2);
-  app.add_option("--json", a.json, "write the figures and the error dynamics as JSON to this file (- for stdout)");
+  app.add_option("--summary-json", a.summary_json,
+                 "also write the figures and the error dynamics as JSON (- for stdout; the report then goes to stderr)");
   return parse_with(app, "sfd-analyze", argc, argv, [] {});
 }
 

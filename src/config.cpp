@@ -14,12 +14,16 @@
 #include "sfd/band.hpp"
 #include "sfd/zero_assignment.hpp"
 #include "sfd_app/csv.hpp"
+#include "sfd_app/fingerprint.hpp"
 
 namespace sfd::app {
 namespace {
 
 using json = nlohmann::json;
 using detail::raise;
+
+/// A JSON value as an error message quotes it: at most 40 characters of it.
+std::string shown(const json& j) { return excerpt(j.dump()); }
 
 std::string join(const std::string& a, const std::string& b) { return a.empty() ? b : a + "." + b; }
 std::string index(const std::string& a, std::size_t i) { return a + "[" + std::to_string(i) + "]"; }
@@ -58,7 +62,7 @@ void only_keys(const json& obj, const std::string& where, std::initializer_list<
     std::size_t best = std::max<std::size_t>(2, key.size() / 3) + 1;  // a suggestion close enough to be the intended key
     for (const char* k : known)
       if (const std::size_t d = edit_distance(key, k); d < best) best = d, nearest = k;
-    raise(join(where, key), "unknown key", nearest ? std::string("; did you mean '") + nearest + "'?" : std::string());
+    raise(join(where, excerpt(key)), "unknown key", nearest ? std::string("; did you mean '") + nearest + "'?" : std::string());
   }
 }
 
@@ -68,7 +72,7 @@ const json* optional(const json& obj, const char* key) {
 }
 
 double number(const json& j, const std::string& field) {
-  if (!j.is_number()) raise(field, "must be a number, got ", j.dump());
+  if (!j.is_number()) raise(field, "must be a number, got ", shown(j));
   const double v = j.get<double>();
   if (!std::isfinite(v)) raise(field, "must be finite, got ", v);
   return v;
@@ -85,15 +89,24 @@ double number_or(const json& obj, const std::string& where, const char* key, dou
 
 long long integer(const json& j, const std::string& field, long long lo, long long hi) {
   if (!j.is_number_integer() && !(j.is_number() && std::floor(j.get<double>()) == j.get<double>()))
-    raise(field, "must be an integer, got ", j.dump());
+    raise(field, "must be an integer, got ", shown(j));
   const double d = j.get<double>();
-  if (d < double(lo) || d > double(hi)) raise(field, "must lie in [", lo, ", ", hi, "], got ", j.dump());
+  if (d < double(lo) || d > double(hi)) raise(field, "must lie in [", lo, ", ", hi, "], got ", shown(j));
   return j.is_number_unsigned() ? static_cast<long long>(j.get<unsigned long long>()) : j.get<long long>();
 }
 
 long long integer_or(const json& obj, const char* key, long long fallback, long long lo, long long hi) {
   const json* j = optional(obj, key);
   return j ? integer(*j, key, lo, hi) : fallback;
+}
+
+/// A name that becomes part of a file name, a CSV header or a C++ comment.
+std::string name(const json& obj, const std::string& where, const char* key) {
+  const json& j = require(obj, where, key);
+  if (!j.is_string()) raise(join(where, key), "must be a string");
+  const std::string n = j.get<std::string>();
+  check_name(n, join(where, key));
+  return n;
 }
 
 std::string text(const json& obj, const std::string& where, const char* key) {
@@ -105,7 +118,7 @@ std::string text(const json& obj, const std::string& where, const char* key) {
 /// A matrix is an array of rows; a flat array is a column vector (or a row
 /// vector where `flat_is_row`).
 MatrixXd matrix(const json& j, const std::string& field, bool flat_is_row = false) {
-  if (!j.is_array()) raise(field, "must be an array of rows or a flat array, got ", j.dump());
+  if (!j.is_array()) raise(field, "must be an array of rows or a flat array, got ", shown(j));
   if (j.empty()) return MatrixXd(flat_is_row ? 1 : 0, 0);
   if (!j.front().is_array()) {
     VectorXd v(static_cast<Eigen::Index>(j.size()));
@@ -188,7 +201,7 @@ std::vector<NamedSignal> signals(const json& j, const std::string& field, const 
   for (std::size_t i = 0; i < j.size(); ++i) {
     const std::string where = index(field, i);
     only_keys(j[i], where, {"name", "signal"});
-    NamedSignal ns{text(j[i], where, "name"), signal(require(j[i], where, "signal"), join(where, "signal"), base, samples)};
+    NamedSignal ns{name(j[i], where, "name"), signal(require(j[i], where, "signal"), join(where, "signal"), base, samples)};
     if (!seen.insert(ns.name).second) raise(join(where, "name"), "duplicate name '", ns.name, "'");
     out.push_back(std::move(ns));
   }
@@ -278,7 +291,7 @@ FaultSegment segment(const json& j, const std::string& where, int samples) {
 Scenario scenario(const json& j, const std::string& where, const std::vector<std::string>& fault_names, int samples) {
   only_keys(j, where, {"name", "description", "threshold", "faults", "reference"});
   Scenario s;
-  s.name = text(j, where, "name");
+  s.name = name(j, where, "name");
   if (const json* refs = optional(j, "reference")) {
     if (!refs->is_object()) raise(join(where, "reference"), "must be an object {label: {\"missed\", \"false\"}} in percent");
     for (auto it = refs->begin(); it != refs->end(); ++it) {
@@ -323,9 +336,17 @@ Scenario scenario(const json& j, const std::string& where, const std::vector<std
   return s;
 }
 
+/// Deeper than any configuration or gains file: a limit that keeps a hostile
+/// file from exhausting the stack (parsing is iterative, but printing and
+/// destroying deep values are not).
+constexpr int max_nesting = 32;
+
 json parse(const std::string& text, const std::string& where) {
   try {
-    return json::parse(text);
+    return json::parse(text, [&](int depth, json::parse_event_t, json&) {
+      if (depth > max_nesting) raise(where, "nested deeper than ", max_nesting, " levels: not a file of sfd");
+      return true;
+    });
   } catch (const json::parse_error& e) {
     raise(where, "malformed JSON: ", e.what());
   } catch (const json::exception& e) {  // e.g. 1e999: JSON has no infinities, so this is a bad number
@@ -369,7 +390,7 @@ DesignSection design_section(const json& j, double T) {
   d.rho_max = number_or(j, w, "rho_max", d.rho_max);
   if (const json* m = optional(j, "method")) {
     if (!m->is_string() || (m->get<std::string>() != "pole" && m->get<std::string>() != "gain"))
-      raise(join(w, "method"), "must be \"pole\" or \"gain\", got ", m->dump());
+      raise(join(w, "method"), "must be \"pole\" or \"gain\", got ", shown(*m));
     d.method = m->get<std::string>();
   }
   d.starts = int(integer_or(j, "starts", d.starts, 1, 1000));
@@ -380,13 +401,31 @@ DesignSection design_section(const json& j, double T) {
 
 }  // namespace
 
+void check_name(const std::string& name, const std::string& field) {
+  const bool ok = !name.empty() && name.size() <= 64 && name[0] != '.' && name[0] != '-' &&
+                  std::all_of(name.begin(), name.end(), [](char c) {
+                    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.' || c == '+';
+                  });
+  if (!ok)
+    raise(field, "'", excerpt(name), "' is not a name: 1 to 64 letters, digits and _ - . + (not starting with . or -), "
+          "as names become file names, CSV columns and code comments");
+}
+
+std::string name_from_file(const std::filesystem::path& file) {
+  std::string out;
+  for (char c : file.stem().string().substr(0, 64))
+    out += std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.' || c == '+' ? c : '_';
+  if (out.empty() || out[0] == '.' || out[0] == '-') out.insert(out.begin(), '_');
+  return out.substr(0, 64);
+}
+
 void add_observer_from_file(Config& c, const std::string& name, const std::filesystem::path& file) {
-  if (name.empty()) raise("observer", "needs a name: NAME=FILE");
+  check_name(name, "observer");
   for (const auto& o : c.observers)
     if (o.name == name) raise("observer", "an observer named '", name, "' exists already");
   ObserverSpec o;
   o.name = name;
-  o.gains = parse_gains_json(read_file(file), c.sample_time, file.string());
+  o.gains = parse_gains_json(read_file(file), c.sample_time, file.string(), plant_fingerprint(c.plant, c.sample_time));
   check_gains(o.gains, file.string(), c.plant.n(), c.plant.p());
   c.observers.push_back(std::move(o));
 }
@@ -419,11 +458,19 @@ ContinuousBlock load_continuous_block(const std::filesystem::path& path) {
   return b;
 }
 
-Gains parse_gains_json(const std::string& text, double sample_time, const std::string& where) {
+Gains parse_gains_json(const std::string& text, double sample_time, const std::string& where,
+                       const std::string& plant_fingerprint) {
   const json j = parse(text, where);
   // What sfd-design writes beside the gains is a record, not read back.
   only_keys(j, "", {"$schema", "description", "K1", "K1_frequencies", "K2", "K3", "K4", "L", "assigned_frequencies",
-                    "design", "detection", "error_dynamics"});
+                    "design", "detection", "error_dynamics", "plant_fingerprint"});
+  if (const json* f = optional(j, "plant_fingerprint"); f && !plant_fingerprint.empty()) {
+    if (!f->is_string()) raise(where + ": plant_fingerprint", "must be a string");
+    if (f->get<std::string>() != plant_fingerprint)
+      raise(where + ": plant_fingerprint", "the gains were designed for another plant (", excerpt(f->get<std::string>()),
+            "; this one is ", plant_fingerprint, ": its Al, B, C or sample_time differ). Design for this plant, or "
+            "delete the key from the gains file to run them anyway");
+  }
   return gains(j, where, sample_time);
 }
 
@@ -462,7 +509,8 @@ Config parse_config(const std::string& json_text, const std::filesystem::path& p
   const json& fj = optional(root, "faults") ? root["faults"] : empty;
   if (!fj.is_array()) raise("faults", "must be an array of fault names");
   for (std::size_t i = 0; i < fj.size(); ++i) {
-    if (!fj[i].is_string() || fj[i].get<std::string>().empty()) raise(index("faults", i), "must be a non-empty string");
+    if (!fj[i].is_string()) raise(index("faults", i), "must be a string");
+    check_name(fj[i].get<std::string>(), index("faults", i));
     c.fault_names.push_back(fj[i].get<std::string>());
   }
   const Eigen::Index nf = Eigen::Index(c.fault_names.size());
@@ -509,7 +557,7 @@ Config parse_config(const std::string& json_text, const std::filesystem::path& p
     const std::string where = index("observers", i);
     only_keys(oj[i], where, {"name", "description", "K1", "K1_frequencies", "K2", "K3", "K4", "L", "gains_file"});
     ObserverSpec o;
-    o.name = text(oj[i], where, "name");
+    o.name = name(oj[i], where, "name");
     if (!names.insert(o.name).second) raise(join(where, "name"), "duplicate name '", o.name, "'");
     if (const json* gf = optional(oj[i], "gains_file")) {
       if (!gf->is_string()) raise(join(where, "gains_file"), "must be a path");
@@ -517,7 +565,7 @@ Config parse_config(const std::string& json_text, const std::filesystem::path& p
         if (optional(oj[i], k)) raise(join(where, k), "give gains_file or the gains, not both");
       std::filesystem::path file = gf->get<std::string>();
       if (file.is_relative()) file = base / file;
-      o.gains = parse_gains_json(read_file(file), c.sample_time, file.string());
+      o.gains = parse_gains_json(read_file(file), c.sample_time, file.string(), plant_fingerprint(c.plant, c.sample_time));
     } else {
       o.gains = gains(oj[i], where, c.sample_time);
     }

@@ -4,107 +4,177 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <exception>
 #include <limits>
 #include <mutex>
 #include <thread>
 
-#include "sfd/noise.hpp"
-#include "sfd_app/simulation.hpp"
+#include "sfd/error.hpp"
 
 namespace sfd::app {
 
 Stats stats(std::vector<double> v) {
+  ValueCounts counts;
+  for (double x : v) counts.add(x);
+  return counts.stats();
+}
+
+void ValueCounts::add(double value) {
+  if (!std::isnan(value)) ++counts_[value];
+}
+
+Stats ValueCounts::stats() const {
   Stats s;
-  s.count = v.size();
-  if (v.empty()) {
+  for (const auto& [value, count] : counts_) s.count += count;
+  if (s.count == 0) {
     s.mean = s.min = s.max = s.p95 = std::numeric_limits<double>::quiet_NaN();
     return s;
   }
-  std::sort(v.begin(), v.end());
+  // One addition per value, in value order: the sum a sorted list would give.
   double sum = 0;
-  for (double x : v) sum += x;
-  s.mean = sum / double(v.size());
-  s.min = v.front();
-  s.max = v.back();
-  const std::size_t rank = std::size_t(std::ceil(0.95 * double(v.size())));  // nearest rank, 1-based
-  s.p95 = v[std::max<std::size_t>(rank, 1) - 1];
+  const std::size_t rank = std::max<std::size_t>(std::size_t(std::ceil(0.95 * double(s.count))), 1);  // nearest rank
+  std::size_t seen = 0;
+  for (const auto& [value, count] : counts_) {
+    for (std::size_t i = 0; i < count; ++i) sum += value;
+    if (seen < rank && seen + count >= rank) s.p95 = value;
+    seen += count;
+  }
+  s.mean = sum / double(s.count);
+  s.min = counts_.begin()->first;
+  s.max = counts_.rbegin()->first;
   return s;
+}
+
+void MonteCarloSummary::add(const RunRecord& run) {
+  if (observers_.empty()) {
+    for (const auto& ob : run.observers) {
+      PerObserver p;
+      p.name = ob.name;
+      for (const auto& e : ob.events) p.events.emplace_back(e.channel, e.onset);
+      p.delay.resize(p.events.size());
+      p.confirmed.resize(p.events.size());
+      p.undetected.assign(p.events.size(), 0);
+      p.unconfirmed.assign(p.events.size(), 0);
+      observers_.push_back(std::move(p));
+    }
+  }
+  const std::string seed = "run with seed " + std::to_string(run.seed);
+  if (run.observers.size() != observers_.size())
+    throw sfd::Error(seed, "has " + std::to_string(run.observers.size()) + " observer(s), the first run " +
+                               std::to_string(observers_.size()));
+  for (std::size_t j = 0; j < observers_.size(); ++j) {
+    auto& p = observers_[j];
+    const auto& ob = run.observers[j];
+    if (ob.name != p.name) throw sfd::Error(seed, "has observer '" + ob.name + "' where the first run has '" + p.name + "'");
+    if (ob.events.size() != p.events.size())
+      throw sfd::Error(seed, "observer '" + ob.name + "' has " + std::to_string(ob.events.size()) +
+                                 " fault event(s), the first run " + std::to_string(p.events.size()));
+    p.missed.add(100 * ob.rates.missed_rate());
+    p.false_alarms.add(100 * ob.rates.false_rate());
+    for (std::size_t e = 0; e < p.events.size(); ++e) {
+      const auto& ev = ob.events[e];
+      if (ev.channel != p.events[e].first || ev.onset != p.events[e].second)
+        throw sfd::Error(seed, "has a fault event at sample " + std::to_string(ev.onset) +
+                                   " where the first run has one at " + std::to_string(p.events[e].second));
+      if (ev.detected) p.delay[e].add(double(ev.delay()));
+      else ++p.undetected[e];
+      if (ev.confirmed) p.confirmed[e].add(double(ev.confirmed_delay()));
+      else ++p.unconfirmed[e];
+    }
+  }
+  ++runs_;
+}
+
+std::vector<ObserverStats> MonteCarloSummary::stats() const {
+  std::vector<ObserverStats> out;
+  for (const auto& p : observers_) {
+    ObserverStats s;
+    s.name = p.name;
+    s.missed = p.missed.stats();
+    s.false_alarms = p.false_alarms.stats();
+    for (const auto& [channel, onset] : p.events)
+      s.events.push_back((channel < fault_names_.size() ? fault_names_[channel] : "f" + std::to_string(channel)) + "@" +
+                         std::to_string(onset));
+    for (std::size_t e = 0; e < p.events.size(); ++e) {
+      s.delay.push_back(p.delay[e].stats());
+      s.confirmed.push_back(p.confirmed[e].stats());
+    }
+    s.undetected = p.undetected;
+    s.unconfirmed = p.unconfirmed;
+    out.push_back(std::move(s));
+  }
+  return out;
 }
 
 std::vector<ObserverStats> monte_carlo(const Config& config, const Scenario& sc, const MonteCarloOptions& o) {
   const std::size_t runs = o.seeds.size();
   if (runs == 0) detail::raise("monte_carlo", "needs at least one seed");
-  std::vector<SimulationRun> results(runs);
+  const unsigned threads = std::max(1u, std::min<unsigned>(o.threads ? o.threads : std::thread::hardware_concurrency(),
+                                                          unsigned(runs)));
+  // Records finish out of order; they are folded in seed order, and a worker
+  // waits rather than run more than `window` seeds ahead of the oldest one
+  // still missing, so the records held at any time stay few.
+  const std::size_t window = 16 * std::size_t(threads);
+  MonteCarloSummary summary(config.fault_names);
+  std::map<std::size_t, RunRecord> finished;
+  std::size_t folded = 0;
+  std::mutex mutex;
+  std::condition_variable room;
   std::atomic<std::size_t> next{0}, done{0};
   std::exception_ptr failure;
-  std::mutex failure_mutex;
+  std::atomic<bool> failed{false};
+
+  auto fold = [&](std::size_t i, RunRecord record) {
+    std::unique_lock<std::mutex> lock(mutex);
+    finished.emplace(i, std::move(record));
+    for (auto it = finished.begin(); it != finished.end() && it->first == folded; it = finished.erase(it), ++folded) {
+      summary.add(it->second);
+      if (o.on_run) o.on_run(it->second);
+    }
+    room.notify_all();
+  };
   auto worker = [&] {
     for (std::size_t i; (i = next++) < runs;) {
       try {
+        {
+          std::unique_lock<std::mutex> lock(mutex);
+          room.wait(lock, [&] { return i < folded + window || failure; });
+          if (failure) break;
+        }
         Config c = config;
         if (o.random_phases) draw_disturbance_phases(c, o.seeds[i]);
-        results[i] = simulate(c, sc, o.seeds[i], o.consecutive);
-        results[i].u.resize(0, 0);  // keep only what the statistics need
-        results[i].d.resize(0, 0);
-        results[i].d_star.resize(0, 0);
-        for (auto& ob : results[i].observers) ob.r.resize(0, 0), ob.r_norm.clear(), ob.alarm.clear();
+        const auto run = simulate(c, sc, o.seeds[i], o.consecutive);
+        RunRecord record;
+        record.seed = o.seeds[i];
+        record.observers.assign(run.observers.begin(), run.observers.end());  // counts and events only
+        fold(i, std::move(record));
       } catch (...) {
-        std::lock_guard<std::mutex> lock(failure_mutex);
+        std::lock_guard<std::mutex> lock(mutex);
         if (!failure) failure = std::current_exception();
+        failed = true;
         next = runs;
+        room.notify_all();
       }
       ++done;
     }
   };
-  const unsigned threads = std::max(1u, std::min<unsigned>(o.threads ? o.threads : std::thread::hardware_concurrency(),
-                                                          unsigned(runs)));
   std::vector<std::thread> pool;
   for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
   if (o.progress) {
     std::thread last(worker);  // the calling thread reports progress while the pool works
-    for (int tick = 0; done < runs; ++tick) {
+    for (int tick = 0; done < runs && !failed; ++tick) {
       if (tick % 20 == 0) o.progress(done, runs);
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     last.join();
-    o.progress(done, runs);
+    if (!failed) o.progress(done, runs);
   } else {
     worker();
   }
   for (auto& t : pool) t.join();
   if (failure) std::rethrow_exception(failure);
-
-  std::vector<ObserverStats> out;
-  for (std::size_t j = 0; j < config.observers.size(); ++j) {
-    ObserverStats s;
-    s.name = config.observers[j].name;
-    std::vector<double> missed, false_alarms;
-    const auto& first_events = results.front().observers[j].events;
-    std::vector<std::vector<double>> delay(first_events.size()), confirmed(first_events.size());
-    s.undetected.assign(first_events.size(), 0);
-    s.unconfirmed.assign(first_events.size(), 0);
-    for (const auto& e : first_events) s.events.push_back(config.fault_names[e.channel] + "@" + std::to_string(e.onset));
-    for (const auto& r : results) {
-      const auto& ob = r.observers[j];
-      missed.push_back(100 * ob.rates.missed_rate());
-      false_alarms.push_back(100 * ob.rates.false_rate());
-      for (std::size_t e = 0; e < ob.events.size() && e < delay.size(); ++e) {
-        if (ob.events[e].detected) delay[e].push_back(double(ob.events[e].delay()));
-        else ++s.undetected[e];
-        if (ob.events[e].confirmed) confirmed[e].push_back(double(ob.events[e].confirmed_delay()));
-        else ++s.unconfirmed[e];
-      }
-    }
-    s.missed = stats(missed);
-    s.false_alarms = stats(false_alarms);
-    for (std::size_t e = 0; e < delay.size(); ++e) {
-      s.delay.push_back(stats(delay[e]));
-      s.confirmed.push_back(stats(confirmed[e]));
-    }
-    out.push_back(std::move(s));
-  }
-  return out;
+  return summary.stats();
 }
 
 }  // namespace sfd::app

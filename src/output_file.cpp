@@ -21,6 +21,7 @@ constexpr int slots = 64;
 char paths[slots][4096];
 std::atomic<bool> used[slots];
 bool (*user_handler)(int) = nullptr;
+std::FILE* data_stdout = nullptr;  // the original standard output, after keep_stdout_for_data
 
 int claim(const std::string& path) {
   if (path.size() >= sizeof paths[0]) return -1;
@@ -52,7 +53,7 @@ extern "C" void on_signal(int sig) {
 
 OutputFile::OutputFile(const std::filesystem::path& path) : target_(path) {
   if (path == "-") {
-    f_ = stdout;
+    f_ = data_stdout ? data_stdout : stdout;
     to_stdout_ = true;
     return;
   }
@@ -134,6 +135,14 @@ void write_output(const std::filesystem::path& path, const std::string& text) {
   if (std::fwrite(text.data(), 1, text.size(), out.stream()) != text.size())
     detail::raise(path.string(), "write failed");
   out.commit();
+}
+
+void keep_stdout_for_data() {
+  if (data_stdout) return;
+  const int fd = ::dup(STDOUT_FILENO);
+  if (fd < 0 || !(data_stdout = ::fdopen(fd, "w")) || ::dup2(STDERR_FILENO, STDOUT_FILENO) < 0)
+    detail::raise("standard output", "cannot be kept for data: ", std::strerror(errno));
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // the report now shares stderr with progress lines
 }
 
 void check_not_input(const std::filesystem::path& output, const std::filesystem::path& input, const std::string& what) {

@@ -123,6 +123,13 @@ if(TARGET sfd-analyze)
     $<TARGET_FILE:sfd-analyze> ${PROJECT_SOURCE_DIR}/examples/paper.json ${CMAKE_CURRENT_BINARY_DIR}/analyze)
 endif()
 
+# --summary-json of every tool; Monte Carlo shards merged (sums redone in plain Python).
+if(TARGET sfd-analyze)
+  add_test(NAME summary.json_and_merge COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/summary_check.py
+    $<TARGET_FILE_DIR:sfd-simulate> ${PROJECT_SOURCE_DIR}/examples/paper.json ${CMAKE_CURRENT_BINARY_DIR}/summary)
+  set_tests_properties(summary.json_and_merge PROPERTIES TIMEOUT 600)
+endif()
+
 # Every plot the tools write, rendered to PNG (rsvg-convert, from librsvg2-bin).
 if(TARGET sfd-design)
   find_program(SFD_RSVG_CONVERT rsvg-convert)

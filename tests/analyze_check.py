@@ -1,6 +1,6 @@
 """sfd-analyze's certified figures against its own error dynamics, evaluated here.
 
-Runs `sfd-analyze CONFIG --json`, then evaluates G(e^{jωT}) = C (zI − A)⁻¹ B + D
+Runs `sfd-analyze CONFIG --summary-json`, then evaluates G(e^{jωT}) = C (zI − A)⁻¹ B + D
 of the written error dynamics with plain complex arithmetic (no sfd code, no
 library): at the reported frequencies the norms equal the reported values,
 and on a dense grid no frequency of the band goes beyond them.
@@ -53,7 +53,7 @@ def main():
     analyze, config, work = sys.argv[1], sys.argv[2], pathlib.Path(sys.argv[3])
     work.mkdir(parents=True, exist_ok=True)
     out = work / "analysis.json"
-    subprocess.run([analyze, config, "--json", str(out)], check=True, capture_output=True, timeout=120)
+    subprocess.run([analyze, config, "--summary-json", str(out)], check=True, capture_output=True, timeout=120)
     a = json.loads(out.read_text())
     e = a["error_dynamics"]
     T = e["dt"]

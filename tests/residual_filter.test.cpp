@@ -19,7 +19,7 @@ TEST_CASE("residual filter: |R| times the plant's transfers equals the observer'
                                 : sfd::test::random_plant(rng, 2 + seed % 3, 2 + seed % 2, 1, 1, 2, 2);
     const auto model = sfd::nominal_model(plant);
     const double T = 0.01;
-    const MatrixXd K1 = sfd::zero_assignment_K1({15.0 + double(seed), 40.0}, T);
+    const MatrixXd K1 = sfd::zero_assignment_K1({15.5 + double(seed), 40.0}, T);
     sfd::DynamicGains g;
     g.K1 = K1;
     g.K2 = sfd::test::random_matrix(rng, 4, 1, 0.3);

@@ -96,6 +96,11 @@ CONFIG_CASES = [
     ("observer without K4", setting(["observers", 0], {"name": "r", "K1": [[1]], "K2": [[0.1]], "K3": [[0], [0.1]]}), False),
     ("observer with gains_file and L", setting(["observers", 0, "gains_file"], "gains.json"), False),
     ("fault name empty", setting(["faults"], [""]), False),
+    ("scenario name as a path", setting(["scenarios", 0, "name"], "../../escaped"), False),
+    ("observer name with a newline", setting(["observers", 0, "name"], "a\n#define x"), False),
+    ("signal name with a comma", setting(["inputs", 0, "name"], "u,v"), False),
+    ("names of the allowed characters", setting(["scenarios", 0, "name"], "run_2.b+c-d"), True),
+    ("name of 65 characters", setting(["scenarios", 0, "name"], "x" * 65), False),
     ("matrix entry a string", setting(["plant", "A11"], [["0.9"]]), False),
 ]
 

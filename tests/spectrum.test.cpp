@@ -1,5 +1,8 @@
 #include "sfd/spectrum.hpp"
 
+#include <complex>
+#include <random>
+
 #include <catch2/catch.hpp>
 
 #include "sfd/noise.hpp"
@@ -67,4 +70,37 @@ TEST_CASE("spectrum: the conventional observer's residual on the paper scenario 
   CAPTURE(lo, hi);
   CHECK(lo == Approx(6.0).epsilon(5e-3));
   CHECK(hi == Approx(20.0).epsilon(5e-3));
+}
+
+TEST_CASE("spectrum: the DFT of any length equals the direct sum, and a prime length costs O(N log N)", "[spectrum]") {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (std::size_t N : {8u, 97u, 101u, 210u, 211u, 1009u, 2 * 1009u, 4096u}) {
+    std::vector<double> y(N);
+    for (auto& v : y) v = u(rng);
+    const auto X = sfd::detail::dft(y);
+    REQUIRE(X.size() == N);
+    double worst = 0, scale = 0;
+    for (std::size_t k = 0; k < N; ++k) {
+      std::complex<double> direct = 0;
+      for (std::size_t n = 0; n < N; ++n)  // the definition, with the angle reduced exactly
+        direct += y[n] * std::polar(1.0, -2 * sfd::pi * double((n * k) % N) / double(N));
+      worst = std::max(worst, std::abs(X[k] - direct));
+      scale = std::max(scale, std::abs(direct));
+    }
+    INFO("N = " << N);
+    CHECK(worst <= 1e-12 * scale * std::log2(double(N)));
+  }
+  CHECK(sfd::detail::smooth_length(2 * 3 * 5 * 7 * 64));
+  CHECK_FALSE(sfd::detail::smooth_length(2 * 11));
+  // 100 003 is prime: Bluestein keeps it to FFTs of 2^18 points (the plain
+  // mixed-radix route took minutes). A sine on a bin is found on it.
+  const std::size_t N = 100003;
+  std::vector<double> x(N);
+  const double T = 0.01, w = 2 * sfd::pi * 5000.0 / (double(N) * T);
+  for (std::size_t n = 0; n < N; ++n) x[n] = std::sin(w * double(n) * T);
+  const auto peaks = sfd::dominant_frequencies(x, T, 1);
+  REQUIRE(peaks.size() == 1);
+  CHECK(peaks[0].omega == Approx(w).epsilon(1e-6));
+  CHECK(peaks[0].amplitude == Approx(1.0).epsilon(1e-3));
 }

@@ -78,6 +78,8 @@ struct SandwichPlant {
         (e = matrix_problem("C1", C1, 1, n1_)) || (e = matrix_problem("A22", A22, n2_, n2_)) ||
         (e = matrix_problem("B22", B22, n2_, 1)) || (e = matrix_problem("C2", C2, p_, n2_)) ||
         (e = backlash.check()) || (e = detail::scalar_problem("mu_l", mu_l)) ||
+        (!(mu_l > Scalar(0)) && (e = Problem::range("mu_l", "must be > 0 (the base-zone gain of the backlash)",
+                                                     double(mu_l)))) ||
         (e = matrix_problem("dA", dA, n_, n_)) || (e = matrix_problem("dB", dB, n_, nu_)) ||
         (e = matrix_problem("E", E, n_, q_)) || (e = matrix_problem("Dd", Dd, p_, q_)) ||
         (e = matrix_problem("Bf", Bf, n_, nf_)) || (e = matrix_problem("Df", Df, p_, nf_)))

@@ -46,6 +46,46 @@ inline std::vector<double> hann_windowed(const std::vector<double>& x, double& w
   return y;
 }
 
+/// Whether n has no prime factor above 7, the lengths Eigen's FFT does in O(n log n).
+inline bool smooth_length(std::size_t n) {
+  for (std::size_t p : {2, 3, 5, 7})
+    while (n % p == 0) n /= p;
+  return n == 1;
+}
+
+/// The DFT X_k = Σ y_n e^{−2πi nk/N} of any length in O(N log N): directly for
+/// smooth lengths, else by Bluestein's chirp: nk = (n² + k² − (k − n)²)/2 turns
+/// the DFT into a convolution with the chirp w_n = e^{iπn²/N}, done by FFTs of a
+/// power-of-two length ≥ 2N − 1. (A prime N would otherwise cost O(N²).)
+inline std::vector<std::complex<double>> dft(const std::vector<double>& y) {
+  Eigen::FFT<double> fft;
+  std::vector<std::complex<double>> X;
+  const std::size_t N = y.size();
+  if (smooth_length(N)) {
+    fft.fwd(X, y);
+    return X;
+  }
+  std::size_t M = 1;
+  while (M < 2 * N - 1) M *= 2;
+  // n² mod 2N keeps the chirp's angle exact for any n (e^{iπn²/N} has period 2N in n²).
+  std::vector<std::complex<double>> w(N);
+  for (std::size_t n = 0; n < N; ++n) {
+    const std::size_t n2 = std::size_t((unsigned long long)(n) * n % (2 * N));
+    w[n] = std::polar(1.0, pi * double(n2) / double(N));
+  }
+  std::vector<std::complex<double>> a(M, 0.0), b(M, 0.0), A, B, c;
+  for (std::size_t n = 0; n < N; ++n) a[n] = y[n] * std::conj(w[n]);
+  b[0] = w[0];
+  for (std::size_t n = 1; n < N; ++n) b[n] = b[M - n] = w[n];
+  fft.fwd(A, a);
+  fft.fwd(B, b);
+  for (std::size_t k = 0; k < M; ++k) A[k] *= B[k];
+  fft.inv(c, A);
+  X.resize(N);
+  for (std::size_t k = 0; k < N; ++k) X[k] = std::conj(w[k]) * c[k];
+  return X;
+}
+
 inline void check_signal(const std::vector<double>& x, double T) {
   if (x.size() < 8) raise("signal", "needs at least 8 samples, got ", x.size());
   check_sample_time(T);
@@ -60,9 +100,7 @@ inline Spectrum amplitude_spectrum(const std::vector<double>& x, double T) {
   detail::check_signal(x, T);
   double wsum = 0;
   const std::vector<double> y = detail::hann_windowed(x, wsum);
-  Eigen::FFT<double> fft;
-  std::vector<std::complex<double>> X;
-  fft.fwd(X, y);
+  const std::vector<std::complex<double>> X = detail::dft(y);
   const std::size_t N = x.size();
   Spectrum s;
   for (std::size_t k = 0; k <= N / 2; ++k) {

@@ -27,7 +27,8 @@ inline Eigen::Index zero_assignment_order(const std::vector<double>& omegas, dou
 
 /// K1 = blockdiag(R(ω1 T), …), R(θ) = [cos θ −sin θ; sin θ cos θ]; [1] for ω = 0,
 /// [−1] for ω = π/T. Frequencies in rad/s, T > 0. Throws sfd::Error for a
-/// non-finite or out-of-range frequency (outside [0, π/T]) or a bad T.
+/// non-finite or out-of-range frequency (outside [0, π/T]), a frequency given
+/// twice (the repeated block is a mode no gain can move: ρ(Ã) = 1), or a bad T.
 template <typename Scalar = double>
 Matrix<Scalar, Dynamic, Dynamic> zero_assignment_K1(const std::vector<double>& omegas, double T) {
   check_sample_time(T);
@@ -37,6 +38,10 @@ Matrix<Scalar, Dynamic, Dynamic> zero_assignment_K1(const std::vector<double>& o
     if (!std::isfinite(w) || w < 0 || (w > nyquist && !detail::is_nyquist(w, nyquist)))
       detail::raise("K1_frequencies[" + std::to_string(i) + "]", "must lie in [0, pi/T] = [0, ", nyquist,
                     "] rad/s, got ", w);
+    for (std::size_t j = 0; j < i; ++j)
+      if (std::abs(w - omegas[j]) <= 1e-9 * nyquist)
+        detail::raise("K1_frequencies[" + std::to_string(i) + "]", "repeats K1_frequencies[", j, "] (", omegas[j],
+                      " rad/s): a frequency assigned twice leaves a mode on the unit circle that no gain moves");
   }
   const Eigen::Index m = zero_assignment_order(omegas, T);
   Matrix<Scalar, Dynamic, Dynamic> K1 = Matrix<Scalar, Dynamic, Dynamic>::Zero(m, m);

@@ -19,6 +19,10 @@ struct ParseOutcome {
   bool run() const { return exit_code < 0; }
 };
 
+/// "tool: error: what" on one line: a message may quote a command line or a
+/// file's bytes, so newlines become "\\n" and other control bytes (ESC…) '?'.
+std::string error_line(const char* tool, const std::string& what, const char* suffix = "");
+
 struct SimulateArguments {
   std::string config;
   std::vector<std::string> scenarios, disabled;
@@ -36,6 +40,8 @@ struct SimulateArguments {
   bool random_phases = false;
   std::optional<int> rms_window;
   bool check = false;  ///< load and check the files only
+  std::string summary_json;         ///< empty: none; "-": stdout
+  std::vector<std::string> merge;   ///< Monte Carlo summaries to merge (no config then)
 };
 
 struct DesignArguments {
@@ -51,10 +57,11 @@ struct DesignArguments {
   int shift = 150, free_zero_pairs = 2;
   int train_phases = 1;  ///< detection: training runs per scenario, the first with the file's disturbance phases
   std::string frequency_axis = "log", magnitude = "abs";  ///< how the frequency plots are drawn
+  std::string summary_json;  ///< empty: none; "-": stdout
 };
 
 struct EmbedArguments {
-  std::string config, observer, gains, output = "observer.hpp", name_space = "sfd_observer";
+  std::string config, observer, gains, output = "observer.hpp", name_space = "sfd_observer", summary_json;
   bool use_double = false;
 };
 
@@ -65,12 +72,12 @@ void check_disjoint_seeds(const std::vector<std::uint64_t>& train, const std::ve
 ParseOutcome parse_simulate_arguments(int argc, const char* const* argv, SimulateArguments& out);
 ParseOutcome parse_design_arguments(int argc, const char* const* argv, DesignArguments& out);
 struct DiscretizeArguments {
-  std::string input, output;  ///< output empty: stdout
+  std::string input, output, summary_json;  ///< output empty: stdout
   double sample_time = 0;
 };
 
 struct AnalyzeArguments {
-  std::string config, observer, gains, json;  ///< json empty: none; "-": stdout
+  std::string config, observer, gains, summary_json;  ///< summary_json empty: none; "-": stdout
   std::vector<double> fault_band, disturbance_band;
 };
 

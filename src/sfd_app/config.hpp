@@ -107,6 +107,14 @@ Config load_config(const std::filesystem::path& path);
 /// load_config on text already read; `path` names it and is the base of relative CSV paths.
 Config parse_config(const std::string& json_text, const std::filesystem::path& path);
 
+/// Throws sfd::Error naming `field` unless `name` is 1 to 64 of [A-Za-z0-9_.+-],
+/// not starting with '.' or '-': names of scenarios, observers, signals and
+/// faults become file names, CSV columns and code comments.
+void check_name(const std::string& name, const std::string& field);
+
+/// An observer name made from a gains file's name (its stem, other characters as '_').
+std::string name_from_file(const std::filesystem::path& file);
+
 /// Adds an observer whose gains are read from a gains file; throws sfd::Error
 /// for a duplicate name, a missing file or gains that do not fit the plant.
 void add_observer_from_file(Config& config, const std::string& name, const std::filesystem::path& file);
@@ -122,6 +130,9 @@ ContinuousBlock load_continuous_block(const std::filesystem::path& path);
 
 /// Reads gains {K1 or K1_frequencies, K2, K3, K4} or {L} from a JSON object
 /// given as text; `where` prefixes field names in messages.
-Gains parse_gains_json(const std::string& text, double sample_time, const std::string& where);
+/// A "plant_fingerprint" key in the file must equal `plant_fingerprint` (unless
+/// that is empty): gains are for the plant they were designed for.
+Gains parse_gains_json(const std::string& text, double sample_time, const std::string& where,
+                       const std::string& plant_fingerprint = "");
 
 }  // namespace sfd::app

@@ -1,15 +1,19 @@
 #pragma once
 /// \file monte_carlo.hpp
-/// Alarm rates and delays over many noise seeds, run in parallel. Each seed's
-/// run is independent and stored at its own index, so the statistics are the
-/// same whatever the number of threads.
+/// Alarm rates and delays over many noise seeds, run in parallel. Each run
+/// leaves a small record (its counts and events), folded into value counts as
+/// it arrives: memory does not grow with the number of runs, the statistics do
+/// not depend on the thread count, and the records of runs over disjoint seed
+/// ranges merge into exactly the statistics of one run over all of them.
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
 #include "sfd_app/config.hpp"
+#include "sfd_app/simulation.hpp"
 
 namespace sfd::app {
 
@@ -20,12 +24,25 @@ struct Stats {
 };
 Stats stats(std::vector<double> values);
 
-struct MonteCarloOptions {
-  std::vector<std::uint64_t> seeds;
-  bool random_phases = false;  ///< also draw every sine disturbance's phase per run (from the seed)
-  unsigned threads = 0;        ///< 0: all cores
-  std::size_t consecutive = 5;
-  std::function<void(std::size_t done, std::size_t total)> progress;  ///< called from the calling thread
+/// A sample kept as value → count. A rate over a fixed number of samples or a
+/// delay in samples takes at most samples + 1 distinct values, so the memory is
+/// bounded by the run length, not by the number of values added. The order
+/// statistics are exact. The mean sums in value order, so any grouping of the
+/// same values (threads, shards) gives the same bits. NaN values are not added.
+class ValueCounts {
+ public:
+  void add(double value);
+  Stats stats() const;
+  std::size_t distinct() const { return counts_.size(); }
+
+ private:
+  std::map<double, std::size_t> counts_;
+};
+
+/// One Monte Carlo run: its seed and the evaluation of every observer.
+struct RunRecord {
+  std::uint64_t seed = 0;
+  std::vector<ObserverEvaluation> observers;
 };
 
 struct ObserverStats {
@@ -35,6 +52,39 @@ struct ObserverStats {
   std::vector<Stats> delay, confirmed;   ///< samples, over the runs that detected the event
   std::vector<std::size_t> undetected;   ///< runs without any alarm in the event / without confirmation
   std::vector<std::size_t> unconfirmed;
+};
+
+/// The statistics of a set of runs, built one record at a time.
+class MonteCarloSummary {
+ public:
+  explicit MonteCarloSummary(std::vector<std::string> fault_names) : fault_names_(std::move(fault_names)) {}
+  /// Throws sfd::Error if the record's observers or fault events differ from
+  /// the first record's (runs of another scenario or configuration).
+  void add(const RunRecord& run);
+  std::size_t runs() const { return runs_; }
+  std::vector<ObserverStats> stats() const;
+
+ private:
+  struct PerObserver {
+    std::string name;
+    ValueCounts missed, false_alarms;
+    std::vector<std::pair<std::size_t, std::size_t>> events;  // (channel, onset)
+    std::vector<ValueCounts> delay, confirmed;
+    std::vector<std::size_t> undetected, unconfirmed;
+  };
+  std::vector<std::string> fault_names_;
+  std::vector<PerObserver> observers_;
+  std::size_t runs_ = 0;
+};
+
+struct MonteCarloOptions {
+  std::vector<std::uint64_t> seeds;
+  bool random_phases = false;  ///< also draw every sine disturbance's phase per run (from the seed)
+  unsigned threads = 0;        ///< 0: all cores
+  std::size_t consecutive = 5;
+  std::function<void(std::size_t done, std::size_t total)> progress;  ///< called from the calling thread
+  /// Called with every run's record, in the order of `seeds`, from the calling thread.
+  std::function<void(const RunRecord&)> on_run;
 };
 
 /// Runs `scenario` once per seed and summarises every observer.

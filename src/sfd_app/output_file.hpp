@@ -44,6 +44,11 @@ class OutputFile {
 /// Writes `text` to `path` through an OutputFile.
 void write_output(const std::filesystem::path& path, const std::string& text);
 
+/// Keeps standard output for data ("-" outputs) and sends everything the tool
+/// prints there to stderr instead, so that a report never mixes with piped
+/// data. Call from main() before anything is printed. Throws sfd::Error.
+void keep_stdout_for_data();
+
 /// Throws sfd::Error if `output` names the same file as `input` (which writing
 /// would destroy); `what` names the output option in the message.
 void check_not_input(const std::filesystem::path& output, const std::filesystem::path& input, const std::string& what);

@@ -1,4 +1,5 @@
 #include "sfd_app/config.hpp"
+#include "sfd_app/fingerprint.hpp"
 
 #include <fstream>
 
@@ -127,7 +128,11 @@ TEST_CASE("config: every other check of the loader gives its message", "[app][co
       {"\"sample_time\": 0.01", "\"sample_time\": 1e-310", "sample_time: 1e-310 s is so small that pi/T overflows"},
       {"\"mu_l\": 1.0", "\"mu_l\": true", "plant.mu_l: must be a number, got true"},
       {"\"samples\": 2000", "\"samples\": \"many\"", "samples: must be an integer, got \"many\""},
-      {"{\"name\": \"u\",", "{\"name\": \"\",", "inputs[0].name: must be a non-empty string"},
+      {"{\"name\": \"u\",", "{\"name\": \"\",", "inputs[0].name: '' is not a name: 1 to 64 letters, digits and _ - . + (not starting with . or -), as names become file names, CSV columns and code comments"},
+      {"\"name\": \"type1\"", "\"name\": \"../../escaped\"", "scenarios[0].name: '../../escaped' is not a name: 1 to 64 letters, digits and _ - . + (not starting with . or -), as names become file names, CSV columns and code comments"},
+      {"\"name\": \"paper\"", "\"name\": \"a\\n#define Al\"", "observers[0].name: 'a?#define Al' is not a name: 1 to 64 letters, digits and _ - . + (not starting with . or -), as names become file names, CSV columns and code comments"},
+      {"\"mu_l\": 1.0", "\"mu_l\": 0", "plant.mu_l: must be > 0 (the base-zone gain of the backlash), got 0"},
+      {"\"K1_frequencies\": [20.0, 6.0]", "\"K1_frequencies\": [20.0, 20.0]", "observers[0].K1_frequencies[1]: repeats K1_frequencies[0] (20 rad/s): a frequency assigned twice leaves a mode on the unit circle that no gain moves"},
       {"\"B11\": [0.4, 0.0]", "\"B11\": \"wide\"", "plant.B11: must be an array of rows or a flat array, got \"wide\""},
       {"\"A11\": [[0.8, 0.0], [0.1, 0.45]]", "\"A11\": [[0.8, 0.0], 0.1]", "plant.A11[1]: must be an array (a row)"},
       {"\"signal\": {\"type\": \"sine\", \"amplitude\": 6.0, \"frequency\": 6.0}", "\"signal\": 7",
@@ -160,7 +165,7 @@ TEST_CASE("config: every other check of the loader gives its message", "[app][co
       {"\"inputs\": [\n    {\"name\": \"u\", \"signal\": {\"type\": \"sine\", \"amplitude\": 6.0, \"frequency\": 6.0}}\n  ]",
        "\"inputs\": []", "inputs: has 0 entries, B11 has 1 columns"},
       {"\"faults\": [\"f_act\", \"f_sens\"]", "\"faults\": \"f_act\"", "faults: must be an array of fault names"},
-      {"\"faults\": [\"f_act\", \"f_sens\"]", "\"faults\": [\"f_act\", 2]", "faults[1]: must be a non-empty string"},
+      {"\"faults\": [\"f_act\", \"f_sens\"]", "\"faults\": [\"f_act\", 2]", "faults[1]: must be a string"},
       {"\"scenarios\": [", "\"scenarios\": [], \"description\": [", "scenarios: must be a non-empty array"},
       {"\"name\": \"type2\"", "\"name\": \"type1\"", "scenarios[1].name: duplicate name 'type1'"},
       {"\"observers\": [", "\"observers\": [], \"description\": [", "observers: must be a non-empty array"},
@@ -196,7 +201,12 @@ TEST_CASE("config: every other check of the loader gives its message", "[app][co
   std::ofstream(path) << "[1, 2]";
   CHECK_THROWS_WITH(sfd::app::load_config(path), path.string() + ": the top level must be a JSON object");
   auto config = sfd::app::load_config(paper_json);
-  CHECK_THROWS_WITH(sfd::app::add_observer_from_file(config, "", "g.json"), "observer: needs a name: NAME=FILE");
+  CHECK_THROWS_WITH(sfd::app::add_observer_from_file(config, "", "g.json"), Catch::StartsWith("observer: '' is not a name"));
+  CHECK(sfd::app::name_from_file("dir/my gains (v2).json") == "my_gains__v2_");
+  CHECK(sfd::app::name_from_file(".hidden.json") == "_.hidden");
+  // Nesting far deeper than any file of sfd: an error, not a stack overflow.
+  std::ofstream(path) << std::string(100000, '[') + std::string(100000, ']');
+  CHECK_THROWS_WITH(sfd::app::load_config(path), path.string() + ": nested deeper than 32 levels: not a file of sfd");
   CHECK_THROWS_WITH(sfd::app::add_observer_from_file(config, "paper", "g.json"),
                     "observer: an observer named 'paper' exists already");
 }
@@ -209,4 +219,18 @@ TEST_CASE("config: a gains file takes sfd-design's record but no unknown key", "
   CHECK_THROWS_WITH(sfd::app::parse_gains_json("{" + k + ", \"K5\": 1}", 0.01, "g.json"), "K5: unknown key; did you mean 'K1'?");
   CHECK_THROWS_WITH(sfd::app::parse_gains_json("{" + k + ", \"desgin\": {}}", 0.01, "g.json"),
                     "desgin: unknown key; did you mean 'design'?");
+  // Gains carry the fingerprint of the plant they were designed for.
+  const auto paper = sfd::app::load_config(std::filesystem::path(SFD_SOURCE_DIR) / "examples" / "paper.json");
+  const std::string mine = sfd::app::plant_fingerprint(paper.plant, paper.sample_time);
+  CHECK(sfd::app::parse_gains_json("{" + k + ", \"plant_fingerprint\": \"" + mine + "\"}", 0.01, "g.json", mine).K1.rows() == 4);
+  auto other = paper.plant;
+  other.A22(0, 0) += 1e-12;  // any change of Al, B, C or T shows
+  CHECK(sfd::app::plant_fingerprint(other, paper.sample_time) != mine);
+  CHECK(sfd::app::plant_fingerprint(paper.plant, 0.02) != mine);
+  other = paper.plant;
+  other.E(0, 0) += 1;  // disturbance columns are not the observer's business
+  CHECK(sfd::app::plant_fingerprint(other, paper.sample_time) == mine);
+  CHECK_THROWS_WITH(
+      sfd::app::parse_gains_json("{" + k + ", \"plant_fingerprint\": \"0123456789abcdef\"}", 0.01, "g.json", mine),
+      Catch::StartsWith("g.json: plant_fingerprint: the gains were designed for another plant (0123456789abcdef; this one is " + mine));
 }

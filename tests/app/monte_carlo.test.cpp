@@ -1,5 +1,10 @@
 #include "sfd_app/monte_carlo.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+
 #include <catch2/catch.hpp>
 
 #include "sfd_app/simulation.hpp"
@@ -55,4 +60,58 @@ TEST_CASE("moving RMS: against the obvious sum over the window", "[app][rms]") {
   }
   CHECK(sfd::app::moving_rms({3.0, 4.0}, 1) == std::vector<double>{3.0, 4.0});
   CHECK_THROWS_WITH(sfd::app::moving_rms({1.0}, 0), "rms_window: must be >= 1, got 0");
+}
+
+TEST_CASE("monte carlo: value counts give the statistics of the sorted sample", "[app][monte_carlo]") {
+  std::mt19937_64 rng(7);
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<double> v(1 + rng() % 300);
+    for (auto& x : v) x = double(rng() % 40) / 7.0;  // few distinct values, many repeats
+    sfd::app::ValueCounts counts;
+    for (double x : v) counts.add(x);
+    std::sort(v.begin(), v.end());
+    double sum = 0;
+    for (double x : v) sum += x;
+    const auto s = counts.stats();
+    CHECK(s.mean == sum / double(v.size()));
+    CHECK(s.min == v.front());
+    CHECK(s.max == v.back());
+    CHECK(s.p95 == v[std::size_t(std::ceil(0.95 * double(v.size()))) - 1]);
+    CHECK(s.count == v.size());
+    CHECK(counts.distinct() <= 40);
+  }
+  sfd::app::ValueCounts with_nan;
+  with_nan.add(std::numeric_limits<double>::quiet_NaN());
+  CHECK(with_nan.stats().count == 0);
+}
+
+TEST_CASE("monte carlo: records arrive in seed order and merge in any grouping to the same bits", "[app][monte_carlo]") {
+  const auto c = sfd::app::load_config(std::filesystem::path(SFD_SOURCE_DIR) / "examples" / "paper.json");
+  sfd::app::MonteCarloOptions o;
+  for (std::uint64_t s = 11; s <= 20; ++s) o.seeds.push_back(s);
+  o.threads = 3;
+  o.random_phases = true;
+  std::vector<sfd::app::RunRecord> records;
+  o.on_run = [&](const sfd::app::RunRecord& r) { records.push_back(r); };
+  const auto whole = sfd::app::monte_carlo(c, c.scenarios[1], o);
+  REQUIRE(records.size() == 10);
+  for (std::size_t i = 0; i < records.size(); ++i) CHECK(records[i].seed == o.seeds[i]);
+  // Two shards, folded in reverse order: the same statistics, bit for bit.
+  sfd::app::MonteCarloSummary merged(c.fault_names);
+  for (std::size_t i = records.size(); i-- > 0;) merged.add(records[i]);
+  const auto again = merged.stats();
+  REQUIRE(again.size() == whole.size());
+  for (std::size_t j = 0; j < whole.size(); ++j) {
+    CHECK(again[j].missed.mean == whole[j].missed.mean);
+    CHECK(again[j].false_alarms.p95 == whole[j].false_alarms.p95);
+    CHECK(again[j].events == whole[j].events);
+    for (std::size_t e = 0; e < whole[j].events.size(); ++e) {
+      CHECK(again[j].delay[e].mean == whole[j].delay[e].mean);
+      CHECK(again[j].unconfirmed[e] == whole[j].unconfirmed[e]);
+    }
+  }
+  // A record of another scenario does not merge.
+  auto other = records.front();
+  other.observers.front().events.clear();
+  CHECK_THROWS_WITH(merged.add(other), Catch::Contains("fault event(s), the first run"));
 }

@@ -110,7 +110,14 @@ cli_test(from_gains_file TOOL sfd-embed CONFIG ${PAPER}
 cli_test(unknown_observer TOOL sfd-embed CONFIG ${PAPER} ARGS "%CONFIG%|--observer|mine" EXIT 1
   STDERR "^sfd-embed: error: --observer: no observer named 'mine' in .*config.json\n$")
 cli_test(bad_namespace TOOL sfd-embed CONFIG ${PAPER} ARGS "%CONFIG%|--namespace|2fast" EXIT 1
-  STDERR "^sfd-embed: error: namespace: '2fast' is not a C\\+\\+ identifier\n$")
+  STDERR "^sfd-embed: error: namespace: '2fast' is not a usable C\\+\\+ identifier")
+cli_test(keyword_namespace TOOL sfd-embed CONFIG ${PAPER} ARGS "%CONFIG%|--namespace|int" EXIT 1
+  STDERR "^sfd-embed: error: namespace: 'int' is not a usable C\\+\\+ identifier")
+cli_test(unstable TOOL sfd-embed CONFIG ${PAPER} FROM "\"L\": [0, 0, 0.1, 0.1]" TO "\"L\": [0, 0, 3, 3]"
+  ARGS "%CONFIG%|--observer|conventional" EXIT 1 STDERR "error: observer: rho\\(A~\\) = .* the observer's error diverges")
+cli_test(negative_seed CONFIG ${PAPER} ARGS "%CONFIG%|--seed|-1" EXIT 2 STDERR "^sfd-simulate: error: .*seed.*-1")
+cli_test(unstable_warned CONFIG ${PAPER} FROM "\"L\": [0, 0, 0.1, 0.1]" TO "\"L\": [0, 0, 3, 3]"
+  ARGS "%CONFIG%|--check" EXIT 0 STDERR "^sfd-simulate: warning: observer 'conventional': rho\\(A~\\) = [0-9.]+ >= 1")
 cli_test(not_a_float TOOL sfd-embed CONFIG ${PAPER} FROM "0.5821, 0.05009" TO "1e39, 0.05009" ARGS "%CONFIG%" EXIT 1
   STDERR "^sfd-embed: error: K4: entry \\(0,0\\) = 1e\\+39 does not fit in float \\(use --double\\)\n$")
 cli_test(missing_gains_file TOOL sfd-embed CONFIG ${PAPER} ARGS "%CONFIG%|--gains|absent.json" EXIT 1

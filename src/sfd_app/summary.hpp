@@ -1,0 +1,86 @@
+#pragma once
+/// \file summary.hpp
+/// What --summary-json writes: the figures a tool prints, as JSON. Monte Carlo
+/// summaries carry every run's record (counts and events), written as the runs
+/// finish, so that summaries of disjoint seed ranges merge into exactly the
+/// figures of one run over all of them (merge_monte_carlo).
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "sfd_app/monte_carlo.hpp"
+#include "sfd_app/output_file.hpp"
+#include "sfd_app/simulation.hpp"
+
+namespace sfd::app {
+
+/// {"tool", "version"}: the head of every summary.
+nlohmann::json summary_head(const std::string& tool);
+
+/// fingerprint of the contents of `files`, in turn, and of `options` (names do not count:
+/// shards may run on copies).
+/// Throws sfd::Error for a file it cannot read.
+std::string setup_fingerprint(const std::vector<std::filesystem::path>& files, const std::string& options);
+
+/// "1..5, 9": seeds with runs of consecutive ones contracted.
+std::string seed_ranges(const std::vector<std::uint64_t>& seeds);
+
+/// Counts, rates, per-fault missed rates and events of one observer; a rate
+/// with an empty denominator is null.
+nlohmann::json evaluation_record(const ObserverEvaluation& e, const std::vector<std::string>& fault_names);
+/// The inverse of evaluation_record for what Monte Carlo statistics need
+/// (name, threshold, counts, events). Throws sfd::Error naming `where`.
+ObserverEvaluation evaluation_from_record(const nlohmann::json& j, const std::string& where);
+
+/// {"mean", "min", "max", "p95", "count"}; NaN as null.
+nlohmann::json stats_record(const Stats& s);
+nlohmann::json observer_stats_record(const ObserverStats& s);
+
+/// What a set of Monte Carlo runs depends on besides its seeds; runs merge only
+/// when these agree.
+struct MonteCarloSetup {
+  std::string scenario;
+  std::vector<std::string> fault_names;
+  std::string setup_fingerprint;  ///< of the configuration, gains files and options that change a run
+  std::size_t consecutive = 5;
+  bool random_phases = false;
+};
+
+/// A Monte Carlo summary written as it runs: begin_scenario, then every run,
+/// then end_scenario with the statistics; finish commits the file.
+class MonteCarloSummaryWriter {
+ public:
+  MonteCarloSummaryWriter(const std::filesystem::path& path, nlohmann::json head);
+  void begin_scenario(const MonteCarloSetup& setup);
+  void add_run(const RunRecord& run);
+  void end_scenario(const std::vector<ObserverStats>& stats);
+  void finish();
+
+ private:
+  void put(const std::string& text);
+  OutputFile out_;
+  std::vector<std::string> fault_names_;
+  bool first_scenario_ = true, first_run_ = true;
+};
+
+/// One scenario's runs gathered from several summaries.
+struct MergedScenario {
+  MonteCarloSetup setup;
+  std::vector<std::uint64_t> seeds;  ///< sorted
+  MonteCarloSummary summary{{}};
+  std::vector<std::string> files;    ///< the summaries it came from
+};
+
+/// Reads Monte Carlo summaries of sfd-simulate (streaming: the runs are folded
+/// as they are read, never held) and merges each scenario's runs. Throws
+/// sfd::Error for a file that is no such summary, setups that differ for one
+/// scenario, or a seed in two files.
+std::vector<MergedScenario> merge_monte_carlo(const std::vector<std::filesystem::path>& files);
+
+}  // namespace sfd::app

@@ -1,0 +1,266 @@
+#include "sfd_app/summary.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+
+#include "sfd/error.hpp"
+#include "sfd_app/fingerprint.hpp"
+
+namespace sfd::app {
+
+using nlohmann::json;
+
+namespace {
+
+json number_or_null(double x) { return std::isfinite(x) ? json(x) : json(); }
+
+json index_or_null(bool valid, std::size_t k) { return valid ? json(k) : json(); }
+
+}  // namespace
+
+json summary_head(const std::string& tool) { return {{"tool", tool}, {"version", SFD_VERSION}}; }
+
+std::string setup_fingerprint(const std::vector<std::filesystem::path>& files, const std::string& options) {
+  std::string all;
+  for (const auto& file : files) {
+    std::ifstream in(file, std::ios::binary);
+    if (!in) throw sfd::Error(file.string(), "cannot open file");
+    all.append(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    all += '\0';
+  }
+  return fingerprint(all + options);
+}
+
+std::string seed_ranges(const std::vector<std::uint64_t>& seeds) {
+  std::string s;
+  for (std::size_t i = 0; i < seeds.size(); ++i) {
+    std::size_t j = i;
+    while (j + 1 < seeds.size() && seeds[j + 1] == seeds[j] + 1) ++j;
+    s += (s.empty() ? "" : ", ") + std::to_string(seeds[i]) + (j > i ? ".." + std::to_string(seeds[j]) : "");
+    i = j;
+  }
+  return s;
+}
+
+json evaluation_record(const ObserverEvaluation& e, const std::vector<std::string>& fault_names) {
+  json channels = json::object();
+  for (std::size_t j = 0; j < fault_names.size() && j < e.channel_missed.size(); ++j)
+    channels[fault_names[j]] = number_or_null(e.channel_missed[j]);
+  json events = json::array();
+  for (const auto& ev : e.events)
+    events.push_back({{"fault", ev.channel < fault_names.size() ? fault_names[ev.channel] : ""},
+                      {"channel", ev.channel},
+                      {"onset", ev.onset},
+                      {"end", ev.end},
+                      {"first_alarm", index_or_null(ev.detected, ev.first_alarm)},
+                      {"confirmed_alarm", index_or_null(ev.confirmed, ev.confirmed_alarm)}});
+  return {{"name", e.name},
+          {"threshold", e.threshold},
+          {"rho", e.spectral_radius},
+          {"faulty", e.rates.faulty},
+          {"missed", e.rates.missed},
+          {"fault_free", e.rates.fault_free},
+          {"false_alarms", e.rates.false_alarms},
+          {"missed_rate", number_or_null(e.rates.missed_rate())},
+          {"false_rate", number_or_null(e.rates.false_rate())},
+          {"missed_rate_per_fault", channels},
+          {"events", events}};
+}
+
+ObserverEvaluation evaluation_from_record(const json& j, const std::string& where) {
+  ObserverEvaluation e;
+  try {
+    e.name = j.at("name").get<std::string>();
+    e.threshold = j.at("threshold").get<double>();
+    e.rates.faulty = j.at("faulty").get<std::size_t>();
+    e.rates.missed = j.at("missed").get<std::size_t>();
+    e.rates.fault_free = j.at("fault_free").get<std::size_t>();
+    e.rates.false_alarms = j.at("false_alarms").get<std::size_t>();
+    if (e.rates.missed > e.rates.faulty || e.rates.false_alarms > e.rates.fault_free)
+      throw sfd::Error(where, "more missed or false alarms than samples");
+    for (const auto& r : j.at("events")) {
+      FaultEvent ev;
+      ev.channel = r.at("channel").get<std::size_t>();
+      ev.onset = r.at("onset").get<std::size_t>();
+      ev.end = r.at("end").get<std::size_t>();
+      const json& first = r.at("first_alarm");
+      const json& confirmed = r.at("confirmed_alarm");
+      if ((ev.detected = !first.is_null())) ev.first_alarm = first.get<std::size_t>();
+      if ((ev.confirmed = !confirmed.is_null())) ev.confirmed_alarm = confirmed.get<std::size_t>();
+      if ((ev.detected && ev.first_alarm < ev.onset) || (ev.confirmed && ev.confirmed_alarm < ev.onset))
+        throw sfd::Error(where, "an alarm before its fault's onset");
+      e.events.push_back(ev);
+    }
+  } catch (const json::exception& x) {
+    throw sfd::Error(where, std::string("not a run record of sfd-simulate (") + x.what() + ")");
+  }
+  return e;
+}
+
+json stats_record(const Stats& s) {
+  return {{"mean", number_or_null(s.mean)},
+          {"min", number_or_null(s.min)},
+          {"max", number_or_null(s.max)},
+          {"p95", number_or_null(s.p95)},
+          {"count", s.count}};
+}
+
+json observer_stats_record(const ObserverStats& s) {
+  json events = json::array();
+  for (std::size_t e = 0; e < s.events.size(); ++e)
+    events.push_back({{"event", s.events[e]},
+                      {"delay", stats_record(s.delay[e])},
+                      {"confirmed_delay", stats_record(s.confirmed[e])},
+                      {"runs_without_alarm", s.undetected[e]},
+                      {"runs_without_confirmation", s.unconfirmed[e]}});
+  return {{"name", s.name},
+          {"missed_percent", stats_record(s.missed)},
+          {"false_percent", stats_record(s.false_alarms)},
+          {"events", events}};
+}
+
+MonteCarloSummaryWriter::MonteCarloSummaryWriter(const std::filesystem::path& path, json head) : out_(path) {
+  if (!head.contains("mode")) head["mode"] = "monte_carlo";
+  std::string text = head.dump();
+  text.pop_back();  // the closing brace: the scenarios follow
+  put(text + ",\n\"scenarios\": [");
+}
+
+void MonteCarloSummaryWriter::put(const std::string& text) {
+  if (std::fwrite(text.data(), 1, text.size(), out_.stream()) != text.size())
+    throw sfd::Error("--summary-json", "write failed");
+}
+
+void MonteCarloSummaryWriter::begin_scenario(const MonteCarloSetup& s) {
+  fault_names_ = s.fault_names;
+  const json head = {{"scenario", s.scenario},
+                     {"fault_names", s.fault_names},
+                     {"setup_fingerprint", s.setup_fingerprint},
+                     {"consecutive", s.consecutive},
+                     {"random_phases", s.random_phases}};
+  std::string text = head.dump();
+  text.pop_back();
+  put(std::string(first_scenario_ ? "\n" : ",\n") + text + ",\n\"runs\": [");
+  first_scenario_ = false;
+  first_run_ = true;
+}
+
+void MonteCarloSummaryWriter::add_run(const RunRecord& run) {
+  json observers = json::array();
+  for (const auto& o : run.observers) observers.push_back(evaluation_record(o, fault_names_));
+  put(std::string(first_run_ ? "\n" : ",\n") + json{{"seed", run.seed}, {"observers", observers}}.dump());
+  first_run_ = false;
+}
+
+void MonteCarloSummaryWriter::end_scenario(const std::vector<ObserverStats>& stats) {
+  json s = json::array();
+  for (const auto& o : stats) s.push_back(observer_stats_record(o));
+  put("\n],\n\"statistics\": " + s.dump() + "}");
+}
+
+void MonteCarloSummaryWriter::finish() {
+  put("\n]}\n");
+  out_.commit();
+}
+
+std::vector<MergedScenario> merge_monte_carlo(const std::vector<std::filesystem::path>& files) {
+  std::vector<MergedScenario> merged;
+  std::vector<std::map<std::uint64_t, std::size_t>> seeds_of;  // per merged scenario: seed → its file
+  for (std::size_t f = 0; f < files.size(); ++f) {
+    const auto& file = files[f];
+    const std::string where = file.string();
+    std::ifstream in(file, std::ios::binary);
+    if (!in) throw sfd::Error(where, "cannot open file");
+    // The callback folds each run as soon as it is parsed and drops it.
+    std::string key3;  // the latest key inside a scenario object
+    MonteCarloSetup setup;
+    constexpr std::size_t none = std::size_t(-1);
+    std::size_t target = none;  // index in merged
+    std::size_t scenario_count = 0;
+    json setup_fields = json::object();
+    auto setup_ready = [&] {
+      if (target != none) return;
+      try {
+        setup.scenario = setup_fields.at("scenario").get<std::string>();
+        setup.fault_names = setup_fields.at("fault_names").get<std::vector<std::string>>();
+        setup.setup_fingerprint = setup_fields.at("setup_fingerprint").get<std::string>();
+        setup.consecutive = setup_fields.at("consecutive").get<std::size_t>();
+        setup.random_phases = setup_fields.at("random_phases").get<bool>();
+      } catch (const json::exception& x) {
+        throw sfd::Error(where, "scenario " + std::to_string(scenario_count) +
+                                    ": not a Monte Carlo summary of sfd-simulate (" + x.what() + ")");
+      }
+      for (std::size_t i = 0; i < merged.size(); ++i)
+        if (merged[i].setup.scenario == setup.scenario) target = i;
+      if (target == none) {
+        target = merged.size();
+        merged.push_back({});
+        merged.back().setup = setup;
+        merged.back().summary = MonteCarloSummary(setup.fault_names);
+        seeds_of.emplace_back();
+      }
+      auto& m = merged[target];
+      const auto& s = m.setup;
+      if (s.setup_fingerprint != setup.setup_fingerprint || s.fault_names != setup.fault_names ||
+          s.consecutive != setup.consecutive || s.random_phases != setup.random_phases)
+        throw sfd::Error(where, "scenario " + setup.scenario + " was run with another setup than in " +
+                                    m.files.front() + " (configuration, gains, --off, --rms-window, "
+                                    "--consecutive or --random-phases differ): such runs do not merge");
+      if (m.files.empty() || m.files.back() != where) m.files.push_back(where);
+    };
+    json root;
+    try {
+      root = json::parse(in, [&](int depth, json::parse_event_t event, json& parsed) {
+        if (depth > 16) throw sfd::Error(where, "nested deeper than a Monte Carlo summary is");
+        if (depth == 2 && event == json::parse_event_t::object_start) {
+          ++scenario_count;
+          target = none;
+          setup_fields = json::object();
+          key3.clear();
+        }
+        if (depth == 3 && event == json::parse_event_t::key) key3 = parsed.get<std::string>();
+        if (depth == 3 && event == json::parse_event_t::value && key3 != "runs" && key3 != "statistics")
+          setup_fields[key3] = parsed;
+        if (depth == 3 && event == json::parse_event_t::array_end && key3 == "fault_names") setup_fields[key3] = parsed;
+        if (depth == 4 && event == json::parse_event_t::object_end && key3 == "runs") {
+          setup_ready();
+          RunRecord run;
+          try {
+            run.seed = parsed.at("seed").get<std::uint64_t>();
+            std::size_t i = 0;
+            for (const auto& o : parsed.at("observers"))
+              run.observers.push_back(evaluation_from_record(
+                  o, where + ": scenario " + setup.scenario + ", seed " + std::to_string(run.seed) + ", observer " +
+                         std::to_string(i++)));
+          } catch (const json::exception& x) {
+            throw sfd::Error(where, "scenario " + setup.scenario + ": a run that is no run record (" + x.what() + ")");
+          }
+          const auto [it, fresh] = seeds_of[target].emplace(run.seed, f);
+          if (!fresh)
+            throw sfd::Error(where, "scenario " + setup.scenario + ": seed " + std::to_string(run.seed) + " is also in " +
+                                        (it->second == f ? std::string("this file") : files[it->second].string()) +
+                                        ": a merge counts each run once, so shards need disjoint seeds");
+          merged[target].summary.add(run);
+          return false;  // folded: not kept
+        }
+        return true;
+      });
+    } catch (const json::exception& x) {
+      throw sfd::Error(where, std::string("malformed JSON: ") + x.what());
+    }
+    if (root.is_object() && root.value("mode", "") == "monte_carlo_merged")
+      throw sfd::Error(where, "is a merged summary, which keeps the statistics but not the runs: merge the shards "
+                              "themselves");
+    if (!root.is_object() || root.value("tool", "") != "sfd-simulate" || root.value("mode", "") != "monte_carlo")
+      throw sfd::Error(where, "not a Monte Carlo summary of sfd-simulate (written by --monte-carlo N --summary-json)");
+  }
+  for (std::size_t i = 0; i < merged.size(); ++i)
+    for (const auto& [seed, file] : seeds_of[i]) merged[i].seeds.push_back(seed);
+  if (merged.empty()) throw sfd::Error("--merge", "the summaries hold no runs");
+  return merged;
+}
+
+}  // namespace sfd::app
