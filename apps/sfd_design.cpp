@@ -288,10 +288,9 @@ void print_table(const char* title, const std::vector<ScenarioEvaluation>& ev, s
 std::vector<std::string> write_residual_plots(const sfd::app::Config& c, const std::string& stem, std::uint64_t seed) {
   std::vector<std::string> written;
   for (const auto& sc : c.scenarios) {
-    const auto run = sfd::app::simulate(c, sc, seed);
     const std::string base = stem + "." + sc.name;
-    sfd::app::write_run_csv(base + ".csv", c, run, false);
-    sfd::app::write_output(base + ".svg", sfd::app::render_svg(sfd::app::run_figure(c, run)));
+    const auto run = sfd::app::simulate_to_file(c, sc, seed, 5, base + ".csv", false);
+    sfd::app::write_output(base + ".svg", sfd::app::render_svg(run.plot));
     written.push_back(base + ".svg");
   }
   return written;

@@ -74,15 +74,14 @@ void print_evaluation(std::FILE* out, const std::string& heading,
   std::fprintf(out, "  %s\n", outputs.c_str());
 }
 
-void print_run(const sfd::app::Config& c, const sfd::app::SimulationRun& run, const std::string& csv,
+void print_run(const sfd::app::Config& c, const sfd::app::StreamedRun& run, const std::string& csv,
                const std::string& svg, std::size_t consecutive) {
   const auto& r0 = run.observers.front().rates;
   char heading[400];
   std::snprintf(heading, sizeof heading, "scenario %s: seed %llu, samples %d..%d evaluated (%zu faulty, %zu fault-free)",
                 run.scenario.c_str(), static_cast<unsigned long long>(run.seed), c.transient, c.samples - 1, r0.faulty,
                 r0.fault_free);
-  std::vector<sfd::app::ObserverEvaluation> observers(run.observers.begin(), run.observers.end());
-  print_evaluation(stdout, heading, observers, c.fault_names, c.scenario(run.scenario).references, consecutive,
+  print_evaluation(stdout, heading, run.observers, c.fault_names, c.scenario(run.scenario).references, consecutive,
                    c.sample_time, "residuals: " + csv + ", plot: " + svg);
 }
 
@@ -322,11 +321,10 @@ int main(int argc, char** argv) {
     nlohmann::json runs = nlohmann::json::array();
     for (const auto& name : scenarios) {
       const auto& sc = config.scenario(name);
-      const auto run = sfd::app::simulate(config, sc, used_seed, consecutive);
       const auto csv = std::filesystem::path(a.out_dir) / (name + ".csv");
       const auto svg = std::filesystem::path(a.out_dir) / (name + ".svg");
-      sfd::app::write_run_csv(csv, config, run, a.with_disturbances);
-      sfd::app::write_output(svg, sfd::app::render_svg(sfd::app::run_figure(config, run)));
+      const auto run = sfd::app::simulate_to_file(config, sc, used_seed, consecutive, csv, a.with_disturbances);
+      sfd::app::write_output(svg, sfd::app::render_svg(run.plot));
       print_run(config, run, csv.string(), svg.string(), consecutive);
       nlohmann::json r = {{"scenario", name},
                           {"seed", run.seed},

@@ -4,11 +4,17 @@ find_package(benchmark REQUIRED)
 # built nor run by the test preset (they cost as much to compile as the tests):
 #   cmake --workflow --preset bench   (builds the target "benchmarks", runs them)
 add_custom_target(benchmarks)
+#   sfd_benchmark(name [REPETITIONS n] libraries...): 3 repetitions unless told.
 function(sfd_benchmark name)
+  cmake_parse_arguments(B "" "REPETITIONS" "" ${ARGN})
+  if(NOT B_REPETITIONS)
+    set(B_REPETITIONS 3)
+  endif()
   add_executable(${name} EXCLUDE_FROM_ALL ${name}.cpp)
   add_dependencies(benchmarks ${name})
-  target_link_libraries(${name} PRIVATE sfd::sfd benchmark::benchmark sfd_warnings ${ARGN})
-  add_test(NAME bench.${name} COMMAND ${name} --benchmark_repetitions=3 --benchmark_report_aggregates_only=true)
+  target_link_libraries(${name} PRIVATE sfd::sfd benchmark::benchmark sfd_warnings ${B_UNPARSED_ARGUMENTS})
+  add_test(NAME bench.${name} COMMAND ${name} --benchmark_repetitions=${B_REPETITIONS}
+    --benchmark_report_aggregates_only=true)
   set_tests_properties(bench.${name} PROPERTIES LABELS bench)
 endfunction()
 
@@ -19,6 +25,8 @@ if(TARGET sfd::app)
   target_compile_definitions(recorded PRIVATE SFD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   sfd_benchmark(monte_carlo sfd::app)
   target_compile_definitions(monte_carlo PRIVATE SFD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  sfd_benchmark(memory REPETITIONS 1 sfd::app)  # two long jobs, each run once
+  target_compile_definitions(memory PRIVATE SFD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 if(TARGET sfd::design)
   sfd_benchmark(design sfd::design)

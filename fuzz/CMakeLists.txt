@@ -1,5 +1,6 @@
 # libFuzzer targets for what reads user input: the system description, gains
-# files, CSV tables and the command lines. Built by the fuzz preset (Clang, ASan + UBSan); each is
+# files, CSV tables, recorded logs, the command lines, and the design path on
+# small hostile plants. Built by the fuzz preset (Clang, ASan + UBSan); each is
 # a CTest test that fuzzes for SFD_FUZZ_SECONDS from the corpus kept here.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "SFD_BUILD_FUZZERS needs Clang for libFuzzer: cmake --workflow --preset fuzz")
@@ -22,3 +23,9 @@ sfd_fuzzer(fuzz_config)
 sfd_fuzzer(fuzz_gains)
 sfd_fuzzer(fuzz_csv)
 sfd_fuzzer(fuzz_arguments)
+sfd_fuzzer(fuzz_recorded)
+target_compile_definitions(fuzz_recorded PRIVATE SFD_PAPER_JSON="${PROJECT_SOURCE_DIR}/examples/paper.json")
+if(TARGET sfd::design)
+  sfd_fuzzer(fuzz_design)
+  target_link_libraries(fuzz_design PRIVATE sfd::design)
+endif()

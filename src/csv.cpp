@@ -163,24 +163,45 @@ CsvTable read_csv(std::istream& in, const std::string& source) {
   return t;
 }
 
+void CsvRowWriter::separate() {
+  if (!first_) std::fputc(',', out_);
+  first_ = false;
+}
+
+void CsvRowWriter::text(const std::string& cell) {
+  separate();
+  std::fputs(cell.c_str(), out_);
+}
+
+void CsvRowWriter::number(double v) {
+  separate();
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  std::fwrite(buf, 1, std::size_t(res.ptr - buf), out_);
+}
+
+void CsvRowWriter::index(std::size_t k) {
+  separate();
+  std::fprintf(out_, "%zu", k);
+}
+
+void CsvRowWriter::end_row() {
+  std::fputc('\n', out_);
+  first_ = true;
+}
+
 void write_csv(const std::filesystem::path& path, const std::vector<std::string>& header,
                const std::vector<const std::vector<double>*>& columns) {
   const std::size_t rows = columns.empty() ? 0 : columns.front()->size();
   for (const auto* c : columns)
     if (c->size() != rows) detail::raise(path.string(), "internal: columns of unequal length");
   OutputFile out(path);
-  std::FILE* f = out.stream();
-  for (std::size_t j = 0; j < header.size(); ++j) std::fprintf(f, "%s%s", j ? "," : "", header[j].c_str());
-  std::fputc('\n', f);
-  char buf[32];
+  CsvRowWriter w(out.stream());
+  for (const auto& h : header) w.text(h);
+  w.end_row();
   for (std::size_t i = 0; i < rows; ++i) {
-    for (std::size_t j = 0; j < columns.size(); ++j) {
-      if (j) std::fputc(',', f);
-      // Shortest round-trip text: exact, and much faster than printf("%.17g").
-      const auto res = std::to_chars(buf, buf + sizeof buf, (*columns[j])[i]);
-      std::fwrite(buf, 1, std::size_t(res.ptr - buf), f);
-    }
-    std::fputc('\n', f);
+    for (const auto* c : columns) w.number((*c)[i]);
+    w.end_row();
   }
   out.commit();
 }

@@ -105,35 +105,6 @@ Figure residual_figure(const ResidualPlot& plot) {
   return fig;
 }
 
-Figure run_figure(const Config& c, const SimulationRun& run) {
-  ResidualPlot plot;
-  plot.title = "Residuals, scenario " + run.scenario + " (seed " + std::to_string(run.seed) + ")";
-  for (std::size_t k = 0; k < run.fault_active.size(); ++k) {
-    if (!run.fault_active[k]) continue;
-    const double t0 = run.t[k];
-    while (k + 1 < run.fault_active.size() && run.fault_active[k + 1]) ++k;
-    plot.faults.push_back({t0, run.t[k]});
-  }
-  const std::size_t transient = std::min(std::size_t(c.transient), run.t.size());
-  if (transient > 0) plot.transient = {run.t.front(), run.t[transient - 1]};
-  plot.signed_residual = run.y.cols() == 1 && c.rms_window == 1;  // otherwise plot what is evaluated
-  plot.rms = c.rms_window > 1;
-  for (const auto& o : run.observers) {
-    ResidualPanel p;
-    p.evaluation = o;
-    p.residual.x = run.t;
-    for (Eigen::Index k = 0; k < o.r.rows(); ++k) {
-      p.residual.y.push_back(plot.signed_residual ? o.r(k, 0) : o.r_norm[std::size_t(k)]);
-      if (std::size_t(k) >= transient && std::isfinite(p.residual.y.back()))
-        p.peak = std::max(p.peak, std::abs(p.residual.y.back()));
-    }
-    for (std::size_t k = transient; k < o.alarm.size(); ++k)
-      if (o.alarm[k]) p.alarms.push_back(run.t[k]);
-    plot.panels.push_back(std::move(p));
-  }
-  return residual_figure(plot);
-}
-
 namespace {
 
 /// Frequencies to draw over (0, π/T]: log-spaced from four decades below π/T

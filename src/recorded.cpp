@@ -12,6 +12,7 @@
 #include "sfd/stability.hpp"
 #include "sfd_app/csv.hpp"
 #include "sfd_app/plots.hpp"
+#include "sfd_app/streaming_evaluation.hpp"
 
 namespace sfd::app {
 
@@ -34,52 +35,25 @@ RecordedSummary run_recorded(const Config& c, std::istream& in, const std::strin
   const bool timed = !o.time_column.empty();
   const std::size_t ti = timed ? reader.column(o.time_column, "--time-column") : 0;
 
-  const auto model = nominal_model(c.plant);
-  using Obs = Observer<double, Dynamic, Dynamic, Dynamic, Dynamic>;
-  std::vector<Obs> observers;
-  RecordedSummary sum;
-  if (o.thresholds.size() != c.observers.size())
-    detail::raise("threshold", o.thresholds.size(), " threshold(s) for ", c.observers.size(), " observer(s)");
-  for (std::size_t i = 0; i < c.observers.size(); ++i) {
-    const auto& spec = c.observers[i];
-    const double t = o.thresholds[i];
-    if (!std::isfinite(t) || t < 0)
-      detail::raise("threshold", "observer '", spec.name, "': must be finite and >= 0, got ", t);
-    observers.emplace_back(model, spec.gains);
-    ObserverEvaluation e;
-    e.name = spec.name;
-    e.threshold = t;
-    e.spectral_radius = spectral_radius(error_dynamics(model, spec.gains).A);
-    sum.observers.push_back(e);
-  }
-  std::vector<MovingRms> rms(observers.size(), MovingRms(o.rms_window));
-  std::vector<AlarmEvaluator> eval(observers.size(), AlarmEvaluator(fi.size(), o.transient, o.consecutive));
-  const bool signed_plot = c.plant.p() == 1 && o.rms_window == 1;
-  std::vector<StreamingSeries> plotted(observers.size());
-  FaultIntervals faults;
+  StreamingEvaluationOptions eo;
+  eo.thresholds = o.thresholds;
+  eo.fault_channels = fi.size();
+  eo.transient = o.transient;
+  eo.rms_window = o.rms_window;
+  eo.consecutive = o.consecutive;
+  StreamingEvaluation evaluation(c, eo);
 
-  std::FILE* out = residuals.stream();
-  std::fprintf(out, "k%s", timed ? ",t" : "");
-  for (const auto& spec : c.observers) {
-    if (c.plant.p() == 1) {
-      std::fprintf(out, ",r_%s", spec.name.c_str());
-    } else {
-      for (Eigen::Index j = 0; j < c.plant.p(); ++j) std::fprintf(out, ",r_%s_%ld", spec.name.c_str(), long(j + 1));
-    }
-  }
-  std::fputc('\n', out);
+  CsvRowWriter out(residuals.stream());
+  out.text("k");
+  if (timed) out.text("t");
+  for (const auto& name : residual_columns(c)) out.text(name);
+  out.end_row();
 
   VectorXd u(c.plant.nu()), y(c.plant.p());
   std::vector<std::string> cells;
   std::vector<bool> active(fi.size());
-  double t_prev = 0, first_t = 0, transient_end_t = 0;
+  double t_prev = 0;
   std::size_t k = 0;
-  char buf[32];
-  auto put = [&](double v) {  // shortest round-trip text: exact and fast
-    std::fputc(',', out);
-    const auto res = std::to_chars(buf, buf + sizeof buf, v);
-    std::fwrite(buf, 1, std::size_t(res.ptr - buf), out);
-  };
   while (reader.next(cells)) {
     auto value = [&](std::size_t j) {
       double v = 0;
@@ -90,8 +64,7 @@ RecordedSummary run_recorded(const Config& c, std::istream& in, const std::strin
     };
     for (std::size_t i = 0; i < ui.size(); ++i) u(Eigen::Index(i)) = value(ui[i]);
     for (std::size_t i = 0; i < yi.size(); ++i) y(Eigen::Index(i)) = value(yi[i]);
-    bool faulty = false;
-    for (std::size_t j = 0; j < fi.size(); ++j) faulty = (active[j] = value(fi[j]) != 0.0) || faulty;
+    for (std::size_t j = 0; j < fi.size(); ++j) active[j] = value(fi[j]) != 0.0;
     const double t = timed ? value(ti) : double(k) * c.sample_time;
     if (timed && k > 0) {
       const double step = t - t_prev;
@@ -106,45 +79,23 @@ RecordedSummary run_recorded(const Config& c, std::istream& in, const std::strin
       }
     }
     t_prev = t;
-    if (k == 0) first_t = t;
-    if (k + 1 == o.transient) transient_end_t = t;
-    faults.add(t, faulty);
-    std::fprintf(out, "%zu", k);
-    if (timed) put(t);
-    for (std::size_t i = 0; i < observers.size(); ++i) {
-      const auto& r = observers[i].step(u, y);
-      for (Eigen::Index j = 0; j < r.size(); ++j) put(r(j));
-      const double norm = r.norm();
-      if (!std::isfinite(norm))
-        detail::raise(reader.where(), "observer '", c.observers[i].name, "': the residual is not finite (rho(A~) = ",
-                      sum.observers[i].spectral_radius, ")");
-      const double evaluated = o.rms_window > 1 ? rms[i](norm) : norm;
-      const bool alarm = evaluated > o.thresholds[i];
-      eval[i].add(alarm, active);
-      plotted[i].add(t, signed_plot ? r(0) : evaluated, k >= o.transient && alarm, k >= o.transient);
+    const auto bad = evaluation.add(t, u, y, active);
+    if (bad)
+      detail::raise(reader.where(), "observer '", c.observers[*bad].name, "': the residual is not finite (rho(A~) = ",
+                    evaluation.evaluations()[*bad].spectral_radius, ")");
+    out.index(k);
+    if (timed) out.number(t);
+    for (std::size_t i = 0; i < c.observers.size(); ++i) {
+      const auto& r = evaluation.residual(i);
+      for (Eigen::Index j = 0; j < r.size(); ++j) out.number(r(j));
     }
-    std::fputc('\n', out);
+    out.end_row();
     ++k;
   }
+  RecordedSummary sum;
   sum.rows = k;
-  for (std::size_t i = 0; i < observers.size(); ++i) {
-    sum.observers[i].rates = eval[i].rates();
-    sum.observers[i].channel_missed = eval[i].channel_missed();
-    sum.observers[i].events = eval[i].events();
-  }
-  ResidualPlot plot;
-  plot.title = "Residuals, recorded " + source;
-  plot.faults = faults.intervals();
-  if (o.transient > 0 && k > 0) plot.transient = {first_t, k >= o.transient ? transient_end_t : t_prev};
-  plot.signed_residual = signed_plot;
-  plot.rms = o.rms_window > 1;
-  for (std::size_t i = 0; i < observers.size(); ++i) {
-    ResidualPanel p;
-    p.evaluation = sum.observers[i];
-    plotted[i].output(p.residual, p.alarms, p.peak);
-    plot.panels.push_back(std::move(p));
-  }
-  sum.plot = residual_figure(plot);
+  sum.observers = evaluation.evaluations();
+  sum.plot = evaluation.figure("Residuals, recorded " + source);
   return sum;
 }
 

@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
+#include <queue>
 
 #include "sfd/error_dynamics.hpp"
 #include "sfd/noise.hpp"
@@ -10,6 +12,8 @@
 #include "sfd/stability.hpp"
 #include "sfd/threshold.hpp"
 #include "sfd_app/csv.hpp"
+#include "sfd_app/output_file.hpp"
+#include "sfd_app/streaming_evaluation.hpp"
 
 namespace sfd::app {
 namespace {
@@ -22,31 +26,55 @@ std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t stream) {
   return z ^ (z >> 31);
 }
 
-MatrixXd signal_matrix(const std::vector<NamedSignal>& sigs, int samples, double T, std::uint64_t seed,
-                       std::uint64_t first_stream) {
-  MatrixXd M(samples, Eigen::Index(sigs.size()));
-  for (std::size_t j = 0; j < sigs.size(); ++j) {
-    const auto s = signal_samples(sigs[j].signal, samples, T, stream_seed(seed, first_stream + j));
-    M.col(Eigen::Index(j)) = Eigen::Map<const VectorXd>(s.data(), samples);
-  }
-  return M;
-}
-
 }  // namespace
+
+double SignalSource::next() {
+  const int k = k_++;
+  switch (s_->kind) {
+    case Signal::Kind::Off: return 0;
+    case Signal::Kind::Constant: return s_->value;
+    case Signal::Kind::Sine: return s_->offset + s_->amplitude * std::sin(s_->frequency * T_ * k + s_->phase);
+    case Signal::Kind::Uniform: return noise_(s_->low, s_->high);
+    case Signal::Kind::Csv: return s_->samples[std::size_t(k)];
+  }
+  return 0;
+}
 
 std::vector<double> signal_samples(const Signal& s, int samples, double T, std::uint64_t seed) {
   std::vector<double> out(std::size_t(samples), 0.0);
-  UniformNoise noise(seed);
-  for (int k = 0; k < samples; ++k) {
-    double& v = out[std::size_t(k)];
-    switch (s.kind) {
-      case Signal::Kind::Off: v = 0; break;
-      case Signal::Kind::Constant: v = s.value; break;
-      case Signal::Kind::Sine: v = s.offset + s.amplitude * std::sin(s.frequency * T * k + s.phase); break;
-      case Signal::Kind::Uniform: v = noise(s.low, s.high); break;
-      case Signal::Kind::Csv: v = s.samples[std::size_t(k)]; break;
-    }
+  SignalSource source(s, T, seed);
+  for (auto& v : out) v = source.next();
+  return out;
+}
+
+// Inputs draw from streams 0, 1, …, disturbances from 1000, 1001, ….
+ScenarioStepper::ScenarioStepper(const Config& c, const Scenario& sc, std::uint64_t seed)
+    : c_(&c), sc_(&sc), plant_(c.plant), step_(plant_.make_step()), u_(c.plant.nu()), d_(c.plant.q()),
+      f_(c.plant.nf()), active_(std::size_t(c.plant.nf())) {
+  for (std::size_t j = 0; j < c.inputs.size(); ++j)
+    inputs_.emplace_back(c.inputs[j].signal, c.sample_time, stream_seed(seed, j));
+  for (std::size_t j = 0; j < c.disturbances.size(); ++j)
+    disturbances_.emplace_back(c.disturbances[j].signal, c.sample_time, stream_seed(seed, 1000 + j));
+}
+
+bool ScenarioStepper::next() {
+  if (k_ + 1 >= c_->samples) return false;
+  ++k_;
+  for (std::size_t j = 0; j < inputs_.size(); ++j) u_(Eigen::Index(j)) = inputs_[j].next();
+  for (std::size_t j = 0; j < disturbances_.size(); ++j) d_(Eigen::Index(j)) = disturbances_[j].next();
+  for (Eigen::Index j = 0; j < f_.size(); ++j) {
+    f_(j) = fault_value(sc_->faults[std::size_t(j)], k_);
+    active_[std::size_t(j)] = f_(j) != 0.0;
   }
+  plant_.step(u_, d_, f_, step_);
+  return true;
+}
+
+std::vector<std::string> residual_columns(const Config& c) {
+  std::vector<std::string> out;
+  const Eigen::Index p = c.plant.p();
+  for (const auto& o : c.observers)
+    for (Eigen::Index j = 0; j < p; ++j) out.push_back(p == 1 ? "r_" + o.name : "r_" + o.name + "_" + std::to_string(j + 1));
   return out;
 }
 
@@ -109,16 +137,39 @@ std::vector<double> observer_thresholds(const Config& c, const Scenario& sc, std
   const std::vector<std::uint64_t> seeds = calibration_seeds(sc, seed);
   Scenario fault_free = sc;
   for (auto& f : fault_free.faults) f.clear();
-  std::vector<std::vector<double>> pooled(c.observers.size());
+  // The pooled fault-free values after the transient, streamed: a false-rate
+  // rule needs only the `allowed + 1` largest (the quantile is the smallest of
+  // them, as threshold_for_false_rate finds it in the whole pool), a peak rule the largest.
+  const std::size_t pooled = seeds.size() * std::size_t(std::max(0, c.samples - c.transient));
+  if (pooled == 0) detail::raise("threshold", "needs fault-free samples");
+  const bool quantile = sc.rule.kind == ThresholdRule::Kind::FalseRate;
+  if (quantile && !(sc.rule.value >= 0 && sc.rule.value < 1))
+    detail::raise("false_rate", "must lie in [0, 1), got ", sc.rule.value);
+  const std::size_t keep = quantile ? std::size_t(std::floor(sc.rule.value * double(pooled))) + 1 : 1;
+  std::vector<std::priority_queue<double, std::vector<double>, std::greater<double>>> largest(c.observers.size());
   for (std::uint64_t s : seeds) {
-    const auto run = run_only(c, fault_free, s);
-    for (std::size_t i = 0; i < run.observers.size(); ++i)
-      pooled[i].insert(pooled[i].end(), run.observers[i].r_norm.begin() + c.transient, run.observers[i].r_norm.end());
+    ScenarioStepper plant(c, fault_free, s);
+    std::vector<Observer<double, Dynamic, Dynamic, Dynamic, Dynamic>> observers;
+    std::vector<MovingRms> rms;
+    const auto model = nominal_model(c.plant);
+    for (const auto& spec : c.observers) observers.emplace_back(model, spec.gains), rms.emplace_back(c.rms_window);
+    while (plant.next()) {
+      for (std::size_t i = 0; i < observers.size(); ++i) {
+        const double norm = observers[i].step(plant.u(), plant.y()).norm();
+        if (!std::isfinite(norm))
+          detail::raise("observers." + c.observers[i].name, "residual is not finite at k = ", plant.k(),
+                        " of the fault-free calibration run (seed ", s, ")");
+        const double v = c.rms_window > 1 ? rms[i](norm) : norm;
+        if (plant.k() < c.transient) continue;
+        auto& heap = largest[i];
+        if (heap.size() < keep) heap.push(v);
+        else if (v > heap.top()) heap.pop(), heap.push(v);
+      }
+    }
   }
   std::vector<double> t;
-  for (const auto& p : pooled)
-    t.push_back(sc.rule.kind == ThresholdRule::Kind::FalseRate ? threshold_for_false_rate(p, sc.rule.value)
-                                                               : threshold_from_peak(p, sc.rule.value));
+  for (const auto& heap : largest)
+    t.push_back(quantile ? heap.top() : threshold_from_peak({heap.top()}, sc.rule.value));
   return t;
 }
 
@@ -161,32 +212,25 @@ SimulationRun run_only(const Config& c, const Scenario& sc, std::uint64_t seed) 
   run.scenario = sc.name;
   run.threshold = sc.threshold;
   run.seed = seed;
-  run.u = signal_matrix(c.inputs, N, c.sample_time, seed, 0);
-  run.d = signal_matrix(c.disturbances, N, c.sample_time, seed, 1000);
-  run.f.setZero(N, P.nf());
-  run.fault_active.assign(std::size_t(N), false);
-  for (int k = 0; k < N; ++k) {
-    run.k.push_back(k);
-    run.t.push_back(k * c.sample_time);
-    for (Eigen::Index j = 0; j < P.nf(); ++j) {
-      run.f(k, j) = fault_value(sc.faults[std::size_t(j)], k);
-      if (run.f(k, j) != 0.0) run.fault_active[std::size_t(k)] = true;
-    }
-  }
-
-  PlantSimulator<double, DynamicDims> plant(P);
-  auto step = plant.make_step();
+  run.u.resize(N, P.nu());
+  run.d.resize(N, P.q());
+  run.f.resize(N, P.nf());
   run.y.resize(N, P.p());
   run.d_star.resize(N, P.n() + 1 + P.q());
-  VectorXd u(P.nu()), d(P.q()), f(P.nf());
-  for (int k = 0; k < N; ++k) {
-    u = run.u.row(k).transpose();
-    d = run.d.row(k).transpose();
-    f = run.f.row(k).transpose();
-    plant.step(u, d, f, step);
-    run.y.row(k) = step.y.transpose();
-    run.d_star.row(k) = step.d_star.transpose();
+  run.fault_active.assign(std::size_t(N), false);
+  ScenarioStepper plant(c, sc, seed);
+  while (plant.next()) {
+    const int k = plant.k();
+    run.k.push_back(k);
+    run.t.push_back(k * c.sample_time);
+    run.u.row(k) = plant.u().transpose();
+    run.d.row(k) = plant.d().transpose();
+    run.f.row(k) = plant.f().transpose();
+    run.y.row(k) = plant.y().transpose();
+    run.d_star.row(k) = plant.d_star().transpose();
+    for (bool a : plant.active()) run.fault_active[std::size_t(k)] = run.fault_active[std::size_t(k)] || a;
   }
+  VectorXd u(P.nu());
 
   const auto model = nominal_model(P);
   for (const auto& spec : c.observers) {
@@ -214,26 +258,47 @@ SimulationRun run_only(const Config& c, const Scenario& sc, std::uint64_t seed) 
 
 }  // namespace
 
-void write_run_csv(const std::filesystem::path& path, const Config& c, const SimulationRun& run,
-                   bool with_disturbances) {
-  std::vector<std::string> header{"k", "t"};
-  std::vector<std::vector<double>> cols;  // owns the matrix columns
-  auto add = [&](const std::string& name, const MatrixXd& M, Eigen::Index j) {
-    header.push_back(name);
-    cols.emplace_back(M.col(j).data(), M.col(j).data() + M.rows());
-  };
-  const Eigen::Index p = run.y.cols();
-  for (std::size_t j = 0; j < c.inputs.size(); ++j) add(c.inputs[j].name, run.u, Eigen::Index(j));
-  for (Eigen::Index j = 0; j < p; ++j) add(p == 1 ? "y" : "y" + std::to_string(j + 1), run.y, j);
-  for (std::size_t j = 0; j < c.fault_names.size(); ++j) add(c.fault_names[j], run.f, Eigen::Index(j));
-  for (const auto& o : run.observers)
-    for (Eigen::Index j = 0; j < p; ++j)
-      add(p == 1 ? "r_" + o.name : "r_" + o.name + "_" + std::to_string(j + 1), o.r, j);
+StreamedRun simulate_to_file(const Config& c, const Scenario& sc, std::uint64_t seed, std::size_t consecutive,
+                             const std::filesystem::path& csv, bool with_disturbances) {
+  StreamingEvaluationOptions eo;
+  eo.thresholds = observer_thresholds(c, sc, seed);
+  eo.fault_channels = std::size_t(c.plant.nf());
+  eo.transient = std::size_t(c.transient);
+  eo.rms_window = c.rms_window;
+  eo.consecutive = consecutive;
+  StreamingEvaluation evaluation(c, eo);
+  OutputFile file(csv);
+  CsvRowWriter out(file.stream());
+  out.text("k");
+  out.text("t");
+  const Eigen::Index p = c.plant.p();
+  for (const auto& in : c.inputs) out.text(in.name);
+  for (Eigen::Index j = 0; j < p; ++j) out.text(p == 1 ? "y" : "y" + std::to_string(j + 1));
+  for (const auto& f : c.fault_names) out.text(f);
+  for (const auto& r : residual_columns(c)) out.text(r);
   if (with_disturbances)
-    for (std::size_t j = 0; j < c.disturbances.size(); ++j) add(c.disturbances[j].name, run.d, Eigen::Index(j));
-  std::vector<const std::vector<double>*> ptrs{&run.k, &run.t};
-  for (const auto& col : cols) ptrs.push_back(&col);
-  write_csv(path, header, ptrs);
+    for (const auto& d : c.disturbances) out.text(d.name);
+  out.end_row();
+  ScenarioStepper plant(c, sc, seed);
+  while (plant.next()) {
+    const double t = plant.k() * c.sample_time;
+    if (const auto bad = evaluation.add(t, plant.u(), plant.y(), plant.active()))
+      detail::raise("observers." + c.observers[*bad].name, "residual is not finite at k = ", plant.k(), " (rho(A~) = ",
+                    evaluation.evaluations()[*bad].spectral_radius, ")");
+    out.index(std::size_t(plant.k()));
+    out.number(t);
+    for (Eigen::Index j = 0; j < plant.u().size(); ++j) out.number(plant.u()(j));
+    for (Eigen::Index j = 0; j < p; ++j) out.number(plant.y()(j));
+    for (Eigen::Index j = 0; j < plant.f().size(); ++j) out.number(plant.f()(j));
+    for (std::size_t i = 0; i < c.observers.size(); ++i)
+      for (Eigen::Index j = 0; j < p; ++j) out.number(evaluation.residual(i)(j));
+    if (with_disturbances)
+      for (Eigen::Index j = 0; j < plant.d().size(); ++j) out.number(plant.d()(j));
+    out.end_row();
+  }
+  file.commit();
+  return {sc.name, seed, evaluation.evaluations(),
+          evaluation.figure("Residuals, scenario " + sc.name + " (seed " + std::to_string(seed) + ")")};
 }
 
 }  // namespace sfd::app

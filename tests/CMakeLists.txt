@@ -130,6 +130,13 @@ if(TARGET sfd-analyze)
   set_tests_properties(summary.json_and_merge PROPERTIES TIMEOUT 600)
 endif()
 
+# Eight processes writing the same outputs: complete files, no temporary left.
+if(TARGET sfd-simulate)
+  add_test(NAME outputs.eight_processes COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/concurrency_check.py
+    $<TARGET_FILE:sfd-simulate> ${PROJECT_SOURCE_DIR}/examples/paper.json ${CMAKE_CURRENT_BINARY_DIR}/concurrency)
+  set_tests_properties(outputs.eight_processes PROPERTIES TIMEOUT 600)
+endif()
+
 # Every plot the tools write, rendered to PNG (rsvg-convert, from librsvg2-bin).
 if(TARGET sfd-design)
   find_program(SFD_RSVG_CONVERT rsvg-convert)

@@ -3,6 +3,7 @@
 /// Minimal numeric CSV for the apps: read named columns with errors naming row
 /// and column; written through an OutputFile, so no half-written file is left.
 
+#include <cstdio>
 #include <filesystem>
 #include <iosfwd>
 #include <string>
@@ -67,6 +68,22 @@ CsvTable read_csv(const std::filesystem::path& path);
 
 /// read_csv on a stream; `source` names it in messages.
 CsvTable read_csv(std::istream& in, const std::string& source);
+
+/// CSV rows written one cell at a time: numbers in their shortest text that
+/// reads back to the same double (exact, and much faster than "%.17g").
+class CsvRowWriter {
+ public:
+  explicit CsvRowWriter(std::FILE* out) : out_(out) {}
+  void text(const std::string& cell);
+  void number(double v);
+  void index(std::size_t k);
+  void end_row();
+
+ private:
+  void separate();
+  std::FILE* out_;
+  bool first_ = true;
+};
 
 /// Writes header + columns (all of equal length) to `path` through an
 /// OutputFile (output_file.hpp): complete or not at all; "-" is stdout.

@@ -74,9 +74,6 @@ struct ResidualPlot {
 /// against a large residual: at most 8 r_t (a residual beyond it is drawn at the edge).
 Figure residual_figure(const ResidualPlot& plot);
 
-/// residual_figure of a simulated run.
-Figure run_figure(const Config& config, const SimulationRun& run);
-
 /// How a frequency response is drawn.
 struct FrequencyPlotStyle {
   bool log_frequency = true;  ///< logarithmic frequency axis (else linear from 0)

@@ -9,7 +9,10 @@
 
 #include "sfd/alarms.hpp"
 #include "sfd/evaluation.hpp"
+#include "sfd/noise.hpp"
+#include "sfd/plant_simulator.hpp"
 #include "sfd_app/config.hpp"
+#include "sfd_app/svg.hpp"
 
 namespace sfd::app {
 
@@ -40,8 +43,50 @@ struct SimulationRun {
   std::vector<ObserverRun> observers;
 };
 
-/// Samples k = 0 … N−1 of a signal; Uniform draws come from `seed` (portable).
+/// A signal's samples k = 0, 1, … one at a time; Uniform draws come from `seed` (portable).
+class SignalSource {
+ public:
+  SignalSource(const Signal& s, double sample_time, std::uint64_t seed) : s_(&s), T_(sample_time), noise_(seed) {}
+  double next();
+
+ private:
+  const Signal* s_;
+  double T_;
+  UniformNoise noise_;
+  int k_ = 0;
+};
+
+/// Samples k = 0 … N−1 of a signal (SignalSource).
 std::vector<double> signal_samples(const Signal& s, int samples, double sample_time, std::uint64_t seed);
+
+/// The true plant under a scenario, one sample at a time: next() draws the
+/// inputs, disturbances and faults of sample k and steps the plant; false once
+/// all `samples` are done. Every signal has its own noise stream.
+class ScenarioStepper {
+ public:
+  ScenarioStepper(const Config& config, const Scenario& scenario, std::uint64_t seed);
+  bool next();
+  int k() const { return k_; }
+  const VectorXd& u() const { return u_; }
+  const VectorXd& d() const { return d_; }
+  const VectorXd& f() const { return f_; }
+  const std::vector<bool>& active() const { return active_; }  ///< per fault channel: f_j ≠ 0
+  const VectorXd& y() const { return step_.y; }
+  const VectorXd& d_star() const { return step_.d_star; }
+
+ private:
+  const Config* c_;
+  const Scenario* sc_;
+  std::vector<SignalSource> inputs_, disturbances_;
+  PlantSimulator<double, DynamicDims> plant_;
+  PlantSimulator<double, DynamicDims>::Step step_;
+  VectorXd u_, d_, f_;
+  std::vector<bool> active_;
+  int k_ = -1;
+};
+
+/// The CSV column of each residual entry: r_<observer> (one output) or r_<observer>_<j>.
+std::vector<std::string> residual_columns(const Config& config);
 
 /// Moving RMS over the last `window` samples (fewer at the start), one sample
 /// at a time: a common residual evaluation that trades delay for fewer false
@@ -84,8 +129,20 @@ std::vector<std::uint64_t> calibration_seeds(const Scenario& scenario, std::uint
 /// (default: seed + 1 … seed + 3, never the evaluation seed itself).
 std::vector<double> observer_thresholds(const Config& config, const Scenario& scenario, std::uint64_t seed);
 
-/// Writes k, t, inputs, outputs, faults, r_<observer> [, disturbances].
-void write_run_csv(const std::filesystem::path& path, const Config& config, const SimulationRun& run,
-                   bool with_disturbances);
+/// What a run written to files leaves in memory: its evaluation and its plot.
+struct StreamedRun {
+  std::string scenario;
+  std::uint64_t seed = 0;
+  std::vector<ObserverEvaluation> observers;
+  Figure plot;
+};
+
+/// simulate() without holding the run: each sample goes to the CSV (k, t,
+/// inputs, outputs, faults, r_<observer> [, disturbances]) and to the evaluation
+/// as it is made, so memory does not grow with the samples (the thresholds'
+/// calibration keeps only the fault-free values a quantile needs). Same numbers
+/// as simulate() (a test holds it). The CSV is committed on success.
+StreamedRun simulate_to_file(const Config& config, const Scenario& scenario, std::uint64_t seed, std::size_t consecutive,
+                             const std::filesystem::path& csv, bool with_disturbances);
 
 }  // namespace sfd::app

@@ -24,15 +24,16 @@ void check_readable(const sfd::app::Figure& f) {
 
 TEST_CASE("plots: a run's residuals, one panel per observer, thresholds in sight", "[app][plots]") {
   const auto c = sfd::app::load_config(paper_json);
-  const auto run = sfd::app::simulate(c, c.scenarios[0], 1);
-  const auto f = sfd::app::run_figure(c, run);
+  const auto run = sfd::app::simulate_to_file(c, c.scenarios[0], 1, 5, std::filesystem::temp_directory_path() / "sfd_plot_run.csv", false);
+  const auto& f = run.plot;
   check_readable(f);
   REQUIRE(f.panels.size() == run.observers.size());
   for (std::size_t i = 0; i < f.panels.size(); ++i) {
     const auto& p = f.panels[i];
     CAPTURE(p.title);
     CHECK(p.series.size() == 1);
-    CHECK(p.series[0].y.size() == std::size_t(c.samples));
+    CHECK(p.series[0].y.size() >= 1000);  // min and max of each pixel-sized bucket
+    CHECK(p.series[0].y.size() <= std::size_t(c.samples));
     // ±r_t takes at least 1/8.4 of the half range, however large the residual.
     REQUIRE(p.y_range);
     CHECK(p.y_range->second <= 8.4 * run.observers[i].threshold + 1e-12);
@@ -51,8 +52,8 @@ TEST_CASE("plots: 200 000 samples stay under 1 MB", "[app][plots]") {
   auto c = sfd::app::load_config(paper_json);
   c.samples = 200000;
   c.scenarios.resize(1);
-  const auto run = sfd::app::simulate(c, c.scenarios[0], 1);
-  const auto svg = sfd::app::render_svg(sfd::app::run_figure(c, run));
+  const auto run = sfd::app::simulate_to_file(c, c.scenarios[0], 1, 5, std::filesystem::temp_directory_path() / "sfd_plot_long.csv", false);
+  const auto svg = sfd::app::render_svg(run.plot);
   CHECK(svg.size() < 1000000);
   for (const auto& pts : svg_checks::polyline_points(svg)) CHECK(pts.size() <= 4 * 701);
 }

@@ -53,7 +53,19 @@ TEST_CASE("recorded data: simulate mode on a simulation's own CSV, for every eva
     const std::size_t consecutive = s < 4 ? 5 : 1 + std::size_t(s);
     if (s >= 2) sc.rule = {sfd::app::ThresholdRule::Kind::FalseRate, 0.05, {}};
     const auto run = sfd::app::simulate(c, sc, 4, consecutive);
-    sfd::app::write_run_csv(dir / "run.csv", c, run, false);
+    // The run streamed to a file holds what the in-memory run holds, sample for sample.
+    const auto streamed = sfd::app::simulate_to_file(c, sc, 4, consecutive, dir / "run.csv", false);
+    const auto written = sfd::app::read_csv(dir / "run.csv");
+    REQUIRE(written.header ==
+            std::vector<std::string>{"k", "t", "u", "y", "f_act", "f_sens", "r_paper", "r_conventional"});
+    for (Eigen::Index k = 0; k < Eigen::Index(c.samples); ++k) {
+      const auto i = std::size_t(k);
+      if (written.columns[1][i] != run.t[i] || written.columns[2][i] != run.u(k, 0) ||
+          written.columns[3][i] != run.y(k, 0) || written.columns[4][i] != run.f(k, 0) ||
+          written.columns[5][i] != run.f(k, 1) || written.columns[6][i] != run.observers[0].r(k, 0) ||
+          written.columns[7][i] != run.observers[1].r(k, 0))
+        FAIL("the streamed CSV differs from the in-memory run at k = " << k);
+    }
     std::vector<double> thresholds;
     for (const auto& obs : run.observers) thresholds.push_back(obs.threshold);
     if (s >= 2) CHECK(thresholds[0] != thresholds[1]);
@@ -68,8 +80,10 @@ TEST_CASE("recorded data: simulate mode on a simulation's own CSV, for every eva
       double err = 0;
       for (std::size_t k = 0; k < col.size(); ++k) err = std::max(err, std::abs(col[k] - run.observers[i].r(Eigen::Index(k), 0)));
       CHECK(err == 0.0);  // round-trip text gives the observer the same numbers
-      const auto& got = sum.observers[i];
+      for (const auto* got_from : {&sum.observers[i], &streamed.observers[i]}) {
+      const auto& got = *got_from;
       const auto& want = run.observers[i];
+      CHECK(got.threshold == want.threshold);
       CHECK(got.rates.faulty == want.rates.faulty);
       CHECK(got.rates.missed == want.rates.missed);
       CHECK(got.rates.false_alarms == want.rates.false_alarms);
@@ -87,6 +101,7 @@ TEST_CASE("recorded data: simulate mode on a simulation's own CSV, for every eva
         CHECK(got.events[e].confirmed_alarm == want.events[e].confirmed_alarm);
       }
       CHECK(got.spectral_radius == want.spectral_radius);
+      }
     }
     REQUIRE(sum.plot.panels.size() == run.observers.size());
   }

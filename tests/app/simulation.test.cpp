@@ -62,7 +62,7 @@ TEST_CASE("simulation: seeds are reproducible, and a recorded CSV disturbance re
 
   // Write the run with its disturbances, then read d3 back from that CSV.
   const auto dir = std::filesystem::temp_directory_path() / "sfd_sim_test";
-  sfd::app::write_run_csv(dir / "run.csv", c, a, /*with_disturbances=*/true);
+  sfd::app::simulate_to_file(c, c.scenarios[0], 5, 5, dir / "run.csv", /*with_disturbances=*/true);
   CHECK_FALSE(std::filesystem::exists(dir / "run.csv.partial"));
   const auto table = sfd::app::read_csv(dir / "run.csv");
   const std::vector<std::string> header{"k", "t", "u", "y", "f_act", "f_sens", "r_paper", "r_conventional", "d1", "d2", "d3"};

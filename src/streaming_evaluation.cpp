@@ -1,0 +1,81 @@
+#include "sfd_app/streaming_evaluation.hpp"
+
+#include <cmath>
+
+#include "sfd/error_dynamics.hpp"
+#include "sfd/stability.hpp"
+
+namespace sfd::app {
+
+StreamingEvaluation::StreamingEvaluation(const Config& c, const StreamingEvaluationOptions& o) : o_(o) {
+  if (o.thresholds.size() != c.observers.size())
+    detail::raise("threshold", o.thresholds.size(), " threshold(s) for ", c.observers.size(), " observer(s)");
+  const auto model = nominal_model(c.plant);
+  for (std::size_t i = 0; i < c.observers.size(); ++i) {
+    const auto& spec = c.observers[i];
+    const double t = o.thresholds[i];
+    if (!std::isfinite(t) || t < 0)
+      detail::raise("threshold", "observer '", spec.name, "': must be finite and >= 0, got ", t);
+    obs_.emplace_back(model, spec.gains);
+    ObserverEvaluation e;
+    e.name = spec.name;
+    e.threshold = t;
+    e.spectral_radius = spectral_radius(error_dynamics(model, spec.gains).A);
+    observers_.push_back(e);
+  }
+  residuals_.assign(obs_.size(), VectorXd::Zero(c.plant.p()));
+  rms_.assign(obs_.size(), MovingRms(o.rms_window));
+  eval_.assign(obs_.size(), AlarmEvaluator(o.fault_channels, o.transient, o.consecutive));
+  plotted_.resize(obs_.size());
+  signed_plot_ = c.plant.p() == 1 && o.rms_window == 1;  // otherwise plot what is evaluated
+}
+
+std::optional<std::size_t> StreamingEvaluation::add(double t, const VectorXd& u, const VectorXd& y,
+                                                    const std::vector<bool>& active) {
+  bool faulty = false;
+  for (bool a : active) faulty = faulty || a;
+  if (k_ == 0) first_t_ = t;
+  if (k_ + 1 == o_.transient) transient_end_t_ = t;
+  last_t_ = t;
+  faults_.add(t, faulty);
+  for (std::size_t i = 0; i < obs_.size(); ++i) {
+    residuals_[i] = obs_[i].step(u, y);
+    const double norm = residuals_[i].norm();
+    if (!std::isfinite(norm)) return i;
+    const double evaluated = o_.rms_window > 1 ? rms_[i](norm) : norm;
+    const bool alarm = evaluated > o_.thresholds[i];
+    eval_[i].add(alarm, active);
+    plotted_[i].add(t, signed_plot_ ? residuals_[i](0) : evaluated, k_ >= o_.transient && alarm, k_ >= o_.transient);
+  }
+  ++k_;
+  return std::nullopt;
+}
+
+std::vector<ObserverEvaluation> StreamingEvaluation::evaluations() const {
+  std::vector<ObserverEvaluation> out = observers_;
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    out[i].rates = eval_[i].rates();
+    out[i].channel_missed = eval_[i].channel_missed();
+    out[i].events = eval_[i].events();
+  }
+  return out;
+}
+
+Figure StreamingEvaluation::figure(const std::string& title) const {
+  ResidualPlot plot;
+  plot.title = title;
+  plot.faults = faults_.intervals();
+  if (o_.transient > 0 && k_ > 0) plot.transient = {first_t_, k_ >= o_.transient ? transient_end_t_ : last_t_};
+  plot.signed_residual = signed_plot_;
+  plot.rms = o_.rms_window > 1;
+  const auto evaluated = evaluations();
+  for (std::size_t i = 0; i < evaluated.size(); ++i) {
+    ResidualPanel p;
+    p.evaluation = evaluated[i];
+    plotted_[i].output(p.residual, p.alarms, p.peak);
+    plot.panels.push_back(std::move(p));
+  }
+  return residual_figure(plot);
+}
+
+}  // namespace sfd::app
