@@ -16,6 +16,7 @@
 #include "sfd/design/detection_design.hpp"
 #include "sfd/design/observer_design.hpp"
 #include "sfd/error.hpp"
+#include "sfd/observer.hpp"
 #include "sfd/spectrum.hpp"
 #include "sfd_app/arguments.hpp"
 #include "sfd_app/config.hpp"
@@ -91,9 +92,20 @@ std::vector<double> identify(const sfd::app::Config& c, const std::string& obser
   sfd::app::Scenario none;
   none.name = "fault-free";
   none.faults.resize(c.fault_names.size());
-  const auto run = sfd::app::simulate(fault_free, none, c.noise_seed);
-  const auto& r = run.observers.front().r;
-  std::vector<double> residual(r.data() + c.transient, r.data() + r.rows());
+  // The residual alone, sample by sample: 8 bytes a sample whatever the plant.
+  sfd::app::ScenarioStepper plant(fault_free, none, c.noise_seed);
+  sfd::Observer<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic> obs(
+      sfd::nominal_model(c.plant), fault_free.observers.front().gains);
+  std::vector<double> residual;
+  residual.reserve(std::size_t(std::max(0, c.samples - c.transient)));
+  while (plant.next()) {
+    const double r = obs.step(plant.u(), plant.y())(0);
+    if (!std::isfinite(r))
+      throw sfd::Error("design.identify_with", "the residual of '" + used + "' is not finite at k = " +
+                                                   std::to_string(plant.k()) + ": is this observer stable?");
+    if (plant.k() >= c.transient) residual.push_back(r);
+    if (interrupted) throw sfd::Error("identification", "interrupted");
+  }
   const auto found = sfd::dominant_frequencies(residual, c.sample_time, peaks, fault_band);
   if (int(found.size()) < peaks)
     throw sfd::Error("design.peaks", "the residual of '" + used + "' shows only " + std::to_string(found.size()) +
@@ -285,12 +297,13 @@ void print_table(const char* title, const std::vector<ScenarioEvaluation>& ev, s
 }
 
 /// Residual CSVs and plots of every scenario at one seed, beside the gains file.
-std::vector<std::string> write_residual_plots(const sfd::app::Config& c, const std::string& stem, std::uint64_t seed) {
+std::vector<std::string> write_residual_plots(const sfd::app::Config& c, const std::string& stem, std::uint64_t seed,
+                                              sfd::app::OutputSet& outputs) {
   std::vector<std::string> written;
   for (const auto& sc : c.scenarios) {
     const std::string base = stem + "." + sc.name;
-    const auto run = sfd::app::simulate_to_file(c, sc, seed, 5, base + ".csv", false);
-    sfd::app::write_output(base + ".svg", sfd::app::render_svg(run.plot));
+    const auto run = sfd::app::simulate_to_file(c, sc, seed, 5, outputs.add(base + ".csv"), false);
+    outputs.write(base + ".svg", sfd::app::render_svg(run.plot));
     written.push_back(base + ".svg");
   }
   return written;
@@ -391,6 +404,7 @@ int main(int argc, char** argv) {
     summary["identification_warnings"] = identification_warnings;
 
     const auto model = sfd::nominal_model(config.plant);
+    sfd::app::OutputSet outputs;  // committed together at the end
     sfd::design::DesignResult shown = r;  // what is written and plotted
     nlohmann::json detection_record;
     std::string stem = a.output;  // plots go beside the gains file
@@ -506,7 +520,7 @@ int main(int argc, char** argv) {
                       100 * rate_sum(seen_eval, last) / rate_sum(seen_eval, 0), eval.observers.front().name.c_str(),
                       100 * rate_sum(unseen_eval, last) / rate_sum(unseen_eval, 0));
         std::printf("\n");
-        residual_plots = write_residual_plots(eval, stem, a.eval_seeds.front());
+        residual_plots = write_residual_plots(eval, stem, a.eval_seeds.front(), outputs);
         residual_seed = a.eval_seeds.front();
         shown.gains = det.gains;
         shown.index = det.index;
@@ -604,7 +618,7 @@ int main(int argc, char** argv) {
                    {"seconds", shown.seconds},
                    {"seed", o.seed},
                    {"starts", o.starts}};
-    sfd::app::write_output(a.output, j.dump(2) + "\n");
+    outputs.write(a.output, j.dump(2) + "\n");
     std::printf("gains: %s\n", a.output.c_str());
     summary["design"] = j["design"];
     summary["outputs"]["gains"] = a.output;
@@ -615,20 +629,20 @@ int main(int argc, char** argv) {
                                            : std::string(sfd::design::to_string(r.method)) + "-space") +
                  (shown.no_bound.empty() ? ", J/J* = " + std::to_string(shown.ratio) : std::string(", no bound J*")) +
                  ").";
-      sfd::app::write_output(a.header, sfd::app::embedded_observer_header(config.plant, T, shown.gains, h));
+      outputs.write(a.header, sfd::app::embedded_observer_header(config.plant, T, shown.gains, h));
       std::printf("header: %s\n", a.header.c_str());
       summary["outputs"]["header"] = a.header;
     }
     const sfd::app::FrequencyPlotStyle style{a.frequency_axis == "log", a.magnitude == "db"};
     const auto e = sfd::error_dynamics(model, shown.gains);
-    sfd::app::write_output(
+    outputs.write(
         stem + ".response.svg",
         sfd::app::render_svg(sfd::app::response_figure(sfd::disturbance_channel(e), sfd::fault_channel(e), T,
                                                        o.fault_band, design_figures(shown), style)));
     std::printf("plots: %s.response.svg", stem.c_str());
     summary["outputs"]["plots"].push_back(stem + ".response.svg");
     if (seen) {
-      sfd::app::write_output(
+      outputs.write(
           stem + ".spectrum.svg",
           sfd::app::render_svg(sfd::app::spectrum_figure(seen->observer, seen->spectrum, seen->peaks, o.fault_band, style)));
       std::printf(", %s.spectrum.svg", stem.c_str());
@@ -643,13 +657,14 @@ int main(int argc, char** argv) {
       summary["outputs"]["residual_seed"] = residual_seed;
     }
     summary["interrupted"] = shown.status == sfd::design::DesignStatus::ForcedStop;
-    if (!a.summary_json.empty()) sfd::app::write_output(a.summary_json, summary.dump(2) + "\n");
+    if (!a.summary_json.empty()) outputs.write(a.summary_json, summary.dump(2) + "\n");
+    outputs.commit();  // the gains, header, plots and summary together
     // Stopped by a signal: the shell's status for it (130 for SIGINT, 143 for SIGTERM).
     return shown.status == sfd::design::DesignStatus::ForcedStop ? 128 + (stopped_by ? stopped_by.load() : SIGINT) : 0;
   } catch (const sfd::Error& e) {
     progress.reset();
     std::fputs(sfd::app::error_line("sfd-design", e.what()).c_str(), stderr);
-    return 1;
+    return stopped_by ? 128 + stopped_by.load() : 1;  // a signal during identification or evaluation
   } catch (const std::exception& e) {
     progress.reset();
     std::fputs(sfd::app::error_line("sfd-design", e.what()).c_str(), stderr);

@@ -323,8 +323,12 @@ int main(int argc, char** argv) {
       const auto& sc = config.scenario(name);
       const auto csv = std::filesystem::path(a.out_dir) / (name + ".csv");
       const auto svg = std::filesystem::path(a.out_dir) / (name + ".svg");
-      const auto run = sfd::app::simulate_to_file(config, sc, used_seed, consecutive, csv, a.with_disturbances);
-      sfd::app::write_output(svg, sfd::app::render_svg(run.plot));
+      // The CSV and its plot are committed together: a failure leaves the old pair.
+      sfd::app::OutputFile csv_file(csv), svg_file(svg);
+      const auto run = sfd::app::simulate_to_file(config, sc, used_seed, consecutive, csv_file, a.with_disturbances);
+      svg_file.write(sfd::app::render_svg(run.plot));
+      csv_file.commit();
+      svg_file.commit();
       print_run(config, run, csv.string(), svg.string(), consecutive);
       nlohmann::json r = {{"scenario", name},
                           {"seed", run.seed},

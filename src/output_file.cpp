@@ -130,10 +130,23 @@ void OutputFile::commit() {
   committed_ = true;
 }
 
+void OutputFile::write(const std::string& text) {
+  if (std::fwrite(text.data(), 1, text.size(), f_) != text.size())
+    detail::raise(to_stdout_ ? std::string("standard output") : target_.string(), "write failed");
+}
+
+OutputFile& OutputSet::add(const std::filesystem::path& path) {
+  files_.push_back(std::make_unique<OutputFile>(path));
+  return *files_.back();
+}
+
+void OutputSet::commit() {
+  for (auto& f : files_) f->commit();
+}
+
 void write_output(const std::filesystem::path& path, const std::string& text) {
   OutputFile out(path);
-  if (std::fwrite(text.data(), 1, text.size(), out.stream()) != text.size())
-    detail::raise(path.string(), "write failed");
+  out.write(text);
   out.commit();
 }
 

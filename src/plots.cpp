@@ -182,14 +182,12 @@ Figure spectrum_figure(const std::string& observer, const Spectrum& spectrum, co
   f.title = "Amplitude spectrum of the fault-free residual of '" + observer + "' (Hann window)";
   f.xlabel = "angular frequency [rad/s]";
   f.log_x = style.log_frequency;
-  double top = 50;
-  for (const auto& p : peaks) top = std::max(top, 2.5 * p.omega);
   Panel p;
   p.title = "identified peaks are circled";
   p.ylabel = style.decibels ? "amplitude  [dB re 1 unit of y]" : "amplitude  [units of y]";
   Series s{"residual spectrum", {}, {}, "#1f77b4", false};
   auto level = [&](double v) { return style.decibels ? 20 * std::log10(std::max(v, 1e-12)) : v; };
-  for (std::size_t k = 0; k < spectrum.omega.size() && spectrum.omega[k] <= top; ++k) {
+  for (std::size_t k = 0; k < spectrum.omega.size(); ++k) {  // up to π/T: nothing above a peak is hidden
     s.x.push_back(spectrum.omega[k]);
     s.y.push_back(level(spectrum.amplitude[k]));
   }

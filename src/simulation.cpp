@@ -260,6 +260,14 @@ SimulationRun run_only(const Config& c, const Scenario& sc, std::uint64_t seed) 
 
 StreamedRun simulate_to_file(const Config& c, const Scenario& sc, std::uint64_t seed, std::size_t consecutive,
                              const std::filesystem::path& csv, bool with_disturbances) {
+  OutputFile file(csv);
+  auto run = simulate_to_file(c, sc, seed, consecutive, file, with_disturbances);
+  file.commit();
+  return run;
+}
+
+StreamedRun simulate_to_file(const Config& c, const Scenario& sc, std::uint64_t seed, std::size_t consecutive,
+                             OutputFile& file, bool with_disturbances) {
   StreamingEvaluationOptions eo;
   eo.thresholds = observer_thresholds(c, sc, seed);
   eo.fault_channels = std::size_t(c.plant.nf());
@@ -267,7 +275,6 @@ StreamedRun simulate_to_file(const Config& c, const Scenario& sc, std::uint64_t 
   eo.rms_window = c.rms_window;
   eo.consecutive = consecutive;
   StreamingEvaluation evaluation(c, eo);
-  OutputFile file(csv);
   CsvRowWriter out(file.stream());
   out.text("k");
   out.text("t");
@@ -296,7 +303,6 @@ StreamedRun simulate_to_file(const Config& c, const Scenario& sc, std::uint64_t 
       for (Eigen::Index j = 0; j < plant.d().size(); ++j) out.number(plant.d()(j));
     out.end_row();
   }
-  file.commit();
   return {sc.name, seed, evaluation.evaluations(),
           evaluation.figure("Residuals, scenario " + sc.name + " (seed " + std::to_string(seed) + ")")};
 }

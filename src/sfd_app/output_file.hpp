@@ -12,7 +12,9 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <string>
+#include <vector>
 
 namespace sfd::app {
 
@@ -26,6 +28,8 @@ class OutputFile {
   OutputFile& operator=(const OutputFile&) = delete;
 
   std::FILE* stream() const { return f_; }
+  /// Writes `text`; throws sfd::Error naming the path if it cannot.
+  void write(const std::string& text);
   bool is_stdout() const { return to_stdout_; }
 
   /// Flushes, syncs and moves the data into place. Throws sfd::Error if any
@@ -39,6 +43,19 @@ class OutputFile {
   std::FILE* f_ = nullptr;
   bool to_stdout_ = false, committed_ = false;
   int slot_ = -1;  // entry in the signal-cleanup registry
+};
+
+/// Files that belong together (a design's gains, header and plots): each is
+/// written to its temporary file as it comes, and all are moved into place by
+/// commit() at the end, so a failure on the way leaves the old set, not a mix.
+class OutputSet {
+ public:
+  OutputFile& add(const std::filesystem::path& path);
+  void write(const std::filesystem::path& path, const std::string& text) { add(path).write(text); }
+  void commit();
+
+ private:
+  std::vector<std::unique_ptr<OutputFile>> files_;
 };
 
 /// Writes `text` to `path` through an OutputFile.

@@ -12,6 +12,7 @@
 #include "sfd/noise.hpp"
 #include "sfd/plant_simulator.hpp"
 #include "sfd_app/config.hpp"
+#include "sfd_app/output_file.hpp"
 #include "sfd_app/svg.hpp"
 
 namespace sfd::app {
@@ -141,7 +142,11 @@ struct StreamedRun {
 /// inputs, outputs, faults, r_<observer> [, disturbances]) and to the evaluation
 /// as it is made, so memory does not grow with the samples (the thresholds'
 /// calibration keeps only the fault-free values a quantile needs). Same numbers
-/// as simulate() (a test holds it). The CSV is committed on success.
+/// as simulate() (a test holds it). The CSV is left uncommitted, so that a caller
+/// can commit it together with the plot (a failure then leaves the old pair).
+StreamedRun simulate_to_file(const Config& config, const Scenario& scenario, std::uint64_t seed, std::size_t consecutive,
+                             OutputFile& csv, bool with_disturbances);
+/// The same, written to `csv` and committed.
 StreamedRun simulate_to_file(const Config& config, const Scenario& scenario, std::uint64_t seed, std::size_t consecutive,
                              const std::filesystem::path& csv, bool with_disturbances);
 
