@@ -188,7 +188,7 @@ std::vector<sfd::design::DetectionRecord> training_records(const sfd::app::Confi
       sfd::design::DetectionRecord r;
       r.u = run.u;
       r.y = run.y.col(0);
-      r.faulty.assign(run.fault_active.begin(), run.fault_active.end());
+      r.faulty = sfd::sample_classes(run.fault_active, std::size_t(c.recovery));  // the evaluation's rule
       r.threshold = sc.threshold;
       r.transient = c.transient;
       r.label = (expected_over ? sc.name : sc.name + " seed " + std::to_string(seed)) + phase_label;
@@ -576,6 +576,7 @@ int main(int argc, char** argv) {
                                  {"seen", tables(seen_eval)},
                                  {"unseen", tables(unseen_eval)}};
         detection_record = {{"objective", "detection"},
+                            {"recovery", config.recovery},
                             {"training_noise", expected_over ? "expected" : "seeds"},
                             {"training_seeds", train_seeds},
                             {"evaluation_seeds", a.eval_seeds},

@@ -74,13 +74,18 @@ void print_evaluation(std::FILE* out, const std::string& heading,
   std::fprintf(out, "  %s\n", outputs.c_str());
 }
 
+/// What a recovery window leaves out, for the headings ("" without one).
+std::string recovery_text(const sfd::app::Config& c) {
+  return c.recovery > 0 ? "; the " + std::to_string(c.recovery) + " samples after each fault not counted" : "";
+}
+
 void print_run(const sfd::app::Config& c, const sfd::app::StreamedRun& run, const std::string& csv,
                const std::string& svg, std::size_t consecutive) {
   const auto& r0 = run.observers.front().rates;
   char heading[400];
-  std::snprintf(heading, sizeof heading, "scenario %s: seed %llu, samples %d..%d evaluated (%zu faulty, %zu fault-free)",
+  std::snprintf(heading, sizeof heading, "scenario %s: seed %llu, samples %d..%d evaluated (%zu faulty, %zu fault-free%s)",
                 run.scenario.c_str(), static_cast<unsigned long long>(run.seed), c.transient, c.samples - 1, r0.faulty,
-                r0.fault_free);
+                r0.fault_free, recovery_text(c).c_str());
   print_evaluation(stdout, heading, run.observers, c.fault_names, c.scenario(run.scenario).references, consecutive,
                    c.sample_time, "residuals: " + csv + ", plot: " + svg);
 }
@@ -131,7 +136,7 @@ void run_monte_carlo(const sfd::app::Config& c, const sfd::app::Scenario& sc, st
   std::snprintf(heading, sizeof heading, "scenario %s: %zu runs, seeds %llu..%llu%s, %.2f s", sc.name.c_str(), runs,
                 static_cast<unsigned long long>(first), static_cast<unsigned long long>(first + runs - 1),
                 random_phases ? ", random disturbance phases" : "", secs);
-  print_monte_carlo(heading, st, consecutive, runs);
+  print_monte_carlo(heading + recovery_text(c), st, consecutive, runs);
 }
 
 /// --merge: the statistics of Monte Carlo summaries taken together.
@@ -187,6 +192,7 @@ int main(int argc, char** argv) {
     sfd::app::Config config = sfd::app::load_config(a.config);
     for (const auto& name : a.disabled) config.disable_disturbance(name);
     if (a.rms_window) config.rms_window = *a.rms_window;
+    if (a.recovery) config.recovery = *a.recovery;
     for (const auto& [name, file] : a.observers) sfd::app::add_observer_from_file(config, name, file);
     // An unstable observer still runs (its residual shows how it fails), but loudly.
     std::vector<std::string> warnings;
@@ -247,6 +253,7 @@ int main(int argc, char** argv) {
       ro.thresholds = thresholds;
       ro.transient = std::size_t(config.transient);
       ro.rms_window = config.rms_window;
+      ro.recovery = std::size_t(config.recovery);
       ro.consecutive = consecutive;
       const std::filesystem::path out_dir(a.out_dir);
       const std::filesystem::path csv = a.recorded_out.empty() ? out_dir / "recorded.csv" : std::filesystem::path(a.recorded_out);
@@ -264,9 +271,9 @@ int main(int argc, char** argv) {
         char heading[600];
         const auto& r0 = sum.observers.front().rates;
         std::snprintf(heading, sizeof heading,
-                      "recorded %s: %zu samples, %d..%zu evaluated (%zu faulty, %zu fault-free); thresholds: %s%s",
+                      "recorded %s: %zu samples, %d..%zu evaluated (%zu faulty, %zu fault-free%s); thresholds: %s%s",
                       shown_input.c_str(), sum.rows, config.transient, sum.rows == 0 ? 0 : sum.rows - 1, r0.faulty,
-                      r0.fault_free, source.c_str(), config.rms_window > 1 ? ", on the moving RMS of |r|" : "");
+                      r0.fault_free, recovery_text(config).c_str(), source.c_str(), config.rms_window > 1 ? ", on the moving RMS of |r|" : "");
         print_evaluation(stdout, heading, sum.observers, a.fault_columns, {}, consecutive, config.sample_time, outputs);
       }
       if (!a.summary_json.empty()) {
@@ -278,6 +285,7 @@ int main(int argc, char** argv) {
         j["transient"] = config.transient;
         j["consecutive"] = consecutive;
         j["rms_window"] = config.rms_window;
+        j["recovery"] = config.recovery;
         j["thresholds_from"] = source;
         j["fault_columns"] = a.fault_columns;
         for (const auto& o : sum.observers) {
@@ -298,7 +306,8 @@ int main(int argc, char** argv) {
     const std::uint64_t used_seed = a.seed.value_or(config.noise_seed);
     if (a.monte_carlo_runs > 0) {
       std::vector<std::filesystem::path> inputs{a.config};
-      std::string options = "rms_window " + std::to_string(config.rms_window) + "\n";
+      std::string options = "rms_window " + std::to_string(config.rms_window) + "\nrecovery " +
+                            std::to_string(config.recovery) + "\n";
       for (const auto& name : a.disabled) options += "off " + name + "\n";
       for (const auto& [name, file] : a.observers) {
         options += "observer " + name + "\n";
@@ -336,6 +345,7 @@ int main(int argc, char** argv) {
                           {"transient", config.transient},
                           {"consecutive", consecutive},
                           {"rms_window", config.rms_window},
+                          {"recovery", config.recovery},
                           {"observers", nlohmann::json::array()},
                           {"references", nlohmann::json::array()},
                           {"outputs", {{"residuals", csv.string()}, {"plot", svg.string()}}}};

@@ -81,6 +81,10 @@ ParseOutcome parse_simulate_arguments(int argc, const char* const* argv, Simulat
   app.add_option("--threads", a.threads, "threads for --monte-carlo (default: all cores)")
       ->check(CLI::Range(0u, 4096u));
   app.add_flag("--random-phases", a.random_phases, "with --monte-carlo: draw each sine disturbance's phase per run");
+  app.add_option("--recovery", a.recovery,
+                 "leave the R fault-free samples after each fault out of the false-alarm rate (overrides the file's "
+                 "recovery; default 0: every one counts)")
+      ->check(CLI::Range(0, 100000000));
   app.add_option("--rms-window", a.rms_window, "evaluate the moving RMS of the residual over W samples")
       ->check(CLI::Range(1, 100000000));
   app.add_flag("--write-disturbances", a.with_disturbances, "append the disturbance signals to the CSV");
@@ -103,7 +107,7 @@ ParseOutcome parse_simulate_arguments(int argc, const char* const* argv, Simulat
   auto* check = app.add_flag("--check", a.check,
                              "load CONFIG (and --observer files, --scenario and --off names), report the first "
                              "problem or 'ok', run nothing");
-  for (const char* run_option : {"--seed", "--out-dir", "--consecutive", "--recorded", "--recorded-out",
+  for (const char* run_option : {"--seed", "--out-dir", "--consecutive", "--recovery", "--recorded", "--recorded-out",
                                  "--time-tolerance", "--u-columns",
                                  "--y-columns", "--fault-columns", "--time-column", "--threshold", "--monte-carlo",
                                  "--threads", "--random-phases", "--rms-window", "--write-disturbances"})

@@ -479,7 +479,7 @@ Config load_config(const std::filesystem::path& path) { return parse_config(read
 Config parse_config(const std::string& json_text, const std::filesystem::path& path) {
   const json root = parse(json_text, path.string());
   if (!root.is_object()) raise(path.string(), "the top level must be a JSON object");
-  only_keys(root, "", {"$schema", "description", "sample_time", "samples", "transient", "noise_seed", "rms_window", "plant", "inputs",
+  only_keys(root, "", {"$schema", "description", "sample_time", "samples", "transient", "noise_seed", "rms_window", "recovery", "plant", "inputs",
                        "disturbances", "faults", "scenarios", "observers", "design"});
   Config c;
   c.source = path;
@@ -490,6 +490,7 @@ Config parse_config(const std::string& json_text, const std::filesystem::path& p
   c.transient = int(integer_or(root, "transient", 0, 0, c.samples - 1));
   c.noise_seed = std::uint64_t(integer_or(root, "noise_seed", 0, 0, std::numeric_limits<long long>::max()));
   c.rms_window = int(integer_or(root, "rms_window", 1, 1, c.samples));
+  c.recovery = int(integer_or(root, "recovery", 0, 0, c.samples));
 
   c.plant = plant(require(root, "", "plant"), "plant");
   const json& pj = root["plant"];

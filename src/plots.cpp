@@ -76,6 +76,7 @@ Figure residual_figure(const ResidualPlot& plot) {
   const Shading faults{plot.faults, "fault active", "#fdd0a2"};
   Shading settling{{}, "transient (not counted)", "#e4e4e4"};
   if (plot.transient) settling.intervals.push_back(*plot.transient);
+  const Shading recovering{plot.recovery, "recovery (not counted)", "#eadcf2"};
   static const char* colours[] = {"#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2"};
   const std::string kind = plot.signed_residual ? "r(k)" : plot.rms ? "RMS of |r|" : "|r(k)|";
   for (std::size_t i = 0; i < plot.panels.size(); ++i) {
@@ -98,6 +99,7 @@ Figure residual_figure(const ResidualPlot& plot) {
     p.hlines = plot.signed_residual ? std::vector<double>{o.threshold, -o.threshold} : std::vector<double>{o.threshold};
     p.hline_label = plot.signed_residual ? "+/- threshold" : "threshold";
     p.shadings = {settling, faults};
+    if (!plot.recovery.empty()) p.shadings.push_back(recovering);
     p.ticks = panel.alarms;
     p.ticks_label = "alarm";
     fig.panels.push_back(std::move(p));

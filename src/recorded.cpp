@@ -40,6 +40,8 @@ RecordedSummary run_recorded(const Config& c, std::istream& in, const std::strin
   eo.fault_channels = fi.size();
   eo.transient = o.transient;
   eo.rms_window = o.rms_window;
+  eo.recovery = o.recovery;
+  eo.sample_time = c.sample_time;
   eo.consecutive = o.consecutive;
   StreamingEvaluation evaluation(c, eo);
 

@@ -177,7 +177,7 @@ SimulationRun simulate(const Config& c, const Scenario& sc, std::uint64_t seed, 
   SimulationRun run = run_only(c, sc, seed);
   const auto thresholds = observer_thresholds(c, sc, seed);
   std::vector<AlarmEvaluator> eval(run.observers.size(),
-                                   AlarmEvaluator(std::size_t(run.f.cols()), std::size_t(c.transient), consecutive));
+                                   AlarmEvaluator(std::size_t(run.f.cols()), std::size_t(c.transient), consecutive, std::size_t(c.recovery)));
   std::vector<bool> active(std::size_t(run.f.cols()));
   for (std::size_t i = 0; i < run.observers.size(); ++i) {
     if (!(thresholds[i] >= 0) || !std::isfinite(thresholds[i]))
@@ -273,6 +273,8 @@ StreamedRun simulate_to_file(const Config& c, const Scenario& sc, std::uint64_t 
   eo.fault_channels = std::size_t(c.plant.nf());
   eo.transient = std::size_t(c.transient);
   eo.rms_window = c.rms_window;
+  eo.recovery = std::size_t(c.recovery);
+  eo.sample_time = c.sample_time;
   eo.consecutive = consecutive;
   StreamingEvaluation evaluation(c, eo);
   CsvRowWriter out(file.stream());

@@ -25,7 +25,7 @@ StreamingEvaluation::StreamingEvaluation(const Config& c, const StreamingEvaluat
   }
   residuals_.assign(obs_.size(), VectorXd::Zero(c.plant.p()));
   rms_.assign(obs_.size(), MovingRms(o.rms_window));
-  eval_.assign(obs_.size(), AlarmEvaluator(o.fault_channels, o.transient, o.consecutive));
+  eval_.assign(obs_.size(), AlarmEvaluator(o.fault_channels, o.transient, o.consecutive, o.recovery));
   plotted_.resize(obs_.size());
   signed_plot_ = c.plant.p() == 1 && o.rms_window == 1;  // otherwise plot what is evaluated
 }
@@ -65,6 +65,9 @@ Figure StreamingEvaluation::figure(const std::string& title) const {
   ResidualPlot plot;
   plot.title = title;
   plot.faults = faults_.intervals();
+  for (const auto& [from, to] : plot.faults)  // the samples after the fault's last one, within the record
+    if (o_.recovery > 0 && to < last_t_)
+      plot.recovery.push_back({to + o_.sample_time, std::min(last_t_, to + double(o_.recovery) * o_.sample_time)});
   if (o_.transient > 0 && k_ > 0) plot.transient = {first_t_, k_ >= o_.transient ? transient_end_t_ : last_t_};
   plot.signed_residual = signed_plot_;
   plot.rms = o_.rms_window > 1;

@@ -115,6 +115,49 @@ TEST_CASE("evaluation: delays per event, hand-counted", "[evaluation]") {
   CHECK_THROWS_WITH(sfd::AlarmEvaluator(1, 0, 0), "consecutive: must be >= 1");
 }
 
+TEST_CASE("evaluation: a recovery window leaves the samples after a fault out of the false alarms", "[evaluation]") {
+  // The obvious reading: sample k is fault-free and counted unless some fault
+  // was active at one of k − recovery … k − 1.
+  std::mt19937_64 rng(11);
+  for (int trial = 0; trial < 2000; ++trial) {
+    CAPTURE(trial);
+    const std::size_t N = 1 + rng() % 80, channels = 1 + rng() % 3, transient = rng() % 8, recovery = rng() % 12;
+    std::vector<bool> alarm(N);
+    std::vector<std::vector<bool>> active(channels, std::vector<bool>(N));
+    for (std::size_t k = 0; k < N; ++k) {
+      alarm[k] = rng() % 3 == 0;
+      for (auto& a : active) a[k] = rng() % 5 == 0;
+    }
+    sfd::AlarmEvaluator e(channels, transient, 3, recovery), plain(channels, transient, 3);
+    std::vector<bool> now(channels);
+    std::size_t fault_free = 0, false_alarms = 0;
+    for (std::size_t k = 0; k < N; ++k) {
+      bool any = false, recent = false;
+      for (std::size_t j = 0; j < channels; ++j) {
+        now[j] = active[j][k];
+        any = any || now[j];
+        for (std::size_t i = k >= recovery ? k - recovery : 0; i < k; ++i) recent = recent || active[j][i];
+      }
+      e.add(alarm[k], now);
+      plain.add(alarm[k], now);
+      if (k >= transient && !any && !recent) ++fault_free, false_alarms += alarm[k];
+    }
+    CHECK(e.rates().fault_free == fault_free);
+    CHECK(e.rates().false_alarms == false_alarms);
+    // Faulty samples, misses and events do not change.
+    CHECK(e.rates().faulty == plain.rates().faulty);
+    CHECK(e.rates().missed == plain.rates().missed);
+    CHECK(e.events().size() == plain.events().size());
+  }
+  //                                       k: 0123456789
+  const auto ev = evaluate(bits("0000011100"), {bits("0011000000")}, 0, 1);  // recovery 0
+  CHECK(ev.rates().false_alarms == 3);
+  sfd::AlarmEvaluator r(1, 0, 1, 3);
+  for (std::size_t k = 0; k < 10; ++k) r.add(bits("0000011100")[k], {bits("0011000000")[k]});
+  CHECK(r.rates().fault_free == 5);    // 0, 1 and 7, 8, 9: samples 4, 5, 6 settle after the fault at 2..3
+  CHECK(r.rates().false_alarms == 1);  // the alarm at 7
+}
+
 TEST_CASE("evaluation: one sample at a time equals scanning the whole record, 3000 random records",
           "[evaluation]") {
   std::mt19937_64 rng(7);

@@ -31,14 +31,32 @@ struct FaultEvent {
   std::size_t confirmed_delay() const { return confirmed_alarm - onset; }
 };
 
+/// How each sample counts in the rates: 1 faulty, 0 fault-free, 2 neither (one
+/// of the `recovery` fault-free samples after a faulty one, where the residual
+/// is still settling), for a whole record at once; AlarmEvaluator applies the
+/// same rule one sample at a time.
+inline std::vector<unsigned char> sample_classes(const std::vector<bool>& faulty, std::size_t recovery) {
+  std::vector<unsigned char> out(faulty.size());
+  bool seen = false;
+  std::size_t last = 0;
+  for (std::size_t k = 0; k < faulty.size(); ++k) {
+    if (faulty[k]) seen = true, last = k, out[k] = 1;
+    else out[k] = seen && k - last <= recovery ? 2 : 0;
+  }
+  return out;
+}
+
 class AlarmEvaluator {
  public:
   /// `channels` fault channels; samples k < transient are not counted, nor
   /// events with an onset before it; `consecutive` alarms in a row confirm a
-  /// detection. Throws sfd::Error for consecutive = 0.
-  AlarmEvaluator(std::size_t channels, std::size_t transient, std::size_t consecutive = 5)
-      : transient_(transient), consecutive_(consecutive), faulty_(channels, 0), missed_(channels, 0),
-        was_active_(channels, false) {
+  /// detection. The `recovery` fault-free samples after the last faulty one
+  /// are not counted either (an alarm there is the residual settling, not a
+  /// false alarm); 0 counts every fault-free sample. Throws sfd::Error for
+  /// consecutive = 0.
+  AlarmEvaluator(std::size_t channels, std::size_t transient, std::size_t consecutive = 5, std::size_t recovery = 0)
+      : transient_(transient), consecutive_(consecutive), recovery_(recovery), faulty_(channels, 0),
+        missed_(channels, 0), was_active_(channels, false) {
     if (consecutive == 0) detail::raise("consecutive", "must be >= 1");
   }
 
@@ -63,11 +81,13 @@ class AlarmEvaluator {
         missed_[j] += !alarm;
       }
     }
+    const bool recovering = !any && seen_fault_ && k_ - last_faulty_ <= recovery_;
+    if (any) seen_fault_ = true, last_faulty_ = k_;
     if (k_ >= transient_) {
       if (any) {
         ++rates_.faulty;
         rates_.missed += !alarm;
-      } else {
+      } else if (!recovering) {
         ++rates_.fault_free;
         rates_.false_alarms += alarm;
       }
@@ -158,7 +178,9 @@ class AlarmEvaluator {
     }
   }
 
-  std::size_t transient_, consecutive_, k_ = 0;
+  std::size_t transient_, consecutive_, recovery_, k_ = 0;
+  bool seen_fault_ = false;
+  std::size_t last_faulty_ = 0;  // the latest sample with any fault active, valid when seen_fault_
   AlarmRates rates_;
   std::vector<std::size_t> faulty_, missed_;
   std::vector<bool> was_active_;

@@ -38,7 +38,7 @@ struct SimulateArguments {
   std::size_t monte_carlo_runs = 0;
   unsigned threads = 0;
   bool random_phases = false;
-  std::optional<int> rms_window;
+  std::optional<int> rms_window, recovery;
   bool check = false;  ///< load and check the files only
   std::string summary_json;         ///< empty: none; "-": stdout
   std::vector<std::string> merge;   ///< Monte Carlo summaries to merge (no config then)

@@ -87,6 +87,7 @@ struct Config {
   int transient = 0;
   std::uint64_t noise_seed = 0;
   int rms_window = 1;  ///< residual evaluation: RMS of ‖r‖ over this many samples (1: ‖r(k)‖ itself)
+  int recovery = 0;    ///< fault-free samples after a fault that the false-alarm rate leaves out (the residual settling)
   Plant plant;
   std::vector<NamedSignal> inputs;         ///< nu entries
   std::vector<NamedSignal> disturbances;   ///< q entries, columns of E and Dd

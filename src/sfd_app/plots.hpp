@@ -64,6 +64,7 @@ struct ResidualPlot {
   std::string title;
   std::vector<std::pair<double, double>> faults;     ///< where any fault is active
   std::optional<std::pair<double, double>> transient;
+  std::vector<std::pair<double, double>> recovery;  ///< after each fault: samples the false-alarm rate leaves out
   bool signed_residual = true;  ///< r(k) of one output against ±r_t; else |r| or its RMS against r_t
   bool rms = false;             ///< the evaluated residual is a moving RMS
   std::vector<ResidualPanel> panels;

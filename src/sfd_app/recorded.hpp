@@ -27,6 +27,7 @@ struct RecordedOptions {
   std::size_t transient = 0;
   int rms_window = 1;                      ///< evaluate the moving RMS of ‖r‖ over this many samples, as simulations do
   std::size_t consecutive = 5;             ///< alarms in a row that confirm a detection
+  std::size_t recovery = 0;                ///< fault-free samples after a fault left out of the false-alarm rate
 };
 
 struct RecordedSummary {

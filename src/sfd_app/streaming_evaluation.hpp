@@ -23,6 +23,8 @@ struct StreamingEvaluationOptions {
   std::size_t fault_channels = 0;
   std::size_t transient = 0;
   int rms_window = 1;
+  std::size_t recovery = 0;  ///< see AlarmEvaluator
+  double sample_time = 0;    ///< for the recovery windows drawn in the plot
   std::size_t consecutive = 5;
 };
 

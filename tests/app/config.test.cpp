@@ -204,6 +204,9 @@ TEST_CASE("config: every other check of the loader gives its message", "[app][co
   CHECK_THROWS_WITH(sfd::app::add_observer_from_file(config, "", "g.json"), Catch::StartsWith("observer: '' is not a name"));
   CHECK(sfd::app::name_from_file("dir/my gains (v2).json") == "my_gains__v2_");
   CHECK(sfd::app::name_from_file(".hidden.json") == "_.hidden");
+  // A huge bad value is quoted by its first 40 characters.
+  std::ofstream(path) << "{\"sample_time\": \"" + std::string(100000, 'x') + "\"}";
+  CHECK_THROWS_WITH(sfd::app::load_config(path), "sample_time: must be a number, got \"" + std::string(39, 'x') + "...");
   // Nesting far deeper than any file of sfd: an error, not a stack overflow.
   std::ofstream(path) << std::string(100000, '[') + std::string(100000, ']');
   CHECK_THROWS_WITH(sfd::app::load_config(path), path.string() + ": nested deeper than 32 levels: not a file of sfd");

@@ -50,6 +50,7 @@ TEST_CASE("recorded data: simulate mode on a simulation's own CSV, for every eva
     auto sc = c.scenarios[std::size_t(s % 2)];
     c.rms_window = s < 2 ? 1 : 25;
     c.transient = s < 4 ? 200 : 350;
+    c.recovery = s == 5 ? 120 : 0;  // a recovery window after each fault
     const std::size_t consecutive = s < 4 ? 5 : 1 + std::size_t(s);
     if (s >= 2) sc.rule = {sfd::app::ThresholdRule::Kind::FalseRate, 0.05, {}};
     const auto run = sfd::app::simulate(c, sc, 4, consecutive);
@@ -69,7 +70,8 @@ TEST_CASE("recorded data: simulate mode on a simulation's own CSV, for every eva
     std::vector<double> thresholds;
     for (const auto& obs : run.observers) thresholds.push_back(obs.threshold);
     if (s >= 2) CHECK(thresholds[0] != thresholds[1]);
-    const auto o = options({"f_act", "f_sens"}, thresholds, std::size_t(c.transient), c.rms_window, consecutive);
+    auto o = options({"f_act", "f_sens"}, thresholds, std::size_t(c.transient), c.rms_window, consecutive);
+    o.recovery = std::size_t(c.recovery);
     const auto sum = sfd::app::run_recorded(c, dir / "run.csv", dir / "res.csv", o);
     CHECK(sum.rows == std::size_t(c.samples));
     const auto res = sfd::app::read_csv(dir / "res.csv");

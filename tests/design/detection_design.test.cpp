@@ -106,6 +106,30 @@ TEST_CASE("detection: record rates equal the observer's alarm rates", "[detectio
   }
 }
 
+TEST_CASE("detection: a recovery window counts as the evaluation counts it", "[detection]") {
+  const auto model = sfd::nominal_model(sfd::paper::plant());
+  const auto g = sfd::paper::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>();
+  for (std::size_t recovery : {0u, 1u, 60u, 150u}) {
+    CAPTURE(recovery);
+    auto rec = paper_record(1, 11);
+    const std::vector<bool> active(rec.faulty.begin(), rec.faulty.end());
+    rec.faulty = sfd::sample_classes(active, recovery);
+    const auto fast = sfd::design::record_rates(model, g, rec);
+    // The observer and the streaming evaluator of simulations and logs.
+    DynObserver obs(model.Al, model.B, model.C, g);
+    sfd::AlarmEvaluator e(1, std::size_t(rec.transient), 5, recovery);
+    for (Eigen::Index k = 0; k < rec.y.size(); ++k)
+      e.add(std::abs(obs.step(rec.u.row(k).transpose(), rec.y.segment(k, 1))(0)) > rec.threshold,
+            {active[std::size_t(k)]});
+    CHECK(fast.missed == Approx(e.rates().missed_rate()).margin(1e-15));
+    CHECK(fast.false_alarms == Approx(e.rates().false_rate()).margin(1e-15));
+    if (recovery == 150) CHECK(e.rates().fault_free < observer_rates(model, g, paper_record(1, 11)).fault_free);
+  }
+  auto bad = paper_record(1, 11);
+  bad.faulty[300] = 3;
+  CHECK_THROWS_WITH(sfd::design::record_rates(model, g, bad), Catch::Contains("faulty[300]: must be 0, 1 or 2, got 3"));
+}
+
 TEST_CASE("detection: expected rates are the mean over many noise seeds", "[detection]") {
   // The output noise never reaches the plant, so a noisy run is the noise-free
   // one plus the noise: 400 seeded runs estimate what the expectation computes.

@@ -37,6 +37,7 @@
 #include "../error_dynamics.hpp"
 #include "../indices.hpp"
 #include "../observer_synthesis.hpp"
+#include "../evaluation.hpp"
 #include "../stability.hpp"
 #include "../threshold.hpp"
 #include "../zero_assignment.hpp"
@@ -49,7 +50,9 @@ namespace sfd::design {
 struct DetectionRecord {
   MatrixXd u;                       ///< samples × nu
   VectorXd y;                       ///< samples (one output)
-  std::vector<unsigned char> faulty;  ///< 1 where a fault is active
+  /// Per sample: 1 where a fault is active, 0 fault-free, 2 neither (a recovery
+  /// window after a fault: not counted, see sfd::sample_classes).
+  std::vector<unsigned char> faulty;
   double threshold = 0;             ///< r_t: alarm when |r(k)| > r_t (unless `false_rate` is set)
   /// A target false-alarm rate in [0, 1). When set, `threshold` is not used:
   /// r_t is, for each design, where the fault-free samples of `calibration`
@@ -225,8 +228,10 @@ inline RecordRates expected_rates(const DetectionRecord& rec, const VectorXd& r,
                                   double faulty, double fault_free) {
   double missed = 0, false_alarms = 0;
   for (Eigen::Index i = rec.transient; i < r.size(); ++i) {
+    const unsigned char c = rec.faulty[std::size_t(i)];
+    if (c == 2) continue;
     const double alarm = 1 - n.cdf(rt - r(i)) + n.cdf(-rt - r(i));
-    if (rec.faulty[std::size_t(i)]) missed += 1 - alarm;
+    if (c == 1) missed += 1 - alarm;
     else false_alarms += alarm;
   }
   return {faulty > 0 ? missed / faulty : 0, fault_free > 0 ? false_alarms / fault_free : 0, rt};
@@ -268,7 +273,8 @@ inline double expected_threshold(const std::vector<double>& fault_free, const Bo
 /// Faulty and fault-free samples of a record from its transient on (the rates' denominators).
 inline std::pair<double, double> sample_classes(const DetectionRecord& rec) {
   double faulty = 0, fault_free = 0;
-  for (std::size_t k = std::size_t(rec.transient); k < rec.faulty.size(); ++k) (rec.faulty[k] ? faulty : fault_free) += 1;
+  for (std::size_t k = std::size_t(rec.transient); k < rec.faulty.size(); ++k)
+    if (rec.faulty[k] != 2) (rec.faulty[k] ? faulty : fault_free) += 1;
   return {faulty, fault_free};
 }
 
@@ -278,8 +284,10 @@ inline RecordRates rates_from_magnitudes(const DetectionRecord& rec, const Vecto
   double missed = 0, false_alarms = 0;
   const double width = soft * rt;
   for (Eigen::Index i = rec.transient; i < mag.size(); ++i) {
+    const unsigned char c = rec.faulty[std::size_t(i)];
+    if (c == 2) continue;
     const double alarm = width > 0 ? 1 / (1 + std::exp(-(mag(i) - rt) / width)) : double(mag(i) > rt);
-    if (rec.faulty[std::size_t(i)]) missed += 1 - alarm;
+    if (c == 1) missed += 1 - alarm;
     else false_alarms += alarm;
   }
   return {faulty > 0 ? missed / faulty : 0, fault_free > 0 ? false_alarms / fault_free : 0, rt};
@@ -288,7 +296,7 @@ inline RecordRates rates_from_magnitudes(const DetectionRecord& rec, const Vecto
 /// Appends the record's fault-free residual samples (from its transient on).
 inline void append_fault_free(const DetectionRecord& rec, const VectorXd& r, std::vector<double>& out) {
   for (Eigen::Index i = rec.transient; i < r.size(); ++i)
-    if (!rec.faulty[std::size_t(i)]) out.push_back(r(i));
+    if (rec.faulty[std::size_t(i)] == 0) out.push_back(r(i));
 }
 
 /// B u(k) of a record and of its calibration runs, computed once.
@@ -360,6 +368,8 @@ inline void check_record(const DetectionRecord& rec, Eigen::Index inputs, const 
   sfd::detail::check_matrix(where + ".u", rec.u, K, inputs);
   sfd::detail::check_finite(where + ".y", rec.y);
   if (rec.faulty.size() != std::size_t(K)) raise(where + ".faulty", "has ", rec.faulty.size(), " entries for ", K, " samples");
+  for (std::size_t k = 0; k < rec.faulty.size(); ++k)
+    if (rec.faulty[k] > 2) raise(where + ".faulty[" + std::to_string(k) + "]", "must be 0, 1 or 2, got ", int(rec.faulty[k]));
   if (rec.transient < 0 || rec.transient >= K) raise(where + ".transient", "must lie in [0, ", K, "), got ", rec.transient);
   for (double a : rec.output_noise)
     if (!(a >= 0) || !std::isfinite(a)) raise(where + ".output_noise", "must be finite and >= 0, got ", a);
