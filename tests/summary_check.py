@@ -11,7 +11,10 @@ written records (no sfd code):
     the residual CSV alone, the report is on stderr, and the rates equal those
     of the simulation that wrote the log;
   - sfd-design, sfd-analyze, sfd-embed, sfd-discretize write their figures, and
-    with "-" stdout holds the JSON alone.
+    with "-" stdout holds the JSON alone;
+  - a design's or a scenario's files are committed together (a failed plot
+    leaves the old set), outputs onto the input are refused, and an error
+    quoting control bytes stays one clean line.
 
 usage: summary_check.py BIN_DIR CONFIG WORK_DIR
 """
@@ -160,12 +163,43 @@ def other_tools(bin_dir, config, work):
         abs(x - y) <= 1e-11 for r1, r2 in zip(z["A"], printed["A"]) for x, y in zip(r1, r2)), "discretize summary")
 
 
+def hostile_outputs(bin_dir, config, work):
+    """Result sets are written whole or not at all; errors are one clean line; outputs never replace inputs."""
+    sim, design, embed = bin_dir / "sfd-simulate", bin_dir / "sfd-design", bin_dir / "sfd-embed"
+    # A design whose response plot cannot be written (a folder is in its place)
+    # leaves no gains file behind: the set is committed together.
+    (work / "set.response.svg").mkdir(exist_ok=True)
+    p = run([design, config, "--frequencies", "20", "6", "--starts", "1", "-q", "-o", work / "set.json"], expect=1)
+    check(not (work / "set.json").exists(), "a failed design set left its gains file")
+    check("set.response.svg" in p.stderr, "the failing plot is named: " + p.stderr)
+    # The same for a scenario's CSV and plot: the old CSV stays.
+    old = work / "old"
+    run([sim, config, "-s", "type1", "--out-dir", old])
+    before = (old / "type1.csv").read_bytes()
+    (old / "type1.svg").unlink()
+    (old / "type1.svg").mkdir()
+    run([sim, config, "-s", "type1", "--seed", "9", "--out-dir", old], expect=1)
+    check((old / "type1.csv").read_bytes() == before, "a failed scenario replaced its CSV")
+    # Outputs onto the configuration are refused, the file kept.
+    text = pathlib.Path(config).read_text()
+    cfg = work / "config_copy.json"
+    cfg.write_text(text)
+    for args in ([design, cfg, "-o", cfg], [embed, cfg, "-o", cfg], [sim, cfg, "--summary-json", cfg]):
+        p = run(args, expect=1)
+        check("is the input file" in p.stderr and cfg.read_text() == text, f"{args[0].name}: output onto the input")
+    # A path with a newline and an escape byte: one line on stderr, no raw control byte.
+    p = run([sim, "no\x1bsuch\nfile.json"], expect=1)
+    check(p.stderr.count("\n") == 1 and "\x1b" not in p.stderr and "no?such\\nfile.json" in p.stderr,
+          "error line: " + repr(p.stderr))
+
+
 def main():
     bin_dir, config, work = pathlib.Path(sys.argv[1]), sys.argv[2], pathlib.Path(sys.argv[3])
     work.mkdir(parents=True, exist_ok=True)
     monte_carlo(bin_dir, config, work)
     simulate_and_recorded(bin_dir, config, work)
     other_tools(bin_dir, config, work)
+    hostile_outputs(bin_dir, config, work)
     leftovers = [p.name for p in work.rglob(".*.json.*")]
     check(not leftovers, f"temporary files left: {leftovers}")
     print(f"{len(failures)} failure(s)")
