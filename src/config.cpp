@@ -249,7 +249,7 @@ Gains gains(const json& j, const std::string& where, double T) {
     try {
       g.K1 = zero_assignment_K1(w, T);
     } catch (const Error& e) {
-      raise(join(where, e.field()), std::string(e.what()).substr(e.field().size() + 2));
+      throw e.within(where);
     }
   } else {
     raise(join(where, "K1"), "missing (give K1, K1_frequencies, or L for a conventional observer)");
@@ -539,7 +539,7 @@ Config parse_config(const std::string& json_text, const std::filesystem::path& p
   try {
     c.plant.validate();
   } catch (const Error& e) {
-    raise("plant." + e.field(), std::string(e.what()).substr(e.field().size() + 2));
+    throw e.within("plant");
   }
 
   const json& sj = require(root, "", "scenarios");

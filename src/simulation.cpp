@@ -2,8 +2,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <functional>
-#include <queue>
 
 #include "sfd/error_dynamics.hpp"
 #include "sfd/noise.hpp"
@@ -137,21 +135,14 @@ std::vector<double> observer_thresholds(const Config& c, const Scenario& sc, std
   const std::vector<std::uint64_t> seeds = calibration_seeds(sc, seed);
   Scenario fault_free = sc;
   for (auto& f : fault_free.faults) f.clear();
-  // The pooled fault-free values after the transient, streamed: a false-rate
-  // rule needs only the `allowed + 1` largest (the quantile is the smallest of
-  // them, as threshold_for_false_rate finds it in the whole pool), a peak rule the largest.
+  // The pooled fault-free values after the transient, streamed into the rule.
   const std::size_t pooled = seeds.size() * std::size_t(std::max(0, c.samples - c.transient));
-  if (pooled == 0) detail::raise("threshold", "needs fault-free samples");
-  const bool quantile = sc.rule.kind == ThresholdRule::Kind::FalseRate;
-  if (quantile && !(sc.rule.value >= 0 && sc.rule.value < 1))
-    detail::raise("false_rate", "must lie in [0, 1), got ", sc.rule.value);
-  const std::size_t keep = quantile ? std::size_t(std::floor(sc.rule.value * double(pooled))) + 1 : 1;
-  std::vector<std::priority_queue<double, std::vector<double>, std::greater<double>>> largest(c.observers.size());
+  std::vector<ThresholdCalibration> calibration(c.observers.size(), ThresholdCalibration(sc.rule, pooled));
+  const auto model = nominal_model(c.plant);
   for (std::uint64_t s : seeds) {
     ScenarioStepper plant(c, fault_free, s);
     std::vector<Observer<double, Dynamic, Dynamic, Dynamic, Dynamic>> observers;
     std::vector<MovingRms> rms;
-    const auto model = nominal_model(c.plant);
     for (const auto& spec : c.observers) observers.emplace_back(model, spec.gains), rms.emplace_back(c.rms_window);
     while (plant.next()) {
       for (std::size_t i = 0; i < observers.size(); ++i) {
@@ -160,16 +151,12 @@ std::vector<double> observer_thresholds(const Config& c, const Scenario& sc, std
           detail::raise("observers." + c.observers[i].name, "residual is not finite at k = ", plant.k(),
                         " of the fault-free calibration run (seed ", s, ")");
         const double v = c.rms_window > 1 ? rms[i](norm) : norm;
-        if (plant.k() < c.transient) continue;
-        auto& heap = largest[i];
-        if (heap.size() < keep) heap.push(v);
-        else if (v > heap.top()) heap.pop(), heap.push(v);
+        if (plant.k() >= c.transient) calibration[i].add(v);
       }
     }
   }
   std::vector<double> t;
-  for (const auto& heap : largest)
-    t.push_back(quantile ? heap.top() : threshold_from_peak({heap.top()}, sc.rule.value));
+  for (const auto& cal : calibration) t.push_back(cal.threshold());
   return t;
 }
 

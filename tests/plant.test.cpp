@@ -95,6 +95,21 @@ TEST_CASE("plant: bad sizes and values name the field", "[plant][errors]") {
   q.B11.setZero();
   check(q, "B11: expected a 2x1 matrix, got 3x1");
   q = p;
+  q.mu_l = 0;
+  check(q, "mu_l: must be > 0 (the base-zone gain of the backlash), got 0");
+  // An error keeps its message apart from its field, so a caller can place it in a scope.
+  try {
+    q.validate();
+    FAIL("no error");
+  } catch (const sfd::Error& e) {
+    CHECK(e.field() == "mu_l");
+    CHECK(e.message() == "must be > 0 (the base-zone gain of the backlash), got 0");
+    CHECK(std::string(e.within("plant").what()) == "plant.mu_l: must be > 0 (the base-zone gain of the backlash), got 0");
+    CHECK(e.within("plant").field() == "plant.mu_l");
+    CHECK(std::string(e.within("").what()) == e.what());
+    CHECK(std::string(sfd::Error("", "bare").within("scope").what()) == "scope: bare");
+  }
+  q = p;
   q.E.resize(4, 2);
   q.E.setZero();
   check(q, "Dd: expected a 1x2 matrix, got 1x3");

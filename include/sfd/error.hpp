@@ -28,12 +28,18 @@ namespace sfd {
 /// parameters. `field()` names the offending item (e.g. "backlash.m1").
 class Error : public std::invalid_argument {
  public:
-  Error(std::string field, const std::string& message)
-      : std::invalid_argument(field.empty() ? message : field + ": " + message), field_(std::move(field)) {}
+  Error(std::string field, std::string message)
+      : std::invalid_argument(field.empty() ? message : field + ": " + message), field_(std::move(field)),
+        message_(std::move(message)) {}
   const std::string& field() const noexcept { return field_; }
+  const std::string& message() const noexcept { return message_; }  ///< what() without the field
+  /// The same error with its field placed under `scope` ("scope.field").
+  Error within(const std::string& scope) const {
+    return Error(scope.empty() ? field_ : field_.empty() ? scope : scope + "." + field_, message_);
+  }
 
  private:
-  std::string field_;
+  std::string field_, message_;
 };
 
 namespace detail {

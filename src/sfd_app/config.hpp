@@ -10,6 +10,7 @@
 
 #include "sfd/observer.hpp"
 #include "sfd/plant.hpp"
+#include "sfd/threshold.hpp"
 
 namespace sfd::app {
 
@@ -44,13 +45,10 @@ struct ReferenceRates {
   double missed = 0, false_alarms = 0;  ///< percent
 };
 
-/// How the alarm threshold is set: a fixed r_t, or per observer from
-/// fault-free runs (a target false-alarm rate, or a factor on the peak).
-struct ThresholdRule {
-  enum class Kind { Fixed, FalseRate, PeakFactor };
-  Kind kind = Kind::Fixed;
-  double value = 0;                  ///< r_t, the target rate, or the factor
-  std::vector<std::uint64_t> seeds;  ///< noise seeds of the fault-free calibration runs
+/// A scenario's threshold rule (sfd::ThresholdRule), with the noise seeds of
+/// the fault-free runs it is calibrated on.
+struct ThresholdRule : sfd::ThresholdRule {
+  std::vector<std::uint64_t> seeds;  ///< empty: the evaluation seed + 1 … + 3
 };
 
 struct Scenario {

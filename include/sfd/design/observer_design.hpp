@@ -359,15 +359,17 @@ DesignResult design_observer(const NominalModel<double, Dims>& model, double sam
       candidate = unpack(out.x);
     }
     auto e = error_dynamics(model, candidate);
-    double rho = spectral_radius(e.A);
+    Poles poles(e.A);  // once per candidate: for ρ and for the index's grid
+    double rho = poles.spectral_radius;
     if (rho > options.rho_max * (1 + 1e-9) && requested.size() > 0) {
       // Placement of poles pressed against ρmax can land a little outside: ask
       // once more for the poles pulled in by that excess (and a margin).
       const auto again = detail::realise(model, K1, K3_start, requested * (options.rho_max / rho) * (1 - 1e-6));
       if (again.placement.status == PlacementStatus::Placed) {
         const auto e2 = error_dynamics(model, again.gains);
-        const double rho2 = spectral_radius(e2.A);
-        if (rho2 <= options.rho_max * (1 + 1e-9)) candidate = again.gains, e = e2, rho = rho2;
+        Poles poles2(e2.A);
+        if (poles2.spectral_radius <= options.rho_max * (1 + 1e-9))
+          candidate = again.gains, e = e2, rho = poles2.spectral_radius, poles = poles2;
       }
     }
     if (rho > options.rho_max * (1 + 1e-9)) {  // say why, or the result would only say "infeasible"
@@ -376,7 +378,7 @@ DesignResult design_observer(const NominalModel<double, Dims>& model, double sam
                                        ", above rho_max = ", options.rho_max, " (pole placement lost accuracy)");
       continue;
     }
-    const auto idx = performance_index(e, options.disturbance_band, options.fault_band, T);
+    const auto idx = performance_index(e, options.disturbance_band, options.fault_band, T, poles);
     if (!std::isfinite(idx.J)) {
       last_status = DesignStatus::Failed;
       last_message = sfd::detail::text("start ", s + 1, ": the realised design's J is not finite (H-inf,F ",
@@ -403,9 +405,10 @@ DesignResult design_observer(const NominalModel<double, Dims>& model, double sam
   }
   res.gains = best_gains;
   const auto e = error_dynamics(model, best_gains);
-  res.poles = eigenvalues(e.A);
-  res.spectral_radius = res.poles.cwiseAbs().maxCoeff();
-  res.index = performance_index(e, options.disturbance_band, options.fault_band, T);
+  const Poles poles(e.A);
+  res.poles = poles.values;
+  res.spectral_radius = poles.spectral_radius;
+  res.index = performance_index(e, options.disturbance_band, options.fault_band, T, poles);
   res.no_bound = bound_missing(p, options.disturbance_band, options.fault_band);
   res.ratio = bound_ratio(res.index, res.limit, res.no_bound);
   res.warnings = detail::design_warnings(res.index, res.spectral_radius, options.rho_max, options.disturbance_band,
