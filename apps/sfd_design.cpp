@@ -242,6 +242,14 @@ ScenarioEvaluation evaluate(const sfd::app::Config& c, const sfd::app::Scenario&
   return {sc, sfd::app::monte_carlo(c, sc, mo)};
 }
 
+/// "12.34%", or "-" for a rate without samples (no faulty sample in the record, say).
+std::string percent_or_dash(double rate, double samples) {
+  if (samples <= 0) return "-";
+  char text[32];
+  std::snprintf(text, sizeof text, "%.2f%%", 100 * rate);
+  return text;
+}
+
 /// Missed + false of observer i, summed over the scenarios (unrounded means).
 double rate_sum(const std::vector<ScenarioEvaluation>& ev, std::size_t i) {
   double sum = 0;
@@ -485,8 +493,9 @@ int main(int argc, char** argv) {
       } else {
         std::printf("  training: missed + false, mean over runs = %.3f points;", det.objective);
         for (std::size_t i = 0; i < det.training.size(); ++i)
-          std::printf("%s %s %.2f%%/%.2f%%", i ? "," : "", records[i].label.c_str(), 100 * det.training[i].missed,
-                      100 * det.training[i].false_alarms);
+          std::printf("%s %s %s/%s", i ? "," : "", records[i].label.c_str(),
+                      percent_or_dash(det.training[i].missed, det.training[i].faulty).c_str(),
+                      percent_or_dash(det.training[i].false_alarms, det.training[i].fault_free).c_str());
         const char* separator = "; at the target false rate, r_t:";
         for (std::size_t i = 0; i < det.training.size(); ++i)
           if (records[i].false_rate) {
@@ -537,8 +546,11 @@ int main(int argc, char** argv) {
         nlohmann::json training_runs = nlohmann::json::array();
         for (std::size_t i = 0; i < det.training.size(); ++i)
           training_runs.push_back({{"label", records[i].label},
-                                   {"missed_rate", det.training[i].missed},
-                                   {"false_rate", det.training[i].false_alarms},
+                                   {"missed_rate", det.training[i].faulty > 0 ? nlohmann::json(det.training[i].missed)
+                                                                              : nlohmann::json()},
+                                   {"false_rate", det.training[i].fault_free > 0
+                                                      ? nlohmann::json(det.training[i].false_alarms)
+                                                      : nlohmann::json()},
                                    {"threshold", det.training[i].threshold},
                                    {"target_false_rate", records[i].false_rate ? nlohmann::json(*records[i].false_rate)
                                                                                : nlohmann::json()}});

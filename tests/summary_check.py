@@ -23,6 +23,7 @@ import json
 import math
 import pathlib
 import re
+import shutil
 import subprocess
 import sys
 
@@ -195,7 +196,8 @@ def hostile_outputs(bin_dir, config, work):
 
 def main():
     bin_dir, config, work = pathlib.Path(sys.argv[1]), sys.argv[2], pathlib.Path(sys.argv[3])
-    work.mkdir(parents=True, exist_ok=True)
+    shutil.rmtree(work, ignore_errors=True)  # each run starts clean (the hostile cases leave folders behind)
+    work.mkdir(parents=True)
     monte_carlo(bin_dir, config, work)
     simulate_and_recorded(bin_dir, config, work)
     other_tools(bin_dir, config, work)

@@ -249,6 +249,11 @@ TEST_CASE("detection: a target false rate sets each design's threshold", "[detec
       const double mean = (sfd::design::record_rates(model, g, fixed_quiet).false_alarms +
                            sfd::design::record_rates(model, g, fixed_quiet2).false_alarms) / 2;
       CHECK(mean == Approx(0.05).margin(1e-10));
+      // A record without faults: its missed rate is 0 for the objective, and says it counted nothing.
+      const auto none = sfd::design::record_rates(model, g, fixed_quiet);
+      CHECK(none.faulty == 0);
+      CHECK(none.missed == 0);
+      CHECK(none.fault_free == double(quiet.y.size() - quiet.transient));
     }
     auto fixed = run;
     fixed.false_rate.reset();

@@ -73,9 +73,12 @@ struct DetectionRecord {
 };
 
 /// Fractions (0…1) of faulty samples without alarm and fault-free samples with one.
+/// A class without samples (no faulty sample, say) has rate 0 here, so that it adds
+/// nothing to the objective; `faulty` and `fault_free` tell such a rate from a true 0.
 struct RecordRates {
   double missed = 0, false_alarms = 0;
-  double threshold = 0;  ///< the r_t they were counted at
+  double threshold = 0;             ///< the r_t they were counted at
+  double faulty = 0, fault_free = 0;  ///< the samples counted: the rates' denominators
 };
 
 struct DetectionProgress {
@@ -234,7 +237,7 @@ inline RecordRates expected_rates(const DetectionRecord& rec, const VectorXd& r,
     if (c == 1) missed += 1 - alarm;
     else false_alarms += alarm;
   }
-  return {faulty > 0 ? missed / faulty : 0, fault_free > 0 ? false_alarms / fault_free : 0, rt};
+  return {faulty > 0 ? missed / faulty : 0, fault_free > 0 ? false_alarms / fault_free : 0, rt, faulty, fault_free};
 }
 
 /// φ(t) = the mean over fault-free residual samples r of P(|r + n| > t), and
@@ -290,7 +293,7 @@ inline RecordRates rates_from_magnitudes(const DetectionRecord& rec, const Vecto
     if (c == 1) missed += 1 - alarm;
     else false_alarms += alarm;
   }
-  return {faulty > 0 ? missed / faulty : 0, fault_free > 0 ? false_alarms / fault_free : 0, rt};
+  return {faulty > 0 ? missed / faulty : 0, fault_free > 0 ? false_alarms / fault_free : 0, rt, faulty, fault_free};
 }
 
 /// Appends the record's fault-free residual samples (from its transient on).
