@@ -559,10 +559,9 @@ int main(int argc, char** argv) {
           for (const auto& e : ev) {
             nlohmann::json obs = nlohmann::json::array();
             for (const auto& ob : e.observers) obs.push_back(sfd::app::observer_stats_record(ob));
-            nlohmann::json refs = nlohmann::json::array();
-            for (const auto& ref : e.scenario.references)
-              refs.push_back({{"label", ref.label}, {"missed_percent", ref.missed}, {"false_percent", ref.false_alarms}});
-            t.push_back({{"scenario", e.scenario.name}, {"observers", obs}, {"references", refs}});
+            t.push_back({{"scenario", e.scenario.name},
+                         {"observers", obs},
+                         {"references", sfd::app::references_record(e.scenario.references)}});
           }
           return t;
         };

@@ -347,11 +347,9 @@ int main(int argc, char** argv) {
                           {"rms_window", config.rms_window},
                           {"recovery", config.recovery},
                           {"observers", nlohmann::json::array()},
-                          {"references", nlohmann::json::array()},
+                          {"references", sfd::app::references_record(sc.references)},
                           {"outputs", {{"residuals", csv.string()}, {"plot", svg.string()}}}};
       for (const auto& o : run.observers) r["observers"].push_back(sfd::app::evaluation_record(o, config.fault_names));
-      for (const auto& ref : sc.references)
-        r["references"].push_back({{"label", ref.label}, {"missed_percent", ref.missed}, {"false_percent", ref.false_alarms}});
       runs.push_back(r);
     }
     if (!a.summary_json.empty()) {

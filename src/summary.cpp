@@ -100,6 +100,13 @@ ObserverEvaluation evaluation_from_record(const json& j, const std::string& wher
   return e;
 }
 
+json references_record(const std::vector<ReferenceRates>& references) {
+  json out = json::array();
+  for (const auto& ref : references)
+    out.push_back({{"label", ref.label}, {"missed_percent", ref.missed}, {"false_percent", ref.false_alarms}});
+  return out;
+}
+
 json stats_record(const Stats& s) {
   return {{"mean", number_or_null(s.mean)},
           {"min", number_or_null(s.min)},

@@ -38,6 +38,9 @@ nlohmann::json evaluation_record(const ObserverEvaluation& e, const std::vector<
 /// (name, threshold, counts, events). Throws sfd::Error naming `where`.
 ObserverEvaluation evaluation_from_record(const nlohmann::json& j, const std::string& where);
 
+/// A scenario's published reference rates: [{"label", "missed_percent", "false_percent"}].
+nlohmann::json references_record(const std::vector<ReferenceRates>& references);
+
 /// {"mean", "min", "max", "p95", "count"}; NaN as null.
 nlohmann::json stats_record(const Stats& s);
 nlohmann::json observer_stats_record(const ObserverStats& s);
