@@ -32,3 +32,9 @@ if(TARGET sfd::design)
   sfd_benchmark(design sfd::design)
   sfd_benchmark(detection sfd::design)
 endif()
+# The Python package against the tools it wraps (bench/python.py).
+if(SFD_PYTHON AND TARGET sfd-simulate)
+  add_test(NAME bench.python COMMAND ${SFD_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python.py
+    $<TARGET_FILE_DIR:sfd-simulate>)
+  set_tests_properties(bench.python PROPERTIES LABELS bench ENVIRONMENT "PYTHONPATH=${SFD_PYTHON_PATH}")
+endif()

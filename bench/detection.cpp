@@ -42,8 +42,8 @@ void BM_DetectionResiduals(benchmark::State& state) {
   }
   sfd::VectorXd mag(samples);
   for (auto _ : state) {
-    const auto kernel = sfd::design::detail::residual_kernel(model.Al, model.C, g);
-    for (int run = 0; run < runs; ++run) sfd::design::detail::residuals(kernel, Bu[std::size_t(run)], y[std::size_t(run)], mag);
+    const auto kernel = sfd::residual_kernel(model.Al, model.C, g);
+    for (int run = 0; run < runs; ++run) sfd::residuals(kernel, Bu[std::size_t(run)], y[std::size_t(run)], mag);
     benchmark::DoNotOptimize(mag.data());
   }
   state.SetItemsProcessed(state.iterations() * runs * samples);
@@ -84,7 +84,7 @@ void BM_DetectionExpected(benchmark::State& state) {
   sfd::design::detail::RecordScratch scratch;
   double sum = 0;
   for (auto _ : state) {
-    const auto kernel = sfd::design::detail::residual_kernel(model.Al, model.C, g);
+    const auto kernel = sfd::residual_kernel(model.Al, model.C, g);
     scratch.noise_of = nullptr;
     for (const auto& p : prepared) sum += sfd::design::detail::score_record(kernel, p, 0, scratch).missed;
     benchmark::DoNotOptimize(sum);
@@ -96,7 +96,7 @@ BENCHMARK(BM_DetectionExpected)->Unit(benchmark::kMicrosecond);
 void BM_ResidualNoiseDistribution(benchmark::State& state) {
   namespace P = sfd::paper;
   const auto model = sfd::nominal_model(P::plant());
-  const auto kernel = sfd::design::detail::residual_kernel(model.Al, model.C,
+  const auto kernel = sfd::residual_kernel(model.Al, model.C,
                                                            P::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>());
   sfd::design::detail::NoiseScratch scratch;
   for (auto _ : state) {

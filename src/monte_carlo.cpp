@@ -142,6 +142,7 @@ std::vector<ObserverStats> monte_carlo(const Config& config, const Scenario& sc,
           room.wait(lock, [&] { return i < folded + window || failure; });
           if (failure) break;
         }
+        if (o.stop && o.stop->load()) throw sfd::Error("monte_carlo", "interrupted");
         Config c = config;
         if (o.random_phases) draw_disturbance_phases(c, o.seeds[i]);
         const auto run = simulate(c, sc, o.seeds[i], o.consecutive);

@@ -261,8 +261,10 @@ std::vector<MergedScenario> merge_monte_carlo(const std::vector<std::filesystem:
     if (root.is_object() && root.value("mode", "") == "monte_carlo_merged")
       throw sfd::Error(where, "is a merged summary, which keeps the statistics but not the runs: merge the shards "
                               "themselves");
-    if (!root.is_object() || root.value("tool", "") != "sfd-simulate" || root.value("mode", "") != "monte_carlo")
-      throw sfd::Error(where, "not a Monte Carlo summary of sfd-simulate (written by --monte-carlo N --summary-json)");
+    const std::string tool = root.is_object() ? root.value("tool", "") : "";  // "" fails the test below
+    if ((tool != "sfd-simulate" && tool != "sfd-python") || root.value("mode", "") != "monte_carlo")
+      throw sfd::Error(where, "not a Monte Carlo summary of sfd-simulate (written by --monte-carlo N --summary-json) "
+                              "or of sfd.monte_carlo in Python");
   }
   for (std::size_t i = 0; i < merged.size(); ++i)
     for (const auto& [seed, file] : seeds_of[i]) merged[i].seeds.push_back(seed);

@@ -3,7 +3,7 @@ include(Catch)
 
 add_executable(sfd_tests
   main.cpp test_support.cpp
-  alarms.test.cpp backlash.test.cpp error_dynamics.test.cpp noise.test.cpp observer.test.cpp
+  alarms.test.cpp backlash.test.cpp batch_residual.test.cpp error_dynamics.test.cpp noise.test.cpp observer.test.cpp
   plant.test.cpp zero_assignment.test.cpp frequency_response.test.cpp indices.test.cpp level_set.test.cpp spectrum.test.cpp
   box_sum_distribution.test.cpp evaluation.test.cpp discretize.test.cpp pole_placement.test.cpp residual_filter.test.cpp hostile.test.cpp design/nlopt_driver.test.cpp design/observer_design.test.cpp design/detection_design.test.cpp
   app/config.test.cpp app/monte_carlo.test.cpp app/recorded.test.cpp app/plots.test.cpp app/simulation.test.cpp app/svg.test.cpp)
@@ -29,6 +29,25 @@ set_tests_properties(tests.every_case_asserts PROPERTIES COST 1000)  # the longe
 
 add_subdirectory(cli)
 add_subdirectory(firmware)
+
+# The Python package (python/tests), one CTest test per file so that they run
+# in parallel; the timing test runs alone.
+if(SFD_PYTHON)
+  set(python_env "PYTHONPATH=${SFD_PYTHON_PATH}" "SFD_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+      "SFD_BIN_DIR=$<TARGET_FILE_DIR:sfd-simulate>" "PYTHONDONTWRITEBYTECODE=1")
+  file(GLOB python_tests RELATIVE ${PROJECT_SOURCE_DIR}/python/tests ${PROJECT_SOURCE_DIR}/python/tests/test_*.py)
+  foreach(t ${python_tests})
+    string(REGEX REPLACE "^test_(.*)\\.py$" "\\1" name ${t})
+    add_test(NAME python.${name}
+      COMMAND ${SFD_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider -m "not serial" ${t}
+      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/python/tests)
+    set_tests_properties(python.${name} PROPERTIES ENVIRONMENT "${python_env}")
+  endforeach()
+  add_test(NAME python.timing
+    COMMAND ${SFD_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider -m serial .
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/python/tests)
+  set_tests_properties(python.timing PROPERTIES ENVIRONMENT "${python_env}" RUN_SERIAL ON)
+endif()
 
 if(SFD_INSTALL)
 # Packaging: install sfd into a scratch prefix, then configure, build and run a

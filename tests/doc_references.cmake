@@ -4,7 +4,7 @@
 # SPEC kept beside the project, or the shared folder next to it).
 # Usage: cmake -DSOURCE=<repository root> -P doc_references.cmake
 cmake_minimum_required(VERSION 3.25)
-set(dirs apps bench cmake docs examples fuzz include scripts src tests)
+set(dirs apps bench cmake docs examples fuzz include python scripts src tests)
 set(files ${SOURCE}/README.md ${SOURCE}/CMakeLists.txt ${SOURCE}/CMakePresets.json)
 foreach(d ${dirs})
   file(GLOB_RECURSE found LIST_DIRECTORIES false ${SOURCE}/${d}/*)

@@ -6,6 +6,7 @@
 /// not depend on the thread count, and the records of runs over disjoint seed
 /// ranges merge into exactly the statistics of one run over all of them.
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -83,8 +84,10 @@ struct MonteCarloOptions {
   unsigned threads = 0;        ///< 0: all cores
   std::size_t consecutive = 5;
   std::function<void(std::size_t done, std::size_t total)> progress;  ///< called from the calling thread
-  /// Called with every run's record, in the order of `seeds`, from the calling thread.
+  /// Called with every run's record, in the order of `seeds`, one call at a time.
   std::function<void(const RunRecord&)> on_run;
+  /// Raised by the caller: no further run starts and monte_carlo throws sfd::Error("monte_carlo", "interrupted").
+  const std::atomic<bool>* stop = nullptr;
 };
 
 /// Runs `scenario` once per seed and summarises every observer.

@@ -70,30 +70,6 @@ DetectionOptions quick_options() {
 
 }  // namespace
 
-TEST_CASE("detection: the residual kernel is the observer, fixed and dynamic sizes", "[detection]") {
-  const auto model = sfd::nominal_model(sfd::paper::plant());
-  const auto rec = paper_record(1, 7, 600);
-  std::mt19937_64 rng(3);
-  // m = 4 (the paper's gains, 8 states: fixed-size path) and m = 10 (14 states: dynamic path).
-  for (int m : {4, 10}) {
-    CAPTURE(m);
-    sfd::DynamicGains g = sfd::paper::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>();
-    if (m != 4) {
-      g.K1 = sfd::test::random_stable(rng, m, 0.9);
-      g.K2 = sfd::test::random_matrix(rng, m, 1, 0.1);
-      g.K3 = sfd::test::random_matrix(rng, 4, m, 0.1);
-    }
-    const auto kernel = sfd::design::detail::residual_kernel(model.Al, model.C, g);
-    VectorXd r(rec.y.size());
-    sfd::design::detail::residuals(kernel, model.B * rec.u.transpose(), rec.y, r);
-    DynObserver obs(model.Al, model.B, model.C, g);
-    double worst = 0;
-    for (Eigen::Index k = 0; k < rec.y.size(); ++k)
-      worst = std::max(worst, std::abs(r(k) - obs.step(rec.u.row(k).transpose(), rec.y.segment(k, 1))(0)));
-    CHECK(worst <= 1e-12);
-  }
-}
-
 TEST_CASE("detection: record rates equal the observer's alarm rates", "[detection]") {
   const auto model = sfd::nominal_model(sfd::paper::plant());
   const auto g = sfd::paper::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>();
@@ -275,7 +251,7 @@ TEST_CASE("detection: a target false rate sets each design's threshold", "[detec
 
 TEST_CASE("detection: scoring a record allocates nothing once the scratch has grown", "[detection]") {
   const auto model = sfd::nominal_model(sfd::paper::plant());
-  const auto kernel = sfd::design::detail::residual_kernel(
+  const auto kernel = sfd::residual_kernel(
       model.Al, model.C, sfd::paper::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>());
   auto expected = paper_record(1, 1, 2000, 0.0);
   expected.output_noise = {0.01};

@@ -33,6 +33,7 @@
 #include <utility>
 #include <vector>
 
+#include "../batch_residual.hpp"
 #include "../box_sum_distribution.hpp"
 #include "../error_dynamics.hpp"
 #include "../indices.hpp"
@@ -131,70 +132,6 @@ struct DetectionResult {
 };
 
 namespace detail {
-
-/// The observer as one recursion on w = [x̂; z] for one output:
-///   r = y − c·w,  w ← Φ w + [B u(k); 0] + g y,  Φ = [Al − K4 C, K3; −K2 C, K1], g = [K4; K2].
-/// B u(k) does not depend on the gains, so it is computed once per record (Bu, n × samples).
-struct ResidualKernel {
-  MatrixXd Phi;
-  VectorXd c, g;
-};
-
-inline ResidualKernel residual_kernel(const MatrixXd& Al, const MatrixXd& C, const DynamicGains& G) {
-  const Eigen::Index n = Al.rows(), m = G.K1.rows();
-  ResidualKernel k;
-  k.Phi.resize(n + m, n + m);
-  k.Phi << Al - G.K4 * C, G.K3, -G.K2 * C, G.K1;
-  k.c = VectorXd::Zero(n + m);
-  k.c.head(n) = C.row(0).transpose();
-  k.g.resize(n + m);
-  k.g << G.K4.col(0), G.K2.col(0);
-  return k;
-}
-
-/// r(k) for all k into `out`, with fixed sizes S (no allocation, unrolled).
-template <int S>
-void residuals_fixed(const ResidualKernel& k, const MatrixXd& Bu, const VectorXd& y, VectorXd& out) {
-  const Eigen::Matrix<double, S, S> Phi = k.Phi;
-  const Eigen::Matrix<double, S, 1> c = k.c, g = k.g;
-  const Eigen::Index n = Bu.rows();
-  Eigen::Matrix<double, S, 1> w = Eigen::Matrix<double, S, 1>::Zero(), next;
-  for (Eigen::Index i = 0; i < y.size(); ++i) {
-    out(i) = y(i) - c.dot(w);
-    next.noalias() = Phi * w;
-    next += g * y(i);
-    next.head(n) += Bu.col(i);
-    w = next;
-  }
-}
-
-/// r(k) for every sample into `out` (sized by the caller); fixed-size code for
-/// 2 … 12 states, which covers the designs here, else dynamic (still no allocation).
-inline void residuals(const ResidualKernel& k, const MatrixXd& Bu, const VectorXd& y, VectorXd& out) {
-  switch (k.Phi.rows()) {
-    case 2: return residuals_fixed<2>(k, Bu, y, out);
-    case 3: return residuals_fixed<3>(k, Bu, y, out);
-    case 4: return residuals_fixed<4>(k, Bu, y, out);
-    case 5: return residuals_fixed<5>(k, Bu, y, out);
-    case 6: return residuals_fixed<6>(k, Bu, y, out);
-    case 7: return residuals_fixed<7>(k, Bu, y, out);
-    case 8: return residuals_fixed<8>(k, Bu, y, out);
-    case 9: return residuals_fixed<9>(k, Bu, y, out);
-    case 10: return residuals_fixed<10>(k, Bu, y, out);
-    case 11: return residuals_fixed<11>(k, Bu, y, out);
-    case 12: return residuals_fixed<12>(k, Bu, y, out);
-    default: break;
-  }
-  const Eigen::Index n = Bu.rows();
-  VectorXd w = VectorXd::Zero(k.Phi.rows()), next(k.Phi.rows());
-  for (Eigen::Index i = 0; i < y.size(); ++i) {
-    out(i) = y(i) - k.c.dot(w);
-    next.noalias() = k.Phi * w;
-    next += k.g * y(i);
-    next.head(n) += Bu.col(i);
-    w.swap(next);
-  }
-}
 
 /// One thread's scratch for the expected rates; it only allocates while growing.
 struct NoiseScratch {
@@ -462,7 +399,7 @@ RecordRates record_rates(const NominalModel<double, Dims>& model, const DynamicG
   if (model.C.rows() != 1) sfd::detail::raise("C", "record rates need one output, the plant has ", model.C.rows());
   detail::check_record(rec, model.B.cols(), "record");
   detail::RecordScratch scratch;
-  return detail::score_record(detail::residual_kernel(model.Al, model.C, gains), detail::prepare_record(model, rec), 0,
+  return detail::score_record(residual_kernel(model.Al, model.C, gains), detail::prepare_record(model, rec), 0,
                               scratch);
 }
 
@@ -550,7 +487,7 @@ DetectionResult design_for_detection(const NominalModel<double, Dims>& model, do
   };
   // Percentage points: weighted mean over the records of missed + false.
   auto objective = [&](const DynamicGains& g, double soft, std::vector<RecordRates>* per_record) {
-    const auto kernel = detail::residual_kernel(model.Al, model.C, g);
+    const auto kernel = residual_kernel(model.Al, model.C, g);
     thread_local detail::RecordScratch scratch;  // one per thread
     scratch.noise_of = nullptr;                  // new gains, new noise distribution
     double total = 0;
@@ -678,7 +615,7 @@ DetectionResult design_for_detection(const NominalModel<double, Dims>& model, do
   // Phases 1…: add a free zero pair, starting as a cancelling pole–zero pair.
   for (int pair = 1; pair <= o.free_zero_pairs && !is_stopped(); ++pair) {
     const auto g = gains_of(best.x, best.notches, best.K3);
-    const Eigen::VectorXcd poles = Poles(detail::residual_kernel(model.Al, model.C, *g).Phi).values;
+    const Eigen::VectorXcd poles = Poles(residual_kernel(model.Al, model.C, *g).Phi).values;
     const auto current = apply(best.x, best.notches);
     std::vector<Point> tried(o.free_zero_starts.size());
     {

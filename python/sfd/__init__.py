@@ -1,0 +1,26 @@
+"""sfd: robust fault detection for sandwich systems (linear block – backlash –
+linear block) with dynamic observers, from Python.
+
+The same C++ library as the command-line tools, with numpy arrays in and out:
+simulate the true nonlinear plant, compute certified H∞,F / H−,F indices,
+design observer gains, run observers on recorded data, evaluate alarms, and
+run Monte Carlo studies on all cores (or shard them, e.g. on Dask, and merge
+the shards exactly). Conventions follow python-control: frequencies in rad/s,
+``dt`` in seconds, signals as (channels, samples) arrays. Every bad argument
+raises ValueError with the library's message."""
+
+from .analysis import (AlarmEvaluation, AlarmRates, BandExtremum, FaultEvent, PerformanceIndex, alarm_rates,
+                       design_limit, hinf_f, hminus_f, performance_index, residual_norm, residuals, threshold)
+from .design import DesignProgress, DesignResult, design_observer, dominant_frequencies
+from .models import Backlash, ErrorDynamics, Gains, NominalModel, Plant, StateSpace, error_dynamics
+from .simulation import (Config, EventStats, MonteCarloResult, ObserverRun, ObserverStats, PlantRun, SimulationRun,
+                         Stats, config_from_dict, load_config, merge_monte_carlo, monte_carlo, simulate, simulate_plant)
+
+__all__ = [
+    "AlarmEvaluation", "AlarmRates", "Backlash", "BandExtremum", "Config", "DesignProgress", "DesignResult",
+    "ErrorDynamics", "EventStats", "FaultEvent", "Gains", "MonteCarloResult", "NominalModel", "ObserverRun",
+    "ObserverStats", "PerformanceIndex", "Plant", "PlantRun", "SimulationRun", "StateSpace", "Stats", "alarm_rates",
+    "config_from_dict", "design_limit", "design_observer", "dominant_frequencies", "error_dynamics", "hinf_f",
+    "hminus_f", "load_config", "merge_monte_carlo", "monte_carlo", "performance_index", "residual_norm",
+    "residuals", "simulate", "simulate_plant", "threshold",
+]

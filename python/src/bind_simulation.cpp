@@ -1,0 +1,353 @@
+// Configurations as the tools read them, simulation runs, and Monte Carlo
+// over seeds with summaries that merge exactly (the format of sfd-simulate's
+// --summary-json, so shards from Python and from the tool merge together).
+
+#include <atomic>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <memory>
+#include <mutex>
+
+#include <nanobind/stl/function.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/vector.h>
+
+#include "arrays.hpp"
+#include "bindings.hpp"
+#include "interruptible.hpp"
+#include "objects.hpp"
+#include "sfd/plant_simulator.hpp"
+#include "sfd_app/fingerprint.hpp"
+#include "sfd_app/monte_carlo.hpp"
+#include "sfd_app/simulation.hpp"
+#include "sfd_app/summary.hpp"
+
+namespace sfd::python {
+
+namespace {
+
+/// A configuration and what was changed on it from Python, for the fingerprint
+/// that decides which Monte Carlo shards merge.
+struct PyConfig {
+  sfd::app::Config c;
+  std::string text;                   ///< the JSON it was read from
+  std::vector<std::string> disabled;  ///< disturbances switched off
+  std::string observers;              ///< gains set from Python, as text
+
+  std::string setup_fingerprint() const {
+    // The same text as sfd-simulate hashes for the same file and options.
+    std::string options =
+        "rms_window " + std::to_string(c.rms_window) + "\nrecovery " + std::to_string(c.recovery) + "\n";
+    for (const auto& name : disabled) options += "off " + name + "\n";
+    return sfd::app::fingerprint(text + '\0' + options + observers);
+  }
+};
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw sfd::Error(path, "cannot open file");
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+PyConfig load(const std::string& path) {
+  PyConfig p;
+  p.text = read_text(path);
+  p.c = sfd::app::parse_config(p.text, path);
+  return p;
+}
+
+PyConfig parse(const std::string& text, const std::string& path) {
+  PyConfig p;
+  p.text = text;
+  p.c = sfd::app::parse_config(text, path);
+  return p;
+}
+
+std::string gains_text(const Gains& g) {
+  std::string s;
+  char v[32];
+  for (const Eigen::MatrixXd* K : {&g.K1, &g.K2, &g.K3, &g.K4}) {
+    s += std::to_string(K->rows()) + "x" + std::to_string(K->cols());
+    for (Eigen::Index j = 0; j < K->cols(); ++j)
+      for (Eigen::Index i = 0; i < K->rows(); ++i) {
+        std::snprintf(v, sizeof v, " %.17g", (*K)(i, j));
+        s += v;
+      }
+    s += "\n";
+  }
+  return s;
+}
+
+PyConfig with_observer(const PyConfig& from, const std::string& name, const nb::dict& gains) {
+  sfd::app::check_name(name, "observer name");
+  PyConfig p = from;
+  Gains g = gains_from(gains);
+  g.validate(p.c.plant.n(), p.c.plant.p());
+  bool replaced = false;
+  for (auto& o : p.c.observers)
+    if (o.name == name) o.gains = g, replaced = true;
+  if (!replaced) p.c.observers.push_back({name, g});
+  p.observers += "observer " + name + "\n" + gains_text(g);
+  return p;
+}
+
+PyConfig without_disturbance(const PyConfig& from, const std::string& name) {
+  PyConfig p = from;
+  p.c.disable_disturbance(name);
+  p.disabled.push_back(name);
+  return p;
+}
+
+nb::dict gains_of(const PyConfig& p, const std::string& name) {
+  for (const auto& o : p.c.observers)
+    if (o.name == name) return to_dict(o.gains);
+  throw sfd::Error("observer", "no observer named '" + name + "'");
+}
+
+nb::dict evaluation(const sfd::app::ObserverEvaluation& o) {
+  nb::dict d;
+  d["name"] = o.name;
+  d["threshold"] = o.threshold;
+  d["rates"] = to_dict(o.rates);
+  d["channel_missed"] = o.channel_missed;
+  nb::list events;
+  for (const auto& e : o.events) events.append(to_dict(e));
+  d["events"] = events;
+  d["spectral_radius"] = o.spectral_radius;
+  return d;
+}
+
+nb::dict simulate(const PyConfig& p, const std::string& scenario, std::uint64_t seed, std::size_t consecutive) {
+  const auto& sc = p.c.scenario(scenario);
+  sfd::app::SimulationRun run;
+  {
+    nb::gil_scoped_release unlocked;
+    run = sfd::app::simulate(p.c, sc, seed, consecutive);
+  }
+  nb::dict d;
+  d["scenario"] = run.scenario;
+  d["seed"] = run.seed;
+  d["t"] = series(run.t);
+  d["u"] = channels_by_samples(run.u);
+  d["y"] = channels_by_samples(run.y);
+  d["d"] = channels_by_samples(run.d);
+  d["f"] = channels_by_samples(run.f);
+  d["d_star"] = channels_by_samples(run.d_star);
+  d["fault_active"] = mask(run.fault_active);
+  nb::list observers;
+  for (const auto& o : run.observers) {
+    nb::dict e = evaluation(o);
+    e["r"] = channels_by_samples(o.r);
+    e["r_norm"] = series(o.r_norm);
+    e["alarm"] = mask(o.alarm);
+    observers.append(e);
+  }
+  d["observers"] = observers;
+  return d;
+}
+
+nb::dict stats(const sfd::app::Stats& s) {
+  nb::dict d;
+  d["mean"] = s.mean;
+  d["min"] = s.min;
+  d["max"] = s.max;
+  d["p95"] = s.p95;
+  d["count"] = s.count;
+  return d;
+}
+
+nb::list observer_stats(const std::vector<sfd::app::ObserverStats>& all) {
+  nb::list out;
+  for (const auto& s : all) {
+    nb::dict d;
+    d["name"] = s.name;
+    d["missed"] = stats(s.missed);
+    d["false_alarms"] = stats(s.false_alarms);
+    nb::list events;
+    for (std::size_t e = 0; e < s.events.size(); ++e) {
+      nb::dict ev;
+      ev["event"] = s.events[e];
+      ev["delay"] = stats(s.delay[e]);
+      ev["confirmed"] = stats(s.confirmed[e]);
+      ev["undetected"] = s.undetected[e];
+      ev["unconfirmed"] = s.unconfirmed[e];
+      events.append(ev);
+    }
+    d["events"] = events;
+    out.append(d);
+  }
+  return out;
+}
+
+/// Runs one scenario over `seeds` on `threads` threads (0: all cores), writing
+/// the summary with every run's record to `summary_path`. progress(done, total)
+/// is called from the calling thread; Ctrl-C stops the runs.
+nb::list monte_carlo(const PyConfig& p, const std::string& scenario, const std::vector<std::uint64_t>& seeds,
+                     unsigned threads, std::size_t consecutive, bool random_phases, const std::string& summary_path,
+                     const nb::object& progress) {
+  const auto& sc = p.c.scenario(scenario);
+  std::atomic<bool> stop{false};
+  std::atomic<std::size_t> done{0}, total{seeds.size()};
+  sfd::app::MonteCarloOptions o;
+  o.seeds = seeds;
+  o.threads = threads;
+  o.consecutive = consecutive;
+  o.random_phases = random_phases;
+  o.stop = &stop;
+  o.progress = [&](std::size_t d, std::size_t) { done = d; };
+  auto head = sfd::app::summary_head("sfd-python");
+  head["config"] = p.c.source.string();
+  sfd::app::MonteCarloSummaryWriter writer(summary_path, head);
+  writer.begin_scenario({sc.name, p.c.fault_names, p.setup_fingerprint(), consecutive, random_phases});
+  o.on_run = [&](const sfd::app::RunRecord& r) { writer.add_run(r); };
+  std::function<std::vector<sfd::app::ObserverStats>()> work = [&] { return sfd::app::monte_carlo(p.c, sc, o); };
+  std::function<void()> tick;
+  if (!progress.is_none()) tick = [&] { progress(done.load(), total.load()); };
+  const auto st = run_interruptible(work, stop, tick, false);
+  writer.end_scenario(st);
+  writer.finish();
+  return observer_stats(st);
+}
+
+nb::list merge(const std::vector<std::string>& paths) {
+  std::vector<std::filesystem::path> files(paths.begin(), paths.end());
+  std::vector<sfd::app::MergedScenario> merged;
+  {
+    nb::gil_scoped_release unlocked;
+    merged = sfd::app::merge_monte_carlo(files);
+  }
+  nb::list out;
+  for (const auto& m : merged) {
+    nb::dict d;
+    d["scenario"] = m.setup.scenario;
+    d["seeds"] = m.seeds;
+    d["runs"] = m.summary.runs();
+    d["consecutive"] = m.setup.consecutive;
+    d["random_phases"] = m.setup.random_phases;
+    d["setup_fingerprint"] = m.setup.setup_fingerprint;
+    d["observers"] = observer_stats(m.summary.stats());
+    out.append(d);
+  }
+  return out;
+}
+
+/// The true plant driven by given u (nu, N), d (q, N) and f (nf, N): y, the
+/// backlash's input x and output v, its zone and d*, from X(0) = 0.
+nb::dict simulate_plant(const nb::dict& plant, const SignalView& u, const SignalView& d, const SignalView& f) {
+  const Plant p = plant_from(plant);
+  const std::size_t N = u.shape(1);
+  auto check = [&](const SignalView& s, Eigen::Index rows, const char* name) {
+    if (s.shape(0) != std::size_t(rows))
+      throw sfd::Error(name, "has " + std::to_string(s.shape(0)) + " channel(s), the plant " + std::to_string(rows));
+    if (s.shape(1) != N)
+      throw sfd::Error(name, "has " + std::to_string(s.shape(1)) + " samples, u has " + std::to_string(N));
+  };
+  check(u, p.nu(), "u");
+  check(d, p.q(), "d");
+  check(f, p.nf(), "f");
+  double *y = nullptr, *x = nullptr, *v = nullptr, *ds = nullptr, *zone = nullptr;
+  Array2 Y = new_array(std::size_t(p.p()), N, y), X = new_array(1, N, x), V = new_array(1, N, v),
+         D = new_array(std::size_t(p.n() + 1 + p.q()), N, ds), Z = new_array(1, N, zone);
+  {
+    nb::gil_scoped_release unlocked;
+    sfd::PlantSimulator<double, sfd::DynamicDims> sim(p);
+    auto out = sim.make_step();
+    Eigen::VectorXd uk(p.nu()), dk(p.q()), fk(p.nf());
+    auto column = [&](const SignalView& s, Eigen::VectorXd& into, std::size_t k) {
+      for (Eigen::Index j = 0; j < into.size(); ++j) into(j) = s.data()[std::size_t(j) * N + k];
+    };
+    for (std::size_t k = 0; k < N; ++k) {
+      column(u, uk, k);
+      column(d, dk, k);
+      column(f, fk, k);
+      sim.step(uk, dk, fk, out);
+      for (Eigen::Index j = 0; j < out.y.size(); ++j) y[std::size_t(j) * N + k] = out.y(j);
+      for (Eigen::Index j = 0; j < out.d_star.size(); ++j) ds[std::size_t(j) * N + k] = out.d_star(j);
+      x[k] = out.x;
+      v[k] = out.v;
+      zone[k] = double(int(out.zone));
+    }
+  }
+  nb::dict r;
+  r["y"] = Y;
+  r["x"] = X;
+  r["v"] = V;
+  r["d_star"] = D;
+  r["zone"] = Z;
+  return r;
+}
+
+std::vector<std::string> names(const std::vector<sfd::app::NamedSignal>& s) {
+  std::vector<std::string> out;
+  for (const auto& x : s) out.push_back(x.name);
+  return out;
+}
+
+}  // namespace
+
+void bind_simulation(nb::module_& m) {
+  nb::class_<PyConfig>(m, "Config")
+      .def_prop_ro("source", [](const PyConfig& p) { return p.c.source.string(); })
+      .def_prop_ro("sample_time", [](const PyConfig& p) { return p.c.sample_time; })
+      .def_prop_ro("samples", [](const PyConfig& p) { return p.c.samples; })
+      .def_prop_ro("transient", [](const PyConfig& p) { return p.c.transient; })
+      .def_prop_ro("noise_seed", [](const PyConfig& p) { return p.c.noise_seed; })
+      .def_prop_ro("rms_window", [](const PyConfig& p) { return p.c.rms_window; })
+      .def_prop_ro("recovery", [](const PyConfig& p) { return p.c.recovery; })
+      .def_prop_ro("plant", [](const PyConfig& p) { return to_dict(p.c.plant); })
+      .def_prop_ro("input_names", [](const PyConfig& p) { return names(p.c.inputs); })
+      .def_prop_ro("disturbance_names", [](const PyConfig& p) { return names(p.c.disturbances); })
+      .def_prop_ro("fault_names", [](const PyConfig& p) { return p.c.fault_names; })
+      .def_prop_ro("scenario_names",
+                   [](const PyConfig& p) {
+                     std::vector<std::string> out;
+                     for (const auto& s : p.c.scenarios) out.push_back(s.name);
+                     return out;
+                   })
+      .def_prop_ro("observer_names",
+                   [](const PyConfig& p) {
+                     std::vector<std::string> out;
+                     for (const auto& o : p.c.observers) out.push_back(o.name);
+                     return out;
+                   })
+      .def_prop_ro("design",
+                   [](const PyConfig& p) {
+                     const auto& s = p.c.design;
+                     nb::dict d;
+                     d["frequencies"] = s.frequencies;
+                     d["peaks"] = s.peaks;
+                     d["fault_band"] = nb::make_tuple(s.fault_low, s.fault_high);
+                     d["disturbance_band"] = s.disturbance_high < 0 ? nb::object(nb::none())
+                                                                    : nb::object(nb::make_tuple(s.disturbance_low,
+                                                                                                s.disturbance_high));
+                     d["rho_max"] = s.rho_max;
+                     d["method"] = s.method;
+                     d["starts"] = s.starts;
+                     d["seed"] = s.seed;
+                     d["max_evaluations"] = s.max_evaluations;
+                     return d;
+                   })
+      .def_prop_ro("setup_fingerprint", &PyConfig::setup_fingerprint)
+      .def("gains", &gains_of)
+      .def("with_observer", &with_observer)
+      .def("without_disturbance", &without_disturbance)
+      .def("with_evaluation",
+           [](const PyConfig& from, int rms_window, int recovery) {
+             if (rms_window < 1) throw sfd::Error("rms_window", "must be >= 1, got " + std::to_string(rms_window));
+             if (recovery < 0) throw sfd::Error("recovery", "must be >= 0, got " + std::to_string(recovery));
+             PyConfig p = from;
+             p.c.rms_window = rms_window;
+             p.c.recovery = recovery;
+             return p;
+           });
+  m.def("load_config", &load);
+  m.def("parse_config", &parse);
+  m.def("simulate", &simulate);
+  m.def("simulate_plant", &simulate_plant);
+  m.def("monte_carlo", &monte_carlo, nb::arg("config"), nb::arg("scenario"), nb::arg("seeds"), nb::arg("threads"),
+        nb::arg("consecutive"), nb::arg("random_phases"), nb::arg("summary_path"), nb::arg("progress").none());
+  m.def("merge_monte_carlo", &merge);
+}
+
+}  // namespace sfd::python

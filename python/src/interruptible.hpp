@@ -1,0 +1,75 @@
+#pragma once
+/// \file interruptible.hpp
+/// Long native work (a design, a Monte Carlo) runs on a thread of its own with
+/// the GIL released, while the calling thread wakes ten times a second to run
+/// Python's signal handlers and the user's progress callback. So Ctrl-C and
+/// callbacks work whatever threads the work itself uses, and other Python
+/// threads run meanwhile.
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <exception>
+#include <functional>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+#include <nanobind/nanobind.h>
+
+namespace sfd::python {
+
+namespace nb = nanobind;
+
+/// Runs work() and returns its value. `stop` is raised when Ctrl-C arrives or
+/// tick() raises; the work should then end soon (keeping what it has). A
+/// Python error from a tick, or KeyboardInterrupt, is re-raised after the
+/// work has ended unless `keep_on_interrupt` and the error is KeyboardInterrupt
+/// (then the work's value is returned: a design keeps its best point).
+template <typename R>
+R run_interruptible(const std::function<R()>& work, std::atomic<bool>& stop, const std::function<void()>& tick,
+                    bool keep_on_interrupt, bool* interrupted = nullptr) {
+  std::mutex mutex;
+  std::condition_variable finished;
+  bool done = false;
+  std::optional<R> value;
+  std::exception_ptr failure;
+  std::thread worker([&] {
+    try {
+      value.emplace(work());
+    } catch (...) {
+      failure = std::current_exception();
+    }
+    std::lock_guard<std::mutex> lock(mutex);
+    done = true;
+    finished.notify_all();
+  });
+  std::optional<nb::python_error> pending;
+  bool by_signal = false;
+  for (;;) {
+    {
+      nb::gil_scoped_release unlocked;
+      std::unique_lock<std::mutex> lock(mutex);
+      if (finished.wait_for(lock, std::chrono::milliseconds(100), [&] { return done; })) break;
+    }
+    if (pending) continue;  // stopping already: wait for the work to end
+    try {
+      if (PyErr_CheckSignals() != 0) {
+        by_signal = PyErr_ExceptionMatches(PyExc_KeyboardInterrupt);
+        throw nb::python_error();
+      }
+      if (tick) tick();
+    } catch (nb::python_error& e) {
+      pending.emplace(std::move(e));
+      stop = true;
+    }
+  }
+  worker.join();
+  if (interrupted) *interrupted = by_signal;
+  if (pending && !(by_signal && keep_on_interrupt && value)) throw std::move(*pending);
+  if (failure) std::rethrow_exception(failure);
+  if (tick && !pending) tick();  // the final state
+  return std::move(*value);
+}
+
+}  // namespace sfd::python

@@ -1,0 +1,88 @@
+"""The gain design from Python: the same design as sfd-design, certified
+figures that agree with an independent recomputation, progress and Ctrl-C."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import numpy as np
+import pytest
+
+import sfd
+from conftest import PAPER, tool
+
+
+def test_same_design_as_sfd_design(paper, tmp_path):
+    tool("sfd-design", PAPER, "--frequencies", 20, 6, "--starts", 3, "-o", tmp_path / "g.json", "-q",
+         "--summary-json", tmp_path / "s.json")
+    cli = json.loads((tmp_path / "g.json").read_text())
+    r = sfd.design_observer(paper.nominal_model(), paper.dt, [20.0, 6.0], starts=3)
+    for K in ("K1", "K2", "K3", "K4"):
+        np.testing.assert_allclose(getattr(r.gains, K), np.array(cli[K], dtype=float), rtol=0, atol=1e-12)
+    assert r.status == "converged" and r.method == "pole"
+    assert r.index.hinf.certified and r.index.hminus.certified and r.limit.certified
+    assert r.ratio == pytest.approx(1.0, abs=1e-4)
+
+
+def test_design_figures_are_those_of_its_gains(paper):
+    M = paper.nominal_model()
+    r = sfd.design_observer(M, paper.dt, [20.0, 6.0], starts=2)
+    again = sfd.performance_index(M, r.gains, paper.dt, fault_band=(0.0, 1.0))
+    assert again.J == r.index.J
+    e = sfd.error_dynamics(M, r.gains, paper.dt)
+    np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(e.A)), np.sort_complex(r.poles), atol=1e-9)
+    assert e.spectral_radius == pytest.approx(r.spectral_radius, abs=1e-12) and r.spectral_radius <= 0.999
+    # the zeros K1 assigns: eig(K1) on the unit circle at the given frequencies
+    w = np.sort(np.abs(np.angle(np.linalg.eigvals(r.gains.K1)))) / paper.dt
+    np.testing.assert_allclose(np.unique(np.round(w, 9)), [6.0, 20.0], rtol=1e-12)
+
+
+def test_progress_is_reported_and_a_raising_callback_stops_the_design(paper):
+    seen = []
+    r = sfd.design_observer(paper.nominal_model(), paper.dt, [20.0, 6.0], method="gain", starts=1,
+                            max_evaluations=2000, progress=seen.append)
+    assert seen and all(isinstance(p, sfd.DesignProgress) for p in seen)
+    assert seen[-1].evaluations <= r.evaluations
+
+    def stop(p):
+        raise RuntimeError("enough")
+
+    with pytest.raises(RuntimeError, match="enough"):
+        sfd.design_observer(paper.nominal_model(), paper.dt, [20.0, 6.0], method="gain", starts=50, progress=stop)
+
+
+def test_ctrl_c_stops_the_design_and_keeps_its_best_point():
+    script = textwrap.dedent(f"""
+        import sfd, time
+        c = sfd.load_config({str(PAPER)!r})
+        print("ready", flush=True)
+        t = time.monotonic()
+        r = sfd.design_observer(c.nominal_model(), c.dt, [20.0, 6.0], method="gain", starts=1000,
+                                max_evaluations=3000)
+        print(r.status, r.interrupted, r.gains is not None, round(time.monotonic() - t, 1), flush=True)
+    """)
+    p = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         env=dict(os.environ))
+    assert p.stdout.readline().strip() == "ready"
+    time.sleep(3)
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=60)
+    status, interrupted, have, seconds = out.split()
+    assert p.returncode == 0, err
+    assert (status, interrupted, have) == ("stopped", "True", "True")
+    assert float(seconds) < 30
+
+
+def test_identification_finds_what_sfd_design_finds(tmp_path):
+    tool("sfd-design", PAPER, "--starts", 1, "-o", tmp_path / "g.json", "-q", "--summary-json", tmp_path / "s.json")
+    cli = json.loads((tmp_path / "s.json").read_text())["frequencies"]
+    text = json.loads(PAPER.read_text())
+    text["scenarios"].append({"name": "fault-free", "threshold": 0.025, "faults": {}})
+    c = sfd.config_from_dict(text, PAPER)
+    r = sfd.simulate(c, "fault-free").observers["conventional"].r[0][c.transient:]
+    found = [w for w, _ in sfd.dominant_frequencies(r, c.dt, 2, exclude=(0.0, 1.0))]
+    np.testing.assert_allclose(sorted(found), sorted(cli), rtol=1e-12)

@@ -1,0 +1,65 @@
+"""Monte Carlo from Python: shards merge to the bits of one run, records equal
+single runs, and Python shards merge with sfd-simulate's."""
+
+import json
+
+import numpy as np
+import pytest
+
+import sfd
+from conftest import PAPER, same_stats, tool
+
+
+@pytest.fixture(scope="module")
+def whole(paper):
+    return sfd.monte_carlo(paper, "type1", seeds=range(1, 7), threads=2)
+
+
+def test_shards_merge_to_the_whole(paper, whole):
+    a = sfd.monte_carlo(paper, "type1", seeds=[1, 2, 3], threads=1)
+    b = sfd.monte_carlo(paper, "type1", seeds=[4, 5, 6], threads=2)
+    (merged,) = sfd.merge_monte_carlo([b, a])
+    assert merged.seeds == list(range(1, 7))
+    assert same_stats(merged.observers, whole.observers)
+
+
+def test_statistics_are_those_of_the_records(paper, whole):
+    records = whole.records()
+    assert [r["seed"] for r in records] == list(range(1, 7))
+    for i, name in enumerate(paper.observers):
+        false = np.array([100 * r["observers"][i]["false_alarms"] / r["observers"][i]["fault_free"] for r in records])
+        s = whole.observers[i].false_alarms
+        assert s.mean == pytest.approx(false.mean(), rel=1e-12)
+        assert (s.min, s.max, s.count) == (false.min(), false.max(), 6)
+        assert s.p95 == np.sort(false)[int(np.ceil(0.95 * 6)) - 1]  # nearest rank
+    run = sfd.simulate(paper, "type1", seed=4)
+    for i, name in enumerate(paper.observers):
+        rec, rates = records[3]["observers"][i], run.observers[name].evaluation.rates
+        assert (rec["missed"], rec["false_alarms"]) == (rates.missed, rates.false_alarms)
+
+
+def test_python_and_cli_shards_merge(paper, whole, tmp_path):
+    tool("sfd-simulate", PAPER, "-s", "type1", "--monte-carlo", 3, "--seed", 4, "--summary-json", tmp_path / "cli.json")
+    a = sfd.monte_carlo(paper, "type1", seeds=[1, 2, 3])
+    (merged,) = sfd.merge_monte_carlo([a, tmp_path / "cli.json"])
+    assert same_stats(merged.observers, whole.observers)
+
+
+def test_merge_refuses_overlaps_and_other_setups(paper, whole):
+    a = sfd.monte_carlo(paper, "type1", seeds=[6, 7])
+    with pytest.raises(ValueError, match="seed 6"):
+        sfd.merge_monte_carlo([whole, a])
+    other = sfd.monte_carlo(paper.with_evaluation(recovery=20), "type1", seeds=[8])
+    with pytest.raises(ValueError, match="another setup"):
+        sfd.merge_monte_carlo([whole, other])
+    with pytest.raises(ValueError, match="seed"):
+        sfd.monte_carlo(paper, "type1", seeds=[1, 1])
+    with pytest.raises(ValueError, match="seeds"):
+        sfd.monte_carlo(paper, "type1", seeds=[])
+
+
+def test_progress_reaches_the_total(paper):
+    seen = []
+    sfd.monte_carlo(paper, "type1", seeds=range(1, 41), progress=lambda done, total: seen.append((done, total)))
+    assert seen and seen[-1] == (40, 40)
+    assert all(t == 40 for _, t in seen) and [d for d, _ in seen] == sorted(d for d, _ in seen)

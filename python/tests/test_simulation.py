@@ -1,0 +1,134 @@
+"""Simulation and residuals against sfd-simulate, and the exactness identity
+against python-control: the observer's residual on the nonlinear plant is the
+LTI error system driven by the recorded d* and f."""
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+import control
+import sfd
+from conftest import PAPER, tool
+
+
+def _csv(path):
+    with open(path) as f:
+        rows = list(csv.reader(f))
+    head, body = rows[0], np.array(rows[1:], dtype=float)
+    return {name: body[:, i] for i, name in enumerate(head)}
+
+
+@pytest.mark.parametrize("scenario", ["type1", "type2"])
+def test_same_residuals_and_rates_as_sfd_simulate(paper, tmp_path, scenario):
+    tool("sfd-simulate", PAPER, "-s", scenario, "-o", tmp_path, "--summary-json", tmp_path / "s.json")
+    cli = _csv(tmp_path / f"{scenario}.csv")
+    summary = json.loads((tmp_path / "s.json").read_text())["runs"][0]
+    run = sfd.simulate(paper, scenario)
+    np.testing.assert_allclose(run.u[0], cli["u"], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(run.y[0], cli["y"], rtol=0, atol=1e-12)
+    for o in summary["observers"]:
+        ours = run.observers[o["name"]]
+        np.testing.assert_allclose(ours.r[0], cli["r_" + o["name"]], rtol=0, atol=1e-12)
+        rates = ours.evaluation.rates
+        assert (rates.faulty, rates.missed, rates.fault_free, rates.false_alarms) == \
+               (o["faulty"], o["missed"], o["fault_free"], o["false_alarms"])
+        assert ours.threshold == o["threshold"]
+        assert [(e.onset, e.first_alarm, e.confirmed_alarm) for e in ours.evaluation.events] == \
+               [(e["onset"], e.get("first_alarm"), e.get("confirmed_alarm")) for e in o["events"]]
+
+
+def test_residuals_of_recorded_signals_equal_the_simulated_ones(paper):
+    run = sfd.simulate(paper, "type1")
+    for name in paper.observers:
+        r = sfd.residuals(paper.plant, paper.gains(name), run.u, run.y)
+        assert r.shape == (1, run.u.shape[1])
+        np.testing.assert_allclose(r, run.observers[name].r, rtol=0, atol=1e-12)
+    # (samples,) for one channel is the same signal
+    r1 = sfd.residuals(paper.plant, paper.gains("paper"), run.u[0], run.y[0])
+    np.testing.assert_array_equal(r1, sfd.residuals(paper.plant, paper.gains("paper"), run.u, run.y))
+
+
+def test_residual_is_the_error_system_driven_by_d_star_and_f(paper):
+    run = sfd.simulate(paper, "type2")
+    e = sfd.error_dynamics(paper.nominal_model(), paper.gains("paper"), paper.dt)
+    replay = control.forced_response(e.to_control(), U=np.vstack([run.d_star, run.f])).outputs
+    r = run.observers["paper"].r[0]
+    assert np.max(np.abs(replay - r)) <= 1e-12 * max(1.0, np.max(np.abs(r)))
+
+
+def test_config_changes_reach_the_run(paper):
+    quiet = paper.without_disturbance(paper.disturbance_names[0])
+    assert not np.array_equal(sfd.simulate(quiet, "type1").y, sfd.simulate(paper, "type1").y)
+    g = paper.gains("conventional")
+    twice = paper.with_observer("copy", g)
+    run = sfd.simulate(twice, "type1")
+    np.testing.assert_array_equal(run.observers["copy"].r, run.observers["conventional"].r)
+    assert twice.setup_fingerprint != paper.setup_fingerprint
+    windowed = sfd.simulate(paper.with_evaluation(rms_window=10), "type1").observers["paper"].r_norm
+    plain = sfd.simulate(paper, "type1").observers["paper"]
+    k = 500
+    assert windowed[k] == pytest.approx(np.sqrt(np.mean(plain.r[0, k - 9:k + 1] ** 2)), rel=1e-12)
+
+
+def test_config_from_dict_and_pickle(paper, tmp_path):
+    import pickle
+
+    text = json.loads(PAPER.read_text())
+    c = sfd.config_from_dict(text, PAPER)
+    np.testing.assert_array_equal(sfd.simulate(c, "type1").y, sfd.simulate(paper, "type1").y)
+    changed = paper.with_observer("copy", paper.gains("paper")).with_evaluation(recovery=50)
+    back = pickle.loads(pickle.dumps(changed))
+    assert back.observers == changed.observers and back.recovery == 50
+    assert back.setup_fingerprint == changed.setup_fingerprint
+    text["samples"] = "many"
+    with pytest.raises(ValueError, match="samples"):
+        sfd.config_from_dict(text)
+
+
+def _plant_by_hand(P, u, d, f):
+    """The sandwich plant and its backlash written out sample by sample."""
+    b, n1 = P.backlash, P.A11.shape[0]
+    X = np.zeros(P.n)
+    x_prev, v_prev, ys, zones = None, b.v0, [], []
+    for k in range(u.shape[1]):
+        x1, x2 = X[:n1], X[n1:]
+        x = (P.C1 @ x1).item()
+        x_prev = x if x_prev is None else x_prev
+        if x > x_prev and x > v_prev / b.m1 + b.D1:
+            v, zone = b.m1 * (x - b.D1), 1
+        elif x < x_prev and x < v_prev / b.m2 - b.D2:
+            v, zone = b.m2 * (x + b.D2), 3
+        else:
+            v, zone = v_prev, 2
+        ys.append(P.C2 @ x2 + P.Dd @ d[:, k] + P.Df @ f[:, k])
+        zones.append(zone)
+        X = (np.concatenate([P.A11 @ x1 + P.B11 @ u[:, k], P.A22 @ x2 + P.B22[:, 0] * v])
+             + P.dA @ X + P.dB @ u[:, k] + P.E @ d[:, k] + P.Bf @ f[:, k])
+        x_prev, v_prev = x, v
+    return np.array(ys).T, np.array(zones)
+
+
+def test_simulate_plant_is_the_plant_written_out():
+    from conftest import random_plant
+
+    rng = np.random.default_rng(8)
+    for _ in range(10):
+        P = random_plant(rng, int(rng.integers(1, 4)), int(rng.integers(1, 4)), int(rng.integers(1, 3)))
+        N = 300
+        u = np.sin(0.05 * np.arange(N))[np.newaxis, :] * 3
+        d, f = 0.1 * rng.standard_normal((1, N)), (np.arange(N) > 150).astype(float)[np.newaxis, :]
+        run = sfd.simulate_plant(P, u, d, f)
+        y, zones = _plant_by_hand(P, u, d, f)
+        np.testing.assert_allclose(run.y, y, rtol=1e-12, atol=1e-12)
+        np.testing.assert_array_equal(run.zone, zones)
+        assert set(zones) == {1, 2, 3}  # every zone visited
+        # and its residual is the error system driven by d* and f (the exactness identity)
+        M = P.nominal_model()
+        g = sfd.Gains.conventional(0.1 * rng.standard_normal((P.n, P.outputs)))
+        e = sfd.error_dynamics(M, g, 0.1)
+        if e.spectral_radius < 1:
+            r = sfd.residuals(P, g, u, run.y)
+            replay = control.forced_response(e.to_control(), U=np.vstack([run.d_star, f])).outputs
+            assert np.max(np.abs(np.atleast_2d(replay) - r)) <= 1e-9 * max(1.0, np.max(np.abs(r)))
