@@ -11,7 +11,7 @@ if(NOT nanobind_found EQUAL 0)
 endif()
 find_package(nanobind CONFIG REQUIRED)
 
-nanobind_add_module(_sfd NB_STATIC
+nanobind_add_module(_sfd NB_STATIC NOMINSIZE
   src/module.cpp src/bind_analysis.cpp src/bind_simulation.cpp src/bind_design.cpp)
 target_link_libraries(_sfd PRIVATE sfd::sfd sfd::design sfd::app)
 target_compile_options(_sfd PRIVATE -Wall -Wextra -Wpedantic $<$<BOOL:${SFD_WERROR}>:-Werror>)
