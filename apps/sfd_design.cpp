@@ -21,6 +21,7 @@
 #include "sfd_app/arguments.hpp"
 #include "sfd_app/config.hpp"
 #include "sfd_app/csv.hpp"
+#include "sfd_app/design_setup.hpp"
 #include "sfd_app/fingerprint.hpp"
 #include "sfd_app/output_file.hpp"
 #include "sfd_app/records.hpp"
@@ -44,77 +45,8 @@ bool on_interrupt(int sig) {
   return true;
 }
 
+using sfd::app::first_phase_seed;
 using sfd::app::rows;
-
-/// What identification saw, for the spectrum plot.
-struct Identification {
-  std::string observer;
-  sfd::Spectrum spectrum;
-  std::vector<sfd::SpectralPeak> peaks;
-};
-
-/// Warnings for identified frequencies within a spectral bin of a sine input:
-/// the residual shows the input there (the linear model cannot follow the
-/// backlash), and a zero assigned at it tunes the design to this test input.
-std::vector<std::string> input_frequency_warnings(const sfd::app::Config& c, const Identification& seen) {
-  std::vector<std::string> out;
-  const double bin = seen.spectrum.omega.size() > 1 ? seen.spectrum.omega[1] - seen.spectrum.omega[0] : 0.0;
-  for (const auto& p : seen.peaks)
-    for (const auto& in : c.inputs)
-      if (in.signal.kind == sfd::app::Signal::Kind::Sine && std::abs(p.omega - in.signal.frequency) <= bin) {
-        char line[400];
-        std::snprintf(line, sizeof line,
-                      "the identified frequency %.4f rad/s is the frequency of input '%s' (%g rad/s, within a "
-                      "spectral bin of %.4f rad/s): the zero there hides the backlash's response to this test input. "
-                      "That suits a command that is this sine in operation too; for any other, give "
-                      "design.frequencies (or --frequencies) with the disturbance frequencies alone",
-                      p.omega, in.name.c_str(), in.signal.frequency, bin);
-        out.push_back(line);
-      }
-  return out;
-}
-
-/// Dominant frequencies of the fault-free residual of one observer (docs/method.md §4.2).
-std::vector<double> identify(const sfd::app::Config& c, const std::string& observer, int peaks,
-                             const sfd::FrequencyBand& fault_band, std::string& used, Identification& seen) {
-  sfd::app::Config fault_free = c;
-  fault_free.observers.clear();
-  for (const auto& o : c.observers)
-    if (observer.empty() ? o.gains.K1.rows() == 0 : o.name == observer) {
-      fault_free.observers.push_back(o);
-      break;
-    }
-  if (fault_free.observers.empty())
-    throw sfd::Error("design.identify_with", observer.empty() ? "no conventional observer (m = 0) in the file to "
-                                                                "identify frequencies with; give design.frequencies"
-                                                              : "no observer named '" + observer + "'");
-  used = fault_free.observers.front().name;
-  sfd::app::Scenario none;
-  none.name = "fault-free";
-  none.faults.resize(c.fault_names.size());
-  // The residual alone, sample by sample: 8 bytes a sample whatever the plant.
-  sfd::app::ScenarioStepper plant(fault_free, none, c.noise_seed);
-  sfd::Observer<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic> obs(
-      sfd::nominal_model(c.plant), fault_free.observers.front().gains);
-  std::vector<double> residual;
-  residual.reserve(std::size_t(std::max(0, c.samples - c.transient)));
-  while (plant.next()) {
-    const double r = obs.step(plant.u(), plant.y())(0);
-    if (!std::isfinite(r))
-      throw sfd::Error("design.identify_with", "the residual of '" + used + "' is not finite at k = " +
-                                                   std::to_string(plant.k()) + ": is this observer stable?");
-    if (plant.k() >= c.transient) residual.push_back(r);
-    if (interrupted) throw sfd::Error("identification", "interrupted");
-  }
-  const auto found = sfd::dominant_frequencies(residual, c.sample_time, peaks, fault_band);
-  if (int(found.size()) < peaks)
-    throw sfd::Error("design.peaks", "the residual of '" + used + "' shows only " + std::to_string(found.size()) +
-                                         " peaks outside the fault band, " + std::to_string(peaks) + " asked");
-  seen = {used, sfd::amplitude_spectrum(residual, c.sample_time), found};
-  std::vector<double> w;
-  for (const auto& p : found) w.push_back(p.omega);
-  return w;
-}
 
 /// The figures a design attained, for its frequency-response plot.
 sfd::app::DesignFigures design_figures(const sfd::design::DesignResult& r) {
@@ -140,92 +72,6 @@ std::string bound_text(const sfd::PerformanceIndex& index, const sfd::BandExtrem
 
 void print_warnings(const std::vector<std::string>& warnings) {
   for (const auto& w : warnings) std::fprintf(stderr, "sfd-design: warning: %s\n", w.c_str());
-}
-
-/// The half-widths of the random disturbances, if each one only reaches y (a
-/// uniform signal whose column of E is zero), scaled by its column of Dd (one
-/// output), and switches them in `c` to their mean. Nothing if a random one
-/// drives the plant: its effect then passes the backlash and has no closed form.
-std::optional<std::vector<double>> output_noise_only(sfd::app::Config& c) {
-  std::vector<double> halfwidths;
-  for (Eigen::Index j = 0; j < Eigen::Index(c.disturbances.size()); ++j) {
-    auto& s = c.disturbances[std::size_t(j)].signal;
-    if (s.kind != sfd::app::Signal::Kind::Uniform) continue;
-    if (c.plant.E.col(j).cwiseAbs().maxCoeff() > 0) return std::nullopt;
-    halfwidths.push_back(std::abs(c.plant.Dd(0, j)) * (s.high - s.low) / 2);
-    s.kind = sfd::app::Signal::Kind::Constant;
-    s.value = (s.low + s.high) / 2;
-  }
-  return halfwidths;
-}
-
-/// Training records: every scenario of the file, once per seed, or once without
-/// its output noise, which the rates then average over (no seed; `c` has that
-/// noise switched off already, by output_noise_only). A scenario
-/// with a target false rate gets a fault-free run of the same seed (or noise)
-/// to set r_t on, as sfd-simulate sets it from fault-free runs. With `phases`
-/// > 1 every scenario is also trained with other sine-disturbance phases (drawn
-/// from seeds first_phase_seed, +1, …), so that a design cannot rely on one
-/// phase relation between the disturbances.
-constexpr std::uint64_t first_phase_seed = 1001;
-std::vector<sfd::design::DetectionRecord> training_records(const sfd::app::Config& c,
-                                                           const std::vector<std::uint64_t>& seeds,
-                                                           const std::optional<std::vector<double>>& expected_over,
-                                                           int phases) {
-  std::vector<sfd::design::DetectionRecord> records;
-  const std::vector<std::uint64_t> runs = expected_over ? std::vector<std::uint64_t>{c.noise_seed} : seeds;
-  for (int phase = 0; phase < phases; ++phase)
-  for (const auto& sc : c.scenarios) {
-    sfd::app::Config plant_only = c;
-    plant_only.observers.clear();
-    if (phase > 0) sfd::app::draw_disturbance_phases(plant_only, first_phase_seed + std::uint64_t(phase - 1));
-    const std::string phase_label = phase > 0 ? " phases " + std::to_string(first_phase_seed + phase - 1) : "";
-    if (sc.rule.kind == sfd::app::ThresholdRule::Kind::PeakFactor)
-      throw sfd::Error("scenarios." + sc.name + ".threshold",
-                       "the detection objective needs a fixed threshold r_t or a false_rate in every scenario");
-    auto record = [&](const sfd::app::Scenario& s, std::uint64_t seed) {
-      const auto run = sfd::app::simulate(plant_only, s, seed);
-      sfd::design::DetectionRecord r;
-      r.u = run.u;
-      r.y = run.y.col(0);
-      r.faulty = sfd::sample_classes(run.fault_active, std::size_t(c.recovery));  // the evaluation's rule
-      r.threshold = sc.threshold;
-      r.transient = c.transient;
-      r.label = (expected_over ? sc.name : sc.name + " seed " + std::to_string(seed)) + phase_label;
-      if (expected_over) r.output_noise = *expected_over;
-      return r;
-    };
-    sfd::app::Scenario plain = sc;
-    plain.rule = {};  // a fixed rule: the simulation runs no calibration of its own
-    sfd::app::Scenario fault_free = plain;
-    for (auto& f : fault_free.faults) f.clear();
-    for (auto seed : runs) {
-      auto r = record(plain, seed);
-      if (sc.rule.kind == sfd::app::ThresholdRule::Kind::FalseRate) {
-        r.false_rate = sc.rule.value;
-        r.calibration.push_back(record(fault_free, seed));
-      }
-      records.push_back(std::move(r));
-    }
-  }
-  return records;
-}
-
-/// The scenario with every fault segment moved by `shift` samples (cut at the end).
-sfd::app::Scenario shifted(const sfd::app::Scenario& sc, int shift, int samples) {
-  sfd::app::Scenario out = sc;
-  out.name = sc.name + "+" + std::to_string(shift);
-  out.references.clear();
-  for (auto& channel : out.faults) {
-    std::vector<sfd::app::FaultSegment> kept;
-    for (auto seg : channel) {
-      seg.from += shift;
-      seg.to = std::min(seg.to + shift, samples - 1);
-      if (seg.from < samples) kept.push_back(seg);
-    }
-    channel = kept;
-  }
-  return out;
 }
 
 /// The mean rates and confirmed delays of every observer on one scenario, over seeds.
@@ -353,12 +199,11 @@ int main(int argc, char** argv) {
     o.fault_band.validate(T, "fault_band");
     std::string source = "given";
     o.frequencies = !a.frequencies.empty() ? a.frequencies : d.frequencies;
-    std::optional<Identification> seen;
+    std::optional<sfd::app::Identification> seen;
     if (o.frequencies.empty()) {
-      std::string used;
-      seen.emplace();
-      o.frequencies = identify(config, d.identify_with, a.peaks.value_or(d.peaks), o.fault_band, used, *seen);
-      source = "identified from the fault-free residual of '" + used + "'";
+      seen = sfd::app::identify(config, d.identify_with, a.peaks.value_or(d.peaks), o.fault_band, &interrupted);
+      o.frequencies = seen->frequencies;
+      source = "identified from the fault-free residual of '" + seen->observer + "'";
     }
     o.stop = &interrupted;
     std::optional<sfd::app::Progress> progress(std::in_place, "sfd-design", a.quiet);
@@ -391,7 +236,7 @@ int main(int argc, char** argv) {
                 r.index.hinf.value, r.index.hinf.omega, r.index.hminus.value, r.index.hminus.omega,
                 bound_text(r.index, r.limit, r.ratio, r.no_bound, true).c_str());
     std::vector<std::string> identification_warnings;
-    if (seen) identification_warnings = input_frequency_warnings(config, *seen);
+    if (seen) identification_warnings = seen->warnings;
     print_warnings(identification_warnings);
     print_warnings(r.warnings);
     std::printf("rho(A~) = %.6f (rho_max %.6g)\n", r.spectral_radius, o.rho_max);
@@ -424,7 +269,7 @@ int main(int argc, char** argv) {
       std::printf("note: interrupted before the detection design; writing the J design found so far\n");
     if (a.objective == "detection" && !stopped_early) {
       sfd::app::Config noise_free = config;  // for expected training: output noise at its mean
-      auto expected_over = a.train_noise == "expected" ? output_noise_only(noise_free) : std::nullopt;
+      auto expected_over = a.train_noise == "expected" ? sfd::app::output_noise_only(noise_free) : std::nullopt;
       if (a.train_noise == "expected" && !expected_over) {
         std::printf("note: a random disturbance drives the plant, so training uses noise seeds %s instead of the "
                     "expectation over output noise\n",
@@ -438,7 +283,7 @@ int main(int argc, char** argv) {
             throw sfd::Error("--eval-seeds", "seed " + std::to_string(s) + " also draws training phases (--train-phases "
                                                  "uses seeds " + std::to_string(first_phase_seed) + " on)");
       const auto records =
-          training_records(expected_over ? noise_free : config, train_seeds, expected_over, a.train_phases);
+          sfd::app::training_records(expected_over ? noise_free : config, train_seeds, expected_over, a.train_phases);
       sfd::design::DetectionOptions dopt;
       dopt.frequencies = r.frequencies;
       dopt.rho_max = o.rho_max;
@@ -519,7 +364,7 @@ int main(int argc, char** argv) {
         std::vector<ScenarioEvaluation> seen_eval, unseen_eval;
         for (const auto& sc : config.scenarios) seen_eval.push_back(evaluate(eval, sc, a.eval_seeds, false));
         for (const auto& sc : config.scenarios)
-          unseen_eval.push_back(evaluate(eval, shifted(sc, a.shift, config.samples), a.eval_seeds, true));
+          unseen_eval.push_back(evaluate(eval, sfd::app::shifted(sc, a.shift, config.samples), a.eval_seeds, true));
         print_table("seen scenarios", seen_eval, a.eval_seeds.size());
         print_table("unseen", unseen_eval, a.eval_seeds.size());
         std::printf("  unseen: the scenarios with fault onsets moved by %d samples and other disturbance phases", a.shift);

@@ -15,6 +15,8 @@ import time
 
 import numpy as np
 
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+
 import sfd
 
 SOURCE = pathlib.Path(__file__).resolve().parents[1]
@@ -62,6 +64,19 @@ def main(bin_dir: pathlib.Path) -> None:
     seconds = cli["design"]["seconds"] if "design" in cli and "seconds" in cli["design"] else float("nan")
     print(f"J design, 8 starts: Python {t_py:.3f} s (search {r.seconds:.3f} s, J/J* = {r.ratio:.7f}), "
           f"sfd-design {t_cli:.3f} s wall (its search {seconds:.3f} s)")
+
+    # 4. The same design by the numpy + nlopt peer (bench/python_peer.py), refereed by sfd.
+    from python_peer import PeerDesign
+
+    limit = sfd.design_limit(M, c.dt, (0.0, 1.0)).value
+    for how in ("filter", "statespace"):
+        t0 = time.perf_counter()
+        peer = PeerDesign(M, c.dt, [20.0, 6.0])
+        _, K1, K2, K3, K4 = peer.run(how)
+        t_peer = time.perf_counter() - t0
+        J = sfd.performance_index(M, sfd.Gains(K1, K2, K3, K4), c.dt, fault_band=(0.0, 1.0)).J
+        print(f"numpy + nlopt peer ({how}): {t_peer:.3f} s, {peer.evaluations} evaluations, J/J* = {J / limit:.7f}; "
+              f"sfd from Python is {t_peer / t_py:.1f}x faster")
 
 
 if __name__ == "__main__":

@@ -9,5 +9,9 @@ add_library(sfd::app ALIAS sfd_app)
 target_include_directories(sfd_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(sfd_app PRIVATE SFD_VERSION="${PROJECT_VERSION}")
 target_link_libraries(sfd_app PUBLIC sfd::sfd nlohmann_json::nlohmann_json PRIVATE CLI11::CLI11 sfd_warnings)
+if(TARGET sfd::design)  # what designs need from a configuration
+  target_sources(sfd_app PRIVATE design_setup.cpp)
+  target_link_libraries(sfd_app PUBLIC sfd::design)
+endif()
 # The Python module links it into a shared object.
 set_target_properties(sfd_app PROPERTIES POSITION_INDEPENDENT_CODE ON)

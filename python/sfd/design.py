@@ -96,3 +96,136 @@ def dominant_frequencies(residual: Any, dt: float, peaks: int = 2,
     x = series(residual, "residual")
     e = None if exclude is None else _band(exclude, "exclude")
     return [tuple(p) for p in _sfd.dominant_frequencies(x, scalar(dt, "dt"), count(peaks, "peaks"), e)]
+
+
+@dataclass(frozen=True)
+class Identification:
+    observer: str              #: whose fault-free residual was analysed
+    frequencies: List[float]   #: [rad/s], strongest peak first
+    amplitudes: List[float]
+    warnings: List[str]        #: peaks at a sine input's frequency: see the message
+
+
+def identify_frequencies(config: Any, observer: Optional[str] = None, peaks: Optional[int] = None,
+                         fault_band: Optional[Tuple[float, float]] = None) -> Identification:
+    """The disturbance frequencies as sfd-design identifies them: the
+    configuration run without faults, seen by ``observer`` (None: the file's
+    design.identify_with, else the first conventional one), its residual's
+    ``peaks`` largest spectral peaks outside the fault band (None: the file's)."""
+    from .simulation import Config
+
+    if not isinstance(config, Config):
+        raise ValueError(f"config: expected sfd.Config, got {type(config).__name__}")
+    d = config.design
+    f = _band(d["fault_band"] if fault_band is None else fault_band, "fault_band")
+    name = d["identify_with"] if observer is None else observer
+    if not isinstance(name, str):
+        raise ValueError(f"observer: expected a name (str), got {type(name).__name__}")
+    r = _sfd.identify(config._c, name, count(d["peaks"] if peaks is None else peaks, "peaks", 1), f[0], f[1])
+    return Identification(r["observer"], list(r["frequencies"]), list(r["amplitudes"]), list(r["warnings"]))
+
+
+@dataclass(frozen=True)
+class DetectionProgress:
+    phase: int          #: 0: the starts; j: adding free zero pair j
+    starts_done: int
+    starts: int
+    evaluations: int
+    best: float         #: best smoothed objective so far [percentage points]
+    seconds: float
+
+
+@dataclass(frozen=True)
+class TrainingRates:
+    """A training record's rates at the design (fractions; NaN where the record
+    has no samples of that class), and the threshold they were counted at."""
+
+    label: str
+    missed: float
+    false_alarms: float
+    threshold: float
+    target_false_rate: Optional[float]
+
+
+@dataclass(frozen=True)
+class DetectionResult:
+    """The detection-oriented design and its figures; ``status`` as for DesignResult."""
+
+    status: str
+    message: str
+    gains: Optional[Gains]
+    frequencies: List[float]           #: the assigned frequencies it started from [rad/s]
+    notch_frequencies: List[float]     #: ω of K1's blocks [rad/s]: the assigned ones (moved), then free pairs
+    notch_radii: List[float]
+    free_pairs_added: int
+    objective: float                   #: weighted missed + false on the training records [percentage points]
+    training: List[TrainingRates]
+    output_noise: Optional[List[float]]  #: half-widths the rates are expected over; None: trained on seeds
+    index: Optional[PerformanceIndex]  #: J of the result (reported, not optimised), certified
+    limit: BandExtremum
+    no_bound: str
+    ratio: float
+    warnings: List[str]
+    spectral_radius: float
+    evaluations: int
+    best_start: int
+    seconds: float
+    interrupted: bool
+
+
+def design_for_detection(config: Any, frequencies: Optional[Sequence[float]] = None, *,
+                         disturbance_band: Optional[Tuple[float, float]] = None,
+                         fault_band: Optional[Tuple[float, float]] = None, rho_max: Optional[float] = None,
+                         starts: Optional[int] = None, seed: Optional[int] = None,
+                         max_evaluations: Optional[int] = None, free_zero_pairs: int = 2,
+                         train_noise: str = "expected", train_seeds: Sequence[int] = range(101, 107),
+                         train_phases: int = 1,
+                         progress: Optional[Callable[[DetectionProgress], Any]] = None) -> DetectionResult:
+    """The design for the fewest missed and false alarms at the scenarios'
+    thresholds, as ``sfd-design --objective detection`` trains it (same
+    options, same gains). Options left None come from the file's design
+    section; ``frequencies`` None identifies them (identify_frequencies).
+    train_noise "expected": the rates' expectation over output noise (where
+    all random disturbances only reach y; else seeds), "seeds": one run per
+    seed of ``train_seeds``. ``train_phases`` > 1 also trains on other
+    disturbance phases (seeds 1001, 1002, …). Ctrl-C keeps the best design so far."""
+    from .simulation import Config
+
+    if not isinstance(config, Config):
+        raise ValueError(f"config: expected sfd.Config, got {type(config).__name__}")
+    d = config.design
+    f = _band(d["fault_band"] if fault_band is None else fault_band, "fault_band")
+    db = d["disturbance_band"] if disturbance_band is None else disturbance_band
+    db = None if db is None else _band(db, "disturbance_band")
+    if frequencies is None:
+        frequencies = d["frequencies"] or identify_frequencies(config, fault_band=f).frequencies
+    w = list(series(np.asarray(list(frequencies), dtype=float) if len(frequencies) else np.zeros(0), "frequencies"))
+    if train_noise not in ("expected", "seeds"):
+        raise ValueError(f"train_noise: '{train_noise}' is neither 'expected' nor 'seeds'")
+    seeds = [count(s, "train_seeds[]") for s in train_seeds]
+    callback = None
+    if progress is not None:
+        if not callable(progress):
+            raise ValueError("progress: expected a callable taking a DetectionProgress")
+        callback = lambda p: progress(DetectionProgress(**p))
+    r = _sfd.design_for_detection(
+        config._c, w, db, f[0], f[1], scalar(d["rho_max"] if rho_max is None else rho_max, "rho_max"),
+        count(d["starts"] if starts is None else starts, "starts", 1), count(d["seed"] if seed is None else seed, "seed"),
+        count(d["max_evaluations"] if max_evaluations is None else max_evaluations, "max_evaluations", 1),
+        count(free_zero_pairs, "free_zero_pairs"), train_noise, seeds, count(train_phases, "train_phases", 1), callback)
+    index = None
+    if r["index"] is not None:
+        i = r["index"]
+        index = PerformanceIndex(BandExtremum(**i["hinf"]), BandExtremum(**i["hminus"]), i["J"], r["no_bound"])
+    nan = float("nan")
+    training = [TrainingRates(t["label"], t["missed"] if t["faulty"] > 0 else nan,
+                              t["false_alarms"] if t["fault_free"] > 0 else nan, t["threshold"], t["target_false_rate"])
+                for t in r["training"]]
+    return DetectionResult(
+        status=r["status"], message=r["message"], gains=None if r["gains"] is None else Gains(**r["gains"]),
+        frequencies=list(r["frequencies"]), notch_frequencies=list(r["notch_frequencies"]),
+        notch_radii=list(r["notch_radii"]), free_pairs_added=r["free_pairs_added"], objective=r["objective"],
+        training=training, output_noise=None if r["output_noise"] is None else list(r["output_noise"]), index=index,
+        limit=BandExtremum(**r["limit"]), no_bound=r["no_bound"], ratio=r["ratio"], warnings=list(r["warnings"]),
+        spectral_radius=r["spectral_radius"], evaluations=r["evaluations"], best_start=r["best_start"],
+        seconds=r["seconds"], interrupted=r["interrupted"])

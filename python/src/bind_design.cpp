@@ -3,6 +3,7 @@
 
 #include <atomic>
 #include <complex>
+#include <optional>
 #include <mutex>
 
 #include <nanobind/stl/complex.h>
@@ -13,7 +14,10 @@
 #include "bindings.hpp"
 #include "interruptible.hpp"
 #include "objects.hpp"
+#include "py_config.hpp"
+#include "sfd/design/detection_design.hpp"
 #include "sfd/design/observer_design.hpp"
+#include "sfd_app/design_setup.hpp"
 
 namespace sfd::python {
 
@@ -93,9 +97,130 @@ nb::dict design_observer(const nb::dict& model, double dt, const std::vector<dou
   return d;
 }
 
+nb::dict identify(const PyConfig& p, const std::string& observer, int peaks, double fault_low, double fault_high) {
+  sfd::app::Identification seen;
+  {
+    nb::gil_scoped_release unlocked;
+    seen = sfd::app::identify(p.c, observer, peaks, {fault_low, fault_high});
+  }
+  nb::dict d;
+  d["observer"] = seen.observer;
+  d["frequencies"] = seen.frequencies;
+  std::vector<double> amplitudes;
+  for (const auto& peak : seen.peaks) amplitudes.push_back(peak.amplitude);
+  d["amplitudes"] = amplitudes;
+  d["warnings"] = seen.warnings;
+  return d;
+}
+
+/// The detection design as sfd-design --objective detection trains it, on this configuration.
+nb::dict design_for_detection(const PyConfig& p, const std::vector<double>& frequencies,
+                              const nb::object& disturbance_band, double fault_low, double fault_high, double rho_max,
+                              int starts, std::uint64_t seed, int max_evaluations, int free_zero_pairs,
+                              const std::string& train_noise, const std::vector<std::uint64_t>& train_seeds,
+                              int train_phases, const nb::object& progress) {
+  if (train_noise != "expected" && train_noise != "seeds")
+    throw sfd::Error("train_noise", "'" + train_noise + "' is neither 'expected' nor 'seeds'");
+  if (train_phases < 1) throw sfd::Error("train_phases", "must be >= 1, got " + std::to_string(train_phases));
+  sfd::design::DetectionOptions o;
+  o.frequencies = frequencies;
+  if (!disturbance_band.is_none()) {
+    const auto band = nb::cast<std::pair<double, double>>(disturbance_band);
+    o.disturbance_band = {band.first, band.second};
+  }
+  o.fault_band = {fault_low, fault_high};
+  o.rho_max = rho_max;
+  o.starts = starts;
+  o.seed = seed;
+  o.max_evaluations = max_evaluations;
+  o.free_zero_pairs = free_zero_pairs;
+  std::atomic<bool> stop{false};
+  o.stop = &stop;
+  std::mutex mutex;
+  sfd::design::DetectionProgress latest;
+  bool fresh = false;
+  o.progress = [&](const sfd::design::DetectionProgress& d) {
+    std::lock_guard<std::mutex> lock(mutex);
+    latest = d;
+    fresh = true;
+  };
+  std::function<void()> tick;
+  if (!progress.is_none())
+    tick = [&] {
+      sfd::design::DetectionProgress d;
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!fresh) return;
+        d = latest;
+        fresh = false;
+      }
+      nb::dict x;
+      x["phase"] = d.phase;
+      x["starts_done"] = d.starts_done;
+      x["starts"] = d.starts;
+      x["evaluations"] = d.evaluations;
+      x["best"] = d.best;
+      x["seconds"] = d.seconds;
+      progress(x);
+    };
+  sfd::app::Config noise_free = p.c;  // for expected training: output noise at its mean
+  std::optional<std::vector<double>> expected_over;
+  if (train_noise == "expected") expected_over = sfd::app::output_noise_only(noise_free);
+  std::vector<sfd::design::DetectionRecord> records;
+  std::function<sfd::design::DetectionResult()> work = [&] {
+    records = sfd::app::training_records(expected_over ? noise_free : p.c,
+                                         expected_over ? std::vector<std::uint64_t>{} : train_seeds, expected_over,
+                                         train_phases);
+    return sfd::design::design_for_detection(sfd::nominal_model(p.c.plant), p.c.sample_time, records, o);
+  };
+  bool interrupted = false;
+  const auto r = run_interruptible(work, stop, tick, true, &interrupted);
+  nb::dict d;
+  d["status"] = sfd::design::to_string(r.status);
+  d["message"] = r.message;
+  d["interrupted"] = interrupted;
+  const bool have = r.gains.K4.size() > 0;
+  d["gains"] = have ? nb::object(to_dict(r.gains)) : nb::object(nb::none());
+  d["frequencies"] = frequencies;
+  d["notch_frequencies"] = r.notch_frequencies;
+  d["notch_radii"] = r.notch_radii;
+  d["free_pairs_added"] = r.free_pairs_added;
+  d["objective"] = r.objective;
+  nb::list training;
+  for (std::size_t i = 0; i < r.training.size() && i < records.size(); ++i) {
+    const auto& t = r.training[i];
+    nb::dict x;
+    x["label"] = records[i].label;
+    x["missed"] = t.missed;
+    x["false_alarms"] = t.false_alarms;
+    x["threshold"] = t.threshold;
+    x["faulty"] = t.faulty;
+    x["fault_free"] = t.fault_free;
+    x["target_false_rate"] = records[i].false_rate ? nb::object(nb::float_(*records[i].false_rate)) : nb::none();
+    training.append(x);
+  }
+  d["training"] = training;
+  d["output_noise"] = expected_over ? nb::object(nb::cast(*expected_over)) : nb::object(nb::none());
+  d["index"] = have ? nb::object(to_dict(r.index)) : nb::object(nb::none());
+  d["limit"] = to_dict(r.limit);
+  d["no_bound"] = r.no_bound;
+  d["ratio"] = r.ratio;
+  d["warnings"] = r.warnings;
+  d["spectral_radius"] = r.spectral_radius;
+  d["evaluations"] = r.evaluations;
+  d["best_start"] = r.best_start;
+  d["seconds"] = r.seconds;
+  return d;
+}
+
 }  // namespace
 
 void bind_design(nb::module_& m) {
+  m.def("identify", &identify);
+  m.def("design_for_detection", &design_for_detection, nb::arg("config"), nb::arg("frequencies"),
+        nb::arg("disturbance_band").none(), nb::arg("fault_low"), nb::arg("fault_high"), nb::arg("rho_max"),
+        nb::arg("starts"), nb::arg("seed"), nb::arg("max_evaluations"), nb::arg("free_zero_pairs"),
+        nb::arg("train_noise"), nb::arg("train_seeds"), nb::arg("train_phases"), nb::arg("progress").none());
   m.def("design_observer", &design_observer, nb::arg("model"), nb::arg("dt"), nb::arg("frequencies"),
         nb::arg("disturbance_band").none(), nb::arg("fault_low"), nb::arg("fault_high"), nb::arg("rho_max"),
         nb::arg("method"), nb::arg("starts"), nb::arg("seed"), nb::arg("max_evaluations"), nb::arg("max_seconds"),

@@ -17,6 +17,7 @@
 #include "bindings.hpp"
 #include "interruptible.hpp"
 #include "objects.hpp"
+#include "py_config.hpp"
 #include "sfd/plant_simulator.hpp"
 #include "sfd_app/fingerprint.hpp"
 #include "sfd_app/monte_carlo.hpp"
@@ -26,23 +27,6 @@
 namespace sfd::python {
 
 namespace {
-
-/// A configuration and what was changed on it from Python, for the fingerprint
-/// that decides which Monte Carlo shards merge.
-struct PyConfig {
-  sfd::app::Config c;
-  std::string text;                   ///< the JSON it was read from
-  std::vector<std::string> disabled;  ///< disturbances switched off
-  std::string observers;              ///< gains set from Python, as text
-
-  std::string setup_fingerprint() const {
-    // The same text as sfd-simulate hashes for the same file and options.
-    std::string options =
-        "rms_window " + std::to_string(c.rms_window) + "\nrecovery " + std::to_string(c.recovery) + "\n";
-    for (const auto& name : disabled) options += "off " + name + "\n";
-    return sfd::app::fingerprint(text + '\0' + options + observers);
-  }
-};
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -317,6 +301,7 @@ void bind_simulation(nb::module_& m) {
                      nb::dict d;
                      d["frequencies"] = s.frequencies;
                      d["peaks"] = s.peaks;
+                     d["identify_with"] = s.identify_with;
                      d["fault_band"] = nb::make_tuple(s.fault_low, s.fault_high);
                      d["disturbance_band"] = s.disturbance_high < 0 ? nb::object(nb::none())
                                                                     : nb::object(nb::make_tuple(s.disturbance_low,

@@ -86,3 +86,36 @@ def test_identification_finds_what_sfd_design_finds(tmp_path):
     r = sfd.simulate(c, "fault-free").observers["conventional"].r[0][c.transient:]
     found = [w for w, _ in sfd.dominant_frequencies(r, c.dt, 2, exclude=(0.0, 1.0))]
     np.testing.assert_allclose(sorted(found), sorted(cli), rtol=1e-12)
+
+
+@pytest.mark.parametrize("noise", ["expected", "seeds"])
+def test_same_detection_design_as_sfd_design(paper, tmp_path, noise):
+    args = ["--objective", "detection", "--starts", 2, "--max-evaluations", 100, "--free-zero-pairs", 1,
+            "--eval-seeds", 1, "-o", tmp_path / "g.json", "-q"]
+    if noise == "seeds":
+        args += ["--train-noise", "seeds", "--train-seeds", 101, 102]
+    tool("sfd-design", PAPER, *args)
+    cli = json.loads((tmp_path / "g.json").read_text())
+    seen = []
+    r = sfd.design_for_detection(paper, starts=2, max_evaluations=100, free_zero_pairs=1, train_noise=noise,
+                                 train_seeds=[101, 102], progress=seen.append)
+    for K in ("K1", "K2", "K3", "K4"):
+        np.testing.assert_array_equal(getattr(r.gains, K), np.array(cli[K], dtype=float))
+    assert (r.output_noise is None) == (noise == "seeds")
+    assert len(r.training) == (2 if noise == "expected" else 4)
+    assert seen and isinstance(seen[-1], sfd.DetectionProgress)
+    # the training rates are the rates of its gains on the training runs (one seeded record, counted)
+    if noise == "seeds":
+        run = sfd.simulate(paper.with_observer("detection", r.gains), "type1", seed=101)
+        a = run.observers["detection"].evaluation.rates
+        assert r.training[0].label == "type1 seed 101"
+        assert r.training[0].missed == pytest.approx(a.missed_rate, abs=1e-12)
+        assert r.training[0].false_alarms == pytest.approx(a.false_rate, abs=1e-12)
+
+
+def test_identify_frequencies_as_sfd_design(paper, tmp_path):
+    tool("sfd-design", PAPER, "--starts", 1, "-o", tmp_path / "g.json", "-q", "--summary-json", tmp_path / "s.json")
+    cli = json.loads((tmp_path / "s.json").read_text())
+    seen = sfd.identify_frequencies(paper)
+    assert seen.frequencies == cli["frequencies"]
+    assert seen.observer == "conventional" and seen.warnings == cli["identification_warnings"]

@@ -1,0 +1,151 @@
+#include "sfd_app/design_setup.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "sfd/error.hpp"
+#include "sfd/evaluation.hpp"
+#include "sfd/observer.hpp"
+#include "sfd_app/simulation.hpp"
+
+namespace sfd::app {
+
+namespace {
+
+std::vector<std::string> input_frequency_warnings(const Config& c, const Identification& seen) {
+  std::vector<std::string> out;
+  const double bin = seen.spectrum.omega.size() > 1 ? seen.spectrum.omega[1] - seen.spectrum.omega[0] : 0.0;
+  for (const auto& p : seen.peaks)
+    for (const auto& in : c.inputs)
+      if (in.signal.kind == Signal::Kind::Sine && std::abs(p.omega - in.signal.frequency) <= bin) {
+        char line[400];
+        std::snprintf(line, sizeof line,
+                      "the identified frequency %.4f rad/s is the frequency of input '%s' (%g rad/s, within a "
+                      "spectral bin of %.4f rad/s): the zero there hides the backlash's response to this test input. "
+                      "That suits a command that is this sine in operation too; for any other, give "
+                      "design.frequencies (or --frequencies) with the disturbance frequencies alone",
+                      p.omega, in.name.c_str(), in.signal.frequency, bin);
+        out.push_back(line);
+      }
+  return out;
+}
+
+}  // namespace
+
+Identification identify(const Config& c, const std::string& observer, int peaks, const FrequencyBand& fault_band,
+                        const std::atomic<bool>* stop) {
+  const ObserverSpec* chosen = nullptr;
+  for (const auto& o : c.observers)
+    if (observer.empty() ? o.gains.K1.rows() == 0 : o.name == observer) {
+      chosen = &o;
+      break;
+    }
+  if (!chosen)
+    throw sfd::Error("design.identify_with", observer.empty() ? "no conventional observer (m = 0) in the file to "
+                                                                "identify frequencies with; give design.frequencies"
+                                                              : "no observer named '" + observer + "'");
+  Config plant_only = c;
+  plant_only.observers.clear();
+  Scenario none;
+  none.name = "fault-free";
+  none.faults.resize(c.fault_names.size());
+  // The residual alone, sample by sample: 8 bytes a sample whatever the plant.
+  ScenarioStepper plant(plant_only, none, c.noise_seed);
+  sfd::Observer<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic> obs(
+      sfd::nominal_model(c.plant), chosen->gains);
+  std::vector<double> residual;
+  residual.reserve(std::size_t(std::max(0, c.samples - c.transient)));
+  while (plant.next()) {
+    const double r = obs.step(plant.u(), plant.y())(0);
+    if (!std::isfinite(r))
+      throw sfd::Error("design.identify_with", "the residual of '" + chosen->name + "' is not finite at k = " +
+                                                   std::to_string(plant.k()) + ": is this observer stable?");
+    if (plant.k() >= c.transient) residual.push_back(r);
+    if (stop && stop->load()) throw sfd::Error("identification", "interrupted");
+  }
+  Identification seen;
+  seen.observer = chosen->name;
+  seen.peaks = sfd::dominant_frequencies(residual, c.sample_time, peaks, fault_band);
+  if (int(seen.peaks.size()) < peaks)
+    throw sfd::Error("design.peaks", "the residual of '" + seen.observer + "' shows only " +
+                                         std::to_string(seen.peaks.size()) + " peaks outside the fault band, " +
+                                         std::to_string(peaks) + " asked");
+  seen.spectrum = sfd::amplitude_spectrum(residual, c.sample_time);
+  for (const auto& p : seen.peaks) seen.frequencies.push_back(p.omega);
+  seen.warnings = input_frequency_warnings(c, seen);
+  return seen;
+}
+
+std::optional<std::vector<double>> output_noise_only(Config& c) {
+  std::vector<double> halfwidths;
+  for (Eigen::Index j = 0; j < Eigen::Index(c.disturbances.size()); ++j) {
+    auto& s = c.disturbances[std::size_t(j)].signal;
+    if (s.kind != Signal::Kind::Uniform) continue;
+    if (c.plant.E.col(j).cwiseAbs().maxCoeff() > 0) return std::nullopt;
+    halfwidths.push_back(std::abs(c.plant.Dd(0, j)) * (s.high - s.low) / 2);
+    s.kind = Signal::Kind::Constant;
+    s.value = (s.low + s.high) / 2;
+  }
+  return halfwidths;
+}
+
+std::vector<sfd::design::DetectionRecord> training_records(const Config& c, const std::vector<std::uint64_t>& seeds,
+                                                           const std::optional<std::vector<double>>& expected_over,
+                                                           int phases) {
+  std::vector<sfd::design::DetectionRecord> records;
+  const std::vector<std::uint64_t> runs = expected_over ? std::vector<std::uint64_t>{c.noise_seed} : seeds;
+  for (int phase = 0; phase < phases; ++phase)
+    for (const auto& sc : c.scenarios) {
+      Config plant_only = c;
+      plant_only.observers.clear();
+      if (phase > 0) draw_disturbance_phases(plant_only, first_phase_seed + std::uint64_t(phase - 1));
+      const std::string phase_label = phase > 0 ? " phases " + std::to_string(first_phase_seed + phase - 1) : "";
+      if (sc.rule.kind == ThresholdRule::Kind::PeakFactor)
+        throw sfd::Error("scenarios." + sc.name + ".threshold",
+                         "the detection objective needs a fixed threshold r_t or a false_rate in every scenario");
+      auto record = [&](const Scenario& s, std::uint64_t seed) {
+        const auto run = simulate(plant_only, s, seed);
+        sfd::design::DetectionRecord r;
+        r.u = run.u;
+        r.y = run.y.col(0);
+        r.faulty = sfd::sample_classes(run.fault_active, std::size_t(c.recovery));  // the evaluation's rule
+        r.threshold = sc.threshold;
+        r.transient = c.transient;
+        r.label = (expected_over ? sc.name : sc.name + " seed " + std::to_string(seed)) + phase_label;
+        if (expected_over) r.output_noise = *expected_over;
+        return r;
+      };
+      Scenario plain = sc;
+      plain.rule = {};  // a fixed rule: the simulation runs no calibration of its own
+      Scenario fault_free = plain;
+      for (auto& f : fault_free.faults) f.clear();
+      for (auto seed : runs) {
+        auto r = record(plain, seed);
+        if (sc.rule.kind == ThresholdRule::Kind::FalseRate) {
+          r.false_rate = sc.rule.value;
+          r.calibration.push_back(record(fault_free, seed));
+        }
+        records.push_back(std::move(r));
+      }
+    }
+  return records;
+}
+
+Scenario shifted(const Scenario& sc, int shift, int samples) {
+  Scenario out = sc;
+  out.name = sc.name + "+" + std::to_string(shift);
+  out.references.clear();
+  for (auto& channel : out.faults) {
+    std::vector<FaultSegment> kept;
+    for (auto seg : channel) {
+      seg.from += shift;
+      seg.to = std::min(seg.to + shift, samples - 1);
+      if (seg.from < samples) kept.push_back(seg);
+    }
+    channel = kept;
+  }
+  return out;
+}
+
+}  // namespace sfd::app

@@ -1,0 +1,61 @@
+#pragma once
+/// \file design_setup.hpp
+/// What a design needs from a configuration besides the model: the disturbance
+/// frequencies identified from a fault-free residual, and the training records
+/// of the detection design. Shared by sfd-design and the Python package.
+
+#include <atomic>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sfd/design/detection_design.hpp"
+#include "sfd/spectrum.hpp"
+#include "sfd_app/config.hpp"
+
+namespace sfd::app {
+
+/// The dominant frequencies of one observer's fault-free residual (docs/method.md §4.2).
+struct Identification {
+  std::string observer;                  ///< whose residual was analysed
+  std::vector<double> frequencies;       ///< [rad/s], as found (strongest first)
+  sfd::Spectrum spectrum;                ///< for the spectrum plot
+  std::vector<sfd::SpectralPeak> peaks;
+  /// Frequencies within a spectral bin of a sine input: the residual shows the
+  /// input there, and a zero assigned at it tunes the design to this test input.
+  std::vector<std::string> warnings;
+};
+
+/// Runs the configuration without faults and observes it with `observer` (""
+/// : the first with m = 0); its residual's `peaks` largest spectral peaks
+/// outside `fault_band`. Throws sfd::Error when there is no such observer, its
+/// residual is not finite, fewer peaks stand out, or `stop` is raised.
+Identification identify(const Config& c, const std::string& observer, int peaks, const FrequencyBand& fault_band,
+                        const std::atomic<bool>* stop = nullptr);
+
+/// The half-widths of the random disturbances, if each one only reaches y (a
+/// uniform signal whose column of E is zero), scaled by its column of Dd (one
+/// output), and switches them in `c` to their mean. Nothing if a random one
+/// drives the plant: its effect then passes the backlash and has no closed form.
+std::optional<std::vector<double>> output_noise_only(Config& c);
+
+/// Training with other disturbance phases draws them from seeds 1001, 1002, …
+inline constexpr std::uint64_t first_phase_seed = 1001;
+
+/// Training records: every scenario of the file, once per seed, or once without
+/// its output noise, which the rates then average over (`expected_over`, from
+/// output_noise_only, whose `c` has that noise switched off already). A
+/// scenario with a target false rate gets a fault-free run of the same seed (or
+/// noise) to set r_t on, as sfd-simulate sets it from fault-free runs. With
+/// `phases` > 1 every scenario is also trained with other sine-disturbance
+/// phases, so that a design cannot rely on one phase relation between them.
+/// Throws sfd::Error for a scenario whose threshold is a peak factor.
+std::vector<sfd::design::DetectionRecord> training_records(const Config& c, const std::vector<std::uint64_t>& seeds,
+                                                           const std::optional<std::vector<double>>& expected_over,
+                                                           int phases);
+
+/// The scenario with every fault segment moved by `shift` samples (cut at the end).
+Scenario shifted(const Scenario& sc, int shift, int samples);
+
+}  // namespace sfd::app
