@@ -4,16 +4,14 @@ only: the peer that bench/python.py measures sfd's Python package against.
 It follows the method as docs/method.md states it, without sfd: K1 from the
 frequencies, the n + m poles of the error system as search variables (radius
 at most rho_max by construction), COBYLA from 8 seeded starts, J on frequency
-grids, gains by pole placement (scipy.signal.place_poles) at the end. Two ways
+grids, gains by pole placement (scipy.signal.place_poles) at the end (run by
+bench/python.py, which referees it with sfd: the certified J of its gains, J*). Two ways
 to get J from poles:
   filter      the one-output identity ‖Gd‖ = |R(z)| ‖Gyd*‖ (R from poles and zeros): cheap;
   statespace  realise the gains at every evaluation and sweep the error system: what one
-              writes from the state-space equations alone.
-The peer's design is then refereed by sfd (certified J of its gains, J*)."""
+              writes from the state-space equations alone."""
 
 from __future__ import annotations
-
-import time
 
 import nlopt
 import numpy as np
@@ -130,19 +128,3 @@ class PeerDesign:
         K4, K2 = self.gains(poles)
         return best[0], self.K1, K2, self.K3, K4
 
-
-if __name__ == "__main__":
-    import pathlib
-
-    import sfd
-
-    c = sfd.load_config(pathlib.Path(__file__).resolve().parents[1] / "examples" / "paper.json")
-    M = c.nominal_model()
-    limit = sfd.design_limit(M, c.dt, (0.0, 1.0)).value
-    for how in ("filter", "statespace"):
-        t0 = time.perf_counter()
-        peer = PeerDesign(M, c.dt, [20.0, 6.0])
-        J_grid, K1, K2, K3, K4 = peer.run(how)
-        t = time.perf_counter() - t0
-        J = sfd.performance_index(M, sfd.Gains(K1, K2, K3, K4), c.dt, fault_band=(0.0, 1.0)).J
-        print(f"peer ({how}): {t:.3f} s, {peer.evaluations} evaluations, J/J* = {J / limit:.7f} (certified by sfd)")

@@ -4,7 +4,6 @@
 #include <atomic>
 #include <complex>
 #include <optional>
-#include <mutex>
 
 #include <nanobind/stl/complex.h>
 #include <nanobind/stl/pair.h>
@@ -22,6 +21,27 @@
 namespace sfd::python {
 
 namespace {
+
+nb::dict progress_dict(const sfd::design::DesignProgress& p) {
+  nb::dict d;
+  d["start"] = p.start;
+  d["starts"] = p.starts;
+  d["evaluations"] = p.evaluations;
+  d["best_ratio"] = p.best_ratio;
+  d["seconds"] = p.seconds;
+  return d;
+}
+
+nb::dict progress_dict(const sfd::design::DetectionProgress& p) {
+  nb::dict d;
+  d["phase"] = p.phase;
+  d["starts_done"] = p.starts_done;
+  d["starts"] = p.starts;
+  d["evaluations"] = p.evaluations;
+  d["best"] = p.best;
+  d["seconds"] = p.seconds;
+  return d;
+}
 
 nb::dict design_observer(const nb::dict& model, double dt, const std::vector<double>& frequencies,
                          const nb::object& disturbance_band, double fault_low, double fault_high, double rho_max,
@@ -46,31 +66,13 @@ nb::dict design_observer(const nb::dict& model, double dt, const std::vector<dou
   o.max_seconds = max_seconds;
   std::atomic<bool> stop{false};
   o.stop = &stop;
-  std::mutex mutex;
-  sfd::design::DesignProgress latest;
-  bool fresh = false;
-  o.progress = [&](const sfd::design::DesignProgress& p) {
-    std::lock_guard<std::mutex> lock(mutex);
-    latest = p;
-    fresh = true;
-  };
+  LatestProgress<sfd::design::DesignProgress> latest;
+  o.progress = [&](const sfd::design::DesignProgress& p) { latest.put(p); };
   std::function<void()> tick;
   if (!progress.is_none())
     tick = [&] {
       sfd::design::DesignProgress p;
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!fresh) return;
-        p = latest;
-        fresh = false;
-      }
-      nb::dict d;
-      d["start"] = p.start;
-      d["starts"] = p.starts;
-      d["evaluations"] = p.evaluations;
-      d["best_ratio"] = p.best_ratio;
-      d["seconds"] = p.seconds;
-      progress(d);
+      if (latest.take(p)) progress(progress_dict(p));
     };
   std::function<sfd::design::DesignResult()> work = [&] { return sfd::design::design_observer(mo, dt, o); };
   bool interrupted = false;
@@ -136,32 +138,13 @@ nb::dict design_for_detection(const PyConfig& p, const std::vector<double>& freq
   o.free_zero_pairs = free_zero_pairs;
   std::atomic<bool> stop{false};
   o.stop = &stop;
-  std::mutex mutex;
-  sfd::design::DetectionProgress latest;
-  bool fresh = false;
-  o.progress = [&](const sfd::design::DetectionProgress& d) {
-    std::lock_guard<std::mutex> lock(mutex);
-    latest = d;
-    fresh = true;
-  };
+  LatestProgress<sfd::design::DetectionProgress> latest;
+  o.progress = [&](const sfd::design::DetectionProgress& d) { latest.put(d); };
   std::function<void()> tick;
   if (!progress.is_none())
     tick = [&] {
       sfd::design::DetectionProgress d;
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!fresh) return;
-        d = latest;
-        fresh = false;
-      }
-      nb::dict x;
-      x["phase"] = d.phase;
-      x["starts_done"] = d.starts_done;
-      x["starts"] = d.starts;
-      x["evaluations"] = d.evaluations;
-      x["best"] = d.best;
-      x["seconds"] = d.seconds;
-      progress(x);
+      if (latest.take(d)) progress(progress_dict(d));
     };
   sfd::app::Config noise_free = p.c;  // for expected training: output noise at its mean
   std::optional<std::vector<double>> expected_over;

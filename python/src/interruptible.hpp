@@ -72,4 +72,28 @@ R run_interruptible(const std::function<R()>& work, std::atomic<bool>& stop, con
   return std::move(*value);
 }
 
+/// The latest progress report of native work (put from any thread), taken by
+/// the calling thread's tick when there is a new one.
+template <typename Progress>
+class LatestProgress {
+ public:
+  void put(const Progress& p) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    latest_ = p;
+    fresh_ = true;
+  }
+  bool take(Progress& out) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!fresh_) return false;
+    out = latest_;
+    fresh_ = false;
+    return true;
+  }
+
+ private:
+  std::mutex mutex_;
+  Progress latest_{};
+  bool fresh_ = false;
+};
+
 }  // namespace sfd::python
