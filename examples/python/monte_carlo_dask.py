@@ -98,7 +98,12 @@ def main() -> None:
     ap.add_argument("--shards", type=int, default=4)
     ap.add_argument("--scheduler", default=None, help="address of a running Dask scheduler (default: a LocalCluster)")
     ap.add_argument("--workers", type=int, default=2, help="LocalCluster workers")
+    ap.add_argument("--logs", nargs="*", default=[], help="recorded logs (CSV with columns u, y, fault) to evaluate")
+    ap.add_argument("--observer", default=None, help="observer for the logs (default: the file's first)")
+    ap.add_argument("--threshold", type=float, default=None, help="r_t for the logs")
     a = ap.parse_args()
+    if a.logs and a.threshold is None:
+        ap.error("--logs needs --threshold")
 
     from dask.distributed import Client, LocalCluster
 
@@ -116,6 +121,11 @@ def main() -> None:
         for o in merged.observers:
             print(f"  {o.name:>14}: missed {o.missed.mean:6.2f} % (p95 {o.missed.p95:6.2f}), "
                   f"false {o.false_alarms.mean:6.2f} % (p95 {o.false_alarms.p95:6.2f})")
+        if a.logs:
+            name = a.observer or config.observers[0]
+            fleet = fleet_on(client, a.logs, config.plant, config.gains(name), a.threshold, config.transient)
+            print(f"{len(a.logs)} logs, observer {name}, r_t = {a.threshold}: missed {fleet.missed} of {fleet.faulty} "
+                  f"faulty samples, {fleet.false_alarms} false alarms in {fleet.fault_free} fault-free ones")
     finally:
         client.close()
         if cluster is not None:
