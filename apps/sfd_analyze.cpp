@@ -21,6 +21,9 @@
 #include "sfd_app/records.hpp"
 #include "sfd_app/summary.hpp"
 
+using sfd::app::ExitCode;
+using sfd::app::status;
+
 namespace {
 
 /// The bands: the command line's, else the gains file's design record, else the configuration's.
@@ -141,12 +144,12 @@ int main(int argc, char** argv) {
       sfd::app::write_output(a.summary_json, j.dump(2) + "\n");
       if (a.summary_json != "-") std::printf("summary: %s\n", a.summary_json.c_str());
     }
-    return 0;
+    return status(ExitCode::Done);
   } catch (const sfd::Error& e) {
     std::fputs(sfd::app::error_line("sfd-analyze", e.what()).c_str(), stderr);
-    return 1;
+    return status(ExitCode::BadInput);
   } catch (const std::exception& e) {
     std::fputs(sfd::app::error_line("sfd-analyze", e.what()).c_str(), stderr);
-    return 3;
+    return status(ExitCode::Unexpected);
   }
 }

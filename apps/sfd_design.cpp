@@ -32,6 +32,10 @@
 #include "sfd_app/simulation.hpp"
 #include "sfd_app/summary.hpp"
 
+using sfd::app::ExitCode;
+using sfd::app::status;
+using sfd::app::signal_status;
+
 namespace {
 
 std::atomic<bool> interrupted{false};
@@ -230,7 +234,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "sfd-design: error: no feasible design (%s)\n", r.message.c_str());
       summary["error"] = "no feasible design (" + r.message + ")";
       if (!a.summary_json.empty()) sfd::app::write_output(a.summary_json, summary.dump(2) + "\n");
-      return 4;
+      return status(ExitCode::NoDesign);
     }
     std::printf("J = %.6f (H-inf,F %.6f at %.4f rad/s, H-,F %.6f at %.4f rad/s), %s\n", r.index.J,
                 r.index.hinf.value, r.index.hinf.omega, r.index.hminus.value, r.index.hminus.omega,
@@ -334,7 +338,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "sfd-design: error: no detection design (%s)\n", det.message.c_str());
         summary["error"] = "no detection design (" + det.message + ")";
         if (!a.summary_json.empty()) sfd::app::write_output(a.summary_json, summary.dump(2) + "\n");
-        return 4;
+        return status(ExitCode::NoDesign);
       } else {
         std::printf("  training: missed + false, mean over runs = %.3f points;", det.objective);
         for (std::size_t i = 0; i < det.training.size(); ++i)
@@ -517,14 +521,15 @@ int main(int argc, char** argv) {
     if (!a.summary_json.empty()) outputs.write(a.summary_json, summary.dump(2) + "\n");
     outputs.commit();  // the gains, header, plots and summary together
     // Stopped by a signal: the shell's status for it (130 for SIGINT, 143 for SIGTERM).
-    return shown.status == sfd::design::DesignStatus::ForcedStop ? 128 + (stopped_by ? stopped_by.load() : SIGINT) : 0;
+    return shown.status == sfd::design::DesignStatus::ForcedStop ? signal_status(stopped_by ? stopped_by.load() : SIGINT)
+                                                                  : status(ExitCode::Done);
   } catch (const sfd::Error& e) {
     progress.reset();
     std::fputs(sfd::app::error_line("sfd-design", e.what()).c_str(), stderr);
-    return stopped_by ? 128 + stopped_by.load() : 1;  // a signal during identification or evaluation
+    return stopped_by ? signal_status(stopped_by.load()) : status(ExitCode::BadInput);  // a signal during identification or evaluation
   } catch (const std::exception& e) {
     progress.reset();
     std::fputs(sfd::app::error_line("sfd-design", e.what()).c_str(), stderr);
-    return 3;
+    return status(ExitCode::Unexpected);
   }
 }

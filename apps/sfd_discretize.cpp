@@ -14,6 +14,9 @@
 #include "sfd_app/records.hpp"
 #include "sfd_app/summary.hpp"
 
+using sfd::app::ExitCode;
+using sfd::app::status;
+
 namespace {
 
 /// Rows as JSON arrays, 12 significant digits (the sampling is exact to rounding;
@@ -64,12 +67,12 @@ int main(int argc, char** argv) {
                 {"B", sfd::app::rows(d.B)}});
       sfd::app::write_output(a.summary_json, j.dump(2) + "\n");
     }
-    return 0;
+    return status(ExitCode::Done);
   } catch (const sfd::Error& e) {
     std::fputs(sfd::app::error_line("sfd-discretize", e.what()).c_str(), stderr);
-    return 1;
+    return status(ExitCode::BadInput);
   } catch (const std::exception& e) {
     std::fputs(sfd::app::error_line("sfd-discretize", e.what()).c_str(), stderr);
-    return 3;
+    return status(ExitCode::Unexpected);
   }
 }

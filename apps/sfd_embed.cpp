@@ -18,6 +18,9 @@
 #include "sfd/plant.hpp"
 #include "sfd/stability.hpp"
 
+using sfd::app::ExitCode;
+using sfd::app::status;
+
 int main(int argc, char** argv) {
   sfd::app::EmbedArguments a;
   const auto parsed = sfd::app::parse_embed_arguments(argc, argv, a);
@@ -70,12 +73,12 @@ int main(int argc, char** argv) {
                 {"sample_time", config.sample_time}});
       sfd::app::write_output(a.summary_json, j.dump(2) + "\n");
     }
-    return 0;
+    return status(ExitCode::Done);
   } catch (const sfd::Error& e) {
     std::fputs(sfd::app::error_line("sfd-embed", e.what()).c_str(), stderr);
-    return 1;
+    return status(ExitCode::BadInput);
   } catch (const std::exception& e) {
     std::fputs(sfd::app::error_line("sfd-embed", e.what()).c_str(), stderr);
-    return 3;
+    return status(ExitCode::Unexpected);
   }
 }

@@ -25,6 +25,9 @@
 #include "sfd_app/simulation.hpp"
 #include "sfd_app/summary.hpp"
 
+using sfd::app::ExitCode;
+using sfd::app::status;
+
 namespace {
 
 /// The evaluation table: one row per observer (threshold, rates, ρ(Ã), delays
@@ -183,7 +186,7 @@ int main(int argc, char** argv) {
     if (a.summary_json == "-" || a.recorded_out == "-") sfd::app::keep_stdout_for_data();
     if (!a.merge.empty()) {
       merge_summaries(a.merge, a.summary_json);
-      return 0;
+      return status(ExitCode::Done);
     }
     if (!a.summary_json.empty()) {
       sfd::app::check_not_input(a.summary_json, a.config, "--summary-json");
@@ -221,7 +224,7 @@ int main(int argc, char** argv) {
         for (const auto& o : config.observers) j["observers"].push_back(o.name);
         sfd::app::write_output(a.summary_json, j.dump(2) + "\n");
       }
-      return 0;
+      return status(ExitCode::Done);
     }
     if (!a.recorded.empty()) {
       // Thresholds as a simulation of the scenario would set them: a fixed r_t,
@@ -299,7 +302,7 @@ int main(int argc, char** argv) {
         j["warnings"] = warnings;
         sfd::app::write_output(a.summary_json, j.dump(2) + "\n");
       }
-      return 0;
+      return status(ExitCode::Done);
     }
     if (scenarios.empty())
       for (const auto& s : config.scenarios) scenarios.push_back(s.name);
@@ -325,7 +328,7 @@ int main(int argc, char** argv) {
         run_monte_carlo(config, config.scenario(name), used_seed, a.monte_carlo_runs, a.threads, a.random_phases,
                         consecutive, summary ? &*summary : nullptr, setup);
       if (summary) summary->finish();
-      return 0;
+      return status(ExitCode::Done);
     }
     nlohmann::json runs = nlohmann::json::array();
     for (const auto& name : scenarios) {
@@ -362,10 +365,10 @@ int main(int argc, char** argv) {
     }
   } catch (const sfd::Error& e) {
     std::fputs(sfd::app::error_line("sfd-simulate", e.what()).c_str(), stderr);
-    return 1;
+    return status(ExitCode::BadInput);
   } catch (const std::exception& e) {
     std::fputs(sfd::app::error_line("sfd-simulate", e.what()).c_str(), stderr);
-    return 3;
+    return status(ExitCode::Unexpected);
   }
-  return 0;
+  return status(ExitCode::Done);
 }

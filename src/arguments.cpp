@@ -28,22 +28,22 @@ namespace {
 /// Parses, then runs `check` (the value checks that need no file).
 template <typename Check>
 ParseOutcome parse_with(CLI::App& app, const char* tool, int argc, const char* const* argv, Check check) {
-  if (argc < 1 || argv == nullptr) return {2, error_line(tool, "no program name in the argument vector")};
+  if (argc < 1 || argv == nullptr) return {status(ExitCode::BadCommandLine), error_line(tool, "no program name in the argument vector")};
   app.set_version_flag("--version", std::string(tool) + " " SFD_VERSION, "print the version and exit");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForVersion&) {
-    return {0, std::string(tool) + " " SFD_VERSION "\n"};
+    return {status(ExitCode::Done), std::string(tool) + " " SFD_VERSION "\n"};
   } catch (const CLI::CallForAllHelp&) {
-    return {0, app.help("", CLI::AppFormatMode::All)};
+    return {status(ExitCode::Done), app.help("", CLI::AppFormatMode::All)};
   } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return {0, app.help()};  // --help
-    return {2, error_line(tool, e.what(), " (see --help)")};
+    if (e.get_exit_code() == 0) return {status(ExitCode::Done), app.help()};  // --help
+    return {status(ExitCode::BadCommandLine), error_line(tool, e.what(), " (see --help)")};
   }
   try {
     check();
   } catch (const sfd::Error& e) {
-    return {1, error_line(tool, e.what())};
+    return {status(ExitCode::BadInput), error_line(tool, e.what())};
   }
   return {};
 }

@@ -5,6 +5,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "test_support.hpp"
+
 using sfd::Backlash;
 using sfd::BacklashParams;
 using sfd::BacklashZone;
@@ -63,7 +65,7 @@ TEST_CASE("backlash: every zone entered and left, by hand", "[backlash]") {
 
 TEST_CASE("backlash: v = mu x + phi in every zone", "[backlash]") {
   std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> step(-0.2, 0.2);
+  const sfd::test::Uniform step{-0.2, 0.2};
   Backlash<double> b(BacklashParams<double>{0.7, 1.3, 0.05, 0.12, 0.01});
   double x = 0;
   int seen[4] = {0, 0, 0, 0};
@@ -82,7 +84,7 @@ TEST_CASE("backlash: equals the play operator for m1 = m2 (1000 random sequences
   for (std::uint64_t seed = 1; seed <= 1000; ++seed) {
     CAPTURE(seed);
     std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    const sfd::test::Uniform unit{0.0, 1.0};
     const double m = 0.2 + 2 * unit(rng), D1 = 0.3 * unit(rng), D2 = 0.3 * unit(rng);
     std::vector<double> xs(200);
     double x = unit(rng) - 0.5;

@@ -5,6 +5,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "test_support.hpp"
+
 #include <Eigen/Eigenvalues>
 
 namespace {
@@ -56,7 +58,7 @@ TEST_CASE("discretize: closed forms of first-order, integrator and oscillator bl
 
 TEST_CASE("discretize: random blocks against Runge-Kutta and the eigen-decomposition", "[discretize]") {
   std::mt19937_64 rng(42);
-  std::uniform_real_distribution<double> uni(-1, 1);
+  const sfd::test::Uniform uni{-1, 1};
   for (int trial = 0; trial < 40; ++trial) {
     CAPTURE(trial);
     const Eigen::Index n = 1 + trial % 5, m = 1 + trial % 3;

@@ -22,7 +22,7 @@ StateSpace<double> resonance(double r, double theta0) {
 }
 
 StateSpace<double> random_system(std::mt19937_64& rng, Eigen::Index n, Eigen::Index nw) {
-  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const sfd::test::Uniform u{0.0, 1.0};
   return {sfd::test::random_stable(rng, n, 0.3 + 0.69 * u(rng)), sfd::test::random_matrix(rng, n, nw),
           sfd::test::random_matrix(rng, 1, n), sfd::test::random_matrix(rng, 1, nw, 0.5)};
 }

@@ -12,6 +12,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "test_support.hpp"
+
 #include "hamiltonian_hinf.hpp"
 #include "sfd/frequency_response.hpp"
 #include "sfd/indices.hpp"
@@ -38,7 +40,7 @@ StateSpace<double> series(const StateSpace<double>& first, const StateSpace<doub
 
 /// 1 − 10^−[2, 4]: lightly damped, resonances 1e-4 … 1e-2 rad wide.
 double light_radius(std::mt19937_64& rng) {
-  return 1 - std::pow(10.0, -2 - 2 * std::uniform_real_distribution<double>(0, 1)(rng));
+  return 1 - std::pow(10.0, -2 - 2 * sfd::test::Uniform{0, 1}(rng));
 }
 
 /// A system built to defeat a sweep, in a well-conditioned realisation:
@@ -53,7 +55,7 @@ struct Adversary {
 };
 
 Adversary adversary(std::mt19937_64& rng, int resonances, int notches, int p, int m, double T) {
-  std::uniform_real_distribution<double> u(-1, 1), angle(0, sfd::pi);
+  const sfd::test::Uniform u{-1, 1}, angle{0, sfd::pi};
   Adversary adv;
   StateSpace<double> chain{MatrixXd(0, 0), MatrixXd(0, 1), MatrixXd(1, 0), MatrixXd::Ones(1, 1)};
   for (int i = 0; i < notches; ++i) {  // (z² − 2ρ cos θ z + ρ²)/(z² − cos θ z + 0.25)
@@ -141,7 +143,7 @@ TEST_CASE("level set: certified band extrema on 1200 adversarial systems", "[lev
     const int resonances = 1 + int(seed % 3), notches = int(seed / 3 % 3), p = seed % 2 ? 1 : 2,
               m = 1 + int(seed / 2 % 3);
     const Adversary adv = adversary(rng, resonances, notches, p, m, T);
-    std::uniform_real_distribution<double> u(0, 1);
+    const sfd::test::Uniform u{0, 1};
     // The band: the whole range, a narrow one, or one with an edge on a critical angle.
     FrequencyBand band = FrequencyBand::full(T);
     const double c = adv.critical[rng() % adv.critical.size()];

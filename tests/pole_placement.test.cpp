@@ -11,7 +11,7 @@ using sfd::MatrixXd;
 namespace {
 
 Eigen::VectorXcd random_poles(std::mt19937_64& rng, Eigen::Index n) {
-  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const sfd::test::Uniform u{0.0, 1.0};
   Eigen::VectorXcd p(n);
   for (Eigen::Index i = 0; i < n;) {
     if (i + 1 < n && u(rng) < 0.7) {

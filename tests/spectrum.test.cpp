@@ -5,6 +5,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "test_support.hpp"
+
 #include "sfd/noise.hpp"
 #include "sfd/observer.hpp"
 #include "sfd/paper_example.hpp"
@@ -74,7 +76,7 @@ TEST_CASE("spectrum: the conventional observer's residual on the paper scenario 
 
 TEST_CASE("spectrum: the DFT of any length equals the direct sum, and a prime length costs O(N log N)", "[spectrum]") {
   std::mt19937_64 rng(3);
-  std::uniform_real_distribution<double> u(-1, 1);
+  const sfd::test::Uniform u{-1, 1};
   for (std::size_t N : {8u, 97u, 101u, 210u, 211u, 1009u, 2 * 1009u, 4096u}) {
     std::vector<double> y(N);
     for (auto& v : y) v = u(rng);

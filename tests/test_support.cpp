@@ -12,7 +12,7 @@ MatrixXd random_stable(std::mt19937_64& rng, Eigen::Index n, double radius) {
 
 SandwichPlant<double, DynamicDims> random_plant(std::mt19937_64& rng, Eigen::Index n1, Eigen::Index n2,
                                                 Eigen::Index nu, Eigen::Index p, Eigen::Index q, Eigen::Index nf) {
-  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const sfd::test::Uniform u{0.0, 1.0};
   SandwichPlant<double, DynamicDims> P;
   P.A11 = random_stable(rng, n1, 0.5 + 0.4 * u(rng));
   P.B11 = random_matrix(rng, n1, nu);

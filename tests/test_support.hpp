@@ -14,8 +14,16 @@ namespace sfd::test {
 /// The paper's example as the tools read it.
 inline const std::filesystem::path paper_json = std::filesystem::path(SFD_SOURCE_DIR) / "examples" / "paper.json";
 
+/// A uniform draw on [low, high) from the top 53 bits of one engine output, as
+/// sfd::UniformNoise draws: the same numbers with every standard library
+/// (std::uniform_real_distribution's are implementation-defined).
+struct Uniform {
+  double low = 0, high = 1;
+  double operator()(std::mt19937_64& rng) const { return low + (high - low) * double(rng() >> 11) * 0x1.0p-53; }
+};
+
 inline MatrixXd random_matrix(std::mt19937_64& rng, Eigen::Index r, Eigen::Index c, double scale = 1.0) {
-  std::uniform_real_distribution<double> u(-scale, scale);
+  const Uniform u{-scale, scale};
   MatrixXd M(r, c);
   for (Eigen::Index j = 0; j < c; ++j)
     for (Eigen::Index i = 0; i < r; ++i) M(i, j) = u(rng);

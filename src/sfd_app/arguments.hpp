@@ -8,11 +8,14 @@
 #include <string>
 #include <vector>
 
+#include "sfd_app/exit_code.hpp"
+
 namespace sfd::app {
 
 /// Parsing either leaves the arguments to run (exit_code < 0) or says how to
-/// exit now: 0 with help text (print on stdout), 2 for a malformed command line,
-/// 1 for values that parse but cannot be used (print `message` on stderr).
+/// exit now: ExitCode::Done with help text (print on stdout), BadCommandLine for
+/// a malformed command line, BadInput for values that parse but cannot be used
+/// (print `message` on stderr).
 struct ParseOutcome {
   int exit_code = -1;
   std::string message;  ///< help text, or one line "sfd-xxx: error: ...\n"
