@@ -89,10 +89,10 @@ int main(int argc, char** argv) {
     std::string fault_from, disturbance_from;
     const sfd::FrequencyBand fault =
         band(a.fault_band, record.is_null() ? nullptr : &record, "fault_band",
-             {config.design.fault_low, config.design.fault_high}, fault_from);
+             config.design.fault_band, fault_from);
     const sfd::FrequencyBand disturbance =
         band(a.disturbance_band, record.is_null() ? nullptr : &record, "disturbance_band",
-             {config.design.disturbance_low, config.design.disturbance_high}, disturbance_from);
+             config.design.disturbance_band, disturbance_from);
     fault.validate(T, "fault_band");
     disturbance.validate(T, "disturbance_band");
 

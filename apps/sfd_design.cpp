@@ -195,9 +195,9 @@ int main(int argc, char** argv) {
     o.seed = a.seed.value_or(d.seed);
     o.rho_max = a.rho_max.value_or(d.rho_max);
     o.max_evaluations = a.max_evaluations.value_or(d.max_evaluations);
-    o.fault_band = a.fault_band.empty() ? sfd::FrequencyBand{d.fault_low, d.fault_high}
+    o.fault_band = a.fault_band.empty() ? d.fault_band
                                         : sfd::FrequencyBand{a.fault_band[0], a.fault_band[1]};
-    o.disturbance_band = a.disturbance_band.empty() ? sfd::FrequencyBand{d.disturbance_low, d.disturbance_high}
+    o.disturbance_band = a.disturbance_band.empty() ? d.disturbance_band
                                                     : sfd::FrequencyBand{a.disturbance_band[0],
                                                                          a.disturbance_band[1]};
     o.fault_band.validate(T, "fault_band");
@@ -217,7 +217,6 @@ int main(int argc, char** argv) {
                     p.evaluations, p.best_ratio);
       progress->update(line, double(p.start - 1) / p.starts);
     };
-    if (o.disturbance_band.low == 0 && o.disturbance_band.high == 0) o.disturbance_band = sfd::FrequencyBand::full(T);
     const auto r = sfd::design::design_observer(sfd::nominal_model(config.plant), T, o);
     progress.reset();
 
@@ -471,7 +470,7 @@ int main(int argc, char** argv) {
                    {"H_minus_F", shown.index.hminus.value},
                    {"H_minus_F_omega", shown.index.hminus.omega},
                    {"fault_band", {o.fault_band.low, o.fault_band.high}},
-                   {"disturbance_band", {o.disturbance_band.low, o.disturbance_band.high}},
+                   {"disturbance_band", {o.disturbance_band->low, o.disturbance_band->high}},
                    {"rho", shown.spectral_radius},
                    {"rho_max", o.rho_max},
                    {"poles", poles},

@@ -51,12 +51,12 @@ void BM_DetectionResiduals(benchmark::State& state) {
 }
 BENCHMARK(BM_DetectionResiduals)->Arg(4)->Arg(8)->Unit(benchmark::kMicrosecond);
 
-sfd::design::DetectionRecord noise_free_record(int type) {
+sfd::DetectionRecord noise_free_record(int type) {
   namespace P = sfd::paper;
   const int samples = 2000;
   sfd::PlantSimulator<double, P::Dims> sim(P::plant());
   auto out = sim.make_step();
-  sfd::design::DetectionRecord r;
+  sfd::DetectionRecord r;
   r.u.resize(samples, 1);
   r.y.resize(samples);
   r.threshold = type == 1 ? P::threshold_type1 : P::threshold_type2;
@@ -77,16 +77,16 @@ sfd::design::DetectionRecord noise_free_record(int type) {
 void BM_DetectionExpected(benchmark::State& state) {
   namespace P = sfd::paper;
   const auto model = sfd::nominal_model(P::plant());
-  const std::vector<sfd::design::DetectionRecord> records{noise_free_record(1), noise_free_record(2)};
+  const std::vector<sfd::DetectionRecord> records{noise_free_record(1), noise_free_record(2)};
   const auto g = P::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>();
-  std::vector<sfd::design::detail::PreparedRecord> prepared;
-  for (const auto& r : records) prepared.push_back(sfd::design::detail::prepare_record(model, r));
-  sfd::design::detail::RecordScratch scratch;
+  std::vector<sfd::detail::PreparedRecord> prepared;
+  for (const auto& r : records) prepared.push_back(sfd::detail::prepare_record(model, r));
+  sfd::detail::RecordScratch scratch;
   double sum = 0;
   for (auto _ : state) {
     const auto kernel = sfd::residual_kernel(model.Al, model.C, g);
     scratch.noise_of = nullptr;
-    for (const auto& p : prepared) sum += sfd::design::detail::score_record(kernel, p, 0, scratch).missed;
+    for (const auto& p : prepared) sum += sfd::detail::score_record(kernel, p, 0, scratch).missed;
     benchmark::DoNotOptimize(sum);
   }
   state.SetLabel("paper's gains, 2 noise-free runs x 2000 samples, noise distribution built once");
@@ -98,9 +98,9 @@ void BM_ResidualNoiseDistribution(benchmark::State& state) {
   const auto model = sfd::nominal_model(P::plant());
   const auto kernel = sfd::residual_kernel(model.Al, model.C,
                                                            P::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>());
-  sfd::design::detail::NoiseScratch scratch;
+  sfd::detail::NoiseScratch scratch;
   for (auto _ : state) {
-    sfd::design::detail::residual_noise(kernel, {0.01}, 2000, scratch);
+    sfd::detail::residual_noise(kernel, {0.01}, 2000, scratch);
     benchmark::DoNotOptimize(scratch.noise.variance());
   }
   state.SetLabel("impulse response and CDF grid, paper's gains");

@@ -377,16 +377,16 @@ DesignSection design_section(const json& j, double T) {
     if (!o->is_string()) raise(join(w, "identify_with"), "must be an observer name");
     d.identify_with = o->get<std::string>();
   }
-  auto band = [&](const char* key, double& lo, double& hi) {
+  auto band = [&](const char* key, FrequencyBand& into) {
     const json* b = optional(j, key);
     if (!b) return;
     if (!b->is_array() || b->size() != 2) raise(join(w, key), "must be [low, high] in rad/s");
-    lo = number((*b)[0], index(join(w, key), 0));
-    hi = number((*b)[1], index(join(w, key), 1));
+    into.low = number((*b)[0], index(join(w, key), 0));
+    into.high = number((*b)[1], index(join(w, key), 1));
   };
-  band("fault_band", d.fault_low, d.fault_high);
-  band("disturbance_band", d.disturbance_low, d.disturbance_high);
-  if (d.disturbance_high < 0) d.disturbance_high = pi / T;
+  d.disturbance_band = FrequencyBand::full(T);
+  band("fault_band", d.fault_band);
+  band("disturbance_band", d.disturbance_band);
   d.rho_max = number_or(j, w, "rho_max", d.rho_max);
   if (const json* m = optional(j, "method")) {
     if (!m->is_string() || (m->get<std::string>() != "pole" && m->get<std::string>() != "gain"))
@@ -573,7 +573,7 @@ Config parse_config(const std::string& json_text, const std::filesystem::path& p
     check_gains(o.gains, where, n, p);
     c.observers.push_back(std::move(o));
   }
-  c.design.disturbance_high = pi / c.sample_time;
+  c.design.disturbance_band = FrequencyBand::full(c.sample_time);
   if (const json* d = optional(root, "design")) c.design = design_section(*d, c.sample_time);
   return c;
 }

@@ -90,10 +90,10 @@ std::optional<std::vector<double>> output_noise_only(Config& c) {
   return halfwidths;
 }
 
-std::vector<sfd::design::DetectionRecord> training_records(const Config& c, const std::vector<std::uint64_t>& seeds,
+std::vector<sfd::DetectionRecord> training_records(const Config& c, const std::vector<std::uint64_t>& seeds,
                                                            const std::optional<std::vector<double>>& expected_over,
                                                            int phases) {
-  std::vector<sfd::design::DetectionRecord> records;
+  std::vector<sfd::DetectionRecord> records;
   const std::vector<std::uint64_t> runs = expected_over ? std::vector<std::uint64_t>{c.noise_seed} : seeds;
   for (int phase = 0; phase < phases; ++phase)
     for (const auto& sc : c.scenarios) {
@@ -106,7 +106,7 @@ std::vector<sfd::design::DetectionRecord> training_records(const Config& c, cons
                          "the detection objective needs a fixed threshold r_t or a false_rate in every scenario");
       auto record = [&](const Scenario& s, std::uint64_t seed) {
         const auto run = simulate(plant_only, s, seed);
-        sfd::design::DetectionRecord r;
+        sfd::DetectionRecord r;
         r.u = run.u;
         r.y = run.y.col(0);
         r.faulty = sfd::sample_classes(run.fault_active, std::size_t(c.recovery));  // the evaluation's rule

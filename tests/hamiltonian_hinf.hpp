@@ -54,7 +54,7 @@ inline LevelSetResult hinf_norm_hamiltonian(const StateSpace<double>& sys, doubl
   // Lower bound from a coarse grid and the pole angles.
   std::vector<double> start;
   for (int i = 0; i <= 64; ++i) start.push_back(pi / T * i / 64.0);
-  for (const auto& c : pole_frequencies(sys.A, T)) start.push_back(c.omega);
+  for (const auto& c : sfd::Poles(sys.A).frequencies(T)) start.push_back(c.omega);
   for (double w : start) {
     const double s = detail::sigma_max(sys, w, T);
     if (s > res.value) res.value = s, res.omega = w;

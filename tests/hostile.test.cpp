@@ -296,7 +296,7 @@ TEST_CASE("hostile: an unobservable (Al, C) is an error from every design, in an
                     Catch::StartsWith("plant: (Al, C) is not observable"));
   CHECK_THROWS_WITH(sfd::choose_K3(model, sfd::zero_assignment_K1({20.0, 6.0}, T), 1),
                     Catch::StartsWith("plant: (Al, C) is not observable"));
-  sfd::design::DetectionRecord rec;
+  sfd::DetectionRecord rec;
   rec.u = MatrixXd::Zero(400, 1);
   rec.y = VectorXd::Zero(400);
   rec.faulty.assign(400, 0);

@@ -166,7 +166,7 @@ TEST_CASE("band extremum: +inf on the grid is reported where it is (a pole on th
                                            sfd::MatrixXd::Ones(1, 1), sfd::MatrixXd::Zero(1, 1)};
   sfd::FrequencyResponse fr(integrator, 0.01);
   const auto i = sfd::band_extremum([&](double w) { return fr.frobenius_norm(w); }, FrequencyBand{0, 1}, +1,
-                                    sfd::pole_frequencies(integrator.A, 0.01), 16);
+                                    sfd::Poles(integrator.A).frequencies(0.01), 16);
   CHECK(i.status == sfd::ExtremumStatus::Infinite);
   CHECK(i.omega == 0.0);
 }

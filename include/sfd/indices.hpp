@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Eigenvalues>
@@ -26,34 +27,35 @@ struct Poles {
   Eigen::VectorXcd values;
   double spectral_radius = 0;
 
-  explicit Poles(const MatrixXd& A) : values(eigenvalues(A)) {
-    if (values.size() > 0) spectral_radius = values.cwiseAbs().maxCoeff();
+  /// The eigenvalues of A.
+  explicit Poles(const MatrixXd& A) : values(eigenvalues(A)) { set_radius(); }
+  /// A set of poles given as they are (a design's requested poles, say).
+  static Poles of(Eigen::VectorXcd poles) {
+    Poles p;
+    p.values = std::move(poles);
+    p.set_radius();
+    return p;
   }
 
   /// Pole angles as critical frequencies for the band grid: λ gives
   /// ω = |arg λ|/T with resonance half-width (1 − |λ|)/T. Poles well inside
   /// the circle (|λ| < 0.5) make no peak a grid could miss.
-  std::vector<CriticalFrequency> frequencies(double sample_time) const;
-};
-
-/// Critical frequencies of any set of poles (see Poles::frequencies).
-inline std::vector<CriticalFrequency> critical_frequencies(const Eigen::VectorXcd& poles, double sample_time) {
-  std::vector<CriticalFrequency> out;
-  for (Eigen::Index i = 0; i < poles.size(); ++i) {
-    const double r = std::abs(poles(i));
-    if (r < 0.5) continue;
-    out.push_back({std::abs(std::arg(poles(i))) / sample_time, std::max(std::abs(1 - r), 1e-9) / sample_time});
+  std::vector<CriticalFrequency> frequencies(double sample_time) const {
+    std::vector<CriticalFrequency> out;
+    for (Eigen::Index i = 0; i < values.size(); ++i) {
+      const double r = std::abs(values(i));
+      if (r < 0.5) continue;
+      out.push_back({std::abs(std::arg(values(i))) / sample_time, std::max(std::abs(1 - r), 1e-9) / sample_time});
+    }
+    return out;
   }
-  return out;
-}
 
-inline std::vector<CriticalFrequency> Poles::frequencies(double sample_time) const {
-  return critical_frequencies(values, sample_time);
-}
-
-inline std::vector<CriticalFrequency> pole_frequencies(const MatrixXd& A, double sample_time) {
-  return Poles(A).frequencies(sample_time);
-}
+ private:
+  Poles() = default;
+  void set_radius() {
+    if (values.size() > 0) spectral_radius = values.cwiseAbs().maxCoeff();
+  }
+};
 
 namespace detail {
 /// The band extremum of ‖G‖_F by the sweep alone (grid + Brent): fast, for
@@ -146,7 +148,7 @@ void check_fault_reaches_output(const NominalModel<double, Dims>& model, const F
   const StateSpace<double> gyf = plant_fault_channel(model);
   FrequencyResponse fr(gyf, sample_time);
   const auto norm = [&](double w) { return fr.frobenius_norm(w); };
-  const auto critical = pole_frequencies(gyf.A, sample_time);
+  const auto critical = Poles(gyf.A).frequencies(sample_time);
   const FrequencyBand full = FrequencyBand::full(sample_time);
   double peak = band_extremum(norm, full, +1, critical, detail::uniform_points(full, sample_time)).value;
   if (!std::isfinite(peak)) {  // a plant pole on the circle: take the largest finite value of a grid
@@ -213,7 +215,7 @@ BandExtremum design_limit(const NominalModel<double, Dims>& model, const Frequen
     const double num = gd.frobenius_norm(w), den = gf.frobenius_norm(w);
     return den > 0 ? num / den : std::numeric_limits<double>::infinity();
   };
-  BandExtremum r = band_extremum(ratio, fault_band, +1, pole_frequencies(model.Al, sample_time),
+  BandExtremum r = band_extremum(ratio, fault_band, +1, Poles(model.Al).frequencies(sample_time),
                                  detail::uniform_points(fault_band, sample_time));
   if (r.status == ExtremumStatus::Converged)
     certify_extremum(r, ratio, LevelSets::ratio(yd, yf), fault_band, +1, sample_time);

@@ -66,7 +66,7 @@ class PoleSpaceIndex {
       p.hinf.status = ExtremumStatus::Unstable;
       return p;
     }
-    const auto critical = critical_frequencies(poles, T_);
+    const auto critical = Poles::of(poles).frequencies(T_);
     p.hinf = band_extremum([&](double w) { return filter_gain(poles, w) * gd_.frobenius_norm(w); }, band_d_, +1,
                            critical, detail::uniform_points(band_d_, T_));
     p.hminus = band_extremum([&](double w) { return filter_gain(poles, w) * gf_.frobenius_norm(w); }, band_f_, -1,

@@ -55,8 +55,7 @@ nb::dict design_observer(const nb::dict& model, double dt, const std::vector<dou
   o.frequencies = frequencies;
   if (!disturbance_band.is_none()) {
     const auto band = nb::cast<std::pair<double, double>>(disturbance_band);
-    o.disturbance_band = {band.first, band.second};
-    if (band.first == 0 && band.second == 0) throw sfd::Error("disturbance_band", "(0, 0) is empty; None means [0, π/T]");
+    o.disturbance_band = sfd::FrequencyBand{band.first, band.second};
   }
   o.fault_band = {fault_low, fault_high};
   o.rho_max = rho_max;
@@ -128,7 +127,7 @@ nb::dict design_for_detection(const PyConfig& p, const std::vector<double>& freq
   o.frequencies = frequencies;
   if (!disturbance_band.is_none()) {
     const auto band = nb::cast<std::pair<double, double>>(disturbance_band);
-    o.disturbance_band = {band.first, band.second};
+    o.disturbance_band = sfd::FrequencyBand{band.first, band.second};
   }
   o.fault_band = {fault_low, fault_high};
   o.rho_max = rho_max;
@@ -149,7 +148,7 @@ nb::dict design_for_detection(const PyConfig& p, const std::vector<double>& freq
   sfd::app::Config noise_free = p.c;  // for expected training: output noise at its mean
   std::optional<std::vector<double>> expected_over;
   if (train_noise == "expected") expected_over = sfd::app::output_noise_only(noise_free);
-  std::vector<sfd::design::DetectionRecord> records;
+  std::vector<sfd::DetectionRecord> records;
   std::function<sfd::design::DetectionResult()> work = [&] {
     records = sfd::app::training_records(expected_over ? noise_free : p.c,
                                          expected_over ? std::vector<std::uint64_t>{} : train_seeds, expected_over,

@@ -302,10 +302,8 @@ void bind_simulation(nb::module_& m) {
                      d["frequencies"] = s.frequencies;
                      d["peaks"] = s.peaks;
                      d["identify_with"] = s.identify_with;
-                     d["fault_band"] = nb::make_tuple(s.fault_low, s.fault_high);
-                     d["disturbance_band"] = s.disturbance_high < 0 ? nb::object(nb::none())
-                                                                    : nb::object(nb::make_tuple(s.disturbance_low,
-                                                                                                s.disturbance_high));
+                     d["fault_band"] = nb::make_tuple(s.fault_band.low, s.fault_band.high);
+                     d["disturbance_band"] = nb::make_tuple(s.disturbance_band.low, s.disturbance_band.high);
                      d["rho_max"] = s.rho_max;
                      d["method"] = s.method;
                      d["starts"] = s.starts;

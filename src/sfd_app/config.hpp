@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "sfd/band.hpp"
 #include "sfd/observer.hpp"
 #include "sfd/plant.hpp"
 #include "sfd/threshold.hpp"
@@ -69,8 +70,8 @@ struct DesignSection {
   std::vector<double> frequencies;      ///< empty: identify from a residual spectrum
   int peaks = 2;                        ///< how many to identify
   std::string identify_with;            ///< observer whose fault-free residual is analysed (default: first with m = 0)
-  double fault_low = 0, fault_high = 1; ///< Ωf [rad/s]
-  double disturbance_low = 0, disturbance_high = -1;  ///< Ωd; high < 0 means π/T
+  FrequencyBand fault_band{0, 1};        ///< Ωf [rad/s]
+  FrequencyBand disturbance_band{0, 0};  ///< Ωd [rad/s]: [0, π/T] unless the file gives one
   double rho_max = 0.999;
   std::string method = "pole";
   int starts = 8;

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "sfd/design/detection_design.hpp"
+#include "sfd/detection_objective.hpp"
 #include "sfd/spectrum.hpp"
 #include "sfd_app/config.hpp"
 
@@ -51,7 +51,7 @@ inline constexpr std::uint64_t first_phase_seed = 1001;
 /// `phases` > 1 every scenario is also trained with other sine-disturbance
 /// phases, so that a design cannot rely on one phase relation between them.
 /// Throws sfd::Error for a scenario whose threshold is a peak factor.
-std::vector<sfd::design::DetectionRecord> training_records(const Config& c, const std::vector<std::uint64_t>& seeds,
+std::vector<sfd::DetectionRecord> training_records(const Config& c, const std::vector<std::uint64_t>& seeds,
                                                            const std::optional<std::vector<double>>& expected_over,
                                                            int phases);
 

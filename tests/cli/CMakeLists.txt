@@ -68,6 +68,10 @@ cli_test(rho_max_zero TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--rho-max|0
   STDERR "error: rho_max: must lie in \\(0, 1\\), got 0\n$")
 cli_test(empty_band TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--fault-band|2|1" EXIT 1
   STDERR "error: fault_band: is empty: high \\(1\\) < low \\(2\\)\n$")
+# A negative band limit is refused, never read as "up to pi/T" (once a sentinel).
+cli_test(negative_disturbance_band TOOL sfd-design CONFIG ${PAPER} FROM "\"fault_band\": [0.0, 1.0]"
+  TO "\"fault_band\": [0.0, 1.0], \"disturbance_band\": [0.0, -5.0]" ARGS "%CONFIG%|--frequencies|20|6" EXIT 1
+  STDERR "error: disturbance_band: ")
 cli_test(zero_budget TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--max-evaluations|0" EXIT 1
   STDERR "error: max_evaluations: must be >= 1, got 0\n$")
 cli_test(frequency_in_fault_band TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--frequencies|20|6|--fault-band|0|7"

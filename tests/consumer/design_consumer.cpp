@@ -6,7 +6,7 @@
 #include <sfd/design/nlopt_driver.hpp>
 
 int main() {
-  sfd::design::Problem p;
+  sfd::design::SearchProblem p;
   p.x0 = {0.5, 0.2};
   p.lower = {-2, -2};
   p.upper = {2, 2};

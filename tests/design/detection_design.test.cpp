@@ -11,7 +11,7 @@
 using sfd::MatrixXd;
 using sfd::VectorXd;
 using sfd::design::DetectionOptions;
-using sfd::design::DetectionRecord;
+using sfd::DetectionRecord;
 using sfd::design::DesignStatus;
 
 namespace {
@@ -75,7 +75,7 @@ TEST_CASE("detection: record rates equal the observer's alarm rates", "[detectio
   const auto g = sfd::paper::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>();
   for (int type : {1, 2}) {
     const auto rec = paper_record(type, 11);
-    const auto fast = sfd::design::record_rates(model, g, rec);
+    const auto fast = sfd::record_rates(model, g, rec);
     const auto slow = observer_rates(model, g, rec);
     CHECK(fast.missed == Approx(slow.missed_rate()).margin(1e-15));
     CHECK(fast.false_alarms == Approx(slow.false_rate()).margin(1e-15));
@@ -90,7 +90,7 @@ TEST_CASE("detection: a recovery window counts as the evaluation counts it", "[d
     auto rec = paper_record(1, 11);
     const std::vector<bool> active(rec.faulty.begin(), rec.faulty.end());
     rec.faulty = sfd::sample_classes(active, recovery);
-    const auto fast = sfd::design::record_rates(model, g, rec);
+    const auto fast = sfd::record_rates(model, g, rec);
     // The observer and the streaming evaluator of simulations and logs.
     DynObserver obs(model.Al, model.B, model.C, g);
     sfd::AlarmEvaluator e(1, std::size_t(rec.transient), 5, recovery);
@@ -103,7 +103,7 @@ TEST_CASE("detection: a recovery window counts as the evaluation counts it", "[d
   }
   auto bad = paper_record(1, 11);
   bad.faulty[300] = 3;
-  CHECK_THROWS_WITH(sfd::design::record_rates(model, g, bad), Catch::Contains("faulty[300]: must be 0, 1 or 2, got 3"));
+  CHECK_THROWS_WITH(sfd::record_rates(model, g, bad), Catch::Contains("faulty[300]: must be 0, 1 or 2, got 3"));
 }
 
 TEST_CASE("detection: expected rates are the mean over many noise seeds", "[detection]") {
@@ -124,12 +124,12 @@ TEST_CASE("detection: expected rates are the mean over many noise seeds", "[dete
         sfd::UniformNoise noise(1000 + std::uint64_t(s));
         auto noisy = clean;
         for (Eigen::Index k = 0; k < noisy.y.size(); ++k) noisy.y(k) += noise(-0.01, 0.01);
-        const auto r = sfd::design::record_rates(model, g, noisy);
+        const auto r = sfd::record_rates(model, g, noisy);
         missed.push_back(r.missed);
         false_alarms.push_back(r.false_alarms);
       }
       clean.output_noise = {0.01};
-      const auto expected = sfd::design::record_rates(model, g, clean);
+      const auto expected = sfd::record_rates(model, g, clean);
       for (const auto& [sample, value] : {std::pair{missed, expected.missed}, {false_alarms, expected.false_alarms}}) {
         double mean = 0, square = 0;
         for (double v : sample) mean += v / runs;
@@ -150,7 +150,7 @@ TEST_CASE("detection: a target false rate sets each design's threshold", "[detec
   auto noisy = paper_record(2, 9);
   noisy.false_rate = 0.05;
   noisy.threshold = 0;  // not used
-  const auto counted = sfd::design::record_rates(model, g, noisy);
+  const auto counted = sfd::record_rates(model, g, noisy);
   {
     DynObserver obs(model.Al, model.B, model.C, g);
     std::vector<double> fault_free;
@@ -174,7 +174,7 @@ TEST_CASE("detection: a target false rate sets each design's threshold", "[detec
     auto clean = paper_record(1, 1, 2000, 0.0);
     clean.output_noise = {0.01};
     clean.false_rate = rate;
-    const auto expected = sfd::design::record_rates(model, g, clean);
+    const auto expected = sfd::record_rates(model, g, clean);
     CHECK(expected.false_alarms == Approx(rate).margin(1e-10));
     CHECK(expected.threshold > 0.01);
     auto fixed = clean;
@@ -187,7 +187,7 @@ TEST_CASE("detection: a target false rate sets each design's threshold", "[detec
       sfd::UniformNoise noise(5000 + std::uint64_t(s));
       auto run = fixed;
       for (Eigen::Index k = 0; k < run.y.size(); ++k) run.y(k) += noise(-0.01, 0.01);
-      const auto r = sfd::design::record_rates(model, g, run);
+      const auto r = sfd::record_rates(model, g, run);
       mean_false += r.false_alarms / runs;
       mean_missed += r.missed / runs;
     }
@@ -205,7 +205,7 @@ TEST_CASE("detection: a target false rate sets each design's threshold", "[detec
     REQUIRE(std::count(quiet.faulty.begin(), quiet.faulty.end(), 1) == 0);
     run.false_rate = 0.05;
     run.calibration = {quiet, quiet2};
-    const auto with = sfd::design::record_rates(model, g, run);
+    const auto with = sfd::record_rates(model, g, run);
     const Eigen::Index K = quiet.y.size();
     if (!expected) {
       // Counted: the quantile of the pooled |r|, from the observer run by run.
@@ -222,11 +222,11 @@ TEST_CASE("detection: a target false rate sets each design's threshold", "[detec
       // Expected: the mean false rate over both runs' samples is the target.
       auto fixed_quiet = quiet, fixed_quiet2 = quiet2;
       fixed_quiet.threshold = fixed_quiet2.threshold = with.threshold;
-      const double mean = (sfd::design::record_rates(model, g, fixed_quiet).false_alarms +
-                           sfd::design::record_rates(model, g, fixed_quiet2).false_alarms) / 2;
+      const double mean = (sfd::record_rates(model, g, fixed_quiet).false_alarms +
+                           sfd::record_rates(model, g, fixed_quiet2).false_alarms) / 2;
       CHECK(mean == Approx(0.05).margin(1e-10));
       // A record without faults: its missed rate is 0 for the objective, and says it counted nothing.
-      const auto none = sfd::design::record_rates(model, g, fixed_quiet);
+      const auto none = sfd::record_rates(model, g, fixed_quiet);
       CHECK(none.faulty == 0);
       CHECK(none.missed == 0);
       CHECK(none.fault_free == double(quiet.y.size() - quiet.transient));
@@ -235,17 +235,17 @@ TEST_CASE("detection: a target false rate sets each design's threshold", "[detec
     fixed.false_rate.reset();
     fixed.calibration.clear();
     fixed.threshold = with.threshold * (1 + 1e-12);
-    const auto at = sfd::design::record_rates(model, g, fixed);
+    const auto at = sfd::record_rates(model, g, fixed);
     CHECK(with.missed == Approx(at.missed).margin(1e-9));
     CHECK(with.false_alarms == Approx(at.false_alarms).margin(1e-9));
   }
   // The rule's inputs are checked.
   auto bad = paper_record(1, 1, 700);
   bad.false_rate = 1.0;
-  CHECK_THROWS_WITH(sfd::design::record_rates(model, g, bad), "record.false_rate: must lie in [0, 1), got 1");
+  CHECK_THROWS_WITH(sfd::record_rates(model, g, bad), "record.false_rate: must lie in [0, 1), got 1");
   bad.false_rate = 0.1;
   std::fill(bad.faulty.begin(), bad.faulty.end(), 1);
-  CHECK_THROWS_WITH(sfd::design::record_rates(model, g, bad),
+  CHECK_THROWS_WITH(sfd::record_rates(model, g, bad),
                     "record.false_rate: needs fault-free samples to set the threshold on, there are none");
 }
 
@@ -261,15 +261,15 @@ TEST_CASE("detection: scoring a record allocates nothing once the scratch has gr
   auto counted = paper_record(2, 1);
   counted.false_rate = 0.05;
   for (const auto* rec : {&expected, &counted}) {
-    const auto p = sfd::design::detail::prepare_record(model, *rec);
-    sfd::design::detail::RecordScratch scratch;
-    const auto first = sfd::design::detail::score_record(kernel, p, 0.04, scratch);  // grows the scratch
+    const auto p = sfd::detail::prepare_record(model, *rec);
+    sfd::detail::RecordScratch scratch;
+    const auto first = sfd::detail::score_record(kernel, p, 0.04, scratch);  // grows the scratch
     const double* residual = scratch.residual.data();
     const double* samples = scratch.fault_free.data();
     const double* halfwidths = scratch.noise.halfwidths.data();
     scratch.noise_of = nullptr;  // as for new gains: the noise distribution is built again
     Eigen::internal::set_is_malloc_allowed(false);
-    const auto again = sfd::design::detail::score_record(kernel, p, 0.04, scratch);
+    const auto again = sfd::detail::score_record(kernel, p, 0.04, scratch);
     Eigen::internal::set_is_malloc_allowed(true);
     CHECK(scratch.residual.data() == residual);
     CHECK(scratch.fault_free.data() == samples);
@@ -339,11 +339,11 @@ TEST_CASE("detection: a design trained on the expected rates beats the paper gai
   double sum = 0, paper_sum = 0;
   const auto paper = sfd::paper::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>();
   for (std::size_t i = 0; i < 2; ++i) {
-    const auto e = sfd::design::record_rates(model, r.gains, training[i]);
+    const auto e = sfd::record_rates(model, r.gains, training[i]);
     CHECK(r.training[i].missed == Approx(e.missed).margin(1e-12));
     CHECK(r.training[i].false_alarms == Approx(e.false_alarms).margin(1e-12));
     sum += e.missed + e.false_alarms;
-    const auto p = sfd::design::record_rates(model, paper, training[i]);
+    const auto p = sfd::record_rates(model, paper, training[i]);
     paper_sum += p.missed + p.false_alarms;
   }
   CHECK(r.objective == Approx(100 * sum / 2));
@@ -357,7 +357,7 @@ TEST_CASE("detection: a design trained on the expected rates beats the paper gai
   REQUIRE(at_rate.training.size() == 2);
   for (std::size_t i = 0; i < 2; ++i) {
     CHECK(at_rate.training[i].false_alarms == Approx(0.05).margin(1e-10));
-    const auto p = sfd::design::record_rates(model, paper, training[i]);
+    const auto p = sfd::record_rates(model, paper, training[i]);
     CHECK(p.false_alarms == Approx(0.05).margin(1e-10));
     CHECK(at_rate.training[i].missed < p.missed);
   }

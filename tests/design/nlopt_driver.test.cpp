@@ -4,7 +4,7 @@
 
 using sfd::design::DesignStatus;
 using sfd::design::minimise_cobyla;
-using sfd::design::Problem;
+using sfd::design::SearchProblem;
 
 namespace {
 
@@ -14,8 +14,8 @@ struct Logged {
 };
 
 /// min x0 + x1 subject to x0² + x1² ≤ 1 (optimum −√2 at (−1/√2, −1/√2)), every evaluation logged.
-Problem circle_problem(Logged& log, int max_evaluations) {
-  Problem p;
+SearchProblem circle_problem(Logged& log, int max_evaluations) {
+  SearchProblem p;
   p.x0 = {0.5, 0.2};
   p.lower = {-2, -2};
   p.upper = {2, 2};
@@ -68,7 +68,7 @@ TEST_CASE("nlopt driver: returns the best feasible point evaluated, not the last
 }
 
 TEST_CASE("nlopt driver: an infeasible end is reported as infeasible", "[design][nlopt]") {
-  Problem p;
+  SearchProblem p;
   p.x0 = {0.3};
   p.lower = {-1};
   p.upper = {1};
@@ -87,7 +87,7 @@ TEST_CASE("nlopt driver: an infeasible end is reported as infeasible", "[design]
 
 TEST_CASE("nlopt driver: exceptions, NaN, forced stop and roundoff are outcomes", "[design][nlopt]") {
   auto base = [] {
-    Problem p;
+    SearchProblem p;
     p.x0 = {0.0, 0.0};  // zero start: the explicit initial step matters
     p.lower = {-3, -3};
     p.upper = {3, 3};

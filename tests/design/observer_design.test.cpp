@@ -159,7 +159,7 @@ TEST_CASE("design: J* is reported as a bound only where it is one, with the reas
   CHECK(bounded.ratio >= 1 - 1e-9);
   // A disturbance band that leaves the fault band out: J can fall below J*,
   // so there is no ratio, a reason, and a warning.
-  o.disturbance_band = {30, 100};
+  o.disturbance_band = sfd::FrequencyBand{30, 100};
   const auto outside = sfd::design::design_observer(model, 0.01, o);
   CAPTURE(outside.index.J, outside.limit.value);
   CHECK(std::isnan(outside.ratio));
@@ -168,7 +168,7 @@ TEST_CASE("design: J* is reported as a bound only where it is one, with the reas
   CHECK_THAT(outside.warnings.front(), Catch::Contains("does not cover the fault band"));
   // The assigned 20 rad/s on the band's edge: the search presses the poles to ρmax and
   // the placement lands a hair outside; pulled back in, the design is feasible.
-  o.disturbance_band = {10, 20};
+  o.disturbance_band = sfd::FrequencyBand{10, 20};
   const auto edge = sfd::design::design_observer(model, 0.01, o);
   CAPTURE(edge.message);
   REQUIRE(edge.gains.K4.size() > 0);

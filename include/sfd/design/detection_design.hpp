@@ -35,6 +35,7 @@
 
 #include "../batch_residual.hpp"
 #include "../box_sum_distribution.hpp"
+#include "../detection_objective.hpp"
 #include "../error_dynamics.hpp"
 #include "../indices.hpp"
 #include "../observer_synthesis.hpp"
@@ -46,41 +47,6 @@
 #include "observer_design.hpp"
 
 namespace sfd::design {
-
-/// One record to train (or evaluate) on: what the observer sees, and the truth.
-struct DetectionRecord {
-  MatrixXd u;                       ///< samples × nu
-  VectorXd y;                       ///< samples (one output)
-  /// Per sample: 1 where a fault is active, 0 fault-free, 2 neither (a recovery
-  /// window after a fault: not counted, see sfd::sample_classes).
-  std::vector<unsigned char> faulty;
-  double threshold = 0;             ///< r_t: alarm when |r(k)| > r_t (unless `false_rate` is set)
-  /// A target false-alarm rate in [0, 1). When set, `threshold` is not used:
-  /// r_t is, for each design, where the fault-free samples of `calibration`
-  /// (pooled; this record's own if there is none) alarm at this rate, expected
-  /// over the output noise or counted.
-  std::optional<double> false_rate;
-  /// Fault-free runs that set r_t for `false_rate`, as sfd-simulate sets it from
-  /// fault-free runs of the scenario. Same inputs' sizes and output noise.
-  std::vector<DetectionRecord> calibration;
-  int transient = 0;                ///< samples before this one are not counted
-  /// Half-widths a_c of independent uniform noises on [−a_c, a_c] that are added
-  /// to y at every sample, one per noise channel, and are left out of `y`. When
-  /// given, the rates are their expectation over these noises. Exact for noise
-  /// that only enters the output (the plant's nonlinearity never sees it) and
-  /// for the stationary residual: the noise before k = 0 counts as if it were there.
-  std::vector<double> output_noise;
-  std::string label;
-};
-
-/// Fractions (0…1) of faulty samples without alarm and fault-free samples with one.
-/// A class without samples (no faulty sample, say) has rate 0 here, so that it adds
-/// nothing to the objective; `faulty` and `fault_free` tell such a rate from a true 0.
-struct RecordRates {
-  double missed = 0, false_alarms = 0;
-  double threshold = 0;             ///< the r_t they were counted at
-  double faulty = 0, fault_free = 0;  ///< the samples counted: the rates' denominators
-};
 
 struct DetectionProgress {
   int phase = 0;                 ///< 0: the starts; j: adding free zero pair j
@@ -106,7 +72,7 @@ struct DetectionOptions {
   int max_evaluations = 3000;                 ///< per start and stage
   unsigned threads = 0;                       ///< 0: all cores
   FrequencyBand fault_band{0, 1};             ///< for the J / J* report
-  FrequencyBand disturbance_band{0, 0};       ///< {0, 0}: [0, π/T]
+  std::optional<FrequencyBand> disturbance_band;  ///< Ωd; none: [0, π/T]
   const std::atomic<bool>* stop = nullptr;
   std::function<void(const DetectionProgress&)> progress;  ///< called from one thread at a time
 };
@@ -132,208 +98,6 @@ struct DetectionResult {
 };
 
 namespace detail {
-
-/// One thread's scratch for the expected rates; it only allocates while growing.
-struct NoiseScratch {
-  VectorXd v, next;
-  std::vector<double> halfwidths;
-  BoxSumDistribution noise;
-};
-
-/// The distribution of the residual's part from uniform output noises of
-/// half-widths a_c: n(k) = Σ_j h_j Σ_c a_c U_c(k − j) with the noise's impulse
-/// response h_0 = 1, h_j = −c·Φ^(j−1) g (j ≥ 1), up to `length` terms or until
-/// the terms are negligible (below 1e-7 relative).
-inline void residual_noise(const ResidualKernel& k, const std::vector<double>& amplitudes, Eigen::Index length,
-                           NoiseScratch& s) {
-  s.halfwidths.clear();
-  auto add = [&](double h) {
-    for (double a : amplitudes) s.halfwidths.push_back(a * h);
-  };
-  add(1);
-  s.v = k.g;
-  const double c_norm = k.c.cwiseAbs().sum();
-  for (Eigen::Index j = 1; j < length; ++j) {
-    add(-k.c.dot(s.v));
-    if (c_norm * s.v.cwiseAbs().maxCoeff() <= 1e-7) break;  // |h_j| ≤ 1e-7 h_0 from here on (for a normal Φ)
-    s.next.noalias() = k.Phi * s.v;
-    s.v.swap(s.next);
-  }
-  s.noise.build(s.halfwidths);
-}
-
-/// Missed and false fractions expected over the noise n: an alarm at k has
-/// probability P(|r(k) + n| > r_t) for the noise-free residual r(k).
-inline RecordRates expected_rates(const DetectionRecord& rec, const VectorXd& r, const BoxSumDistribution& n, double rt,
-                                  double faulty, double fault_free) {
-  double missed = 0, false_alarms = 0;
-  for (Eigen::Index i = rec.transient; i < r.size(); ++i) {
-    const unsigned char c = rec.faulty[std::size_t(i)];
-    if (c == 2) continue;
-    const double alarm = 1 - n.cdf(rt - r(i)) + n.cdf(-rt - r(i));
-    if (c == 1) missed += 1 - alarm;
-    else false_alarms += alarm;
-  }
-  return {faulty > 0 ? missed / faulty : 0, fault_free > 0 ? false_alarms / fault_free : 0, rt, faulty, fault_free};
-}
-
-/// φ(t) = the mean over fault-free residual samples r of P(|r + n| > t), and
-/// dφ/dt = −mean(f(t − r) + f(−t − r)).
-inline std::pair<double, double> expected_false_rate(const std::vector<double>& fault_free,
-                                                     const BoxSumDistribution& n, double t) {
-  double rate = 0, slope = 0;
-  for (double r : fault_free) {
-    rate += 1 - n.cdf(t - r) + n.cdf(-t - r);
-    slope -= n.density(t - r) + n.density(-t - r);
-  }
-  return {rate / double(fault_free.size()), slope / double(fault_free.size())};
-}
-
-/// The smallest r_t at which the expected false-alarm rate over fault-free
-/// residual samples (at least one) is `rate`. φ falls continuously from 1 at
-/// t = 0 to 0 at t = max|r| + S, so a Newton step kept inside the bracket (else
-/// bisection) finds it; φ is piecewise linear, so it ends in a few steps.
-inline double expected_threshold(const std::vector<double>& fault_free, const BoxSumDistribution& n, double rate) {
-  double lo = 0, hi = 0;
-  for (double r : fault_free) hi = std::max(hi, std::abs(r));
-  hi += n.support();
-  if (rate <= 0) return hi;  // no false alarm at all: beyond every sample's noise
-  double t = (lo + hi) / 2;
-  for (int iteration = 0; iteration < 100; ++iteration) {
-    const auto [phi, slope] = expected_false_rate(fault_free, n, t);
-    if (std::abs(phi - rate) <= 1e-12) break;
-    (phi > rate ? lo : hi) = t;
-    if (hi - lo <= 1e-15 * hi) break;
-    const double newton = slope < 0 ? t - (phi - rate) / slope : lo;
-    t = newton > lo && newton < hi ? newton : (lo + hi) / 2;
-  }
-  return t;
-}
-
-/// Faulty and fault-free samples of a record from its transient on (the rates' denominators).
-inline std::pair<double, double> sample_classes(const DetectionRecord& rec) {
-  double faulty = 0, fault_free = 0;
-  for (std::size_t k = std::size_t(rec.transient); k < rec.faulty.size(); ++k)
-    if (rec.faulty[k] != 2) (rec.faulty[k] ? faulty : fault_free) += 1;
-  return {faulty, fault_free};
-}
-
-/// Missed and false fractions at r_t; soft > 0 uses the logistic surrogate of relative width `soft`.
-inline RecordRates rates_from_magnitudes(const DetectionRecord& rec, const VectorXd& mag, double rt, double faulty,
-                                         double fault_free, double soft) {
-  double missed = 0, false_alarms = 0;
-  const double width = soft * rt;
-  for (Eigen::Index i = rec.transient; i < mag.size(); ++i) {
-    const unsigned char c = rec.faulty[std::size_t(i)];
-    if (c == 2) continue;
-    const double alarm = width > 0 ? 1 / (1 + std::exp(-(mag(i) - rt) / width)) : double(mag(i) > rt);
-    if (c == 1) missed += 1 - alarm;
-    else false_alarms += alarm;
-  }
-  return {faulty > 0 ? missed / faulty : 0, fault_free > 0 ? false_alarms / fault_free : 0, rt, faulty, fault_free};
-}
-
-/// Appends the record's fault-free residual samples (from its transient on).
-inline void append_fault_free(const DetectionRecord& rec, const VectorXd& r, std::vector<double>& out) {
-  for (Eigen::Index i = rec.transient; i < r.size(); ++i)
-    if (rec.faulty[std::size_t(i)] == 0) out.push_back(r(i));
-}
-
-/// B u(k) of a record and of its calibration runs, computed once.
-struct PreparedRecord {
-  const DetectionRecord* record = nullptr;
-  MatrixXd Bu;
-  std::vector<MatrixXd> calibration_Bu;
-  double faulty = 0, fault_free = 0;
-};
-
-template <typename Model>
-PreparedRecord prepare_record(const Model& model, const DetectionRecord& rec) {
-  PreparedRecord p;
-  p.record = &rec;
-  p.Bu = model.B * rec.u.transpose();
-  for (const auto& c : rec.calibration) p.calibration_Bu.push_back(model.B * c.u.transpose());
-  std::tie(p.faulty, p.fault_free) = sample_classes(rec);
-  return p;
-}
-
-/// One thread's scratch for scoring records; `noise_of` names the record whose
-/// noise distribution `noise` holds (reset it for new gains).
-struct RecordScratch {
-  VectorXd residual, calibration_residual;
-  std::vector<double> fault_free;
-  NoiseScratch noise;
-  const DetectionRecord* noise_of = nullptr;
-};
-
-/// A record's threshold (by its rule) and rates for the observer `k`: hard
-/// (soft = 0), soft, or expected over its output noise. No allocation once the
-/// scratch has grown.
-inline RecordRates score_record(const ResidualKernel& k, const PreparedRecord& p, double soft, RecordScratch& s) {
-  const DetectionRecord& rec = *p.record;
-  s.residual.resize(rec.y.size());
-  residuals(k, p.Bu, rec.y, s.residual);
-  const bool noisy = !rec.output_noise.empty();
-  // Records of one system share their noise: its distribution is built once.
-  if (noisy && (!s.noise_of || s.noise_of->output_noise != rec.output_noise || s.noise_of->y.size() != rec.y.size())) {
-    residual_noise(k, rec.output_noise, rec.y.size(), s.noise);
-    s.noise_of = &rec;
-  }
-  double rt = rec.threshold;
-  if (rec.false_rate) {
-    s.fault_free.clear();
-    if (rec.calibration.empty()) append_fault_free(rec, s.residual, s.fault_free);
-    for (std::size_t j = 0; j < rec.calibration.size(); ++j) {
-      s.calibration_residual.resize(rec.calibration[j].y.size());
-      residuals(k, p.calibration_Bu[j], rec.calibration[j].y, s.calibration_residual);
-      append_fault_free(rec.calibration[j], s.calibration_residual, s.fault_free);
-    }
-    if (noisy) {
-      rt = expected_threshold(s.fault_free, s.noise.noise, *rec.false_rate);
-    } else {
-      for (double& v : s.fault_free) v = std::abs(v);
-      rt = threshold_for_false_rate_in_place(s.fault_free, *rec.false_rate);
-    }
-  }
-  if (noisy) return expected_rates(rec, s.residual, s.noise.noise, rt, p.faulty, p.fault_free);
-  s.residual = s.residual.cwiseAbs();
-  return rates_from_magnitudes(rec, s.residual, rt, p.faulty, p.fault_free, soft);
-}
-
-/// Checks a record: sizes, finite samples, its output noise and threshold rule
-/// (`where` names it in messages), and its calibration runs the same way.
-inline void check_record(const DetectionRecord& rec, Eigen::Index inputs, const std::string& where) {
-  using sfd::detail::raise;
-  const Eigen::Index K = rec.y.size();
-  sfd::detail::check_matrix(where + ".u", rec.u, K, inputs);
-  sfd::detail::check_finite(where + ".y", rec.y);
-  if (rec.faulty.size() != std::size_t(K)) raise(where + ".faulty", "has ", rec.faulty.size(), " entries for ", K, " samples");
-  for (std::size_t k = 0; k < rec.faulty.size(); ++k)
-    if (rec.faulty[k] > 2) raise(where + ".faulty[" + std::to_string(k) + "]", "must be 0, 1 or 2, got ", int(rec.faulty[k]));
-  if (rec.transient < 0 || rec.transient >= K) raise(where + ".transient", "must lie in [0, ", K, "), got ", rec.transient);
-  for (double a : rec.output_noise)
-    if (!(a >= 0) || !std::isfinite(a)) raise(where + ".output_noise", "must be finite and >= 0, got ", a);
-  if (!rec.false_rate) {
-    if (!(rec.threshold > 0) || !std::isfinite(rec.threshold))
-      raise(where + ".threshold", "must be finite and > 0, got ", rec.threshold);
-    return;
-  }
-  if (!(*rec.false_rate >= 0 && *rec.false_rate < 1))
-    raise(where + ".false_rate", "must lie in [0, 1), got ", *rec.false_rate);
-  double fault_free = 0;
-  for (std::size_t j = 0; j < rec.calibration.size(); ++j) {
-    const auto& c = rec.calibration[j];
-    const std::string cw = where + ".calibration[" + std::to_string(j) + "]";
-    sfd::detail::check_matrix(cw + ".u", c.u, c.y.size(), inputs);
-    sfd::detail::check_finite(cw + ".y", c.y);
-    if (c.faulty.size() != std::size_t(c.y.size())) raise(cw + ".faulty", "has ", c.faulty.size(), " entries for ", c.y.size(), " samples");
-    if (c.transient < 0 || c.transient > c.y.size()) raise(cw + ".transient", "must lie in [0, ", c.y.size(), "], got ", c.transient);
-    if (c.output_noise != rec.output_noise) raise(cw + ".output_noise", "must be the record's own output noise");
-    fault_free += sample_classes(c).second;
-  }
-  if (rec.calibration.empty()) fault_free = sample_classes(rec).second;
-  if (fault_free == 0) raise(where + ".false_rate", "needs fault-free samples to set the threshold on, there are none");
-}
 
 /// One zero block of K1: a pair ρ·e^{±jωT} (a scaled 2×2 rotation), or a real
 /// zero ±ρ for ω = 0 or π/T. When `searched`, ρ (and ω for a pair) are search
@@ -388,21 +152,6 @@ void parallel_for(int tasks, unsigned threads, const F& f) {
 
 }  // namespace detail
 
-/// Hard-threshold rates of given gains on a record (the evaluation counterpart
-/// of the design objective), or their expectation over the record's output
-/// noise if it gives one, at the record's threshold rule. Throws sfd::Error for
-/// sizes or a rule that do not fit.
-template <typename Dims>
-RecordRates record_rates(const NominalModel<double, Dims>& model, const DynamicGains& gains,
-                         const DetectionRecord& rec) {
-  gains.validate(model.Al.rows(), model.C.rows());
-  if (model.C.rows() != 1) sfd::detail::raise("C", "record rates need one output, the plant has ", model.C.rows());
-  detail::check_record(rec, model.B.cols(), "record");
-  detail::RecordScratch scratch;
-  return detail::score_record(residual_kernel(model.Al, model.C, gains), detail::prepare_record(model, rec), 0,
-                              scratch);
-}
-
 /// Designs gains for few missed and false alarms on `training` (one output).
 /// Throws sfd::Error for bad options or records (sizes, non-finite samples,
 /// thresholds ≤ 0, no faulty or no fault-free sample at all) and for an
@@ -432,17 +181,17 @@ DetectionResult design_for_detection(const NominalModel<double, Dims>& model, do
   if (!(o.missed_weight >= 0 && o.false_weight >= 0 && o.missed_weight + o.false_weight > 0))
     raise("weights", "must be >= 0 and not both 0, got ", o.missed_weight, " and ", o.false_weight);
   if (training.empty()) raise("training", "no training record");
-  if (o.disturbance_band.low == 0 && o.disturbance_band.high == 0) o.disturbance_band = FrequencyBand::full(T);
-  o.disturbance_band.validate(T, "disturbance_band");
+  const FrequencyBand dband = o.disturbance_band.value_or(FrequencyBand::full(T));
+  dband.validate(T, "disturbance_band");
   o.fault_band.validate(T, "fault_band");
   const MatrixXd K1_assigned = zero_assignment_K1(o.frequencies, T);  // validates the frequencies
 
   const Eigen::Index n = model.Al.rows();
-  std::vector<detail::PreparedRecord> prepared;
+  std::vector<sfd::detail::PreparedRecord> prepared;
   double total_faulty = 0, total_free = 0;
   for (std::size_t i = 0; i < training.size(); ++i) {
-    detail::check_record(training[i], model.B.cols(), "training[" + std::to_string(i) + "]");
-    auto p = detail::prepare_record(model, training[i]);
+    sfd::detail::check_record(training[i], model.B.cols(), "training[" + std::to_string(i) + "]");
+    auto p = sfd::detail::prepare_record(model, training[i]);
     total_faulty += p.faulty;
     total_free += p.fault_free;
     prepared.push_back(std::move(p));
@@ -488,11 +237,11 @@ DetectionResult design_for_detection(const NominalModel<double, Dims>& model, do
   // Percentage points: weighted mean over the records of missed + false.
   auto objective = [&](const DynamicGains& g, double soft, std::vector<RecordRates>* per_record) {
     const auto kernel = residual_kernel(model.Al, model.C, g);
-    thread_local detail::RecordScratch scratch;  // one per thread
+    thread_local sfd::detail::RecordScratch scratch;  // one per thread
     scratch.noise_of = nullptr;                  // new gains, new noise distribution
     double total = 0;
     for (const auto& p : prepared) {
-      const RecordRates r = detail::score_record(kernel, p, soft, scratch);
+      const RecordRates r = sfd::detail::score_record(kernel, p, soft, scratch);
       if (per_record) per_record->push_back(r);
       total += o.missed_weight * r.missed + o.false_weight * r.false_alarms;
     }
@@ -517,7 +266,7 @@ DetectionResult design_for_detection(const NominalModel<double, Dims>& model, do
   // Annealed COBYLA stages from p.x; `step` scales the initial steps.
   auto search = [&](Point& p, const std::vector<double>& softness, double step) {
     const Eigen::Index count = states_of(p.notches);
-    Problem prob;
+    SearchProblem prob;
     for (Eigen::Index k = 0; k + 1 < count; k += 2) {
       prob.lower.insert(prob.lower.end(), {-o.rho_max, -1.0});
       prob.upper.insert(prob.upper.end(), {o.rho_max, 1.0});
@@ -671,12 +420,12 @@ DetectionResult design_for_detection(const NominalModel<double, Dims>& model, do
   const auto e = error_dynamics(model, res.gains);
   const Poles poles(e.A);
   res.spectral_radius = poles.spectral_radius;
-  res.index = performance_index(e, o.disturbance_band, o.fault_band, T, poles);
+  res.index = performance_index(e, dband, o.fault_band, T, poles);
   res.limit = design_limit(model, o.fault_band, T);
-  res.no_bound = bound_missing(model.C.rows(), o.disturbance_band, o.fault_band);
+  res.no_bound = bound_missing(model.C.rows(), dband, o.fault_band);
   res.ratio = bound_ratio(res.index, res.limit, res.no_bound);
   res.warnings =
-      design::detail::design_warnings(res.index, res.spectral_radius, o.rho_max, o.disturbance_band, o.fault_band);
+      design::detail::design_warnings(res.index, res.spectral_radius, o.rho_max, dband, o.fault_band);
   return res;
 }
 

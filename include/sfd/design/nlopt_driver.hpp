@@ -42,7 +42,7 @@ inline const char* to_string(DesignStatus s) {
 }
 
 /// A bound-constrained problem with at most one inequality constraint c(x) ≤ 0.
-struct Problem {
+struct SearchProblem {
   /// Returns f(x) and sets `constraint`; may throw (reported as Failed).
   std::function<double(const std::vector<double>& x, double& constraint)> evaluate;
   bool has_constraint = false;
@@ -68,7 +68,7 @@ namespace detail {
 /// What the callbacks share. COBYLA asks for f and c at the same x in turn,
 /// so one evaluation serves both.
 struct Run {
-  const Problem* problem;
+  const SearchProblem* problem;
   nlopt::opt* opt;
   std::vector<double> last_x;
   double last_f = 0, last_c = 0;
@@ -140,7 +140,7 @@ struct Run {
 /// Minimises problem.evaluate with LN_COBYLA under the bounds and constraint.
 /// Never throws for anything the objective does; throws std::invalid_argument
 /// only for inconsistent problem sizes.
-inline Outcome minimise_cobyla(const Problem& problem) {
+inline Outcome minimise_cobyla(const SearchProblem& problem) {
   const std::size_t n = problem.x0.size();
   if (n == 0 || problem.lower.size() != n || problem.upper.size() != n || problem.initial_step.size() != n)
     throw std::invalid_argument("minimise_cobyla: x0, bounds and steps must have the same non-zero size");

@@ -44,7 +44,7 @@ struct DesignProgress {
 struct DesignOptions {
   DesignMethod method = DesignMethod::PoleSpace;  ///< GainSpace is used anyway for p > 1
   std::vector<double> frequencies;                ///< ω assigned by K1 [rad/s]
-  FrequencyBand disturbance_band{0, 0};           ///< Ωd; {0, 0} means [0, π/T]
+  std::optional<FrequencyBand> disturbance_band;  ///< Ωd; none: [0, π/T]
   FrequencyBand fault_band{0, 1};                 ///< Ωf [rad/s]
   double rho_max = 0.999;                         ///< stability margin: ρ(Ã) ≤ ρmax
   int starts = 8;
@@ -211,9 +211,8 @@ RealisedGains realise(const NominalModel<double, Dims>& model, const MatrixXd& K
 template <typename Dims>
 DesignResult design_observer(const NominalModel<double, Dims>& model, double sample_time, DesignOptions options) {
   const double T = sample_time;
-  if (options.disturbance_band.low == 0 && options.disturbance_band.high == 0)
-    options.disturbance_band = FrequencyBand::full(T);
-  options.disturbance_band.validate(T, "disturbance_band");
+  const FrequencyBand dband = options.disturbance_band.value_or(FrequencyBand::full(T));
+  dband.validate(T, "disturbance_band");
   detail::validate_options(options, T);
   const auto t0 = std::chrono::steady_clock::now();
   auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
@@ -243,14 +242,14 @@ DesignResult design_observer(const NominalModel<double, Dims>& model, double sam
   std::string last_message;
 
   std::unique_ptr<PoleSpaceIndex> psi;
-  if (one_output) psi = std::make_unique<PoleSpaceIndex>(model, K1, options.disturbance_band, options.fault_band, T);
+  if (one_output) psi = std::make_unique<PoleSpaceIndex>(model, K1, dband, options.fault_band, T);
 
   for (int s = 0; s < options.starts; ++s) {
     if (options.stop && options.stop->load()) break;  // keep what the finished starts found
     progress.start = s + 1;
     const auto start_poles = detail::start_parameters(Poles(model.Al).values, Poles(K1).values, options.rho_max, s,
                                                       options.seed);
-    Problem prob;
+    SearchProblem prob;
     prob.max_evaluations = options.max_evaluations;
     prob.max_seconds = options.max_seconds;
     prob.xtol_rel = options.xtol_rel;
@@ -350,7 +349,7 @@ DesignResult design_observer(const NominalModel<double, Dims>& model, double sam
         const Poles poles(e.A);
         c = poles.spectral_radius - options.rho_max;
         if (!strictly_stable(poles.spectral_radius)) return 1e10;
-        return performance_index(e, options.disturbance_band, options.fault_band, T, poles, /*certify=*/false).J;
+        return performance_index(e, dband, options.fault_band, T, poles, /*certify=*/false).J;
       };
       const Outcome out = minimise_cobyla(prob);
       last_status = out.status;
@@ -378,7 +377,7 @@ DesignResult design_observer(const NominalModel<double, Dims>& model, double sam
                                        ", above rho_max = ", options.rho_max, " (pole placement lost accuracy)");
       continue;
     }
-    const auto idx = performance_index(e, options.disturbance_band, options.fault_band, T, poles);
+    const auto idx = performance_index(e, dband, options.fault_band, T, poles);
     if (!std::isfinite(idx.J)) {
       last_status = DesignStatus::Failed;
       last_message = sfd::detail::text("start ", s + 1, ": the realised design's J is not finite (H-inf,F ",
@@ -408,10 +407,10 @@ DesignResult design_observer(const NominalModel<double, Dims>& model, double sam
   const Poles poles(e.A);
   res.poles = poles.values;
   res.spectral_radius = poles.spectral_radius;
-  res.index = performance_index(e, options.disturbance_band, options.fault_band, T, poles);
-  res.no_bound = bound_missing(p, options.disturbance_band, options.fault_band);
+  res.index = performance_index(e, dband, options.fault_band, T, poles);
+  res.no_bound = bound_missing(p, dband, options.fault_band);
   res.ratio = bound_ratio(res.index, res.limit, res.no_bound);
-  res.warnings = detail::design_warnings(res.index, res.spectral_radius, options.rho_max, options.disturbance_band,
+  res.warnings = detail::design_warnings(res.index, res.spectral_radius, options.rho_max, dband,
                                          options.fault_band);
   if (stopped) {
     res.status = DesignStatus::ForcedStop;
