@@ -1,5 +1,7 @@
 #include "test_support.hpp"
 
+#include "sfd/observer.hpp"
+#include "sfd/plant_simulator.hpp"
 #include "sfd/stability.hpp"
 
 namespace sfd::test {
@@ -41,6 +43,45 @@ MatrixXd replay_error_dynamics(const ErrorDynamics<double>& s, const MatrixXd& d
     xi = s.A * xi + s.Bd * dk + s.Bf * fk;
   }
   return r;
+}
+
+/// The paper's plant under fault type 1 or 2 (0: none), noise seed `seed`
+/// (output noise uniform on ±noise), as a record.
+DetectionRecord paper_record(int type, std::uint64_t seed, int samples, double noise_halfwidth) {
+  namespace P = sfd::paper;
+  sfd::PlantSimulator<double, P::Dims> sim(P::plant());
+  auto out = sim.make_step();
+  sfd::UniformNoise noise(seed);
+  DetectionRecord r;
+  r.threshold = type == 1 ? P::threshold_type1 : P::threshold_type2;
+  r.transient = P::transient;
+  r.u.resize(samples, 1);
+  r.y.resize(samples);
+  for (int k = 0; k < samples; ++k) {
+    const Eigen::Matrix<double, 1, 1> u{P::input(k)};
+    const Eigen::Vector3d d{P::d1(k), P::d2(k), noise(-noise_halfwidth, noise_halfwidth)};
+    const Eigen::Vector2d f = type == 0   ? Eigen::Vector2d::Zero()
+                              : type == 1 ? Eigen::Vector2d{P::fault1_actuator(k), P::fault1_sensor(k)}
+                                          : Eigen::Vector2d{P::fault2_actuator(k), P::fault2_sensor(k)};
+    sim.step(u, d, f, out);
+    r.u(k, 0) = u(0);
+    r.y(k) = out.y(0);
+    r.faulty.push_back(f(0) != 0 || f(1) != 0);
+  }
+  return r;
+}
+
+/// The slow obvious way: sfd::Observer sample by sample, then sfd::alarm_rates.
+AlarmRates observer_rates(const NominalModel<double, paper::Dims>& model, const DynamicGains& g,
+                          const DetectionRecord& r) {
+  Observer<double, Dynamic, Dynamic, Dynamic, Dynamic> obs(model.Al, model.B, model.C, g);
+  std::vector<double> norm;
+  std::vector<bool> fault;
+  for (Eigen::Index k = 0; k < r.y.size(); ++k) {
+    norm.push_back(std::abs(obs.step(r.u.row(k).transpose(), r.y.segment(k, 1))(0)));
+    fault.push_back(r.faulty[std::size_t(k)] != 0);
+  }
+  return sfd::alarm_rates(norm, fault, r.threshold, std::size_t(r.transient));
 }
 
 }  // namespace sfd::test

@@ -6,7 +6,10 @@
 #include <filesystem>
 #include <random>
 
+#include "sfd/alarms.hpp"
+#include "sfd/detection_objective.hpp"
 #include "sfd/error_dynamics.hpp"
+#include "sfd/paper_example.hpp"
 #include "sfd/plant.hpp"
 
 namespace sfd::test {
@@ -40,5 +43,13 @@ SandwichPlant<double, DynamicDims> random_plant(std::mt19937_64& rng, Eigen::Ind
 /// Drives (Ã, B̃d, B̃f, C̃, D̃d, D̃f) from ξ(0) = 0 with recorded d*(k) (rows of
 /// `d_star`) and f(k) (rows of `f`); returns r(k) as rows.
 MatrixXd replay_error_dynamics(const ErrorDynamics<double>& s, const MatrixXd& d_star, const MatrixXd& f);
+
+/// The paper's plant under fault type 1 or 2 (0: none), noise seed `seed`
+/// (output noise uniform on ±noise_halfwidth), as a detection record.
+DetectionRecord paper_record(int type, std::uint64_t seed, int samples = 2000, double noise_halfwidth = 0.01);
+
+/// The slow obvious way to a record's rates: sfd::Observer sample by sample, then sfd::alarm_rates.
+AlarmRates observer_rates(const NominalModel<double, paper::Dims>& model, const DynamicGains& g,
+                          const DetectionRecord& r);
 
 }  // namespace sfd::test
