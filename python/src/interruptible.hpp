@@ -45,6 +45,7 @@ R run_interruptible(const std::function<R()>& work, std::atomic<bool>& stop, con
     finished.notify_all();
   });
   std::optional<nb::python_error> pending;
+  std::exception_ptr tick_failure;  // anything else a tick threw: the worker must be joined first
   bool by_signal = false;
   for (;;) {
     {
@@ -52,7 +53,7 @@ R run_interruptible(const std::function<R()>& work, std::atomic<bool>& stop, con
       std::unique_lock<std::mutex> lock(mutex);
       if (finished.wait_for(lock, std::chrono::milliseconds(100), [&] { return done; })) break;
     }
-    if (pending) continue;  // stopping already: wait for the work to end
+    if (pending || tick_failure) continue;  // stopping already: wait for the work to end
     try {
       if (PyErr_CheckSignals() != 0) {
         by_signal = PyErr_ExceptionMatches(PyExc_KeyboardInterrupt);
@@ -62,9 +63,13 @@ R run_interruptible(const std::function<R()>& work, std::atomic<bool>& stop, con
     } catch (nb::python_error& e) {
       pending.emplace(std::move(e));
       stop = true;
+    } catch (...) {
+      tick_failure = std::current_exception();
+      stop = true;
     }
   }
   worker.join();
+  if (tick_failure) std::rethrow_exception(tick_failure);
   if (interrupted) *interrupted = by_signal;
   if (pending && !(by_signal && keep_on_interrupt && value)) throw std::move(*pending);
   if (failure) std::rethrow_exception(failure);
