@@ -50,7 +50,6 @@ bool on_interrupt(int sig) {
 }
 
 using sfd::app::first_phase_seed;
-using sfd::app::rows;
 
 /// The figures a design attained, for its frequency-response plot.
 sfd::app::DesignFigures design_figures(const sfd::design::DesignResult& r) {
@@ -444,17 +443,11 @@ int main(int argc, char** argv) {
                             {"notch_radii", det.notch_radii}};
       }
     }
-    nlohmann::json j;
-    j["K1"] = rows(shown.gains.K1);
-    j["K2"] = rows(shown.gains.K2);
-    j["K3"] = rows(shown.gains.K3);
-    j["K4"] = rows(shown.gains.K4);
+    nlohmann::json j = sfd::app::gains_record(shown.gains, config.plant, T);
     j["assigned_frequencies"] = r.frequencies;
-    j["plant_fingerprint"] = sfd::app::plant_fingerprint(config.plant, T);
     if (!detection_record.is_null()) j["detection"] = detection_record;
     nlohmann::json poles = nlohmann::json::array();
     for (Eigen::Index i = 0; i < shown.poles.size(); ++i) poles.push_back({shown.poles(i).real(), shown.poles(i).imag()});
-    j["error_dynamics"] = sfd::app::error_dynamics_record(sfd::error_dynamics(model, shown.gains), T);
     shown.warnings.insert(shown.warnings.begin(), identification_warnings.begin(), identification_warnings.end());
     j["design"] = {{"method", detection_record.is_null() ? sfd::design::to_string(r.method) : "detection"},
                    {"status", sfd::design::to_string(shown.status)},

@@ -15,12 +15,13 @@ from .design import (DesignProgress, DesignResult, DetectionProgress, DetectionR
                      design_for_detection, design_observer, dominant_frequencies, identify_frequencies)
 from .models import Backlash, ErrorDynamics, Gains, NominalModel, Plant, StateSpace, error_dynamics
 from .simulation import (Config, EventStats, MonteCarloResult, ObserverRun, ObserverStats, PlantRun, SimulationRun,
-                         Stats, config_from_dict, load_config, merge_monte_carlo, monte_carlo, simulate, simulate_plant)
+                         Stats, config_from_dict, load_config, load_gains, merge_monte_carlo, monte_carlo, save_gains, simulate,
+                         simulate_plant)
 
 __all__ = [
     "AlarmEvaluation", "AlarmRates", "Backlash", "BandExtremum", "Config", "DesignProgress", "DesignResult",
     "DetectionProgress", "DetectionResult", "Identification", "TrainingRates", "design_for_detection",
-    "identify_frequencies",
+    "identify_frequencies", "load_gains", "save_gains",
     "ErrorDynamics", "EventStats", "FaultEvent", "Gains", "MonteCarloResult", "NominalModel", "ObserverRun",
     "ObserverStats", "PerformanceIndex", "Plant", "PlantRun", "SimulationRun", "StateSpace", "Stats", "alarm_rates",
     "config_from_dict", "design_limit", "design_observer", "dominant_frequencies", "error_dynamics", "hinf_f",

@@ -96,6 +96,25 @@ def _name(x: Any, what: str) -> str:
     return x
 
 
+def load_gains(path: Union[str, os.PathLike], config: Config) -> Gains:
+    """A gains file as sfd-design writes it; ValueError if it was designed for
+    another plant than the configuration's (its Al, B, C or dt differ)."""
+    if not isinstance(config, Config):
+        raise ValueError(f"config: expected sfd.Config, got {type(config).__name__}")
+    return Gains(**_sfd.load_gains(config._c, os.fspath(path)))
+
+
+def save_gains(path: Union[str, os.PathLike], gains: Gains, config: Config) -> None:
+    """Writes gains designed for the configuration's plant as a gains file, the
+    format sfd-simulate --observer NAME=FILE, sfd-embed and sfd-analyze read
+    (with the plant's fingerprint and the error dynamics)."""
+    if not isinstance(config, Config):
+        raise ValueError(f"config: expected sfd.Config, got {type(config).__name__}")
+    if not isinstance(gains, Gains):
+        raise ValueError(f"gains: expected sfd.Gains, got {type(gains).__name__}")
+    _sfd.save_gains(config._c, gains._native(), os.fspath(path))
+
+
 def _rebuild(text: str, path: str, changes: list) -> Config:
     c = Config(_sfd.parse_config(text, path), (text, path, []))
     for change in changes:

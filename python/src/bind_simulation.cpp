@@ -21,6 +21,8 @@
 #include "sfd/plant_simulator.hpp"
 #include "sfd_app/fingerprint.hpp"
 #include "sfd_app/monte_carlo.hpp"
+#include "sfd_app/output_file.hpp"
+#include "sfd_app/records.hpp"
 #include "sfd_app/simulation.hpp"
 #include "sfd_app/summary.hpp"
 
@@ -262,6 +264,22 @@ nb::dict simulate_plant(const nb::dict& plant, const SignalView& u, const Signal
   return r;
 }
 
+/// A gains file (sfd-design's format), refused unless designed for this configuration's plant.
+nb::dict load_gains(const PyConfig& p, const std::string& path) {
+  return to_dict(sfd::app::parse_gains_json(read_text(path), p.c.sample_time, path,
+                                            sfd::app::plant_fingerprint(p.c.plant, p.c.sample_time)));
+}
+
+/// Writes `gains` as a gains file for this configuration's plant (that sfd-simulate
+/// --observer, sfd-embed and sfd-analyze read), through a temporary file and a rename.
+void save_gains(const PyConfig& p, const nb::dict& gains, const std::string& path) {
+  const Gains g = gains_from(gains);
+  g.validate(p.c.plant.n(), p.c.plant.p());
+  auto j = sfd::app::gains_record(g, p.c.plant, p.c.sample_time);
+  j["description"] = "gains written by the Python package sfd";
+  sfd::app::write_output(path, j.dump(2) + "\n");
+}
+
 std::vector<std::string> names(const std::vector<sfd::app::NamedSignal>& s) {
   std::vector<std::string> out;
   for (const auto& x : s) out.push_back(x.name);
@@ -328,6 +346,8 @@ void bind_simulation(nb::module_& m) {
   m.def("parse_config", &parse);
   m.def("simulate", &simulate);
   m.def("simulate_plant", &simulate_plant);
+  m.def("load_gains", &load_gains);
+  m.def("save_gains", &save_gains);
   m.def("monte_carlo", &monte_carlo, nb::arg("config"), nb::arg("scenario"), nb::arg("seeds"), nb::arg("threads"),
         nb::arg("consecutive"), nb::arg("random_phases"), nb::arg("summary_path"), nb::arg("progress").none());
   m.def("merge_monte_carlo", &merge);

@@ -119,3 +119,31 @@ def test_identify_frequencies_as_sfd_design(paper, tmp_path):
     seen = sfd.identify_frequencies(paper)
     assert seen.frequencies == cli["frequencies"]
     assert seen.observer == "conventional" and seen.warnings == cli["identification_warnings"]
+
+
+def test_gains_files_travel_between_python_and_the_tools(paper, tmp_path):
+    r = sfd.design_observer(paper.nominal_model(), paper.dt, [20.0, 6.0], starts=2)
+    sfd.save_gains(tmp_path / "g.json", r.gains, paper)
+    back = sfd.load_gains(tmp_path / "g.json", paper)
+    for K in ("K1", "K2", "K3", "K4"):
+        np.testing.assert_array_equal(getattr(back, K), getattr(r.gains, K))  # 17 digits: exact
+    # sfd-simulate runs the observer from the file: the residual Python computes
+    tool("sfd-simulate", PAPER, "-s", "type1", "-o", tmp_path, "--observer", f"designed={tmp_path / 'g.json'}")
+    import csv
+    with open(tmp_path / "type1.csv") as f:
+        rows = list(csv.DictReader(f))
+    cli = np.array([float(row["r_designed"]) for row in rows])
+    run = sfd.simulate(paper, "type1")
+    np.testing.assert_allclose(sfd.residuals(paper.plant, r.gains, run.u, run.y)[0], cli, rtol=0, atol=1e-12)
+    # and sfd-embed takes it for firmware
+    tool("sfd-embed", PAPER, "--gains", tmp_path / "g.json", "-o", tmp_path / "observer.hpp")
+    assert "K4" in (tmp_path / "observer.hpp").read_text()
+    # a file written by sfd-design loads with its gains
+    tool("sfd-design", PAPER, "--frequencies", 20, 6, "--starts", 1, "-o", tmp_path / "cli.json", "-q")
+    cli_gains = json.loads((tmp_path / "cli.json").read_text())
+    np.testing.assert_array_equal(sfd.load_gains(tmp_path / "cli.json", paper).K3, np.array(cli_gains["K3"], dtype=float))
+    # gains for another plant are refused
+    other = json.loads(PAPER.read_text())
+    other["plant"]["A11"][0][0] += 0.01
+    with pytest.raises(ValueError, match="another plant"):
+        sfd.load_gains(tmp_path / "g.json", sfd.config_from_dict(other, PAPER))
