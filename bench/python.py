@@ -7,7 +7,6 @@ J design from Python and from sfd-design. Prints the figures; asserts nothing.
 
 import json
 import pathlib
-import re
 import subprocess
 import sys
 import tempfile

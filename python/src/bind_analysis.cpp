@@ -34,6 +34,21 @@ sfd::StateSpace<double> system_from(const Eigen::MatrixXd& A, const Eigen::Matri
 void fill_residuals(const Model& m, const Gains& g, const double* ud, const double* yd, std::size_t nu, std::size_t p,
                     std::size_t samples, double* out);
 
+/// H∞,F (sign +1) or H−,F (sign −1) of (A, B, C, D) over [low, high], certified.
+template <int Sign>
+nb::dict band_extremum_of(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& C,
+                          const Eigen::MatrixXd& D, double low, double high, double dt) {
+  const auto s = system_from(A, B, C, D);
+  const sfd::FrequencyBand band{low, high};
+  band.validate(dt, "band");
+  sfd::BandExtremum e;
+  {
+    nb::gil_scoped_release unlocked;
+    e = Sign > 0 ? sfd::hinf_f(s, band, dt) : sfd::hminus_f(s, band, dt);
+  }
+  return to_dict(e);
+}
+
 /// r(k) of the observer on recorded u (nu, samples) and y (p, samples), as (p, samples).
 Array2 residuals(const nb::dict& model, const nb::dict& gains, const SignalView& u, const SignalView& y) {
   const Model m = model_from(model);
@@ -146,30 +161,8 @@ void bind_analysis(nb::module_& m) {
   m.def("error_dynamics", [](const nb::dict& model, const nb::dict& gains) {
     return to_dict(sfd::error_dynamics(model_from(model), gains_from(gains)));
   });
-  m.def("hinf_f", [](const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& C,
-                     const Eigen::MatrixXd& D, double low, double high, double dt) {
-    const auto s = system_from(A, B, C, D);
-    const sfd::FrequencyBand band{low, high};
-    band.validate(dt, "band");
-    sfd::BandExtremum e;
-    {
-      nb::gil_scoped_release unlocked;
-      e = sfd::hinf_f(s, band, dt);
-    }
-    return to_dict(e);
-  });
-  m.def("hminus_f", [](const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& C,
-                       const Eigen::MatrixXd& D, double low, double high, double dt) {
-    const auto s = system_from(A, B, C, D);
-    const sfd::FrequencyBand band{low, high};
-    band.validate(dt, "band");
-    sfd::BandExtremum e;
-    {
-      nb::gil_scoped_release unlocked;
-      e = sfd::hminus_f(s, band, dt);
-    }
-    return to_dict(e);
-  });
+  m.def("hinf_f", &band_extremum_of<+1>);
+  m.def("hminus_f", &band_extremum_of<-1>);
   m.def("performance_index", [](const nb::dict& model, const nb::dict& gains, double dlow, double dhigh, double flow,
                                 double fhigh, double dt) {
     const Model mo = model_from(model);
@@ -194,9 +187,6 @@ void bind_analysis(nb::module_& m) {
       e = sfd::design_limit(mo, f, dt);
     }
     return to_dict(e);
-  });
-  m.def("bound_missing", [](Eigen::Index outputs, double dlow, double dhigh, double flow, double fhigh) {
-    return sfd::bound_missing(outputs, {dlow, dhigh}, {flow, fhigh});
   });
   m.def("residuals", &residuals);
   m.def("frequency_response", &frequency_response);

@@ -43,6 +43,37 @@ nb::dict progress_dict(const sfd::design::DetectionProgress& p) {
   return d;
 }
 
+/// None, or a (low, high) pair in rad/s.
+std::optional<sfd::FrequencyBand> optional_band(const nb::object& band) {
+  if (band.is_none()) return std::nullopt;
+  const auto b = nb::cast<std::pair<double, double>>(band);
+  return sfd::FrequencyBand{b.first, b.second};
+}
+
+/// Hands the latest report to the Python callback `progress` (none: no tick).
+template <typename Progress>
+std::function<void()> progress_tick(LatestProgress<Progress>& latest, const nb::object& progress) {
+  if (progress.is_none()) return {};
+  return [&latest, &progress] {
+    Progress p;
+    if (latest.take(p)) progress(progress_dict(p));
+  };
+}
+
+/// The figures both designs report of their result.
+template <typename Result>
+void put_figures(nb::dict& d, const Result& r, bool have) {
+  d["index"] = have ? nb::object(to_dict(r.index)) : nb::object(nb::none());
+  d["limit"] = to_dict(r.limit);
+  d["no_bound"] = r.no_bound;
+  d["ratio"] = r.ratio;
+  d["warnings"] = r.warnings;
+  d["spectral_radius"] = r.spectral_radius;
+  d["evaluations"] = r.evaluations;
+  d["best_start"] = r.best_start;
+  d["seconds"] = r.seconds;
+}
+
 nb::dict design_observer(const nb::dict& model, double dt, const std::vector<double>& frequencies,
                          const nb::object& disturbance_band, double fault_low, double fault_high, double rho_max,
                          const std::string& method, int starts, std::uint64_t seed, int max_evaluations,
@@ -53,10 +84,7 @@ nb::dict design_observer(const nb::dict& model, double dt, const std::vector<dou
   else if (method == "gain") o.method = sfd::design::DesignMethod::GainSpace;
   else throw sfd::Error("method", "'" + method + "' is neither 'pole' nor 'gain'");
   o.frequencies = frequencies;
-  if (!disturbance_band.is_none()) {
-    const auto band = nb::cast<std::pair<double, double>>(disturbance_band);
-    o.disturbance_band = sfd::FrequencyBand{band.first, band.second};
-  }
+  o.disturbance_band = optional_band(disturbance_band);
   o.fault_band = {fault_low, fault_high};
   o.rho_max = rho_max;
   o.starts = starts;
@@ -67,12 +95,7 @@ nb::dict design_observer(const nb::dict& model, double dt, const std::vector<dou
   o.stop = &stop;
   LatestProgress<sfd::design::DesignProgress> latest;
   o.progress = [&](const sfd::design::DesignProgress& p) { latest.put(p); };
-  std::function<void()> tick;
-  if (!progress.is_none())
-    tick = [&] {
-      sfd::design::DesignProgress p;
-      if (latest.take(p)) progress(progress_dict(p));
-    };
+  const auto tick = progress_tick(latest, progress);
   std::function<sfd::design::DesignResult()> work = [&] { return sfd::design::design_observer(mo, dt, o); };
   bool interrupted = false;
   const auto r = run_interruptible(work, stop, tick, true, &interrupted);
@@ -86,15 +109,7 @@ nb::dict design_observer(const nb::dict& model, double dt, const std::vector<dou
   d["frequencies"] = r.frequencies;
   std::vector<std::complex<double>> poles(r.poles.data(), r.poles.data() + r.poles.size());
   d["poles"] = poles;
-  d["index"] = have ? nb::object(to_dict(r.index)) : nb::object(nb::none());
-  d["limit"] = to_dict(r.limit);
-  d["no_bound"] = r.no_bound;
-  d["ratio"] = r.ratio;
-  d["warnings"] = r.warnings;
-  d["spectral_radius"] = r.spectral_radius;
-  d["evaluations"] = r.evaluations;
-  d["best_start"] = r.best_start;
-  d["seconds"] = r.seconds;
+  put_figures(d, r, have);
   return d;
 }
 
@@ -125,10 +140,7 @@ nb::dict design_for_detection(const PyConfig& p, const std::vector<double>& freq
   if (train_phases < 1) throw sfd::Error("train_phases", "must be >= 1, got " + std::to_string(train_phases));
   sfd::design::DetectionOptions o;
   o.frequencies = frequencies;
-  if (!disturbance_band.is_none()) {
-    const auto band = nb::cast<std::pair<double, double>>(disturbance_band);
-    o.disturbance_band = sfd::FrequencyBand{band.first, band.second};
-  }
+  o.disturbance_band = optional_band(disturbance_band);
   o.fault_band = {fault_low, fault_high};
   o.rho_max = rho_max;
   o.starts = starts;
@@ -139,12 +151,7 @@ nb::dict design_for_detection(const PyConfig& p, const std::vector<double>& freq
   o.stop = &stop;
   LatestProgress<sfd::design::DetectionProgress> latest;
   o.progress = [&](const sfd::design::DetectionProgress& d) { latest.put(d); };
-  std::function<void()> tick;
-  if (!progress.is_none())
-    tick = [&] {
-      sfd::design::DetectionProgress d;
-      if (latest.take(d)) progress(progress_dict(d));
-    };
+  const auto tick = progress_tick(latest, progress);
   sfd::app::Config noise_free = p.c;  // for expected training: output noise at its mean
   std::optional<std::vector<double>> expected_over;
   if (train_noise == "expected") expected_over = sfd::app::output_noise_only(noise_free);
@@ -183,15 +190,7 @@ nb::dict design_for_detection(const PyConfig& p, const std::vector<double>& freq
   }
   d["training"] = training;
   d["output_noise"] = expected_over ? nb::object(nb::cast(*expected_over)) : nb::object(nb::none());
-  d["index"] = have ? nb::object(to_dict(r.index)) : nb::object(nb::none());
-  d["limit"] = to_dict(r.limit);
-  d["no_bound"] = r.no_bound;
-  d["ratio"] = r.ratio;
-  d["warnings"] = r.warnings;
-  d["spectral_radius"] = r.spectral_radius;
-  d["evaluations"] = r.evaluations;
-  d["best_start"] = r.best_start;
-  d["seconds"] = r.seconds;
+  put_figures(d, r, have);
   return d;
 }
 
