@@ -178,16 +178,17 @@ def design_for_detection(config: Any, frequencies: Optional[Sequence[float]] = N
                          fault_band: Optional[Tuple[float, float]] = None, rho_max: Optional[float] = None,
                          starts: Optional[int] = None, seed: Optional[int] = None,
                          max_evaluations: Optional[int] = None, free_zero_pairs: int = 2,
-                         train_noise: str = "expected", train_seeds: Sequence[int] = range(101, 107),
+                         train_noise: Optional[str] = None, train_seeds: Optional[Sequence[int]] = None,
                          train_phases: int = 1,
                          progress: Optional[Callable[[DetectionProgress], Any]] = None) -> DetectionResult:
     """The design for the fewest missed and false alarms at the scenarios'
     thresholds, as ``sfd-design --objective detection`` trains it (same
     options, same gains). Options left None come from the file's design
     section; ``frequencies`` None identifies them (identify_frequencies).
-    train_noise "expected": the rates' expectation over output noise (where
-    all random disturbances only reach y; else seeds), "seeds": one run per
-    seed of ``train_seeds``. ``train_phases`` > 1 also trains on other
+    train_noise "expected" (the default without ``train_seeds``): the rates'
+    expectation over output noise (where all random disturbances only reach
+    y; else seeds), "seeds" (the default with them): one run per seed of
+    ``train_seeds`` (default 101 … 106), as sfd-design's --train-noise. ``train_phases`` > 1 also trains on other
     disturbance phases (seeds 1001, 1002, …). Ctrl-C keeps the best design so far."""
     from .simulation import Config
 
@@ -200,9 +201,13 @@ def design_for_detection(config: Any, frequencies: Optional[Sequence[float]] = N
     if frequencies is None:
         frequencies = d["frequencies"] or identify_frequencies(config, fault_band=f).frequencies
     w = list(series(np.asarray(list(frequencies), dtype=float) if len(frequencies) else np.zeros(0), "frequencies"))
+    if train_noise is None:
+        train_noise = "expected" if train_seeds is None else "seeds"
     if train_noise not in ("expected", "seeds"):
         raise ValueError(f"train_noise: '{train_noise}' is neither 'expected' nor 'seeds'")
-    seeds = [count(s, "train_seeds[]") for s in train_seeds]
+    if train_noise == "expected" and train_seeds is not None:
+        raise ValueError("train_seeds: given with train_noise='expected', which trains on no seed")
+    seeds = [count(s, "train_seeds[]") for s in (range(101, 107) if train_seeds is None else train_seeds)]
     callback = None
     if progress is not None:
         if not callable(progress):

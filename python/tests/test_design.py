@@ -97,8 +97,9 @@ def test_same_detection_design_as_sfd_design(paper, tmp_path, noise):
     tool("sfd-design", PAPER, *args)
     cli = json.loads((tmp_path / "g.json").read_text())
     seen = []
-    r = sfd.design_for_detection(paper, starts=2, max_evaluations=100, free_zero_pairs=1, train_noise=noise,
-                                 train_seeds=[101, 102], progress=seen.append)
+    seeds = {"train_seeds": [101, 102]} if noise == "seeds" else {}  # seeds alone select seeded training
+    r = sfd.design_for_detection(paper, starts=2, max_evaluations=100, free_zero_pairs=1, progress=seen.append,
+                                 **seeds)
     for K in ("K1", "K2", "K3", "K4"):
         np.testing.assert_array_equal(getattr(r.gains, K), np.array(cli[K], dtype=float))
     assert (r.output_noise is None) == (noise == "seeds")
@@ -147,3 +148,8 @@ def test_gains_files_travel_between_python_and_the_tools(paper, tmp_path):
     other["plant"]["A11"][0][0] += 0.01
     with pytest.raises(ValueError, match="another plant"):
         sfd.load_gains(tmp_path / "g.json", sfd.config_from_dict(other, PAPER))
+
+
+def test_detection_training_seeds_are_never_ignored(paper):
+    with pytest.raises(ValueError, match="train_seeds: given with train_noise='expected'"):
+        sfd.design_for_detection(paper, starts=1, max_evaluations=10, train_noise="expected", train_seeds=[1])
