@@ -44,10 +44,14 @@ option(SFD_WITH_DESIGN "Provide sfd::design (needs NLopt)" ON)
 if(SFD_WITH_DESIGN)
   find_package(NLopt 2.6 REQUIRED)
   find_package(Threads REQUIRED)
-  add_library(sfd_design INTERFACE)
+  # Compiled once over run-time sizes: the searches gain nothing from fixed
+  # sizes, and every user of the design no longer compiles them again.
+  add_library(sfd_design STATIC src/design/design_result.cpp src/design/detection_design.cpp
+                                src/design/nlopt_driver.cpp src/design/observer_design.cpp)
   add_library(sfd::design ALIAS sfd_design)
-  set_target_properties(sfd_design PROPERTIES EXPORT_NAME design)
-  target_link_libraries(sfd_design INTERFACE sfd ${NLOPT_LIBRARIES} Threads::Threads)  # NLopt::nlopt or NLopt::nlopt_cxx
+  set_target_properties(sfd_design PROPERTIES EXPORT_NAME design POSITION_INDEPENDENT_CODE ON)
+  target_link_libraries(sfd_design PUBLIC sfd PRIVATE ${NLOPT_LIBRARIES} Threads::Threads)  # NLopt::nlopt or NLopt::nlopt_cxx
+  target_compile_options(sfd_design PRIVATE $<$<BOOL:${SFD_MAIN_PROJECT}>:-Wall -Wextra -Wpedantic $<$<BOOL:${SFD_WERROR}>:-Werror>>)
 endif()
 
 # Warnings for sfd's own tests, apps and benchmarks only; never for consumers.
@@ -93,8 +97,7 @@ if(SFD_INSTALL)
   endif()
   configure_package_config_file(cmake/sfdConfig.cmake.in ${PROJECT_BINARY_DIR}/sfdConfig.cmake
                                 INSTALL_DESTINATION ${SFD_CMAKE_DIR})
-  write_basic_package_version_file(${PROJECT_BINARY_DIR}/sfdConfigVersion.cmake COMPATIBILITY SameMinorVersion
-                                   ARCH_INDEPENDENT)
+  write_basic_package_version_file(${PROJECT_BINARY_DIR}/sfdConfigVersion.cmake COMPATIBILITY SameMinorVersion)
   install(FILES ${PROJECT_BINARY_DIR}/sfdConfig.cmake ${PROJECT_BINARY_DIR}/sfdConfigVersion.cmake
           DESTINATION ${SFD_CMAKE_DIR})
   if(SFD_BUILD_APPS)

@@ -9,6 +9,7 @@
 
 #include "sfd/design/observer_design.hpp"
 #include "sfd/paper_example.hpp"
+#include "test_support.hpp"
 
 namespace {
 
@@ -30,34 +31,10 @@ void BM_DesignPaper(benchmark::State& state) {
 }
 BENCHMARK(BM_DesignPaper)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->ComputeStatistics("max", worst);
 
-/// Random one-output plants as in the tests: stable blocks of sizes 2–4.
+/// The random one-output plants of the design tests (tests/test_support.hpp).
 sfd::NominalModel<double, sfd::DynamicDims> random_model(std::uint64_t seed) {
   std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(0.0, 1.0), s(-1.0, 1.0);
-  auto mat = [&](Eigen::Index r, Eigen::Index c, double scale) {
-    return sfd::MatrixXd(sfd::MatrixXd::NullaryExpr(r, c, [&] { return scale * s(rng); }));
-  };
-  auto stable = [&](Eigen::Index n) {
-    sfd::MatrixXd A = mat(n, n, 1.0);
-    return sfd::MatrixXd(A * ((0.5 + 0.4 * u(rng)) / sfd::spectral_radius(A)));
-  };
-  const Eigen::Index n1 = 2 + Eigen::Index(seed % 3), n2 = 2 + Eigen::Index((seed / 3) % 3), n = n1 + n2;
-  sfd::SandwichPlant<double, sfd::DynamicDims> p;
-  p.A11 = stable(n1);
-  p.B11 = mat(n1, 1, 1);
-  p.C1 = mat(1, n1, 1);
-  p.A22 = stable(n2);
-  p.B22 = mat(n2, 1, 1);
-  p.C2 = mat(1, n2, 1);
-  p.backlash = {0.5 + u(rng), 0.5 + u(rng), 0.1 * u(rng), 0.1 * u(rng), 0.0};
-  p.mu_l = 0.5 + u(rng);
-  p.dA = mat(n, n, 0.02);
-  p.dB = mat(n, 1, 0.02);
-  p.E = mat(n, 2, 1);
-  p.Dd = mat(1, 2, 0.1);
-  p.Bf = mat(n, 2, 1);
-  p.Df = mat(1, 2, 1);
-  return sfd::nominal_model(p);
+  return sfd::nominal_model(sfd::test::random_plant(rng, 2 + seed % 3, 2 + (seed / 3) % 3, 1, 1, 2, 2));
 }
 
 void BM_DesignQuality(benchmark::State& state) {

@@ -1,4 +1,4 @@
-// Cost of one detection-objective evaluation (design/detection_design.hpp):
+// Cost of one detection-objective evaluation (detection_objective.hpp):
 // - seeded training: the residual of a candidate observer over 12 noisy runs of
 //   the paper's example (2000 samples each), fixed-size kernel (m = 4: 8 states;
 //   m = 8: 12 states);
@@ -6,9 +6,10 @@
 //   of the residual's output noise (built once) and the expected rates.
 #include <benchmark/benchmark.h>
 
-#include "sfd/design/detection_design.hpp"
+#include "sfd/detection_objective.hpp"
 #include "sfd/paper_example.hpp"
 #include "sfd/plant_simulator.hpp"
+#include "sfd/zero_assignment.hpp"
 
 namespace {
 
@@ -36,7 +37,7 @@ void BM_DetectionResiduals(benchmark::State& state) {
   }
   sfd::DynamicGains g = P::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>();
   if (state.range(0) == 8) {  // two more zero pairs, as the continuation adds them
-    g.K1 = sfd::design::detail::notch_K1({{1, 20}, {1, 6}, {0.9, 9}, {0.9, 43}}, 0.01);
+    g.K1 = sfd::zero_blocks_K1({{20, 1, false}, {6, 1, false}, {9, 0.9, false}, {43, 0.9, false}}, 0.01);
     g.K2 = sfd::MatrixXd::Constant(8, 1, 0.05);
     g.K3 = sfd::MatrixXd::Constant(4, 8, 0.05);
   }
@@ -79,14 +80,10 @@ void BM_DetectionExpected(benchmark::State& state) {
   const auto model = sfd::nominal_model(P::plant());
   const std::vector<sfd::DetectionRecord> records{noise_free_record(1), noise_free_record(2)};
   const auto g = P::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>();
-  std::vector<sfd::detail::PreparedRecord> prepared;
-  for (const auto& r : records) prepared.push_back(sfd::detail::prepare_record(model, r));
-  sfd::detail::RecordScratch scratch;
+  const sfd::DetectionObjective objective(model, records);
   double sum = 0;
   for (auto _ : state) {
-    const auto kernel = sfd::residual_kernel(model.Al, model.C, g);
-    scratch.noise_of = nullptr;
-    for (const auto& p : prepared) sum += sfd::detail::score_record(kernel, p, 0, scratch).missed;
+    sum += objective.evaluate(sfd::residual_kernel(model.Al, model.C, g), 0);
     benchmark::DoNotOptimize(sum);
   }
   state.SetLabel("paper's gains, 2 noise-free runs x 2000 samples, noise distribution built once");

@@ -42,7 +42,7 @@ void BM_ObserverStep_FixedFloat(benchmark::State& state) {
 BENCHMARK(BM_ObserverStep_FixedFloat)->ComputeStatistics("max", worst);
 
 void BM_ObserverStep_Dynamic(benchmark::State& state) {
-  sfd::Observer<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic> obs(
+  sfd::DynamicObserver<> obs(
       sfd::nominal_model(sfd::paper::plant<double, sfd::DynamicDims>()),
       sfd::paper::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>());
   sfd::VectorXd u(1), y(1);

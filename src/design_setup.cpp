@@ -8,6 +8,7 @@
 #include "sfd/evaluation.hpp"
 #include "sfd/observer.hpp"
 #include "sfd_app/simulation.hpp"
+#include "sfd_app/summary.hpp"
 
 namespace sfd::app {
 
@@ -52,7 +53,7 @@ Identification identify(const Config& c, const std::string& observer, int peaks,
   none.faults.resize(c.fault_names.size());
   // The residual alone, sample by sample: 8 bytes a sample whatever the plant.
   ScenarioStepper plant(plant_only, none, c.noise_seed);
-  sfd::Observer<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic> obs(
+  sfd::DynamicObserver<> obs(
       sfd::nominal_model(c.plant), chosen->gains);
   std::vector<double> residual;
   residual.reserve(std::size_t(std::max(0, c.samples - c.transient)));
@@ -130,6 +131,64 @@ std::vector<sfd::DetectionRecord> training_records(const Config& c, const std::v
       }
     }
   return records;
+}
+
+sfd::design::DesignOptions design_options(const Config& c, const DesignArguments& a) {
+  const auto& d = c.design;
+  sfd::design::DesignOptions o;
+  o.method = (a.method.empty() ? d.method : a.method) == "gain" ? sfd::design::DesignMethod::GainSpace
+                                                             : sfd::design::DesignMethod::PoleSpace;
+  o.starts = a.starts.value_or(d.starts);
+  o.seed = a.seed.value_or(d.seed);
+  o.rho_max = a.rho_max.value_or(d.rho_max);
+  o.max_evaluations = a.max_evaluations.value_or(d.max_evaluations);
+  o.fault_band = a.fault_band.empty() ? d.fault_band : FrequencyBand{a.fault_band[0], a.fault_band[1]};
+  o.disturbance_band = a.disturbance_band.empty() ? d.disturbance_band
+                                                  : FrequencyBand{a.disturbance_band[0], a.disturbance_band[1]};
+  o.fault_band.validate(c.sample_time, "fault_band");
+  o.frequencies = !a.frequencies.empty() ? a.frequencies : d.frequencies;
+  return o;
+}
+
+sfd::design::DetectionOptions detection_options(const sfd::design::DesignOptions& j,
+                                                const std::vector<double>& frequencies, const DesignArguments& a) {
+  sfd::design::DetectionOptions o;
+  o.frequencies = frequencies;
+  o.rho_max = j.rho_max;
+  o.starts = j.starts;
+  o.seed = j.seed;
+  o.max_evaluations = j.max_evaluations;
+  o.fault_band = j.fault_band;
+  o.disturbance_band = j.disturbance_band;
+  o.free_zero_pairs = a.free_zero_pairs;
+  o.stop = j.stop;
+  return o;
+}
+
+Training training_set(const Config& c, bool expected, const std::vector<std::uint64_t>& seeds, int phases) {
+  if (phases < 1) throw sfd::Error("train_phases", "must be >= 1, got " + std::to_string(phases));
+  Training t;
+  Config noise_free = c;  // for expected training: output noise at its mean
+  if (expected) t.expected_over = output_noise_only(noise_free);
+  t.expectation_refused = expected && !t.expected_over;
+  if (!t.expected_over) t.seeds = seeds;
+  t.records = training_records(t.expected_over ? noise_free : c, t.seeds, t.expected_over, phases);
+  t.description = std::to_string(t.records.size()) + " training runs (" + std::to_string(c.scenarios.size()) +
+                  " scenarios x " + (phases > 1 ? std::to_string(phases) + " phase sets x " : std::string());
+  if (t.expected_over && t.expected_over->empty()) {
+    t.description += "no seed: no random disturbance)";
+  } else if (t.expected_over) {
+    t.description += "no seed: rates expected over the output noise, half-width";
+    for (std::size_t i = 0; i < t.expected_over->size(); ++i) {
+      char w[32];
+      std::snprintf(w, sizeof w, "%s %.4g", i ? "," : "", (*t.expected_over)[i]);
+      t.description += w;
+    }
+    t.description += ")";
+  } else {
+    t.description += "seeds " + seed_ranges(t.seeds) + ")";
+  }
+  return t;
 }
 
 Scenario shifted(const Scenario& sc, int shift, int samples) {

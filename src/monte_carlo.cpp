@@ -2,15 +2,14 @@
 
 #include <algorithm>
 #include <atomic>
-#include <chrono>
 #include <cmath>
 #include <condition_variable>
-#include <exception>
 #include <limits>
 #include <mutex>
-#include <thread>
+#include <functional>
 
 #include "sfd/error.hpp"
+#include "sfd/parallel_for.hpp"
 
 namespace sfd::app {
 
@@ -110,71 +109,56 @@ std::vector<ObserverStats> MonteCarloSummary::stats() const {
 std::vector<ObserverStats> monte_carlo(const Config& config, const Scenario& sc, const MonteCarloOptions& o) {
   const std::size_t runs = o.seeds.size();
   if (runs == 0) detail::raise("monte_carlo", "needs at least one seed");
-  const unsigned threads = std::max(1u, std::min<unsigned>(o.threads ? o.threads : std::thread::hardware_concurrency(),
-                                                          unsigned(runs)));
-  // Records finish out of order; they are folded in seed order, and a worker
+  const unsigned threads = unsigned(std::min<std::size_t>(thread_count(o.threads), runs));
+  // Records finish out of order; they are folded in seed order, and a task
   // waits rather than run more than `window` seeds ahead of the oldest one
   // still missing, so the records held at any time stay few.
   const std::size_t window = 16 * std::size_t(threads);
   MonteCarloSummary summary(config.fault_names);
   std::map<std::size_t, RunRecord> finished;
   std::size_t folded = 0;
+  bool failed = false;  // a failed run is never folded: the waiting tasks must not wait for it
   std::mutex mutex;
   std::condition_variable room;
-  std::atomic<std::size_t> next{0}, done{0};
-  std::exception_ptr failure;
-  std::atomic<bool> failed{false};
+  std::atomic<std::size_t> done{0};
 
-  auto fold = [&](std::size_t i, RunRecord record) {
-    std::unique_lock<std::mutex> lock(mutex);
-    finished.emplace(i, std::move(record));
-    for (auto it = finished.begin(); it != finished.end() && it->first == folded; it = finished.erase(it), ++folded) {
-      summary.add(it->second);
-      if (o.on_run) o.on_run(it->second);
-    }
-    room.notify_all();
-  };
-  auto worker = [&] {
-    for (std::size_t i; (i = next++) < runs;) {
-      try {
-        {
-          std::unique_lock<std::mutex> lock(mutex);
-          room.wait(lock, [&] { return i < folded + window || failure; });
-          if (failure) break;
-        }
-        if (o.stop && o.stop->load()) throw sfd::Error("monte_carlo", "interrupted");
-        Config c = config;
-        if (o.random_phases) draw_disturbance_phases(c, o.seeds[i]);
-        const auto run = simulate(c, sc, o.seeds[i], o.consecutive);
-        RunRecord record;
-        record.seed = o.seeds[i];
-        record.observers.assign(run.observers.begin(), run.observers.end());  // counts and events only
-        fold(i, std::move(record));
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!failure) failure = std::current_exception();
-        failed = true;
-        next = runs;
-        room.notify_all();
+  auto run = [&](std::size_t i) {
+    try {
+      {
+        std::unique_lock<std::mutex> lock(mutex);
+        room.wait(lock, [&] { return i < folded + window || failed; });
+        if (failed) return;
       }
-      ++done;
+      if (o.stop && o.stop->load()) throw sfd::Error("monte_carlo", "interrupted");
+      Config c = config;
+      if (o.random_phases) draw_disturbance_phases(c, o.seeds[i]);
+      const auto result = simulate(c, sc, o.seeds[i], o.consecutive);
+      RunRecord record;
+      record.seed = o.seeds[i];
+      record.observers.assign(result.observers.begin(), result.observers.end());  // counts and events only
+      std::unique_lock<std::mutex> lock(mutex);
+      finished.emplace(i, std::move(record));
+      for (auto it = finished.begin(); it != finished.end() && it->first == folded; it = finished.erase(it), ++folded) {
+        summary.add(it->second);
+        if (o.on_run) o.on_run(it->second);
+      }
+      room.notify_all();
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mutex);
+      failed = true;
+      room.notify_all();
+      throw;
     }
+    ++done;
   };
-  std::vector<std::thread> pool;
-  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
-  if (o.progress) {
-    std::thread last(worker);  // the calling thread reports progress while the pool works
-    for (int tick = 0; done < runs && !failed; ++tick) {
-      if (tick % 20 == 0) o.progress(done, runs);
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    last.join();
-    if (!failed) o.progress(done, runs);
-  } else {
-    worker();
-  }
-  for (auto& t : pool) t.join();
-  if (failure) std::rethrow_exception(failure);
+  int tick = 0;
+  std::function<void()> poll;  // the calling thread reports progress while the pool works
+  if (o.progress)
+    poll = [&] {
+      if (tick++ % 20 == 0) o.progress(done, runs);
+    };
+  parallel_for(runs, threads, run, poll);
+  if (o.progress) o.progress(done, runs);
   return summary.stats();
 }
 

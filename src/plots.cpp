@@ -134,9 +134,10 @@ double marker_x(double omega, double sample_time, const FrequencyPlotStyle& styl
 
 }  // namespace
 
-Figure response_figure(const StateSpace<double>& gd_sys, const StateSpace<double>& gf_sys, double T,
+Figure response_figure(const StateSpace<double>& gd_sys, const StateSpace<double>& gf_sys,
                        const FrequencyBand& fault_band, const DesignFigures& d, const FrequencyPlotStyle& style) {
-  FrequencyResponse gd(gd_sys, T), gf(gf_sys, T);
+  const double T = gd_sys.dt;
+  FrequencyResponse gd(gd_sys), gf(gf_sys);
   Series sd{"||Gd||_F (disturbance)", {}, {}, "#1f77b4", false}, sf{"||Gf||_F (fault)", {}, {}, "#2ca02c", true};
   double peak = 0;
   for (double w : frequency_grid(T, style, {d.hinf.omega, d.hminus.omega, fault_band.low, fault_band.high})) {

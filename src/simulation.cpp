@@ -141,7 +141,7 @@ std::vector<double> observer_thresholds(const Config& c, const Scenario& sc, std
   const auto model = nominal_model(c.plant);
   for (std::uint64_t s : seeds) {
     ScenarioStepper plant(c, fault_free, s);
-    std::vector<Observer<double, Dynamic, Dynamic, Dynamic, Dynamic>> observers;
+    std::vector<DynamicObserver<>> observers;
     std::vector<MovingRms> rms;
     for (const auto& spec : c.observers) observers.emplace_back(model, spec.gains), rms.emplace_back(c.rms_window);
     while (plant.next()) {
@@ -224,7 +224,7 @@ SimulationRun run_only(const Config& c, const Scenario& sc, std::uint64_t seed) 
     ObserverRun o;
     o.name = spec.name;
     o.spectral_radius = spectral_radius(error_dynamics(model, spec.gains).A);
-    Observer<double, Dynamic, Dynamic, Dynamic, Dynamic> obs(model, spec.gains);
+    DynamicObserver<> obs(model, spec.gains);
     o.r.resize(N, P.p());
     VectorXd y(P.p());
     for (int k = 0; k < N; ++k) {

@@ -13,7 +13,7 @@ using sfd::VectorXd;
 
 namespace {
 
-using DynObserver = sfd::Observer<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>;
+using DynObserver = sfd::DynamicObserver<>;
 
 /// u and y of the paper's plant under fault type 1, with output noise.
 void paper_signals(int samples, MatrixXd& u, VectorXd& y) {

@@ -14,7 +14,7 @@ using sfd::test::observer_rates;
 using sfd::test::paper_record;
 
 namespace {
-using DynObserver = sfd::Observer<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>;
+using DynObserver = sfd::DynamicObserver<>;
 }  // namespace
 
 TEST_CASE("detection objective: record rates equal the observer's alarm rates", "[detection_objective]") {
@@ -196,10 +196,11 @@ TEST_CASE("detection objective: a target false rate sets each design's threshold
                     "record.false_rate: needs fault-free samples to set the threshold on, there are none");
 }
 
-TEST_CASE("detection objective: scoring a record allocates nothing once the scratch has grown", "[detection_objective]") {
+TEST_CASE("detection objective: scoring allocates nothing once the scratch has grown, and agrees with record_rates",
+          "[detection_objective]") {
   const auto model = sfd::nominal_model(sfd::paper::plant());
-  const auto kernel = sfd::residual_kernel(
-      model.Al, model.C, sfd::paper::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>());
+  const auto gains = sfd::paper::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>();
+  const auto kernel = sfd::residual_kernel(model.Al, model.C, gains);
   auto expected = paper_record(1, 1, 2000, 0.0);
   expected.output_noise = {0.01};
   expected.false_rate = 0.05;
@@ -208,21 +209,25 @@ TEST_CASE("detection objective: scoring a record allocates nothing once the scra
   auto counted = paper_record(2, 1);
   counted.false_rate = 0.05;
   for (const auto* rec : {&expected, &counted}) {
-    const auto p = sfd::detail::prepare_record(model, *rec);
-    sfd::detail::RecordScratch scratch;
-    const auto first = sfd::detail::score_record(kernel, p, 0.04, scratch);  // grows the scratch
-    const double* residual = scratch.residual.data();
-    const double* samples = scratch.fault_free.data();
-    const double* halfwidths = scratch.noise.halfwidths.data();
-    scratch.noise_of = nullptr;  // as for new gains: the noise distribution is built again
+    const std::vector<sfd::DetectionRecord> records{*rec};
+    const sfd::DetectionObjective objective(model, records);
+    std::vector<sfd::RecordRates> first;
+    const double grown = objective.evaluate(kernel, 0.04, &first);  // grows this thread's scratch
     Eigen::internal::set_is_malloc_allowed(false);
-    const auto again = sfd::detail::score_record(kernel, p, 0.04, scratch);
+    const double again = objective.evaluate(kernel, 0.04);  // the noise distribution is built again
     Eigen::internal::set_is_malloc_allowed(true);
-    CHECK(scratch.residual.data() == residual);
-    CHECK(scratch.fault_free.data() == samples);
-    CHECK(scratch.noise.halfwidths.data() == halfwidths);
-    CHECK(again.missed == first.missed);
-    CHECK(again.threshold == first.threshold);
+    CHECK(again == grown);
+    // Hard counts equal the evaluation's rates of the same gains.
+    std::vector<sfd::RecordRates> hard;
+    const double points = objective(gains, 0, &hard);
+    const auto rates = sfd::record_rates(model, gains, *rec);
+    REQUIRE(hard.size() == 1);
+    CHECK(hard[0].missed == rates.missed);
+    CHECK(hard[0].false_alarms == rates.false_alarms);
+    CHECK(hard[0].threshold == rates.threshold);
+    CHECK(points == Approx(100 * (rates.missed + rates.false_alarms)).epsilon(1e-14));
   }
+  const std::vector<sfd::DetectionRecord> none;
+  CHECK_THROWS_WITH(sfd::DetectionObjective(model, none), "training: no training record");
 }
 

@@ -101,7 +101,7 @@ TEST_CASE("error dynamics: exactness on random systems of other sizes (n1 = 3, n
     ++tested;
 
     sfd::PlantSimulator<double, sfd::DynamicDims> sim(plant);
-    sfd::Observer<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic> obs(model, g);
+    sfd::DynamicObserver<> obs(model, g);
     auto step = sim.make_step();
     const int N = 1000;
     MatrixXd d_star(N, 5 + 1 + 2), f(N, 2), r(N, 2);

@@ -31,8 +31,8 @@ struct LevelSetResult {
 };
 
 namespace detail {
-inline double sigma_max(const StateSpace<double>& sys, double omega, double T) {
-  const Eigen::MatrixXcd G = frequency_response_dense(sys, omega, T);
+inline double sigma_max(const StateSpace<double>& sys, double omega) {
+  const Eigen::MatrixXcd G = frequency_response_dense(sys, omega);
   if (G.size() == 0) return 0;
   return Eigen::JacobiSVD<Eigen::MatrixXcd>(G).singularValues()(0);
 }
@@ -40,7 +40,7 @@ inline double sigma_max(const StateSpace<double>& sys, double omega, double T) {
 
 /// H∞ norm of a stable discrete-time system to relative accuracy `rel_tol`.
 /// ρ(A) ≥ 1 − circle_tolerance gives +∞ with status Unstable. Throws sfd::Error for a bad system.
-inline LevelSetResult hinf_norm_hamiltonian(const StateSpace<double>& sys, double sample_time, double rel_tol = 1e-10) {
+inline LevelSetResult hinf_norm_hamiltonian(const StateSpace<double>& sys, double rel_tol = 1e-10) {
   sys.validate();
   LevelSetResult res;
   if (!strictly_stable(spectral_radius(sys.A))) {
@@ -48,7 +48,7 @@ inline LevelSetResult hinf_norm_hamiltonian(const StateSpace<double>& sys, doubl
     res.status = ExtremumStatus::Unstable;
     return res;
   }
-  const double T = sample_time;
+  const double T = sys.dt;
   const Eigen::Index n = sys.A.rows(), nw = sys.B.cols(), ne = sys.C.rows();
 
   // Lower bound from a coarse grid and the pole angles.
@@ -56,7 +56,7 @@ inline LevelSetResult hinf_norm_hamiltonian(const StateSpace<double>& sys, doubl
   for (int i = 0; i <= 64; ++i) start.push_back(pi / T * i / 64.0);
   for (const auto& c : sfd::Poles(sys.A).frequencies(T)) start.push_back(c.omega);
   for (double w : start) {
-    const double s = detail::sigma_max(sys, w, T);
+    const double s = detail::sigma_max(sys, w);
     if (s > res.value) res.value = s, res.omega = w;
   }
   if (n == 0 || res.value == 0) return res;
@@ -102,7 +102,7 @@ inline LevelSetResult hinf_norm_hamiltonian(const StateSpace<double>& sys, doubl
     double best = 0, best_w = 0;
     for (double wc : probes) {
       const double w = original_omega(2 * std::atan(wc) / T);
-      const double s = detail::sigma_max(sys, w, T);
+      const double s = detail::sigma_max(sys, w);
       if (s > best) best = s, best_w = w;
     }
     if (best <= res.value) break;  // crossings were rounding artefacts: nothing above the level

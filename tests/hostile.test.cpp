@@ -34,7 +34,7 @@ const double T = 0.01;
 StateSpace<double> damped_rotation(double r, double theta) {
   MatrixXd A(2, 2);
   A << r * std::cos(theta), -r * std::sin(theta), r * std::sin(theta), r * std::cos(theta);
-  return {A, (MatrixXd(2, 1) << 1, 0).finished(), (MatrixXd(1, 2) << 1, 0).finished(), MatrixXd::Zero(1, 1)};
+  return {A, (MatrixXd(2, 1) << 1, 0).finished(), (MatrixXd(1, 2) << 1, 0).finished(), MatrixXd::Zero(1, 1), T};
 }
 
 double damped_rotation_gain(double r, double theta, double omega) {
@@ -78,7 +78,7 @@ TEST_CASE("hostile: rho within 1e-9 of 1 gives the closed-form peak, nearer than
     const sfd::Poles poles(s.A);
     CHECK(std::abs(poles.spectral_radius - r) <= 1e-15);
     CHECK(sfd::strictly_stable(poles.spectral_radius));
-    const auto h = sfd::hinf_f(s, FrequencyBand::full(T), T, poles);
+    const auto h = sfd::hinf_f(s, FrequencyBand::full(T), poles);
     CHECK(h.status == sfd::ExtremumStatus::Converged);
     // The value belongs to its ω (closed form), and no ω within ten resonance
     // half-widths of θ/T does better.
@@ -89,17 +89,17 @@ TEST_CASE("hostile: rho within 1e-9 of 1 gives the closed-form peak, nearer than
     CHECK(h.value >= best * (1 - 1e-9));
     CHECK(h.value == Approx(1 / (2 * gap)).epsilon(1e-4));  // |G| ≈ 1/(2(1 − r)) at the resonance
     // The level-set algorithm, independent of the sweep, agrees.
-    const auto ls = sfd::test::hinf_norm_hamiltonian(s, T, 1e-10);
+    const auto ls = sfd::test::hinf_norm_hamiltonian(s, 1e-10);
     CHECK(ls.value == Approx(h.value).epsilon(1e-8));
   }
   for (double gap : {1e-11, 0.0, -1e-9}) {
     CAPTURE(gap);
     const auto s = damped_rotation(1 - gap, theta);
-    const auto h = sfd::hinf_f(s, FrequencyBand::full(T), T);
+    const auto h = sfd::hinf_f(s, FrequencyBand::full(T));
     CHECK(h.status == sfd::ExtremumStatus::Unstable);
     CHECK(std::isinf(h.value));
-    CHECK(sfd::hminus_f(s, FrequencyBand::full(T), T).status == sfd::ExtremumStatus::Unstable);
-    CHECK(sfd::test::hinf_norm_hamiltonian(s, T).status == sfd::ExtremumStatus::Unstable);
+    CHECK(sfd::hminus_f(s, FrequencyBand::full(T)).status == sfd::ExtremumStatus::Unstable);
+    CHECK(sfd::test::hinf_norm_hamiltonian(s).status == sfd::ExtremumStatus::Unstable);
   }
   // A design may ask for a margin of 1e-9, not for one rounding cannot see.
   auto o = paper_options();
@@ -131,12 +131,12 @@ TEST_CASE("hostile: poles exactly on the circle are unstable, whatever rounding 
       const sfd::Poles poles(M);
       worst = std::max(worst, std::abs(poles.spectral_radius - 1));
       rounded_inside += poles.spectral_radius < 1;
-      const StateSpace<double> s{M, MatrixXd::Ones(M.rows(), 1), MatrixXd::Ones(1, M.rows()), MatrixXd::Zero(1, 1)};
-      const auto h = sfd::hinf_f(s, FrequencyBand::full(T), T, poles);
+      const StateSpace<double> s{M, MatrixXd::Ones(M.rows(), 1), MatrixXd::Ones(1, M.rows()), MatrixXd::Zero(1, 1), T};
+      const auto h = sfd::hinf_f(s, FrequencyBand::full(T), poles);
       CHECK(h.status == sfd::ExtremumStatus::Unstable);
       CHECK(std::isinf(h.value));
       // At the pole the response is huge or +∞, never NaN.
-      sfd::FrequencyResponse fr(s, T);
+      sfd::FrequencyResponse fr(s);
       CHECK(!std::isnan(fr.frobenius_norm(theta / T)));
     }
   }
@@ -147,9 +147,9 @@ TEST_CASE("hostile: poles exactly on the circle are unstable, whatever rounding 
   // An integrator and a pole at −1 (ω = 0 and π/T).
   for (double a : {1.0, -1.0}) {
     const StateSpace<double> s{MatrixXd::Constant(1, 1, a), MatrixXd::Ones(1, 1), MatrixXd::Ones(1, 1),
-                               MatrixXd::Zero(1, 1)};
-    CHECK(sfd::hinf_f(s, FrequencyBand::full(T), T).status == sfd::ExtremumStatus::Unstable);
-    CHECK(sfd::FrequencyResponse(s, T).frobenius_norm(a > 0 ? 0.0 : sfd::pi / T) >= 1e15);  // or +∞
+                               MatrixXd::Zero(1, 1), T};
+    CHECK(sfd::hinf_f(s, FrequencyBand::full(T)).status == sfd::ExtremumStatus::Unstable);
+    CHECK(sfd::FrequencyResponse(s).frobenius_norm(a > 0 ? 0.0 : sfd::pi / T) >= 1e15);  // or +∞
   }
 }
 
@@ -159,11 +159,11 @@ TEST_CASE("hostile: a zero of Gyf in the fault band is an error naming it, off t
     CAPTURE(w0);
     const auto model = sfd::nominal_model(plant_with_fault_zero(w0));
     // The construction is right: the plant's fault transfer vanishes at ω0.
-    sfd::FrequencyResponse gyf(sfd::plant_fault_channel(model), T);
+    sfd::FrequencyResponse gyf(sfd::plant_fault_channel(model, T));
     CHECK(gyf.frobenius_norm(w0) <= 1e-13);
     CHECK(gyf.frobenius_norm(0) >= 1e-3);
     // The band minimum finds it, where it is.
-    const auto low = sfd::hminus_f(sfd::plant_fault_channel(model), FrequencyBand{0, 5}, T);
+    const auto low = sfd::hminus_f(sfd::plant_fault_channel(model, T), FrequencyBand{0, 5});
     CHECK(low.omega == Approx(w0).margin(1e-6));
     CHECK(low.value <= 1e-10);
     auto o = paper_options();
@@ -221,15 +221,15 @@ TEST_CASE("hostile: entries from 1e-8 to 1e8 give the response, poles and indice
     CAPTURE(trial);
     const Eigen::Index n = 3 + trial % 5;
     const StateSpace<double> well{sfd::test::random_stable(rng, n, 0.95), sfd::test::random_matrix(rng, n, 2),
-                                  sfd::test::random_matrix(rng, 1, n), sfd::test::random_matrix(rng, 1, 2, 0.1)};
+                                  sfd::test::random_matrix(rng, 1, n), sfd::test::random_matrix(rng, 1, 2, 0.1), T};
     VectorXd s(n);
     for (Eigen::Index i = 0; i < n; ++i) s(i) = std::pow(10.0, -4 + 8.0 * double(i) / double(n - 1));
     const StateSpace<double> bad{s.cwiseInverse().asDiagonal() * well.A * s.asDiagonal(),
-                                 s.cwiseInverse().asDiagonal() * well.B, well.C * s.asDiagonal(), well.D};
+                                 s.cwiseInverse().asDiagonal() * well.B, well.C * s.asDiagonal(), well.D, T};
     const double top = bad.A.cwiseAbs().maxCoeff(), bottom = bad.A.cwiseAbs().minCoeff();
     CHECK(top >= 1e6);  // the case is as hostile as it says
     CHECK(bottom <= 1e-6);
-    sfd::FrequencyResponse f_well(well, T), f_bad(bad, T);
+    sfd::FrequencyResponse f_well(well), f_bad(bad);
     for (int i = 0; i <= 200; ++i) {
       const double w = sfd::pi / T * i / 200;
       CHECK(f_bad.frobenius_norm(w) == Approx(f_well.frobenius_norm(w)).epsilon(1e-11));
@@ -241,8 +241,8 @@ TEST_CASE("hostile: entries from 1e-8 to 1e8 give the response, poles and indice
     };
     CHECK((sorted(sfd::Poles(bad.A).values) - sorted(sfd::Poles(well.A).values)).cwiseAbs().maxCoeff() <= 1e-12);
     const auto band = FrequencyBand::full(T);
-    CHECK(sfd::hinf_f(bad, band, T).value == Approx(sfd::hinf_f(well, band, T).value).epsilon(1e-10));
-    CHECK(sfd::hminus_f(bad, band, T).value == Approx(sfd::hminus_f(well, band, T).value).epsilon(1e-10));
+    CHECK(sfd::hinf_f(bad, band).value == Approx(sfd::hinf_f(well, band).value).epsilon(1e-10));
+    CHECK(sfd::hminus_f(bad, band).value == Approx(sfd::hminus_f(well, band).value).epsilon(1e-10));
     CHECK(sfd::is_observable(bad.A, bad.C) == sfd::is_observable(well.A, well.C));
   }
 }

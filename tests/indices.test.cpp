@@ -18,13 +18,13 @@ namespace {
 StateSpace<double> resonance(double r, double theta0) {
   MatrixXd A(2, 2);
   A << 2 * r * std::cos(theta0), -r * r, 1, 0;
-  return {A, (MatrixXd(2, 1) << 1, 0).finished(), (MatrixXd(1, 2) << 0, 1).finished(), MatrixXd::Zero(1, 1)};
+  return {A, (MatrixXd(2, 1) << 1, 0).finished(), (MatrixXd(1, 2) << 0, 1).finished(), MatrixXd::Zero(1, 1), 0.01};
 }
 
 StateSpace<double> random_system(std::mt19937_64& rng, Eigen::Index n, Eigen::Index nw) {
   const sfd::test::Uniform u{0.0, 1.0};
   return {sfd::test::random_stable(rng, n, 0.3 + 0.69 * u(rng)), sfd::test::random_matrix(rng, n, nw),
-          sfd::test::random_matrix(rng, 1, n), sfd::test::random_matrix(rng, 1, nw, 0.5)};
+          sfd::test::random_matrix(rng, 1, n), sfd::test::random_matrix(rng, 1, nw, 0.5), 0.01};
 }
 
 }  // namespace
@@ -34,11 +34,11 @@ TEST_CASE("H-inf,F: first-order closed forms, peak at 0 or pi/T", "[indices]") {
   for (double a : {0.7, -0.7}) {
     CAPTURE(a);
     StateSpace<double> s{MatrixXd::Constant(1, 1, a), MatrixXd::Constant(1, 1, 1.0), MatrixXd::Constant(1, 1, 3.0),
-                         MatrixXd::Zero(1, 1)};
-    const auto r = sfd::hinf_f(s, FrequencyBand::full(T), T);
+                         MatrixXd::Zero(1, 1), T};
+    const auto r = sfd::hinf_f(s, FrequencyBand::full(T));
     CHECK(r.value == Approx(3.0 / (1 - std::abs(a))).epsilon(1e-12));
     CHECK(r.omega == Approx(a > 0 ? 0.0 : sfd::pi / T).margin(1e-6));
-    const auto m = sfd::hminus_f(s, FrequencyBand::full(T), T);
+    const auto m = sfd::hminus_f(s, FrequencyBand::full(T));
     CHECK(m.value == Approx(3.0 / (1 + std::abs(a))).epsilon(1e-12));
   }
 }
@@ -51,15 +51,15 @@ TEST_CASE("H-inf,F: a lightly damped resonance, and the sharp peak a grid misses
     const double peak = 1 / (std::sin(theta0) * (1 - r * r));
     const double theta_peak = std::acos((1 + r * r) * std::cos(theta0) / (2 * r));
     const auto s = resonance(r, theta0);
-    const auto res = sfd::hinf_f(s, FrequencyBand::full(T), T);
+    const auto res = sfd::hinf_f(s, FrequencyBand::full(T));
     CHECK(res.value == Approx(peak).epsilon(1e-8));
     CHECK(res.omega == Approx(theta_peak / T).epsilon(1e-6));
     CHECK(res.value_accuracy <= 1e-8 * res.value);
-    const auto ls = sfd::test::hinf_norm_hamiltonian(s, T);
+    const auto ls = sfd::test::hinf_norm_hamiltonian(s);
     CHECK(ls.value == Approx(peak).epsilon(1e-8));
     if (r > 0.999) {
       // A 1000-point uniform grid is off by a factor of two or more here.
-      sfd::FrequencyResponse fr(s, T);
+      sfd::FrequencyResponse fr(s);
       double grid = 0;
       for (int i = 0; i < 1000; ++i) grid = std::max(grid, fr.frobenius_norm(sfd::pi / T * i / 999.0));
       CAPTURE(grid / peak);
@@ -74,8 +74,8 @@ TEST_CASE("H-inf,F: the sweep equals the level-set value on 200 random stable sy
     CAPTURE(seed);
     std::mt19937_64 rng(seed);
     const auto s = random_system(rng, 2 + Eigen::Index(seed % 11), 1 + Eigen::Index(seed % 3));
-    const auto sweep = sfd::hinf_f(s, FrequencyBand::full(T), T);
-    const auto ls = sfd::test::hinf_norm_hamiltonian(s, T);
+    const auto sweep = sfd::hinf_f(s, FrequencyBand::full(T));
+    const auto ls = sfd::test::hinf_norm_hamiltonian(s);
     CAPTURE(sweep.value, sweep.omega, ls.value, ls.omega);
     CHECK(sweep.value == Approx(ls.value).epsilon(1e-8));
   }
@@ -86,7 +86,7 @@ TEST_CASE("indices: the paper's gains (docs/method.md §5.2)", "[indices][paper]
   const auto model = sfd::nominal_model(sfd::paper::plant());
   const auto g = sfd::paper::gains();
   const auto e = sfd::error_dynamics(model, g);
-  sfd::FrequencyResponse gd(sfd::disturbance_channel(e), T), gf(sfd::fault_channel(e), T);
+  sfd::FrequencyResponse gd(sfd::disturbance_channel(e, T)), gf(sfd::fault_channel(e, T));
   for (double w : {6.0, 20.0}) {
     CAPTURE(w);
     CHECK(gd.frobenius_norm(w) < 1e-8);
@@ -103,10 +103,10 @@ TEST_CASE("indices: the paper's gains (docs/method.md §5.2)", "[indices][paper]
   CHECK(idx.J / limit.value >= 1.0);
   CHECK(idx.J / limit.value == Approx(1.019458).epsilon(1e-6));
   // Level set certifies the full-band sweep (p = 1).
-  CHECK(sfd::test::hinf_norm_hamiltonian(sfd::disturbance_channel(e), T).value == Approx(idx.hinf.value).epsilon(1e-8));
+  CHECK(sfd::test::hinf_norm_hamiltonian(sfd::disturbance_channel(e, T)).value == Approx(idx.hinf.value).epsilon(1e-8));
   // Conventional observer.
   const auto ec = sfd::error_dynamics(model, sfd::paper::conventional_gains());
-  const auto hc = sfd::hinf_f(sfd::disturbance_channel(ec), FrequencyBand::full(T), T);
+  const auto hc = sfd::hinf_f(sfd::disturbance_channel(ec, T), FrequencyBand::full(T));
   CHECK(hc.value == Approx(5.2143685534).epsilon(1e-9));
   CHECK(hc.omega == Approx(10.2548).margin(1e-3));
 }
@@ -143,14 +143,14 @@ TEST_CASE("indices: configuration errors and unstable systems", "[indices][error
                     "fault_band: is empty: high (1) < low (2)");
   CHECK_THROWS_WITH(sfd::performance_index(model, g, FrequencyBand{0, 400}, FrequencyBand{0.0, 1.0}, T),
                     Catch::StartsWith("disturbance_band: high limit 400 rad/s is above pi/T"));
-  CHECK_THROWS_WITH(sfd::hinf_f(sfd::disturbance_channel(sfd::error_dynamics(model, g)), FrequencyBand{-1, 1}, T),
+  CHECK_THROWS_WITH(sfd::hinf_f(sfd::disturbance_channel(sfd::error_dynamics(model, g), T), FrequencyBand{-1, 1}),
                     "disturbance_band: low limit must be >= 0, got -1");
   StateSpace<double> unstable{MatrixXd::Constant(1, 1, 1.01), MatrixXd::Constant(1, 1, 1.0),
-                              MatrixXd::Constant(1, 1, 1.0), MatrixXd::Zero(1, 1)};
-  const auto u = sfd::hinf_f(unstable, FrequencyBand::full(T), T);
+                              MatrixXd::Constant(1, 1, 1.0), MatrixXd::Zero(1, 1), T};
+  const auto u = sfd::hinf_f(unstable, FrequencyBand::full(T));
   CHECK(std::isinf(u.value));
   CHECK(u.status == sfd::ExtremumStatus::Unstable);
-  CHECK(std::isinf(sfd::test::hinf_norm_hamiltonian(unstable, T).value));
+  CHECK(std::isinf(sfd::test::hinf_norm_hamiltonian(unstable).value));
 }
 
 TEST_CASE("band extremum: +inf on the grid is reported where it is (a pole on the circle)", "[indices]") {
@@ -163,8 +163,8 @@ TEST_CASE("band extremum: +inf on the grid is reported where it is (a pole on th
   CHECK(r.omega == 4.0);
   // An integrator's pole at z = 1 (ω = 0) in a plant channel: +inf at ω = 0, no crash.
   const sfd::StateSpace<double> integrator{sfd::MatrixXd::Ones(1, 1), sfd::MatrixXd::Ones(1, 1),
-                                           sfd::MatrixXd::Ones(1, 1), sfd::MatrixXd::Zero(1, 1)};
-  sfd::FrequencyResponse fr(integrator, 0.01);
+                                           sfd::MatrixXd::Ones(1, 1), sfd::MatrixXd::Zero(1, 1), 0.01};
+  sfd::FrequencyResponse fr(integrator);
   const auto i = sfd::band_extremum([&](double w) { return fr.frobenius_norm(w); }, FrequencyBand{0, 1}, +1,
                                     sfd::Poles(integrator.A).frequencies(0.01), 16);
   CHECK(i.status == sfd::ExtremumStatus::Infinite);

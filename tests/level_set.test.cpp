@@ -29,7 +29,7 @@ using sfd::StateSpace;
 StateSpace<double> series(const StateSpace<double>& first, const StateSpace<double>& second) {
   const Eigen::Index n1 = first.A.rows(), n2 = second.A.rows();
   StateSpace<double> s{MatrixXd::Zero(n1 + n2, n1 + n2), MatrixXd(n1 + n2, first.B.cols()),
-                       MatrixXd(second.C.rows(), n1 + n2), second.D * first.D};
+                       MatrixXd(second.C.rows(), n1 + n2), second.D * first.D, first.dt};
   s.A.topLeftCorner(n1, n1) = first.A;
   s.A.bottomLeftCorner(n2, n1) = second.B * first.C;
   s.A.bottomRightCorner(n2, n2) = second.A;
@@ -57,11 +57,11 @@ struct Adversary {
 Adversary adversary(std::mt19937_64& rng, int resonances, int notches, int p, int m, double T) {
   const sfd::test::Uniform u{-1, 1}, angle{0, sfd::pi};
   Adversary adv;
-  StateSpace<double> chain{MatrixXd(0, 0), MatrixXd(0, 1), MatrixXd(1, 0), MatrixXd::Ones(1, 1)};
+  StateSpace<double> chain{MatrixXd(0, 0), MatrixXd(0, 1), MatrixXd(1, 0), MatrixXd::Ones(1, 1), T};
   for (int i = 0; i < notches; ++i) {  // (z² − 2ρ cos θ z + ρ²)/(z² − cos θ z + 0.25)
     const double th = angle(rng), rho = light_radius(rng);
     const double a1 = -std::cos(th), a2 = 0.25, b1 = -2 * rho * std::cos(th), b2 = rho * rho;
-    StateSpace<double> notch{MatrixXd(2, 2), MatrixXd(2, 1), MatrixXd(1, 2), MatrixXd::Ones(1, 1)};
+    StateSpace<double> notch{MatrixXd(2, 2), MatrixXd(2, 1), MatrixXd(1, 2), MatrixXd::Ones(1, 1), T};
     notch.A << 0, 1, -a2, -a1;
     notch.B << 0, 1;
     notch.C << b2 - a2, b1 - a1;
@@ -70,7 +70,7 @@ Adversary adversary(std::mt19937_64& rng, int resonances, int notches, int p, in
   }
   const bool nyquist = rng() % 4 == 0;
   const Eigen::Index nr = 2 * resonances + (nyquist ? 1 : 0);
-  StateSpace<double> modes{MatrixXd::Zero(nr, nr), MatrixXd(nr, 1), MatrixXd(1, nr), MatrixXd::Constant(1, 1, 0.1)};
+  StateSpace<double> modes{MatrixXd::Zero(nr, nr), MatrixXd(nr, 1), MatrixXd(1, nr), MatrixXd::Constant(1, 1, 0.1), T};
   for (int i = 0; i < resonances; ++i) {
     const double th = angle(rng), r = light_radius(rng);
     modes.A.block(2 * i, 2 * i, 2, 2) << r * std::cos(th), -r * std::sin(th), r * std::sin(th), r * std::cos(th);
@@ -83,7 +83,7 @@ Adversary adversary(std::mt19937_64& rng, int resonances, int notches, int p, in
   for (Eigen::Index i = 0; i < nr; ++i) modes.B(i, 0) = u(rng), modes.C(0, i) = u(rng);
   chain = series(chain, modes);
   const Eigen::Index n = chain.A.rows();
-  adv.sys = {chain.A, MatrixXd(n, m), MatrixXd(p, n), MatrixXd(p, m)};
+  adv.sys = {chain.A, MatrixXd(n, m), MatrixXd(p, n), MatrixXd(p, m), T};
   adv.sys.B.col(0) = chain.B;
   adv.sys.C.row(0) = chain.C;
   adv.sys.D(0, 0) = chain.D(0, 0);
@@ -99,14 +99,14 @@ Adversary adversary(std::mt19937_64& rng, int resonances, int notches, int p, in
 }
 
 /// ‖G‖_F by a dense LU at this frequency: the reference evaluator.
-double dense_norm(const StateSpace<double>& s, double w, double T) {
-  return sfd::frequency_response_dense(s, w, T).norm();
+double dense_norm(const StateSpace<double>& s, double w) {
+  return sfd::frequency_response_dense(s, w).norm();
 }
 
 /// The band's extremum by brute force: 2000 points, the critical angles and
 /// their neighbourhoods, golden section around the best few.
 double brute_extremum(const StateSpace<double>& s, const FrequencyBand& band, int sign,
-                      const std::vector<double>& critical, double T) {
+                      const std::vector<double>& critical) {
   std::vector<double> w;
   for (int i = 0; i <= 2000; ++i) w.push_back(band.low + (band.high - band.low) * i / 2000.0);
   for (double c : critical)
@@ -114,7 +114,7 @@ double brute_extremum(const StateSpace<double>& s, const FrequencyBand& band, in
       if (c + o >= band.low && c + o <= band.high) w.push_back(c + o);
   std::sort(w.begin(), w.end());
   std::vector<double> v;
-  for (double x : w) v.push_back(sign * dense_norm(s, x, T));
+  for (double x : w) v.push_back(sign * dense_norm(s, x));
   double best = *std::max_element(v.begin(), v.end());
   const double top = best;
   for (std::size_t i = 0; i < w.size(); ++i) {
@@ -123,10 +123,10 @@ double brute_extremum(const StateSpace<double>& s, const FrequencyBand& band, in
     double lo = w[i == 0 ? 0 : i - 1], hi = w[std::min(i + 1, w.size() - 1)];
     for (int k = 0; k < 100 && hi - lo > 1e-13 * std::max(1.0, hi); ++k) {
       const double a = hi - 0.618 * (hi - lo), b = lo + 0.618 * (hi - lo);
-      if (sign * dense_norm(s, a, T) > sign * dense_norm(s, b, T)) hi = b;
+      if (sign * dense_norm(s, a) > sign * dense_norm(s, b)) hi = b;
       else lo = a;
     }
-    best = std::max(best, sign * dense_norm(s, 0.5 * (lo + hi), T));
+    best = std::max(best, sign * dense_norm(s, 0.5 * (lo + hi)));
   }
   return sign * best;
 }
@@ -161,12 +161,12 @@ TEST_CASE("level set: certified band extrema on 1200 adversarial systems", "[lev
     const sfd::Poles poles(adv.sys.A);
     if (!sfd::strictly_stable(poles.spectral_radius)) continue;
     ++cases;
-    sfd::FrequencyResponse fr(adv.sys, T);
+    sfd::FrequencyResponse fr(adv.sys);
     for (int sign : {+1, -1}) {
       CAPTURE(sign, band.low, band.high, resonances, notches, p, m);
-      const auto sweep = sign > 0 ? sfd::hinf_f(adv.sys, band, T, poles, false) : sfd::hminus_f(adv.sys, band, T, poles, false);
-      const auto cert = sign > 0 ? sfd::hinf_f(adv.sys, band, T, poles) : sfd::hminus_f(adv.sys, band, T, poles);
-      const double truth = brute_extremum(adv.sys, band, sign, adv.critical, T);
+      const auto sweep = sign > 0 ? sfd::hinf_f(adv.sys, band, poles, false) : sfd::hminus_f(adv.sys, band, poles, false);
+      const auto cert = sign > 0 ? sfd::hinf_f(adv.sys, band, poles) : sfd::hminus_f(adv.sys, band, poles);
+      const double truth = brute_extremum(adv.sys, band, sign, adv.critical);
       CAPTURE(sweep.value, cert.value, cert.omega, truth);
       REQUIRE(cert.certified);
       certified += cert.certified;
@@ -179,8 +179,8 @@ TEST_CASE("level set: certified band extrema on 1200 adversarial systems", "[lev
       if (sign * (sweep.value - cert.value) < -1e-9 * cert.value) ++sweep_missed;
     }
     if ((p == 1 || m == 1) && band.low == 0 && band.high == top) {  // another method for the whole band
-      const auto h = sfd::test::hinf_norm_hamiltonian(adv.sys, T, 1e-12);
-      CHECK(sfd::hinf_f(adv.sys, band, T, poles).value == Approx(h.value).epsilon(1e-9));
+      const auto h = sfd::test::hinf_norm_hamiltonian(adv.sys, 1e-12);
+      CHECK(sfd::hinf_f(adv.sys, band, poles).value == Approx(h.value).epsilon(1e-9));
       ++against_hamiltonian;
     }
   }
@@ -195,7 +195,7 @@ TEST_CASE("level set: crossings of a first-order system are where |G| meets the 
   // G(z) = 1/(z − a): |G(e^{jθ})|² = 1/(1 − 2a cos θ + a²) = γ²  ⇔  cos θ = (1 + a² − 1/γ²)/(2a).
   const double a = 0.6, T = 0.1;
   const StateSpace<double> g{MatrixXd::Constant(1, 1, a), MatrixXd::Ones(1, 1), MatrixXd::Ones(1, 1),
-                             MatrixXd::Zero(1, 1)};
+                             MatrixXd::Zero(1, 1), T};
   const auto sets = sfd::LevelSets::frobenius(g);
   for (double gamma : {0.7, 1.0, 1.5, 2.0}) {
     CAPTURE(gamma);
@@ -219,9 +219,9 @@ TEST_CASE("level set: J* of a ratio is certified and bounds J for one output", "
     std::mt19937_64 rng(seed);
     const Adversary plant = adversary(rng, 1 + int(seed % 2), int(seed % 2), 1, 2, T);
     // Plant channels: Gyd* from the first input, Gyf from the second.
-    const StateSpace<double> yd{plant.sys.A, plant.sys.B.col(0), plant.sys.C, plant.sys.D.col(0)};
-    const StateSpace<double> yf{plant.sys.A, plant.sys.B.col(1), plant.sys.C, plant.sys.D.col(1)};
-    sfd::FrequencyResponse gd(yd, T), gf(yf, T);
+    const StateSpace<double> yd{plant.sys.A, plant.sys.B.col(0), plant.sys.C, plant.sys.D.col(0), T};
+    const StateSpace<double> yf{plant.sys.A, plant.sys.B.col(1), plant.sys.C, plant.sys.D.col(1), T};
+    sfd::FrequencyResponse gd(yd), gf(yf);
     const FrequencyBand fault{0, 1 + 50 * double(seed % 5)};
     auto ratio = [&](double w) { return gd.frobenius_norm(w) / gf.frobenius_norm(w); };
     sfd::BandExtremum r = sfd::band_extremum(ratio, fault, +1, {}, 16);
@@ -233,7 +233,7 @@ TEST_CASE("level set: J* of a ratio is certified and bounds J for one output", "
     double brute = 0;
     for (int i = 0; i <= 20000; ++i) {
       const double w = fault.low + (fault.high - fault.low) * i / 20000.0;
-      brute = std::max(brute, dense_norm(yd, w, T) / dense_norm(yf, w, T));
+      brute = std::max(brute, dense_norm(yd, w) / dense_norm(yf, w));
     }
     CHECK(brute <= r.value * (1 + 1e-9));
   }

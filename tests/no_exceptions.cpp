@@ -7,7 +7,7 @@
 
 namespace {
 using Dims = sfd::PlantDims<2, 2, 1, 1, 3, 2>;
-using Observer = sfd::Observer<float, 4, 1, 1, 4>;
+using Observer = sfd::Observer<float, sfd::ObserverDims<4, 1, 1, 4>>;
 using Simulator = sfd::PlantSimulator<float, Dims>;
 }  // namespace
 

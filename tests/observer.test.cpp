@@ -109,7 +109,7 @@ TEST_CASE("observer: step() does not allocate, fixed sizes", "[observer][alloc]"
 TEST_CASE("observer: step() does not allocate once constructed, dynamic sizes", "[observer][alloc]") {
   const auto plant = sfd::paper::plant<double, sfd::DynamicDims>();
   const auto model = sfd::nominal_model(plant);
-  sfd::Observer<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic> obs(
+  sfd::DynamicObserver<> obs(
       model, sfd::paper::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>());
   sfd::PlantSimulator<double, sfd::DynamicDims> sim(plant);
   auto step = sim.make_step();
@@ -134,7 +134,7 @@ TEST_CASE("observer: fast step equals the obvious implementation, fixed equals d
   const auto model = sfd::nominal_model(plant);
   const auto gd = sfd::paper::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>();
   sfd::ObserverFor<double, Dims, 4> fixed(model, sfd::paper::gains());
-  sfd::Observer<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic> dynamic(model.Al, model.B,
+  sfd::DynamicObserver<> dynamic(model.Al, model.B,
                                                                                          model.C, gd);
   const int N = 800;
   MatrixXd u(N, 1), y(N, 1), r_fixed(N, 1), r_dyn(N, 1);
@@ -159,7 +159,7 @@ TEST_CASE("observer: m = 0 is the conventional observer x̂+ = Al x̂ + B u + L 
   C << 0, 1;
   L << 0.2, 0.3;
   using G = sfd::ObserverGains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>;
-  sfd::Observer<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic> obs(Al, B, C, G::conventional(L));
+  sfd::DynamicObserver<> obs(Al, B, C, G::conventional(L));
   CHECK(obs.m() == 0);
   VectorXd xhat = VectorXd::Zero(2), u(1), y(1);
   for (int k = 0; k < 50; ++k) {
@@ -185,7 +185,7 @@ TEST_CASE("observer: reset returns to zero state", "[observer]") {
 
 TEST_CASE("observer: bad sizes and non-finite gains are rejected", "[observer][errors]") {
   const auto model = sfd::nominal_model(sfd::paper::plant<double, sfd::DynamicDims>());
-  using Obs = sfd::Observer<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>;
+  using Obs = sfd::DynamicObserver<>;
   auto g = sfd::paper::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>();
   g.K2.resize(3, 1);
   g.K2.setZero();
@@ -213,14 +213,14 @@ TEST_CASE("observer: bad sizes and non-finite gains are rejected", "[observer][e
 
 TEST_CASE("observer: fixed sizes reject run-time matrices of another size before copying them",
           "[observer][errors]") {
-  using Fixed = sfd::Observer<double, 4, 1, 1, 4>;
+  using Fixed = sfd::Observer<double, sfd::ObserverDims<4, 1, 1, 4>>;
   const auto model = sfd::nominal_model(sfd::paper::plant<double, sfd::DynamicDims>());
   const auto g = sfd::paper::gains<double, 4, 1, 4>();
   const MatrixXd Al3 = MatrixXd::Identity(3, 3);
   CHECK_THROWS_WITH(Fixed(Al3, model.B, model.C, g), "Al: expected a 4x4 matrix, got 3x3");
   sfd::Problem why;
   CHECK_FALSE(Fixed::create(model.Al, MatrixXd::Zero(4, 2), model.C, g, &why).has_value());
-  CHECK(sfd::detail::describe(why) == "expected a 4x1 matrix, got 4x2");
+  CHECK(sfd::describe(why) == "expected a 4x1 matrix, got 4x2");
   const auto ok = Fixed::create(model.Al, model.B, model.C, g);
   REQUIRE(ok.has_value());
   // Same residuals as the throwing constructor.
@@ -247,8 +247,8 @@ TEST_CASE("observer: float instantiation runs", "[observer]") {
 }
 
 // Every member of the class templates compiles, for fixed and dynamic sizes.
-template class sfd::Observer<double, 4, 1, 1, 4>;
-template class sfd::Observer<float, 4, 1, 1, 0>;
-template class sfd::Observer<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>;
+template class sfd::Observer<double, sfd::ObserverDims<4, 1, 1, 4>>;
+template class sfd::Observer<float, sfd::ObserverDims<4, 1, 1, 0>>;
+template class sfd::Observer<double, sfd::DynamicObserverDims>;
 template class sfd::PlantSimulator<double, sfd::paper::Dims>;
 template class sfd::PlantSimulator<float, sfd::DynamicDims>;

@@ -85,10 +85,10 @@ TEST_CASE("plant: bad sizes and values name the field", "[plant][errors]") {
     // The non-throwing path finds the same problem.
     const sfd::Problem found = bad.check();
     CHECK(found);
-    CHECK(sfd::detail::field_name(found) + ": " + sfd::detail::describe(found) == msg);
+    CHECK(sfd::field_name(found) + ": " + sfd::describe(found) == msg);
     sfd::Problem why;
     CHECK_FALSE(Sim::create(bad, &why).has_value());
-    CHECK(sfd::detail::field_name(why) == sfd::detail::field_name(found));
+    CHECK(sfd::field_name(why) == sfd::field_name(found));
   };
   auto q = p;
   q.B11.resize(3, 1);

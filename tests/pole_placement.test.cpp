@@ -1,5 +1,7 @@
 #include "sfd/pole_placement.hpp"
 
+#include <Eigen/SVD>
+
 #include <catch2/catch.hpp>
 
 #include "sfd/observer_synthesis.hpp"
@@ -73,5 +75,10 @@ TEST_CASE("pole placement: the paper's closed-loop poles give back the paper's r
   REQUIRE(g.placement.status == sfd::PlacementStatus::Placed);
   const auto e2 = sfd::error_dynamics(model, g.gains);
   Eigen::EigenSolver<MatrixXd> es2(e2.A, false);
-  CHECK(sfd::detail::pole_mismatch(es.eigenvalues(), es2.eigenvalues()) <= 1e-8);
+  // Each pole of the paper's Ã is one of the new Ã: σmin(Ã₂ − λI) vanishes.
+  for (Eigen::Index i = 0; i < es.eigenvalues().size(); ++i) {
+    const Eigen::MatrixXcd shifted = e2.A.cast<std::complex<double>>() -
+                                     es.eigenvalues()(i) * Eigen::MatrixXcd::Identity(e2.A.rows(), e2.A.cols());
+    CHECK(Eigen::JacobiSVD<Eigen::MatrixXcd>(shifted).singularValues().minCoeff() <= 1e-8);
+  }
 }

@@ -28,8 +28,8 @@ TEST_CASE("residual filter: |R| times the plant's transfers equals the observer'
     const auto e = sfd::error_dynamics(model, g);
     Eigen::EigenSolver<MatrixXd> es(e.A, false);
     sfd::PoleSpaceIndex psi(model, K1, FrequencyBand::full(T), FrequencyBand{0, 1}, T);
-    sfd::FrequencyResponse gd(sfd::disturbance_channel(e), T), gf(sfd::fault_channel(e), T);
-    sfd::FrequencyResponse pd(sfd::plant_disturbance_channel(model), T), pf(sfd::plant_fault_channel(model), T);
+    sfd::FrequencyResponse gd(sfd::disturbance_channel(e, T)), gf(sfd::fault_channel(e, T));
+    sfd::FrequencyResponse pd(sfd::plant_disturbance_channel(model, T)), pf(sfd::plant_fault_channel(model, T));
     for (int i = 0; i <= 40; ++i) {
       const double w = sfd::pi / T * i / 40.0 + 0.37;  // off the assigned frequencies
       const double R = psi.filter_gain(es.eigenvalues(), w);

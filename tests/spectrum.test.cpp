@@ -80,7 +80,7 @@ TEST_CASE("spectrum: the DFT of any length equals the direct sum, and a prime le
   for (std::size_t N : {8u, 97u, 101u, 210u, 211u, 1009u, 2 * 1009u, 4096u}) {
     std::vector<double> y(N);
     for (auto& v : y) v = u(rng);
-    const auto X = sfd::detail::dft(y);
+    const auto X = sfd::dft(y);
     REQUIRE(X.size() == N);
     double worst = 0, scale = 0;
     for (std::size_t k = 0; k < N; ++k) {
@@ -93,8 +93,7 @@ TEST_CASE("spectrum: the DFT of any length equals the direct sum, and a prime le
     INFO("N = " << N);
     CHECK(worst <= 1e-12 * scale * std::log2(double(N)));
   }
-  CHECK(sfd::detail::smooth_length(2 * 3 * 5 * 7 * 64));
-  CHECK_FALSE(sfd::detail::smooth_length(2 * 11));
+  CHECK(sfd::dft({}).empty());
   // 100 003 is prime: Bluestein keeps it to FFTs of 2^18 points (the plain
   // mixed-radix route took minutes). A sine on a bin is found on it.
   const std::size_t N = 100003;

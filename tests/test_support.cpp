@@ -74,7 +74,7 @@ DetectionRecord paper_record(int type, std::uint64_t seed, int samples, double n
 /// The slow obvious way: sfd::Observer sample by sample, then sfd::alarm_rates.
 AlarmRates observer_rates(const NominalModel<double, paper::Dims>& model, const DynamicGains& g,
                           const DetectionRecord& r) {
-  Observer<double, Dynamic, Dynamic, Dynamic, Dynamic> obs(model.Al, model.B, model.C, g);
+  DynamicObserver<> obs(model.Al, model.B, model.C, g);
   std::vector<double> norm;
   std::vector<bool> fault;
   for (Eigen::Index k = 0; k < r.y.size(); ++k) {

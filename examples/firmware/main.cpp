@@ -23,7 +23,7 @@ namespace {
 namespace obs = sfd_observer;
 namespace data = firmware_samples;
 
-using Observer = sfd::Observer<float, obs::n, obs::nu, obs::p, obs::m>;
+using Observer = sfd::Observer<float, sfd::ObserverDims<obs::n, obs::nu, obs::p, obs::m>>;
 using Dims = sfd::PlantDims<data::n1, data::n2, data::nu, data::p, data::q, data::nf>;
 using Simulator = sfd::PlantSimulator<float, Dims>;
 

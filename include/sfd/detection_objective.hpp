@@ -281,4 +281,57 @@ RecordRates record_rates(const NominalModel<double, Dims>& model, const DynamicG
                               scratch);
 }
 
+
+/// The detection design's objective on a set of records: the weighted mean
+/// over the records of missed + false rates, in percentage points, for an
+/// observer's gains. The records must outlive the objective. Evaluations may
+/// run on several threads at once (each thread has its own scratch).
+class DetectionObjective {
+ public:
+  /// Throws sfd::Error for records that do not fit the model (named
+  /// `where`[i]), none at all, or none with faulty or fault-free samples.
+  template <typename Dims>
+  DetectionObjective(const NominalModel<double, Dims>& model, const std::vector<DetectionRecord>& records,
+                     double missed_weight = 1, double false_weight = 1, const std::string& where = "training")
+      : Al_(model.Al), C_(model.C), missed_weight_(missed_weight), false_weight_(false_weight) {
+    using sfd::detail::raise;
+    if (records.empty()) raise(where, "no training record");
+    double faulty = 0, fault_free = 0;
+    for (std::size_t i = 0; i < records.size(); ++i) {
+      detail::check_record(records[i], model.B.cols(), where + "[" + std::to_string(i) + "]");
+      prepared_.push_back(detail::prepare_record(model, records[i]));
+      faulty += prepared_.back().faulty;
+      fault_free += prepared_.back().fault_free;
+    }
+    if (faulty == 0 || fault_free == 0)
+      raise(where, "needs faulty and fault-free samples (has ", faulty, " and ", fault_free, ")");
+  }
+
+  /// With the logistic surrogate of relative width `soft` (0: hard counts);
+  /// records with output noise give their expected rates whatever `soft`.
+  /// `per_record`, if given, gets every record's rates appended.
+  double operator()(const DynamicGains& gains, double soft, std::vector<RecordRates>* per_record = nullptr) const {
+    return evaluate(residual_kernel(Al_, C_, gains), soft, per_record);
+  }
+
+  /// The same for an observer's residual kernel; allocates nothing once this
+  /// thread's scratch has grown.
+  double evaluate(const ResidualKernel& kernel, double soft, std::vector<RecordRates>* per_record = nullptr) const {
+    thread_local detail::RecordScratch scratch;  // one per thread
+    scratch.noise_of = nullptr;                 // new gains, new noise distribution
+    double total = 0;
+    for (const auto& p : prepared_) {
+      const RecordRates r = detail::score_record(kernel, p, soft, scratch);
+      if (per_record) per_record->push_back(r);
+      total += missed_weight_ * r.missed + false_weight_ * r.false_alarms;
+    }
+    return 100 * total / double(prepared_.size());
+  }
+
+ private:
+  MatrixXd Al_, C_;
+  double missed_weight_, false_weight_;
+  std::vector<detail::PreparedRecord> prepared_;
+};
+
 }  // namespace sfd

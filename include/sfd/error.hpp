@@ -42,22 +42,6 @@ class Error : public std::invalid_argument {
   std::string field_, message_;
 };
 
-namespace detail {
-
-/// The parts written one after another (numbers as an ostream writes them).
-template <typename... Parts>
-std::string text(const Parts&... parts) {
-  std::ostringstream os;
-  (os << ... << parts);
-  return os.str();
-}
-
-/// Cold path: build the message from the parts and throw sfd::Error.
-template <typename... Parts>
-[[noreturn]] void raise(const std::string& field, const Parts&... parts) {
-  throw Error(field, text(parts...));
-}
-
 /// "scope.field", or "field" when there is no scope.
 inline std::string field_name(const Problem& p) {
   std::string name = p.scope;
@@ -81,6 +65,23 @@ inline std::string describe(const Problem& p) {
   }
   return os.str();
 }
+
+namespace detail {
+
+/// The parts written one after another (numbers as an ostream writes them).
+template <typename... Parts>
+std::string text(const Parts&... parts) {
+  std::ostringstream os;
+  (os << ... << parts);
+  return os.str();
+}
+
+/// Cold path: build the message from the parts and throw sfd::Error.
+template <typename... Parts>
+[[noreturn]] void raise(const std::string& field, const Parts&... parts) {
+  throw Error(field, text(parts...));
+}
+
 
 /// Throws the problem as sfd::Error; a Problem of kind None does nothing.
 inline void raise_if(const Problem& p) {

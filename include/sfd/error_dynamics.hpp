@@ -5,6 +5,7 @@
 
 #include "observer.hpp"
 #include "plant.hpp"
+#include "state_space.hpp"
 
 namespace sfd {
 
@@ -49,6 +50,30 @@ ErrorDynamics<Scalar> error_dynamics(const NominalModel<Scalar, Dims>& model,
   s.Dd = model.Dd;
   s.Df = model.Df;
   return s;
+}
+
+/// Gd: from d* to r, (Ã, B̃d, C̃, D̃d), sampled every T.
+template <typename Scalar>
+StateSpace<Scalar> disturbance_channel(const ErrorDynamics<Scalar>& e, double sample_time) {
+  return {e.A, e.Bd, e.C, e.Dd, sample_time};
+}
+
+/// Gf: from f to r, (Ã, B̃f, C̃, D̃f), sampled every T.
+template <typename Scalar>
+StateSpace<Scalar> fault_channel(const ErrorDynamics<Scalar>& e, double sample_time) {
+  return {e.A, e.Bf, e.C, e.Df, sample_time};
+}
+
+/// Gyd*: the plant's own transfer from d* to y, (Al, Bd*, C, Dd*) (docs/method.md §4.4).
+template <typename Scalar, typename Dims>
+StateSpace<Scalar> plant_disturbance_channel(const NominalModel<Scalar, Dims>& m, double sample_time) {
+  return {m.Al, m.Bd, m.C, m.Dd, sample_time};
+}
+
+/// Gyf: the plant's own transfer from f to y, (Al, Bf, C, Df) (docs/method.md §4.4).
+template <typename Scalar, typename Dims>
+StateSpace<Scalar> plant_fault_channel(const NominalModel<Scalar, Dims>& m, double sample_time) {
+  return {m.Al, m.Bf, m.C, m.Df, sample_time};
 }
 
 }  // namespace sfd

@@ -27,16 +27,15 @@ class FrequencyResponse {
   using Complex = std::complex<double>;
   using CMat = Eigen::MatrixXcd;
 
-  /// Throws sfd::Error for inconsistent sizes, non-finite entries or T ≤ 0.
-  FrequencyResponse(const StateSpace<double>& sys, double sample_time) : T_(sample_time) {
+  /// Throws sfd::Error for inconsistent sizes, non-finite entries or dt ≤ 0.
+  explicit FrequencyResponse(const StateSpace<double>& sys) : T_(sys.dt) {
     sys.validate();
-    check_sample_time(T_);
     transposed_ = sys.C.rows() < sys.B.cols();
     const StateSpace<double> given = transposed_ ? sys.transposed() : sys;
     // Balancing by powers of two changes no response, only the rounding of the
     // reduction below (entries from 1e-8 to 1e8 would otherwise cost digits).
     const Balanced<double> bal = balance<double>(given.A, given.B, given.C);
-    const StateSpace<double> s{bal.A, bal.B, bal.C, given.D};
+    const StateSpace<double> s{bal.A, bal.B, bal.C, given.D, given.dt};
     const Eigen::Index n = s.A.rows();
     MatrixXd Q = MatrixXd::Identity(n, n);
     MatrixXd H = s.A;
@@ -157,9 +156,9 @@ class FrequencyResponse {
 };
 
 /// Reference: G(e^{jωT}) by a dense LU of zI − A at this frequency, O(n³).
-inline Eigen::MatrixXcd frequency_response_dense(const StateSpace<double>& sys, double omega, double sample_time) {
+inline Eigen::MatrixXcd frequency_response_dense(const StateSpace<double>& sys, double omega) {
   using Complex = std::complex<double>;
-  const Complex z = std::polar(1.0, omega * sample_time);
+  const Complex z = std::polar(1.0, omega * sys.dt);
   const Eigen::Index n = sys.A.rows();
   const Eigen::MatrixXcd M = z * Eigen::MatrixXcd::Identity(n, n) - sys.A.cast<Complex>();
   return sys.C.cast<Complex>() * M.partialPivLu().solve(sys.B.cast<Complex>()) + sys.D.cast<Complex>();

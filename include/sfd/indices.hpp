@@ -67,12 +67,11 @@ inline BandExtremum frobenius_sweep(FrequencyResponse& fr, const FrequencyBand& 
 
 /// The sweep, then its level-set certificate (level_set.hpp).
 inline BandExtremum frobenius_extremum(const StateSpace<double>& sys, const FrequencyBand& band, int sign,
-                                       double sample_time, const Poles& poles, bool certify) {
-  FrequencyResponse fr(sys, sample_time);
+                                       const Poles& poles, bool certify) {
+  FrequencyResponse fr(sys);
   BandExtremum r = frobenius_sweep(fr, band, sign, poles);
   if (certify && strictly_stable(poles.spectral_radius))
-    certify_extremum(r, [&](double w) { return fr.frobenius_norm(w); }, LevelSets::frobenius(sys), band, sign,
-                     sample_time);
+    certify_extremum(r, [&](double w) { return fr.frobenius_norm(w); }, LevelSets::frobenius(sys), band, sign, sys.dt);
   return r;
 }
 }  // namespace detail
@@ -81,34 +80,34 @@ inline BandExtremum frobenius_extremum(const StateSpace<double>& sys, const Freq
 /// For ρ(A) ≥ 1 − circle_tolerance (on or outside the circle, stability.hpp)
 /// returns +∞ with status Unstable, as the established tools do. Throws
 /// sfd::Error for a bad band. `certify = false` gives the sweep alone.
-inline BandExtremum hinf_f(const StateSpace<double>& sys, const FrequencyBand& band, double sample_time,
-                           const Poles& poles, bool certify = true) {
-  band.validate(sample_time, "disturbance_band");
+inline BandExtremum hinf_f(const StateSpace<double>& sys, const FrequencyBand& band, const Poles& poles,
+                           bool certify = true) {
+  band.validate(sys.dt, "disturbance_band");
   if (!strictly_stable(poles.spectral_radius)) {
     BandExtremum r;
     r.value = std::numeric_limits<double>::infinity();
     r.status = ExtremumStatus::Unstable;
     return r;
   }
-  return detail::frobenius_extremum(sys, band, +1, sample_time, poles, certify);
+  return detail::frobenius_extremum(sys, band, +1, poles, certify);
 }
 
-inline BandExtremum hinf_f(const StateSpace<double>& sys, const FrequencyBand& band, double sample_time) {
-  return hinf_f(sys, band, sample_time, Poles(sys.A));
+inline BandExtremum hinf_f(const StateSpace<double>& sys, const FrequencyBand& band) {
+  return hinf_f(sys, band, Poles(sys.A));
 }
 
 /// H−,F over `band` (rad/s), certified for a stable system. Computed for any
 /// system; status Unstable (and not certified) when ρ(A) ≥ 1 − circle_tolerance.
-inline BandExtremum hminus_f(const StateSpace<double>& sys, const FrequencyBand& band, double sample_time,
-                             const Poles& poles, bool certify = true) {
-  band.validate(sample_time, "fault_band");
-  BandExtremum r = detail::frobenius_extremum(sys, band, -1, sample_time, poles, certify);
+inline BandExtremum hminus_f(const StateSpace<double>& sys, const FrequencyBand& band, const Poles& poles,
+                             bool certify = true) {
+  band.validate(sys.dt, "fault_band");
+  BandExtremum r = detail::frobenius_extremum(sys, band, -1, poles, certify);
   if (!strictly_stable(poles.spectral_radius)) r.status = ExtremumStatus::Unstable;
   return r;
 }
 
-inline BandExtremum hminus_f(const StateSpace<double>& sys, const FrequencyBand& band, double sample_time) {
-  return hminus_f(sys, band, sample_time, Poles(sys.A));
+inline BandExtremum hminus_f(const StateSpace<double>& sys, const FrequencyBand& band) {
+  return hminus_f(sys, band, Poles(sys.A));
 }
 
 /// The frequencies [rad/s] that K1 assigns as zeros: angles of its eigenvalues
@@ -145,8 +144,8 @@ template <typename Dims>
 void check_fault_reaches_output(const NominalModel<double, Dims>& model, const FrequencyBand& fault_band,
                                 double sample_time) {
   fault_band.validate(sample_time, "fault_band");
-  const StateSpace<double> gyf = plant_fault_channel(model);
-  FrequencyResponse fr(gyf, sample_time);
+  const StateSpace<double> gyf = plant_fault_channel(model, sample_time);
+  FrequencyResponse fr(gyf);
   const auto norm = [&](double w) { return fr.frobenius_norm(w); };
   const auto critical = Poles(gyf.A).frequencies(sample_time);
   const FrequencyBand full = FrequencyBand::full(sample_time);
@@ -180,8 +179,8 @@ inline PerformanceIndex performance_index(const ErrorDynamics<double>& e, const 
                                           const FrequencyBand& fault_band, double sample_time, const Poles& poles,
                                           bool certify = true) {
   PerformanceIndex p;
-  p.hinf = hinf_f(disturbance_channel(e), disturbance_band, sample_time, poles, certify);
-  p.hminus = hminus_f(fault_channel(e), fault_band, sample_time, poles, certify);
+  p.hinf = hinf_f(disturbance_channel(e, sample_time), disturbance_band, poles, certify);
+  p.hminus = hminus_f(fault_channel(e, sample_time), fault_band, poles, certify);
   p.J = p.hminus.value > 0 ? p.hinf.value / p.hminus.value : std::numeric_limits<double>::infinity();
   return p;
 }
@@ -209,8 +208,8 @@ PerformanceIndex performance_index(const NominalModel<double, Dims>& model, cons
 template <typename Dims>
 BandExtremum design_limit(const NominalModel<double, Dims>& model, const FrequencyBand& fault_band, double sample_time) {
   fault_band.validate(sample_time, "fault_band");
-  const StateSpace<double> yd = plant_disturbance_channel(model), yf = plant_fault_channel(model);
-  FrequencyResponse gd(yd, sample_time), gf(yf, sample_time);
+  const StateSpace<double> yd = plant_disturbance_channel(model, sample_time), yf = plant_fault_channel(model, sample_time);
+  FrequencyResponse gd(yd), gf(yf);
   auto ratio = [&](double w) {
     const double num = gd.frobenius_norm(w), den = gf.frobenius_norm(w);
     return den > 0 ? num / den : std::numeric_limits<double>::infinity();

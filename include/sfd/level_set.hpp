@@ -34,7 +34,7 @@ namespace sfd {
 inline StateSpace<double> stacked_columns(const StateSpace<double>& g) {
   const Eigen::Index n = g.A.rows(), p = g.C.rows(), m = g.B.cols();
   StateSpace<double> s{MatrixXd::Zero(n * m, n * m), MatrixXd(n * m, 1), MatrixXd::Zero(p * m, n * m),
-                       MatrixXd(p * m, 1)};
+                       MatrixXd(p * m, 1), g.dt};
   for (Eigen::Index j = 0; j < m; ++j) {
     s.A.block(j * n, j * n, n, n) = g.A;
     s.B.block(j * n, 0, n, 1) = g.B.col(j);
@@ -63,7 +63,7 @@ class LevelSets {
     MatrixXd B(num.B.rows(), nn + nm), D(num.D.rows(), nn + nm);
     B << num.B, den.B;
     D << num.D, den.D;
-    const StateSpace<double> s = stacked_columns(StateSpace<double>{num.A, B, num.C, D}.transposed());
+    const StateSpace<double> s = stacked_columns(StateSpace<double>{num.A, B, num.C, D, num.dt}.transposed());
     std::vector<bool> numerator;
     for (Eigen::Index k = 0; k < num.C.rows(); ++k)
       for (Eigen::Index j = 0; j < nn + nm; ++j) numerator.push_back(j < nn);

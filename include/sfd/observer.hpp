@@ -48,13 +48,24 @@ struct ObserverGains {
   }
 };
 
+/// Compile-time sizes of an observer, each a number or Dynamic (run time): n
+/// states of the base model, nu inputs, p outputs, m states of the dynamic
+/// feedback (0: the conventional observer).
+template <int N_, int NU_, int P_, int M_>
+struct ObserverDims {
+  static constexpr int N = N_, NU = NU_, P = P_, M = M_;
+};
+using DynamicObserverDims = ObserverDims<Dynamic, Dynamic, Dynamic, Dynamic>;
+
 /// r(k) = y(k) − C x̂(k);  z(k+1) = K1 z + K2 r;  x̂(k+1) = Al x̂ + B u + K3 z + K4 r.
 /// Starts from x̂(0) = 0, z(0) = 0. For fixed sizes step() does not allocate;
 /// for Dynamic sizes it does not allocate either once constructed.
-template <typename Scalar_, int N, int NU, int P, int M>
+template <typename Scalar_, typename Dims_>
 class Observer {
  public:
   using Scalar = Scalar_;
+  using Dims = Dims_;
+  static constexpr int N = Dims::N, NU = Dims::NU, P = Dims::P, M = Dims::M;
   using Gains = ObserverGains<Scalar, N, P, M>;
   using State = Vector<Scalar, N>;
   using Input = Vector<Scalar, NU>;
@@ -153,8 +164,12 @@ class Observer {
   Output r_;
 };
 
+/// Every size known at run time only.
+template <typename Scalar = double>
+using DynamicObserver = Observer<Scalar, DynamicObserverDims>;
+
 /// The observer type that fits a plant's dimensions, with M feedback states.
-template <typename Scalar, typename Dims, int M>
-using ObserverFor = Observer<Scalar, Dims::N, Dims::NU, Dims::P, M>;
+template <typename Scalar, typename PlantDims_, int M>
+using ObserverFor = Observer<Scalar, ObserverDims<PlantDims_::N, PlantDims_::NU, PlantDims_::P, M>>;
 
 }  // namespace sfd

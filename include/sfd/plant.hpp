@@ -110,6 +110,15 @@ struct NominalModel {
   Matrix<Scalar, P, NF> Df;
 };
 
+/// The base model with run-time sizes: what the compiled design library takes.
+using DynamicModel = NominalModel<double, DynamicDims>;
+
+/// The same model with run-time sizes.
+template <typename Dims>
+DynamicModel dynamic_model(const NominalModel<double, Dims>& m) {
+  return {m.Al, m.B, m.C, m.Bd, m.Dd, m.Bf, m.Df};
+}
+
 /// Builds Al, B, C, Bd*, Dd* of docs/method.md §1.2/§1.4 from a plant. Throws sfd::Error
 /// if the plant is invalid.
 template <typename Scalar, typename Dims>

@@ -29,8 +29,8 @@ class PoleSpaceIndex {
   template <typename Dims>
   PoleSpaceIndex(const NominalModel<double, Dims>& model, const MatrixXd& K1, const FrequencyBand& disturbance_band,
                  const FrequencyBand& fault_band, double sample_time)
-      : gd_(plant_disturbance_channel(model), sample_time),
-        gf_(plant_fault_channel(model), sample_time),
+      : gd_(plant_disturbance_channel(model, sample_time)),
+        gf_(plant_fault_channel(model, sample_time)),
         band_d_(disturbance_band),
         band_f_(fault_band),
         T_(sample_time) {

@@ -53,15 +53,24 @@ inline bool smooth_length(std::size_t n) {
   return n == 1;
 }
 
+inline void check_signal(const std::vector<double>& x, double T) {
+  if (x.size() < 8) raise("signal", "needs at least 8 samples, got ", x.size());
+  check_sample_time(T);
+  for (std::size_t i = 0; i < x.size(); ++i)
+    if (!std::isfinite(x[i])) raise("signal", "sample ", i, " is not finite");
+}
+}  // namespace detail
+
 /// The DFT X_k = Σ y_n e^{−2πi nk/N} of any length in O(N log N): directly for
 /// smooth lengths, else by Bluestein's chirp: nk = (n² + k² − (k − n)²)/2 turns
 /// the DFT into a convolution with the chirp w_n = e^{iπn²/N}, done by FFTs of a
-/// power-of-two length ≥ 2N − 1. (A prime N would otherwise cost O(N²).)
+/// power-of-two length ≥ 2N − 1. (A prime N would otherwise cost O(N²).) Empty for an empty y.
 inline std::vector<std::complex<double>> dft(const std::vector<double>& y) {
   Eigen::FFT<double> fft;
   std::vector<std::complex<double>> X;
   const std::size_t N = y.size();
-  if (smooth_length(N)) {
+  if (N == 0) return X;
+  if (detail::smooth_length(N)) {
     fft.fwd(X, y);
     return X;
   }
@@ -86,21 +95,13 @@ inline std::vector<std::complex<double>> dft(const std::vector<double>& y) {
   return X;
 }
 
-inline void check_signal(const std::vector<double>& x, double T) {
-  if (x.size() < 8) raise("signal", "needs at least 8 samples, got ", x.size());
-  check_sample_time(T);
-  for (std::size_t i = 0; i < x.size(); ++i)
-    if (!std::isfinite(x[i])) raise("signal", "sample ", i, " is not finite");
-}
-}  // namespace detail
-
 /// Hann-windowed amplitude spectrum of x (mean removed). Throws sfd::Error for
 /// fewer than 8 samples, non-finite samples or T ≤ 0.
 inline Spectrum amplitude_spectrum(const std::vector<double>& x, double T) {
   detail::check_signal(x, T);
   double wsum = 0;
   const std::vector<double> y = detail::hann_windowed(x, wsum);
-  const std::vector<std::complex<double>> X = detail::dft(y);
+  const std::vector<std::complex<double>> X = dft(y);
   const std::size_t N = x.size();
   Spectrum s;
   for (std::size_t k = 0; k <= N / 2; ++k) {

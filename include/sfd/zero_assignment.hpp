@@ -25,12 +25,39 @@ inline Eigen::Index zero_assignment_order(const std::vector<double>& omegas, dou
   return m;
 }
 
-/// K1 = blockdiag(R(ω1 T), …), R(θ) = [cos θ −sin θ; sin θ cos θ]; [1] for ω = 0,
-/// [−1] for ω = π/T. Frequencies in rad/s, T > 0. Throws sfd::Error for a
-/// non-finite or out-of-range frequency (outside [0, π/T]), a frequency given
-/// twice (the repeated block is a mode no gain can move: ρ(Ã) = 1), or a bad T.
+/// One block of K1: zeros of Gd at ρ·e^{±jωT} (a scaled rotation, two
+/// states), or one real zero (one state): ρ for ω = 0, −ρ for ω = π/T.
+struct ZeroBlock {
+  double omega = 0;   ///< [rad/s]
+  double radius = 1;  ///< ρ; 1 puts the zeros on the unit circle
+  bool real = false;
+};
+
+/// K1 = blockdiag(ρ1 R(ω1 T), …) of the blocks, R(θ) = [cos θ −sin θ; sin θ cos θ].
 template <typename Scalar = double>
-Matrix<Scalar, Dynamic, Dynamic> zero_assignment_K1(const std::vector<double>& omegas, double T) {
+Matrix<Scalar, Dynamic, Dynamic> zero_blocks_K1(const std::vector<ZeroBlock>& blocks, double T) {
+  Eigen::Index m = 0;
+  for (const auto& b : blocks) m += b.real ? 1 : 2;
+  Matrix<Scalar, Dynamic, Dynamic> K1 = Matrix<Scalar, Dynamic, Dynamic>::Zero(m, m);
+  Eigen::Index at = 0;
+  for (const auto& b : blocks) {
+    if (b.real) {
+      K1(at, at) = Scalar(b.omega == 0.0 ? b.radius : -b.radius);
+      at += 1;
+    } else {
+      const Scalar c = Scalar(b.radius * std::cos(b.omega * T)), s = Scalar(b.radius * std::sin(b.omega * T));
+      K1.template block<2, 2>(at, at) << c, -s, s, c;
+      at += 2;
+    }
+  }
+  return K1;
+}
+
+/// The blocks with zeros on the unit circle at these frequencies [rad/s], T > 0.
+/// Throws sfd::Error for a non-finite or out-of-range frequency (outside
+/// [0, π/T]), a frequency given twice (the repeated block is a mode no gain can
+/// move: ρ(Ã) = 1), or a bad T.
+inline std::vector<ZeroBlock> zero_blocks(const std::vector<double>& omegas, double T) {
   check_sample_time(T);
   const double nyquist = pi / T;
   for (std::size_t i = 0; i < omegas.size(); ++i) {
@@ -43,20 +70,16 @@ Matrix<Scalar, Dynamic, Dynamic> zero_assignment_K1(const std::vector<double>& o
         detail::raise("K1_frequencies[" + std::to_string(i) + "]", "repeats K1_frequencies[", j, "] (", omegas[j],
                       " rad/s): a frequency assigned twice leaves a mode on the unit circle that no gain moves");
   }
-  const Eigen::Index m = zero_assignment_order(omegas, T);
-  Matrix<Scalar, Dynamic, Dynamic> K1 = Matrix<Scalar, Dynamic, Dynamic>::Zero(m, m);
-  Eigen::Index at = 0;
-  for (double w : omegas) {
-    if (w == 0.0 || detail::is_nyquist(w, nyquist)) {
-      K1(at, at) = Scalar(w == 0.0 ? 1 : -1);
-      at += 1;
-    } else {
-      const Scalar c = Scalar(std::cos(w * T)), s = Scalar(std::sin(w * T));
-      K1.template block<2, 2>(at, at) << c, -s, s, c;
-      at += 2;
-    }
-  }
-  return K1;
+  std::vector<ZeroBlock> blocks;
+  for (double w : omegas) blocks.push_back({w, 1.0, w == 0.0 || detail::is_nyquist(w, nyquist)});
+  return blocks;
+}
+
+/// K1 = blockdiag(R(ω1 T), …): [1] for ω = 0, [−1] for ω = π/T; as zero_blocks
+/// it throws for bad frequencies.
+template <typename Scalar = double>
+Matrix<Scalar, Dynamic, Dynamic> zero_assignment_K1(const std::vector<double>& omegas, double T) {
+  return zero_blocks_K1<Scalar>(zero_blocks(omegas, T), T);
 }
 
 }  // namespace sfd

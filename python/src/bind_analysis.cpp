@@ -25,8 +25,8 @@ namespace sfd::python {
 namespace {
 
 sfd::StateSpace<double> system_from(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& C,
-                                    const Eigen::MatrixXd& D) {
-  sfd::StateSpace<double> s{A, B, C, D};
+                                    const Eigen::MatrixXd& D, double dt) {
+  sfd::StateSpace<double> s{A, B, C, D, dt};
   s.validate();
   return s;
 }
@@ -38,13 +38,13 @@ void fill_residuals(const Model& m, const Gains& g, const double* ud, const doub
 template <int Sign>
 nb::dict band_extremum_of(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& C,
                           const Eigen::MatrixXd& D, double low, double high, double dt) {
-  const auto s = system_from(A, B, C, D);
+  const auto s = system_from(A, B, C, D, dt);
   const sfd::FrequencyBand band{low, high};
   band.validate(dt, "band");
   sfd::BandExtremum e;
   {
     nb::gil_scoped_release unlocked;
-    e = Sign > 0 ? sfd::hinf_f(s, band, dt) : sfd::hminus_f(s, band, dt);
+    e = Sign > 0 ? sfd::hinf_f(s, band) : sfd::hminus_f(s, band);
   }
   return to_dict(e);
 }
@@ -53,7 +53,7 @@ nb::dict band_extremum_of(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, co
 Array2 residuals(const nb::dict& model, const nb::dict& gains, const SignalView& u, const SignalView& y) {
   const Model m = model_from(model);
   const Gains g = gains_from(gains);
-  sfd::detail::raise_if(sfd::Observer<double, Dynamic, Dynamic, Dynamic, Dynamic>::check(m.Al, m.B, m.C, g));
+  sfd::detail::raise_if(sfd::DynamicObserver<>::check(m.Al, m.B, m.C, g));
   const std::size_t nu = u.shape(0), p = y.shape(0), samples = u.shape(1);
   if (nu != std::size_t(m.B.cols()))
     throw sfd::Error("u", "has " + std::to_string(nu) + " input channel(s), the model " + std::to_string(m.B.cols()));
@@ -92,7 +92,7 @@ void fill_residuals(const Model& m, const Gains& g, const double* ud, const doub
     }
     return;
   }
-  sfd::Observer<double, Dynamic, Dynamic, Dynamic, Dynamic> obs(m.Al, m.B, m.C, g);
+  sfd::DynamicObserver<> obs(m.Al, m.B, m.C, g);
   Eigen::VectorXd uk = Eigen::VectorXd::Zero(Eigen::Index(nu)), yk = Eigen::VectorXd::Zero(Eigen::Index(p));
   for (std::size_t k = 0; k < samples; ++k) {
     for (std::size_t j = 0; j < nu; ++j) uk(Eigen::Index(j)) = ud[j * samples + k];
@@ -141,7 +141,7 @@ double threshold(const SeriesView& fault_free, const std::string& rule, double v
 nb::ndarray<nb::numpy, std::complex<double>, nb::ndim<3>> frequency_response(
     const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& C, const Eigen::MatrixXd& D,
     const SeriesView& omega, double dt) {
-  sfd::FrequencyResponse fr(system_from(A, B, C, D), dt);
+  sfd::FrequencyResponse fr(system_from(A, B, C, D, dt));
   const std::size_t ne = std::size_t(C.rows()), nw = std::size_t(B.cols()), nk = omega.shape(0);
   auto* data = new std::complex<double>[ne * nw * nk > 0 ? ne * nw * nk : 1];
   nb::capsule owner(data, [](void* p) noexcept { delete[] static_cast<std::complex<double>*>(p); });

@@ -137,7 +137,6 @@ nb::dict design_for_detection(const PyConfig& p, const std::vector<double>& freq
                               int train_phases, const nb::object& progress) {
   if (train_noise != "expected" && train_noise != "seeds")
     throw sfd::Error("train_noise", "'" + train_noise + "' is neither 'expected' nor 'seeds'");
-  if (train_phases < 1) throw sfd::Error("train_phases", "must be >= 1, got " + std::to_string(train_phases));
   sfd::design::DetectionOptions o;
   o.frequencies = frequencies;
   o.disturbance_band = optional_band(disturbance_band);
@@ -152,15 +151,10 @@ nb::dict design_for_detection(const PyConfig& p, const std::vector<double>& freq
   LatestProgress<sfd::design::DetectionProgress> latest;
   o.progress = [&](const sfd::design::DetectionProgress& d) { latest.put(d); };
   const auto tick = progress_tick(latest, progress);
-  sfd::app::Config noise_free = p.c;  // for expected training: output noise at its mean
-  std::optional<std::vector<double>> expected_over;
-  if (train_noise == "expected") expected_over = sfd::app::output_noise_only(noise_free);
-  std::vector<sfd::DetectionRecord> records;
+  sfd::app::Training training;
   std::function<sfd::design::DetectionResult()> work = [&] {
-    records = sfd::app::training_records(expected_over ? noise_free : p.c,
-                                         expected_over ? std::vector<std::uint64_t>{} : train_seeds, expected_over,
-                                         train_phases);
-    return sfd::design::design_for_detection(sfd::nominal_model(p.c.plant), p.c.sample_time, records, o);
+    training = sfd::app::training_set(p.c, train_noise == "expected", train_seeds, train_phases);
+    return sfd::design::design_for_detection(sfd::nominal_model(p.c.plant), p.c.sample_time, training.records, o);
   };
   bool interrupted = false;
   const auto r = run_interruptible(work, stop, tick, true, &interrupted);
@@ -175,7 +169,8 @@ nb::dict design_for_detection(const PyConfig& p, const std::vector<double>& freq
   d["notch_radii"] = r.notch_radii;
   d["free_pairs_added"] = r.free_pairs_added;
   d["objective"] = r.objective;
-  nb::list training;
+  nb::list runs;
+  const auto& records = training.records;
   for (std::size_t i = 0; i < r.training.size() && i < records.size(); ++i) {
     const auto& t = r.training[i];
     nb::dict x;
@@ -186,10 +181,10 @@ nb::dict design_for_detection(const PyConfig& p, const std::vector<double>& freq
     x["faulty"] = t.faulty;
     x["fault_free"] = t.fault_free;
     x["target_false_rate"] = records[i].false_rate ? nb::object(nb::float_(*records[i].false_rate)) : nb::none();
-    training.append(x);
+    runs.append(x);
   }
-  d["training"] = training;
-  d["output_noise"] = expected_over ? nb::object(nb::cast(*expected_over)) : nb::object(nb::none());
+  d["training"] = runs;
+  d["output_noise"] = training.expected_over ? nb::object(nb::cast(*training.expected_over)) : nb::object(nb::none());
   put_figures(d, r, have);
   return d;
 }

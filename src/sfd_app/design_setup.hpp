@@ -10,11 +10,23 @@
 #include <string>
 #include <vector>
 
+#include "sfd/design/detection_design.hpp"
+#include "sfd/design/observer_design.hpp"
 #include "sfd/detection_objective.hpp"
 #include "sfd/spectrum.hpp"
+#include "sfd_app/arguments.hpp"
 #include "sfd_app/config.hpp"
 
 namespace sfd::app {
+
+/// The J design's options: the command line's where given, else the file's
+/// "design" section. The frequencies stay empty when neither gives them.
+sfd::design::DesignOptions design_options(const Config& c, const DesignArguments& a);
+
+/// The detection design's options: those of the J design `j` (whose
+/// frequencies it starts from) and the command line's free zero pairs.
+sfd::design::DetectionOptions detection_options(const sfd::design::DesignOptions& j,
+                                                const std::vector<double>& frequencies, const DesignArguments& a);
 
 /// The dominant frequencies of one observer's fault-free residual (docs/method.md §4.2).
 struct Identification {
@@ -54,6 +66,23 @@ inline constexpr std::uint64_t first_phase_seed = 1001;
 std::vector<sfd::DetectionRecord> training_records(const Config& c, const std::vector<std::uint64_t>& seeds,
                                                            const std::optional<std::vector<double>>& expected_over,
                                                            int phases);
+
+/// The detection design's training set as sfd-design and Python build it.
+struct Training {
+  std::vector<sfd::DetectionRecord> records;
+  /// Set: the rates are expected over uniform output noise of these
+  /// half-widths (no seed); else the records ran with `seeds`.
+  std::optional<std::vector<double>> expected_over;
+  std::vector<std::uint64_t> seeds;
+  /// Expected training was asked for, but a random disturbance drives the
+  /// plant, so the records ran with `seeds` instead.
+  bool expectation_refused = false;
+  std::string description;  ///< "12 training runs (2 scenarios x seeds 101-106)", for reports
+};
+
+/// Training records of every scenario (training_records), expected over the
+/// output noise when `expected` and the noise allows it, else over `seeds`.
+Training training_set(const Config& c, bool expected, const std::vector<std::uint64_t>& seeds, int phases);
 
 /// The scenario with every fault segment moved by `shift` samples (cut at the end).
 Scenario shifted(const Scenario& sc, int shift, int samples);

@@ -88,10 +88,10 @@ struct DesignFigures {
   bool has_bound = true;  ///< J* is a bound (one output, fault band inside the disturbance band)
 };
 
-/// ‖Gd‖_F and ‖Gf‖_F of a design's error dynamics over (0, π/T], the fault band
+/// ‖Gd‖_F and ‖Gf‖_F of a design's error dynamics over (0, π/T] (T: their dt), the fault band
 /// shaded and the attained H∞,F and H−,F marked.
-Figure response_figure(const StateSpace<double>& gd, const StateSpace<double>& gf, double sample_time,
-                       const FrequencyBand& fault_band, const DesignFigures& design, const FrequencyPlotStyle& style);
+Figure response_figure(const StateSpace<double>& gd, const StateSpace<double>& gf, const FrequencyBand& fault_band,
+                       const DesignFigures& design, const FrequencyPlotStyle& style);
 
 /// The amplitude spectrum of a fault-free residual with the identified peaks circled.
 Figure spectrum_figure(const std::string& observer, const Spectrum& spectrum, const std::vector<SpectralPeak>& peaks,

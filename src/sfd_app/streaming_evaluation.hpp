@@ -46,7 +46,7 @@ class StreamingEvaluation {
   Figure figure(const std::string& title) const;
 
  private:
-  using Obs = Observer<double, Dynamic, Dynamic, Dynamic, Dynamic>;
+  using Obs = DynamicObserver<>;
   StreamingEvaluationOptions o_;
   std::vector<ObserverEvaluation> observers_;  // name, threshold, ρ
   std::vector<Obs> obs_;

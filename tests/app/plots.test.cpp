@@ -74,7 +74,7 @@ TEST_CASE("plots: frequency response and spectrum, log or linear, abs or dB", "[
     for (bool decibels : {false, true}) {
       CAPTURE(log_frequency, decibels);
       const sfd::app::FrequencyPlotStyle style{log_frequency, decibels};
-      const auto f = sfd::app::response_figure(sfd::disturbance_channel(e), sfd::fault_channel(e), T, fault, d, style);
+      const auto f = sfd::app::response_figure(sfd::disturbance_channel(e, T), sfd::fault_channel(e, T), fault, d, style);
       check_readable(f);
       CHECK(f.log_x == log_frequency);
       CHECK(f.panels[0].log_y == !decibels);

@@ -32,20 +32,6 @@ DetectionOptions quick_options() {
 
 }  // namespace
 
-TEST_CASE("detection: undamped notches are the zero-assignment K1", "[detection]") {
-  std::vector<sfd::design::detail::Notch> z(3);
-  z[0].omega = 20;
-  z[1].omega = 6;
-  z[2].omega = 0;
-  z[2].real = true;
-  const MatrixXd K1 = sfd::design::detail::notch_K1(z, 0.01);
-  CHECK((K1 - sfd::zero_assignment_K1({20.0, 6.0, 0.0}, 0.01)).cwiseAbs().maxCoeff() == 0.0);
-  z[0].radius = 0.5;
-  CHECK(sfd::Poles(sfd::design::detail::notch_K1(z, 0.01)).spectral_radius == Approx(1.0));
-  z[1].radius = z[2].radius = 0.5;
-  CHECK(sfd::Poles(sfd::design::detail::notch_K1(z, 0.01)).spectral_radius == Approx(0.5));
-}
-
 TEST_CASE("detection: a short design beats the paper gains on its training runs and reports what it did", "[detection][design]") {
   const auto model = sfd::nominal_model(sfd::paper::plant());
   const std::vector<DetectionRecord> training{paper_record(1, 101), paper_record(2, 101)};

@@ -1,6 +1,7 @@
 #include "sfd/design/nlopt_driver.hpp"
 
 #include <catch2/catch.hpp>
+#include <nlopt.hpp>
 
 using sfd::design::DesignStatus;
 using sfd::design::minimise_cobyla;

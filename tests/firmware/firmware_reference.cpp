@@ -191,7 +191,7 @@ int check(const char* config_path, const std::string& name, const char* output) 
       to_float(spec->gains.K1), to_float(spec->gains.K2), to_float(spec->gains.K3), to_float(spec->gains.K4)};
   const Mat Al = to_float(Mat(model.Al)), B = to_float(Mat(model.B)), C = to_float(Mat(model.C));
   const Eigen::Index n = Al.rows(), m = g.m(), p = C.rows(), nu = B.cols();
-  sfd::Observer<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic> obs(Al, B, C, g);
+  sfd::DynamicObserver<> obs(Al, B, C, g);
 
   const Samples s = make_samples(float_plant());
   const FirmwareRun fw = read_firmware(output);

@@ -1,19 +1,15 @@
 #pragma once
 /// \file design/nlopt_driver.hpp
-/// A guarded NLopt LN_COBYLA run: keeps the best *feasible* point evaluated
+/// A guarded NLopt LN_COBYLA run (compiled in sfd::design, so that only it sees NLopt): keeps the best *feasible* point evaluated
 /// (not NLopt's last one), reports an infeasible end as infeasible whatever
 /// NLopt says, turns roundoff-limited / forced stop into outcomes, and never
 /// lets an exception or a NaN from the objective cross NLopt's C layer.
 
 #include <atomic>
-#include <chrono>
-#include <cmath>
 #include <functional>
 #include <limits>
 #include <string>
 #include <vector>
-
-#include <nlopt.hpp>
 
 namespace sfd::design {
 
@@ -63,135 +59,9 @@ struct Outcome {
   std::string message;
 };
 
-namespace detail {
-
-/// What the callbacks share. COBYLA asks for f and c at the same x in turn,
-/// so one evaluation serves both.
-struct Run {
-  const SearchProblem* problem;
-  nlopt::opt* opt;
-  std::vector<double> last_x;
-  double last_f = 0, last_c = 0;
-  Outcome best;
-  std::vector<double> best_infeasible_x;
-  double best_infeasible_c = std::numeric_limits<double>::infinity();
-  std::string error;
-  bool stopped = false;
-  bool roundoff = false;
-
-  void evaluate(const double* x) {
-    const std::size_t n = problem->x0.size();
-    if (!last_x.empty() && std::equal(x, x + n, last_x.begin())) return;
-    last_x.assign(x, x + n);
-    constexpr double huge = 1e30;  // finite, so COBYLA's linear models stay defined
-    if (problem->stop && problem->stop->load()) {
-      stopped = true;
-      last_f = last_c = huge;
-      opt->force_stop();
-      return;
-    }
-    double c = 0, f = huge;
-    try {
-      f = problem->evaluate(last_x, c);
-    } catch (const nlopt::roundoff_limited&) {  // an objective may say so itself
-      roundoff = true;
-      opt->force_stop();
-      f = c = huge;
-    } catch (const std::exception& e) {
-      error = e.what();
-      opt->force_stop();
-      f = c = huge;
-    } catch (...) {
-      error = "unknown exception in the objective";
-      opt->force_stop();
-      f = c = huge;
-    }
-    if (!std::isfinite(f)) f = huge;
-    if (!problem->has_constraint) c = 0;
-    if (!std::isfinite(c)) c = huge;
-    last_f = f;
-    last_c = c;
-    ++best.evaluations;
-    if (c <= 0 && f < best.f) {
-      best.f = f;
-      best.x = last_x;
-      best.feasible = true;
-    } else if (!best.feasible && c < best_infeasible_c) {
-      best_infeasible_c = c;
-      best_infeasible_x = last_x;
-    }
-    if (problem->on_evaluation) problem->on_evaluation(best.evaluations, best.f);
-  }
-
-  static double objective(unsigned, const double* x, double*, void* data) {
-    auto* r = static_cast<Run*>(data);
-    r->evaluate(x);
-    return r->last_f;
-  }
-  static double constraint(unsigned, const double* x, double*, void* data) {
-    auto* r = static_cast<Run*>(data);
-    r->evaluate(x);
-    return r->last_c;
-  }
-};
-
-}  // namespace detail
-
 /// Minimises problem.evaluate with LN_COBYLA under the bounds and constraint.
 /// Never throws for anything the objective does; throws std::invalid_argument
 /// only for inconsistent problem sizes.
-inline Outcome minimise_cobyla(const SearchProblem& problem) {
-  const std::size_t n = problem.x0.size();
-  if (n == 0 || problem.lower.size() != n || problem.upper.size() != n || problem.initial_step.size() != n)
-    throw std::invalid_argument("minimise_cobyla: x0, bounds and steps must have the same non-zero size");
-  if (problem.max_evaluations < 1) throw std::invalid_argument("minimise_cobyla: max_evaluations must be >= 1");
-  nlopt::opt opt(nlopt::LN_COBYLA, unsigned(n));
-  detail::Run run{&problem, &opt, {}, 0, 0, {}, {}, std::numeric_limits<double>::infinity(), {}, false, false};
-  opt.set_lower_bounds(problem.lower);
-  opt.set_upper_bounds(problem.upper);
-  opt.set_initial_step(problem.initial_step);
-  opt.set_maxeval(problem.max_evaluations);
-  if (problem.max_seconds > 0) opt.set_maxtime(problem.max_seconds);
-  opt.set_xtol_rel(problem.xtol_rel);
-  opt.set_min_objective(&detail::Run::objective, &run);
-  if (problem.has_constraint) opt.add_inequality_constraint(&detail::Run::constraint, &run, 0.0);
-
-  std::vector<double> x = problem.x0;
-  for (std::size_t i = 0; i < n; ++i) x[i] = std::min(std::max(x[i], problem.lower[i]), problem.upper[i]);
-  double f = 0;
-  DesignStatus status = DesignStatus::Failed;
-  std::string message;
-  try {
-    switch (opt.optimize(x, f)) {
-      case nlopt::MAXEVAL_REACHED: status = DesignStatus::MaxEvaluations; break;
-      case nlopt::MAXTIME_REACHED: status = DesignStatus::MaxTime; break;
-      default: status = DesignStatus::Converged; break;
-    }
-  } catch (const nlopt::roundoff_limited&) {
-    status = DesignStatus::RoundoffLimited;
-  } catch (const nlopt::forced_stop&) {
-    status = DesignStatus::ForcedStop;
-  } catch (const std::exception& e) {
-    status = DesignStatus::Failed;
-    message = std::string("NLopt: ") + e.what();
-  }
-  if (!run.error.empty()) {
-    status = DesignStatus::Failed;
-    message = "the objective threw: " + run.error;
-  } else if (run.stopped) {
-    status = DesignStatus::ForcedStop;
-  } else if (run.roundoff) {
-    status = DesignStatus::RoundoffLimited;
-  }
-  Outcome out = run.best;
-  out.message = message;
-  out.status = status;
-  if (!out.feasible) {
-    out.x = run.best_infeasible_x.empty() ? problem.x0 : run.best_infeasible_x;
-    if (status != DesignStatus::Failed) out.status = DesignStatus::Infeasible;
-    if (out.message.empty()) out.message = "no evaluated point met the constraint";
-  }
-  return out;
-}
+Outcome minimise_cobyla(const SearchProblem& problem);
 
 }  // namespace sfd::design

@@ -1,0 +1,42 @@
+#pragma once
+/// \file design/design_result.hpp
+/// What every design returns, whatever it optimised: the gains and the
+/// certified figures of those gains (J, J*, ρ(Ã)), with how the search ended.
+
+#include <string>
+#include <vector>
+
+#include "../band.hpp"
+#include "../band_extremum.hpp"
+#include "../indices.hpp"
+#include "../observer_synthesis.hpp"
+#include "../plant.hpp"
+#include "nlopt_driver.hpp"
+
+namespace sfd::design {
+
+struct DesignReport {
+  DesignStatus status = DesignStatus::Failed;
+  std::string message;
+  DynamicGains gains;               ///< empty (K4 of size 0) when the design found none
+  Eigen::VectorXcd poles;           ///< eig(Ã) of the gains
+  PerformanceIndex index;           ///< certified, from the gains
+  BandExtremum limit;               ///< J* (docs/method.md §4.4), certified
+  std::string no_bound;             ///< why J* bounds nothing here; "" where it is a bound
+  double ratio = 0;                 ///< J / J*; NaN where J* is no bound
+  std::vector<std::string> warnings;  ///< what a user should know before trusting the design
+  double spectral_radius = 0;       ///< ρ(Ã)
+  int evaluations = 0;
+  int best_start = 0;               ///< 1-based
+  double seconds = 0;
+};
+
+/// Fills the figures of `report.gains` on the model: poles, ρ(Ã), the
+/// certified index over the bands, J* (`limit`, from design_limit) and J/J*,
+/// and the warnings of a margin
+/// reached, a band that leaves the faults' frequencies to the disturbances, or
+/// an index the level-set test could not certify.
+void certify(DesignReport& report, const DynamicModel& model, const FrequencyBand& disturbance_band,
+             const FrequencyBand& fault_band, double sample_time, double rho_max, const BandExtremum& limit);
+
+}  // namespace sfd::design

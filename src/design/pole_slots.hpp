@@ -1,0 +1,124 @@
+#pragma once
+// The pole-space search variables shared by the designs (private to sfd::design).
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <cstdint>
+#include <vector>
+
+#include "sfd/design/nlopt_driver.hpp"
+#include "sfd/noise.hpp"
+#include "sfd/observer_synthesis.hpp"
+#include "sfd/plant.hpp"
+
+namespace sfd::design::detail {
+
+/// The search variables describe the n + m poles in slots of two, inside the
+/// disc |λ| ≤ ρmax by construction: a slot (c, t) with c ∈ [−ρmax, ρmax] and
+/// t ∈ [−1, 1] is the complex pair c ± j t √(ρmax² − c²) for t ≥ 0, or the real
+/// pair c ± |t| (ρmax − |c|) for t < 0 (continuous through the double root at
+/// t = 0). An odd n + m adds one real pole c. Unlike radius/angle pairs, this
+/// reaches two distinct real poles, which a plant's own real modes often want.
+inline Eigen::VectorXcd poles_from_parameters(const std::vector<double>& x, Eigen::Index count, double rho_max) {
+  Eigen::VectorXcd p(count);
+  Eigen::Index at = 0;
+  std::size_t i = 0;
+  for (; at + 1 < count; at += 2, i += 2) {
+    const double c = x[i], t = x[i + 1];
+    if (t >= 0) {
+      const double w = t * std::sqrt(std::max(0.0, rho_max * rho_max - c * c));
+      p(at) = {c, w};
+      p(at + 1) = {c, -w};
+    } else {
+      const double w = -t * (rho_max - std::abs(c));
+      p(at) = c + w;
+      p(at + 1) = c - w;
+    }
+  }
+  if (at < count) p(at) = x[i];
+  return p;
+}
+
+/// The inverse of poles_from_parameters for a conjugate-closed set inside the
+/// disc: complex pairs first, then the real poles paired in sorted order.
+inline std::vector<double> parameters_from_poles(const Eigen::VectorXcd& poles, double rho_max) {
+  std::vector<std::complex<double>> upper;
+  std::vector<double> real;
+  for (Eigen::Index i = 0; i < poles.size(); ++i) {
+    std::complex<double> l = poles(i);
+    if (std::abs(l) > rho_max) l *= rho_max / std::abs(l);
+    if (std::abs(l.imag()) <= 1e-12) real.push_back(l.real());
+    else if (l.imag() > 0) upper.push_back(l);
+  }
+  std::sort(real.begin(), real.end());
+  std::vector<double> x;
+  for (const auto& l : upper) {
+    const double w = std::sqrt(std::max(1e-300, rho_max * rho_max - l.real() * l.real()));
+    x.push_back(l.real());
+    x.push_back(std::min(1.0, l.imag() / w));
+  }
+  std::size_t i = 0;
+  for (; i + 1 < real.size(); i += 2) {
+    const double c = 0.5 * (real[i] + real[i + 1]), h = 0.5 * (real[i + 1] - real[i]);
+    x.push_back(c);
+    x.push_back(-std::min(1.0, h / std::max(1e-300, rho_max - std::abs(c))));
+  }
+  if (i < real.size()) x.push_back(real[i]);
+  return x;
+}
+
+/// Starting poles. Start 0 is the notch: the plant's own poles and the
+/// assigned zeros pulled inside to radius 0.9, so that R(z) is flat but for
+/// notches at the assigned frequencies. Later starts pull the zeros in to a
+/// seeded random radius in [0.5, 0.95] and jitter every pole.
+inline std::vector<double> start_parameters(const Eigen::VectorXcd& plant_poles, const Eigen::VectorXcd& assigned,
+                                            double rho_max, int start, std::uint64_t seed) {
+  UniformNoise rng(seed * 1000003ull + std::uint64_t(start));
+  const double pull = start == 0 ? 0.9 : 0.5 + 0.45 * rng.unit();
+  Eigen::VectorXcd p(plant_poles.size() + assigned.size());
+  p << plant_poles, pull * assigned;
+  std::vector<double> x = parameters_from_poles(p, rho_max);
+  if (start > 0)
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      const bool spread = i % 2 == 1;  // (c, t) slots; a trailing odd entry is a real pole c
+      const double lo = spread ? -1.0 : -rho_max, hi = spread ? 1.0 : rho_max;
+      x[i] = std::min(hi, std::max(lo, x[i] + 0.1 * (rng.unit() - 0.5) * (hi - lo)));
+    }
+  return x;
+}
+
+/// Bounds and initial steps of the slots of `count` poles, appended to `prob`:
+/// (c, t) ∈ [−ρmax, ρmax] × [−1, 1] with steps (step_c, step_t), and c alone
+/// for an odd count.
+inline void add_pole_slots(SearchProblem& prob, Eigen::Index count, double rho_max, double step_c, double step_t) {
+  for (Eigen::Index k = 0; k + 1 < count; k += 2) {
+    prob.lower.insert(prob.lower.end(), {-rho_max, -1.0});
+    prob.upper.insert(prob.upper.end(), {rho_max, 1.0});
+    prob.initial_step.insert(prob.initial_step.end(), {step_c, step_t});
+  }
+  if (count % 2) {
+    prob.lower.push_back(-rho_max);
+    prob.upper.push_back(rho_max);
+    prob.initial_step.push_back(step_c);
+  }
+}
+
+/// Realises gains for requested poles; nudges coincident poles apart if needed.
+inline RealisedGains realise(const DynamicModel& model, const MatrixXd& K1, const MatrixXd& K3,
+                      Eigen::VectorXcd poles) {
+  RealisedGains g = gains_from_poles(model, K1, K3, poles);
+  for (double nudge : {1e-6, 1e-4, 1e-3}) {
+    if (g.placement.status != PlacementStatus::Inaccurate) break;
+    Eigen::VectorXcd moved = poles;
+    for (Eigen::Index i = 0; i < poles.size(); ++i) {
+      // Pull each pole in by its own small factor; conjugates move together.
+      const Eigen::Index slot = poles(i).imag() < 0 ? i - 1 : i;
+      moved(i) = poles(i) * (1 - nudge * double(slot + 1));
+    }
+    g = gains_from_poles(model, K1, K3, moved);
+  }
+  return g;
+}
+
+}  // namespace sfd::design::detail

@@ -1,0 +1,279 @@
+#include "sfd_app/design_report.hpp"
+
+#include <cstdio>
+
+#include "sfd_app/records.hpp"
+#include "sfd_app/summary.hpp"
+
+namespace sfd::app {
+
+namespace {
+
+/// "J* = …, J/J* = …" where J* bounds J, else why there is no bound; flags an
+/// index the level-set test could not certify.
+std::string bound_text(const sfd::design::DesignReport& r, bool with_limit) {
+  char line[160];
+  if (r.no_bound.empty() && with_limit)
+    std::snprintf(line, sizeof line, "J* = %.6f, J/J* = %.7f", r.limit.value, r.ratio);
+  else if (r.no_bound.empty())
+    std::snprintf(line, sizeof line, "J/J* = %.5f", r.ratio);
+  else
+    std::snprintf(line, sizeof line, "no bound J* (%s)", r.no_bound.c_str());
+  std::string out = line;
+  if (!r.index.hinf.certified || !r.index.hminus.certified || (r.no_bound.empty() && !r.limit.certified))
+    out += " [NOT certified: the level-set test failed; these are a sweep's values]";
+  return out;
+}
+
+void print_warnings(const std::vector<std::string>& warnings) {
+  for (const auto& w : warnings) std::fprintf(stderr, "sfd-design: warning: %s\n", w.c_str());
+}
+
+nlohmann::json bound_record(const sfd::design::DesignReport& r) {
+  return r.no_bound.empty() ? nlohmann::json(true) : nlohmann::json(r.no_bound);
+}
+
+nlohmann::json ratio_record(const sfd::design::DesignReport& r) {
+  return r.no_bound.empty() ? nlohmann::json(r.ratio) : nlohmann::json();
+}
+
+/// "12.34%", or "-" for a rate without samples (no faulty sample in the record, say).
+std::string percent_or_dash(double rate, double samples) {
+  if (samples <= 0) return "-";
+  char text[32];
+  std::snprintf(text, sizeof text, "%.2f%%", 100 * rate);
+  return text;
+}
+
+/// Missed + false of observer i, summed over the scenarios (unrounded means).
+double rate_sum(const std::vector<ScenarioEvaluation>& ev, std::size_t i) {
+  double sum = 0;
+  for (const auto& e : ev) sum += e.observers[i].missed.mean + e.observers[i].false_alarms.mean;
+  return sum;
+}
+
+/// A table: a row per observer (and per published reference), the mean missed
+/// and false rates of every scenario, their sum, and the mean delay to the first
+/// of 5 alarms in a row per fault event.
+void print_table(const char* title, const std::vector<ScenarioEvaluation>& ev, std::size_t seed_count) {
+  if (ev.empty()) return;
+  std::printf("  %-16s", title);
+  for (const auto& e : ev) std::printf(" %17s", e.scenario.name.c_str());
+  std::printf(" %8s  %s\n", "", "delay to 5 alarms in a row [samples]");
+  std::printf("  %-16s", "observer");
+  for (std::size_t s = 0; s < ev.size(); ++s) std::printf(" %8s %8s", "missed", "false");
+  std::printf(" %8s ", "sum");
+  for (const auto& e : ev)
+    for (const auto& name : e.observers.front().events) std::printf(" %11s", name.c_str());
+  std::printf("\n");
+  // Published figures, when every scenario gives one under the same label.
+  for (const auto& ref : ev.front().scenario.references) {
+    std::vector<const ReferenceRates*> row;
+    for (const auto& e : ev)
+      for (const auto& r : e.scenario.references)
+        if (r.label == ref.label) row.push_back(&r);
+    if (row.size() != ev.size()) continue;
+    double sum = 0;
+    std::printf("  %-16s", ref.label.c_str());
+    for (const auto* r : row) {
+      std::printf(" %7.2f%% %7.2f%%", r->missed, r->false_alarms);
+      sum += r->missed + r->false_alarms;
+    }
+    std::printf(" %8.2f\n", sum);
+  }
+  for (std::size_t i = 0; i < ev.front().observers.size(); ++i) {
+    std::printf("  %-16s", ev.front().observers[i].name.c_str());
+    for (const auto& e : ev) std::printf(" %7.2f%% %7.2f%%", e.observers[i].missed.mean, e.observers[i].false_alarms.mean);
+    std::printf(" %8.2f ", rate_sum(ev, i));
+    for (const auto& e : ev) {
+      const auto& o = e.observers[i];
+      for (std::size_t k = 0; k < o.events.size(); ++k) {
+        char d[32];
+        if (o.unconfirmed[k] == seed_count) std::snprintf(d, sizeof d, "never");
+        else if (o.unconfirmed[k] > 0) std::snprintf(d, sizeof d, "%.1f (%zu -)", o.confirmed[k].mean, o.unconfirmed[k]);
+        else std::snprintf(d, sizeof d, "%.1f", o.confirmed[k].mean);
+        std::printf(" %11s", d);
+      }
+    }
+    std::printf("\n");
+  }
+}
+
+nlohmann::json table_record(const std::vector<ScenarioEvaluation>& ev) {
+  nlohmann::json t = nlohmann::json::array();
+  for (const auto& e : ev) {
+    nlohmann::json obs = nlohmann::json::array();
+    for (const auto& ob : e.observers) obs.push_back(observer_stats_record(ob));
+    t.push_back({{"scenario", e.scenario.name}, {"observers", obs}, {"references", references_record(e.scenario.references)}});
+  }
+  return t;
+}
+
+}  // namespace
+
+void print_j_search(const sfd::design::DesignResult& r, const sfd::design::DesignOptions& o, const std::string& source) {
+  std::printf("frequencies: ");
+  for (std::size_t i = 0; i < r.frequencies.size(); ++i) std::printf("%s%.4f", i ? ", " : "", r.frequencies[i]);
+  std::printf(" rad/s (%s)\n", source.c_str());
+  std::printf("method: %s-space, %d start(s), seed %llu: %s, %d evaluations, %.3f s\n", sfd::design::to_string(r.method),
+              o.starts, static_cast<unsigned long long>(o.seed), sfd::design::to_string(r.status), r.evaluations,
+              r.seconds);
+  if (!r.message.empty()) std::printf("note: %s\n", r.message.c_str());
+}
+
+void print_j_figures(const sfd::design::DesignResult& r, const sfd::design::DesignOptions& o,
+                     const std::vector<std::string>& identification_warnings) {
+  std::printf("J = %.6f (H-inf,F %.6f at %.4f rad/s, H-,F %.6f at %.4f rad/s), %s\n", r.index.J, r.index.hinf.value,
+              r.index.hinf.omega, r.index.hminus.value, r.index.hminus.omega, bound_text(r, true).c_str());
+  print_warnings(identification_warnings);
+  print_warnings(r.warnings);
+  std::printf("rho(A~) = %.6f (rho_max %.6g)\n", r.spectral_radius, o.rho_max);
+}
+
+nlohmann::json j_design_summary(const sfd::design::DesignResult& r, const sfd::design::DesignOptions& o) {
+  return {{"method", sfd::design::to_string(r.method)},
+          {"status", sfd::design::to_string(r.status)},
+          {"message", r.message},
+          {"evaluations", r.evaluations},
+          {"seconds", r.seconds},
+          {"J", r.index.J},
+          {"H_inf_F", extremum_record(r.index.hinf)},
+          {"H_minus_F", extremum_record(r.index.hminus)},
+          {"J_star", extremum_record(r.limit)},
+          {"J_star_bound", bound_record(r)},
+          {"J_over_J_star", ratio_record(r)},
+          {"rho", r.spectral_radius},
+          {"rho_max", o.rho_max},
+          {"warnings", r.warnings}};
+}
+
+void print_detection_search(const sfd::design::DetectionResult& r, const Training& t, int starts) {
+  std::printf("detection objective: %s, %d start(s): %s, %d evaluations, %.1f s\n", t.description.c_str(), starts,
+              sfd::design::to_string(r.status), r.evaluations, r.seconds);
+}
+
+void print_detection_figures(const sfd::design::DetectionResult& r, const Training& t) {
+  std::printf("  training: missed + false, mean over runs = %.3f points;", r.objective);
+  for (std::size_t i = 0; i < r.training.size(); ++i)
+    std::printf("%s %s %s/%s", i ? "," : "", t.records[i].label.c_str(),
+                percent_or_dash(r.training[i].missed, r.training[i].faulty).c_str(),
+                percent_or_dash(r.training[i].false_alarms, r.training[i].fault_free).c_str());
+  const char* separator = "; at the target false rate, r_t:";
+  for (std::size_t i = 0; i < r.training.size(); ++i)
+    if (t.records[i].false_rate) {
+      std::printf("%s %s %.5g", separator, t.records[i].label.c_str(), r.training[i].threshold);
+      separator = ",";
+    }
+  std::printf("\n  notches:");
+  for (std::size_t i = 0; i < r.notch_frequencies.size(); ++i)
+    std::printf(" %.4f rad/s radius %.5f;", r.notch_frequencies[i], r.notch_radii[i]);
+  std::printf(" %s, rho(A~) = %.6f\n", bound_text(r, false).c_str(), r.spectral_radius);
+  print_warnings(r.warnings);
+}
+
+nlohmann::json detection_summary(const sfd::design::DetectionResult& r, const Training& t) {
+  nlohmann::json runs = nlohmann::json::array();
+  for (std::size_t i = 0; i < r.training.size(); ++i) {
+    const auto& rates = r.training[i];
+    const auto& rec = t.records[i];
+    runs.push_back({{"label", rec.label},
+                    {"missed_rate", rates.faulty > 0 ? nlohmann::json(rates.missed) : nlohmann::json()},
+                    {"false_rate", rates.fault_free > 0 ? nlohmann::json(rates.false_alarms) : nlohmann::json()},
+                    {"threshold", rates.threshold},
+                    {"target_false_rate", rec.false_rate ? nlohmann::json(*rec.false_rate) : nlohmann::json()}});
+  }
+  return {{"status", sfd::design::to_string(r.status)},
+          {"evaluations", r.evaluations},
+          {"seconds", r.seconds},
+          {"training", t.description},
+          {"training_objective_points", r.objective},
+          {"training_runs", runs},
+          {"notch_frequencies", r.notch_frequencies},
+          {"notch_radii", r.notch_radii},
+          {"J", r.index.J},
+          {"H_inf_F", extremum_record(r.index.hinf)},
+          {"H_minus_F", extremum_record(r.index.hminus)},
+          {"J_star_bound", bound_record(r)},
+          {"J_over_J_star", ratio_record(r)},
+          {"rho", r.spectral_radius},
+          {"warnings", r.warnings}};
+}
+
+nlohmann::json detection_gains_record(const sfd::design::DetectionResult& r, const Training& t, int recovery,
+                                      const std::vector<std::uint64_t>& evaluation_seeds) {
+  return {{"objective", "detection"},
+          {"recovery", recovery},
+          {"training_noise", t.expected_over ? "expected" : "seeds"},
+          {"training_seeds", t.seeds},
+          {"evaluation_seeds", evaluation_seeds},
+          {"training_objective", r.objective},
+          {"notch_frequencies", r.notch_frequencies},
+          {"notch_radii", r.notch_radii}};
+}
+
+DesignEvaluation evaluate_observers(const Config& c, const std::vector<std::uint64_t>& seeds, int shift) {
+  DesignEvaluation ev;
+  ev.seeds = seeds;
+  ev.shift = shift;
+  MonteCarloOptions mo;
+  mo.seeds = seeds;
+  for (const auto& sc : c.scenarios) ev.seen.push_back({sc, monte_carlo(c, sc, mo)});
+  mo.random_phases = true;
+  for (const auto& sc : c.scenarios) {
+    const Scenario moved = shifted(sc, shift, c.samples);
+    ev.unseen.push_back({moved, monte_carlo(c, moved, mo)});
+  }
+  return ev;
+}
+
+void print_evaluation(const DesignEvaluation& ev, const std::string& training) {
+  std::printf("evaluation: mean over seeds %s (training used %s); a delay is the mean over the runs that "
+              "confirmed the event, (n -) counts those that did not\n",
+              seed_ranges(ev.seeds).c_str(), training.c_str());
+  print_table("seen scenarios", ev.seen, ev.seeds.size());
+  print_table("unseen", ev.unseen, ev.seeds.size());
+  std::printf("  unseen: the scenarios with fault onsets moved by %d samples and other disturbance phases", ev.shift);
+  if (!ev.seen.empty()) {
+    const std::size_t last = ev.seen.front().observers.size() - 1;
+    if (rate_sum(ev.seen, 0) > 0 && rate_sum(ev.unseen, 0) > 0)
+      std::printf("; the detection design's sum is %.1f %% of %s's (unseen %.1f %%)",
+                  100 * rate_sum(ev.seen, last) / rate_sum(ev.seen, 0), ev.seen.front().observers.front().name.c_str(),
+                  100 * rate_sum(ev.unseen, last) / rate_sum(ev.unseen, 0));
+  }
+  std::printf("\n");
+}
+
+nlohmann::json evaluation_summary(const DesignEvaluation& ev) {
+  return {{"seeds", ev.seeds}, {"shift", ev.shift}, {"seen", table_record(ev.seen)}, {"unseen", table_record(ev.unseen)}};
+}
+
+nlohmann::json design_record(const sfd::design::DesignReport& shown, const std::string& method,
+                             const sfd::design::DesignOptions& o, double sample_time) {
+  const FrequencyBand disturbance_band = o.disturbance_band.value_or(FrequencyBand::full(sample_time));
+  nlohmann::json poles = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < shown.poles.size(); ++i) poles.push_back({shown.poles(i).real(), shown.poles(i).imag()});
+  return {{"method", method},
+          {"status", sfd::design::to_string(shown.status)},
+          {"J", shown.index.J},
+          {"J_star", shown.limit.value},
+          {"J_over_J_star", ratio_record(shown)},
+          {"J_star_bound", bound_record(shown)},
+          {"certified", shown.index.hinf.certified && shown.index.hminus.certified &&
+                            (!shown.no_bound.empty() || shown.limit.certified)},
+          {"warnings", shown.warnings},
+          {"H_inf_F", shown.index.hinf.value},
+          {"H_inf_F_omega", shown.index.hinf.omega},
+          {"H_minus_F", shown.index.hminus.value},
+          {"H_minus_F_omega", shown.index.hminus.omega},
+          {"fault_band", {o.fault_band.low, o.fault_band.high}},
+          {"disturbance_band", {disturbance_band.low, disturbance_band.high}},
+          {"rho", shown.spectral_radius},
+          {"rho_max", o.rho_max},
+          {"poles", poles},
+          {"evaluations", shown.evaluations},
+          {"seconds", shown.seconds},
+          {"seed", o.seed},
+          {"starts", o.starts}};
+}
+
+}  // namespace sfd::app
