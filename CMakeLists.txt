@@ -46,7 +46,7 @@ if(SFD_WITH_DESIGN)
   find_package(Threads REQUIRED)
   # Compiled once over run-time sizes: the searches gain nothing from fixed
   # sizes, and every user of the design no longer compiles them again.
-  add_library(sfd_design STATIC src/design/design_result.cpp src/design/detection_design.cpp
+  add_library(sfd_design STATIC src/design/design_base.cpp src/design/detection_design.cpp
                                 src/design/nlopt_driver.cpp src/design/observer_design.cpp)
   add_library(sfd::design ALIAS sfd_design)
   set_target_properties(sfd_design PROPERTIES EXPORT_NAME design POSITION_INDEPENDENT_CODE ON)

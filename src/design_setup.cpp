@@ -153,15 +153,9 @@ sfd::design::DesignOptions design_options(const Config& c, const DesignArguments
 sfd::design::DetectionOptions detection_options(const sfd::design::DesignOptions& j,
                                                 const std::vector<double>& frequencies, const DesignArguments& a) {
   sfd::design::DetectionOptions o;
+  static_cast<sfd::design::SearchOptions&>(o) = j;  // bands, margin, starts, seed, budget, stop
   o.frequencies = frequencies;
-  o.rho_max = j.rho_max;
-  o.starts = j.starts;
-  o.seed = j.seed;
-  o.max_evaluations = j.max_evaluations;
-  o.fault_band = j.fault_band;
-  o.disturbance_band = j.disturbance_band;
   o.free_zero_pairs = a.free_zero_pairs;
-  o.stop = j.stop;
   return o;
 }
 

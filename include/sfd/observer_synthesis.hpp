@@ -73,15 +73,21 @@ RealisedGains gains_from_poles(const NominalModel<double, Dims>& model, const Ma
   return out;
 }
 
+/// Throws sfd::Error unless (Al, C) is observable: every observer design needs it.
+template <typename Dims>
+void check_observable(const NominalModel<double, Dims>& model) {
+  if (!is_observable(model.Al, model.C))
+    detail::raise("plant", "(Al, C) is not observable: some mode of the base model never reaches y, so no observer "
+                           "can assign its poles");
+}
+
 /// A seeded K3 (entries uniform on [−0.5, 0.5)) for which (A_aug, C_aug) is
 /// observable, so that every pole can be placed. Throws sfd::Error when no
 /// K3 works (then a mode of (Al, C) is unobservable).
 template <typename Dims>
 MatrixXd choose_K3(const NominalModel<double, Dims>& model, const MatrixXd& K1, std::uint64_t seed) {
   const Eigen::Index n = model.Al.rows(), m = K1.rows();
-  if (!is_observable(model.Al, model.C))
-    detail::raise("plant", "(Al, C) is not observable: some mode of the base model never reaches y, so no observer "
-                           "can assign its poles");
+  check_observable(model);
   UniformNoise rng(seed);
   for (int attempt = 0; attempt < 20; ++attempt) {
     MatrixXd K3(n, m);

@@ -23,11 +23,8 @@ namespace {
 
 using sfd::detail::raise;
 
-void validate_options(const DetectionOptions& o) {
-  check_rho_max(o.rho_max);
-  if (o.starts < 1) raise("starts", "must be >= 1, got ", o.starts);
-  if (o.max_evaluations < 1) raise("max_evaluations", "must be >= 1, got ", o.max_evaluations);
-  if (o.frequencies.empty()) raise("frequencies", "no frequency to assign (give at least one)");
+/// The options beyond those of every search (validate).
+void validate_detection(const DetectionOptions& o) {
   if (o.free_zero_pairs < 0) raise("free_zero_pairs", "must be >= 0, got ", o.free_zero_pairs);
   if (o.softness.empty() || o.refine_softness.empty()) raise("softness", "needs at least one stage");
   for (const auto* list : {&o.softness, &o.refine_softness})
@@ -267,11 +264,8 @@ DetectionResult design_for_detection(const DynamicModel& model, double sample_ti
   const auto t0 = std::chrono::steady_clock::now();
   auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   if (model.C.rows() != 1) raise("C", "the detection-oriented design needs one output, the plant has ", model.C.rows());
-  validate_options(o);
-  if (training.empty()) raise("training", "no training record");
-  const FrequencyBand dband = o.disturbance_band.value_or(FrequencyBand::full(T));
-  dband.validate(T, "disturbance_band");
-  o.fault_band.validate(T, "fault_band");
+  const FrequencyBand dband = validate(o, T);
+  validate_detection(o);
   const MatrixXd K1_assigned = zero_assignment_K1(o.frequencies, T);  // validates the frequencies
   const DetectionObjective objective(model, training, o.missed_weight, o.false_weight);
 

@@ -15,24 +15,10 @@
 
 namespace sfd::design {
 
-namespace {
-
-void validate_options(const DesignOptions& o, double T) {
-  check_rho_max(o.rho_max);
-  if (o.starts < 1) sfd::detail::raise("starts", "must be >= 1, got ", o.starts);
-  if (o.max_evaluations < 1) sfd::detail::raise("max_evaluations", "must be >= 1, got ", o.max_evaluations);
-  if (o.max_seconds < 0) sfd::detail::raise("max_seconds", "must be >= 0, got ", o.max_seconds);
-  o.fault_band.validate(T, "fault_band");
-  if (o.frequencies.empty()) sfd::detail::raise("frequencies", "no frequency to assign (give at least one)");
-}
-
-}  // namespace
-
 DesignResult design_observer(const DynamicModel& model, double sample_time, DesignOptions options) {
   const double T = sample_time;
-  const FrequencyBand dband = options.disturbance_band.value_or(FrequencyBand::full(T));
-  dband.validate(T, "disturbance_band");
-  validate_options(options, T);
+  const FrequencyBand dband = validate(options, T);
+  if (options.max_seconds < 0) sfd::detail::raise("max_seconds", "must be >= 0, got ", options.max_seconds);
   const auto t0 = std::chrono::steady_clock::now();
   auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
 
@@ -41,9 +27,7 @@ DesignResult design_observer(const DynamicModel& model, double sample_time, Desi
   const MatrixXd K1 = zero_assignment_K1(options.frequencies, T);
   check_fault_band(K1, options.fault_band, T);
   check_fault_reaches_output(model, options.fault_band, T);
-  if (!is_observable(model.Al, model.C))
-    sfd::detail::raise("plant", "(Al, C) is not observable: some mode of the base model never reaches y, so no "
-                                "observer can assign its poles");
+  check_observable(model);
   const bool one_output = model.C.rows() == 1;
   res.method = one_output ? options.method : DesignMethod::GainSpace;
   if (!one_output && options.method == DesignMethod::PoleSpace)

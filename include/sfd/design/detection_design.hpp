@@ -28,7 +28,7 @@
 #include "../band.hpp"
 #include "../detection_objective.hpp"
 #include "../plant.hpp"
-#include "design_result.hpp"
+#include "design_base.hpp"
 
 namespace sfd::design {
 
@@ -40,8 +40,7 @@ struct DetectionProgress {
   double seconds = 0;
 };
 
-struct DetectionOptions {
-  std::vector<double> frequencies;            ///< ω of K1's notches [rad/s]
+struct DetectionOptions : SearchOptions {
   bool free_zeros = true;                     ///< let the notches move (radius, detune)
   double zero_radius_min = 0.9;
   double zero_detune = 0.15;                  ///< relative
@@ -50,14 +49,7 @@ struct DetectionOptions {
   double missed_weight = 1, false_weight = 1;
   std::vector<double> softness{0.3, 0.15, 0.08, 0.04};
   std::vector<double> refine_softness{0.08, 0.04, 0.02};  ///< stages after adding a free pair
-  double rho_max = 0.999;
-  int starts = 8;
-  std::uint64_t seed = 1;
-  int max_evaluations = 3000;                 ///< per start and stage
   unsigned threads = 0;                       ///< 0: all cores
-  FrequencyBand fault_band{0, 1};             ///< for the J / J* report
-  std::optional<FrequencyBand> disturbance_band;  ///< Ωd; none: [0, π/T]
-  const std::atomic<bool>* stop = nullptr;
   std::function<void(const DetectionProgress&)> progress;  ///< called from one thread at a time
 };
 

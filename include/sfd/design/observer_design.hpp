@@ -18,7 +18,7 @@
 
 #include "../band.hpp"
 #include "../plant.hpp"
-#include "design_result.hpp"
+#include "design_base.hpp"
 
 namespace sfd::design {
 
@@ -33,18 +33,10 @@ struct DesignProgress {
   double seconds = 0;
 };
 
-struct DesignOptions {
+struct DesignOptions : SearchOptions {
   DesignMethod method = DesignMethod::PoleSpace;  ///< GainSpace is used anyway for p > 1
-  std::vector<double> frequencies;                ///< ω assigned by K1 [rad/s]
-  std::optional<FrequencyBand> disturbance_band;  ///< Ωd; none: [0, π/T]
-  FrequencyBand fault_band{0, 1};                 ///< Ωf [rad/s]
-  double rho_max = 0.999;                         ///< stability margin: ρ(Ã) ≤ ρmax
-  int starts = 8;
-  std::uint64_t seed = 1;
-  int max_evaluations = 3000;                     ///< per start
   double max_seconds = 0;                         ///< per start, 0: none
   double xtol_rel = 1e-7;
-  const std::atomic<bool>* stop = nullptr;
   std::function<void(const DesignProgress&)> progress;  ///< called after every evaluation
 };
 

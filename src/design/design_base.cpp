@@ -1,4 +1,4 @@
-#include "sfd/design/design_result.hpp"
+#include "sfd/design/design_base.hpp"
 
 #include <cmath>
 
@@ -32,6 +32,17 @@ std::vector<std::string> design_warnings(const PerformanceIndex& index, double r
 }
 
 }  // namespace
+
+FrequencyBand validate(const SearchOptions& o, double T) {
+  check_rho_max(o.rho_max);
+  if (o.starts < 1) sfd::detail::raise("starts", "must be >= 1, got ", o.starts);
+  if (o.max_evaluations < 1) sfd::detail::raise("max_evaluations", "must be >= 1, got ", o.max_evaluations);
+  if (o.frequencies.empty()) sfd::detail::raise("frequencies", "no frequency to assign (give at least one)");
+  const FrequencyBand dband = o.disturbance_band.value_or(FrequencyBand::full(T));
+  dband.validate(T, "disturbance_band");
+  o.fault_band.validate(T, "fault_band");
+  return dband;
+}
 
 void certify(DesignReport& report, const DynamicModel& model, const FrequencyBand& disturbance_band,
              const FrequencyBand& fault_band, double sample_time, double rho_max, const BandExtremum& limit) {

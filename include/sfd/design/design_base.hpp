@@ -1,8 +1,12 @@
 #pragma once
-/// \file design/design_result.hpp
-/// What every design returns, whatever it optimised: the gains and the
-/// certified figures of those gains (J, J*, ρ(Ã)), with how the search ended.
+/// \file design/design_base.hpp
+/// What every design takes and returns, whatever it optimises: the assigned
+/// frequencies, bands, margin and multistart budget; the gains and their
+/// certified figures (J, J*, ρ(Ã)), with how the search ended.
 
+#include <atomic>
+#include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,6 +18,21 @@
 #include "nlopt_driver.hpp"
 
 namespace sfd::design {
+
+struct SearchOptions {
+  std::vector<double> frequencies;                ///< ω assigned by K1 [rad/s]
+  std::optional<FrequencyBand> disturbance_band;  ///< Ωd; none: [0, π/T]
+  FrequencyBand fault_band{0, 1};                 ///< Ωf [rad/s]
+  double rho_max = 0.999;                         ///< stability margin: ρ(Ã) ≤ ρmax
+  int starts = 8;                                 ///< seeded starts
+  std::uint64_t seed = 1;
+  int max_evaluations = 3000;                     ///< per start (and stage)
+  const std::atomic<bool>* stop = nullptr;        ///< raised: stop, keeping the best so far
+};
+
+/// Throws sfd::Error for options no search can run with: ρmax outside (0, 1),
+/// no start, no budget, no frequency to assign, a bad band. Returns Ωd.
+FrequencyBand validate(const SearchOptions& options, double sample_time);
 
 struct DesignReport {
   DesignStatus status = DesignStatus::Failed;
