@@ -32,7 +32,7 @@ void BM_DesignPaper(benchmark::State& state) {
 BENCHMARK(BM_DesignPaper)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->ComputeStatistics("max", worst);
 
 /// The random one-output plants of the design tests (tests/test_support.hpp).
-sfd::NominalModel<double, sfd::DynamicDims> random_model(std::uint64_t seed) {
+sfd::DynamicModel random_model(std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   return sfd::nominal_model(sfd::test::random_plant(rng, 2 + seed % 3, 2 + (seed / 3) % 3, 1, 1, 2, 2));
 }

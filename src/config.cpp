@@ -229,12 +229,12 @@ Plant plant(const json& j, const std::string& where) {
   return p;
 }
 
-Gains gains(const json& j, const std::string& where, double T) {
-  Gains g;
+DynamicGains gains(const json& j, const std::string& where, double T) {
+  DynamicGains g;
   if (optional(j, "L")) {
     for (const char* k : {"K1", "K1_frequencies", "K2", "K3", "K4"})
       if (optional(j, k)) raise(join(where, k), "give either L (conventional observer) or K1…K4, not both");
-    g = Gains::conventional(matrix(j["L"], join(where, "L")));
+    g = DynamicGains::conventional(matrix(j["L"], join(where, "L")));
     return g;
   }
   const json* k1 = optional(j, "K1");
@@ -260,7 +260,7 @@ Gains gains(const json& j, const std::string& where, double T) {
   return g;
 }
 
-void check_gains(const Gains& g, const std::string& where, Eigen::Index n, Eigen::Index p) {
+void check_gains(const DynamicGains& g, const std::string& where, Eigen::Index n, Eigen::Index p) {
   const Eigen::Index m = g.K1.rows();
   if (m == 0) {  // the conventional observer: only L was given
     expect_shape(g.K4, join(where, "L"), n, p, "n x p");
@@ -458,7 +458,7 @@ ContinuousBlock load_continuous_block(const std::filesystem::path& path) {
   return b;
 }
 
-Gains parse_gains_json(const std::string& text, double sample_time, const std::string& where,
+DynamicGains parse_gains_json(const std::string& text, double sample_time, const std::string& where,
                        const std::string& plant_fingerprint) {
   const json j = parse(text, where);
   // What sfd-design writes beside the gains is a record, not read back.

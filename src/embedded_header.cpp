@@ -72,7 +72,7 @@ std::string cpp_literal(double x, bool single) {
   return single ? literal + "f" : literal;
 }
 
-std::string embedded_observer_header(const Plant& plant, double sample_time, const Gains& gains,
+std::string embedded_observer_header(const Plant& plant, double sample_time, const DynamicGains& gains,
                                      const EmbeddedHeaderOptions& options) {
   if (!is_identifier(options.name_space))
     detail::raise("namespace", "'", comment_text(options.name_space),

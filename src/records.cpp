@@ -25,7 +25,7 @@ nlohmann::json extremum_record(const BandExtremum& e) {
   return j;
 }
 
-nlohmann::json gains_record(const Gains& gains, const Plant& plant, double sample_time) {
+nlohmann::json gains_record(const DynamicGains& gains, const Plant& plant, double sample_time) {
   nlohmann::json j;
   j["K1"] = rows(gains.K1);
   j["K2"] = rows(gains.K2);

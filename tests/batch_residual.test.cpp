@@ -33,7 +33,7 @@ void paper_signals(int samples, MatrixXd& u, VectorXd& y) {
   }
 }
 
-double worst_against_observer(const sfd::NominalModel<double, sfd::DynamicDims>& model, const sfd::DynamicGains& g,
+double worst_against_observer(const sfd::DynamicModel& model, const sfd::DynamicGains& g,
                               const MatrixXd& u, const VectorXd& y, const VectorXd& r) {
   DynObserver obs(model.Al, model.B, model.C, g);
   double worst = 0;

@@ -57,6 +57,9 @@ struct ObserverDims {
 };
 using DynamicObserverDims = ObserverDims<Dynamic, Dynamic, Dynamic, Dynamic>;
 
+/// Gains with every size known at run time only.
+using DynamicGains = ObserverGains<double, Dynamic, Dynamic, Dynamic>;
+
 /// r(k) = y(k) − C x̂(k);  z(k+1) = K1 z + K2 r;  x̂(k+1) = Al x̂ + B u + K3 z + K4 r.
 /// Starts from x̂(0) = 0, z(0) = 0. For fixed sizes step() does not allocate;
 /// for Dynamic sizes it does not allocate either once constructed.

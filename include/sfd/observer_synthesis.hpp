@@ -19,8 +19,6 @@
 
 namespace sfd {
 
-using DynamicGains = ObserverGains<double, Dynamic, Dynamic, Dynamic>;
-
 /// True when every eigenvalue λ of A has rank [λI − A; C] = n (PBH test), with
 /// the smallest singular value above `tol`·max(1, ‖A‖), on the balanced pair
 /// (D⁻¹AD, CD): observability does not change, the scale of ‖A‖ then means something.

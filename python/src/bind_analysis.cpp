@@ -31,7 +31,7 @@ sfd::StateSpace<double> system_from(const Eigen::MatrixXd& A, const Eigen::Matri
   return s;
 }
 
-void fill_residuals(const Model& m, const Gains& g, const double* ud, const double* yd, std::size_t nu, std::size_t p,
+void fill_residuals(const DynamicModel& m, const DynamicGains& g, const double* ud, const double* yd, std::size_t nu, std::size_t p,
                     std::size_t samples, double* out);
 
 /// H∞,F (sign +1) or H−,F (sign −1) of (A, B, C, D) over [low, high], certified.
@@ -51,8 +51,8 @@ nb::dict band_extremum_of(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, co
 
 /// r(k) of the observer on recorded u (nu, samples) and y (p, samples), as (p, samples).
 Array2 residuals(const nb::dict& model, const nb::dict& gains, const SignalView& u, const SignalView& y) {
-  const Model m = model_from(model);
-  const Gains g = gains_from(gains);
+  const DynamicModel m = model_from(model);
+  const DynamicGains g = gains_from(gains);
   sfd::detail::raise_if(sfd::DynamicObserver<>::check(m.Al, m.B, m.C, g));
   const std::size_t nu = u.shape(0), p = y.shape(0), samples = u.shape(1);
   if (nu != std::size_t(m.B.cols()))
@@ -73,7 +73,7 @@ Array2 residuals(const nb::dict& model, const nb::dict& gains, const SignalView&
 }
 
 /// The loop of residuals(), without the GIL: no Python object is touched here.
-void fill_residuals(const Model& m, const Gains& g, const double* ud, const double* yd, std::size_t nu, std::size_t p,
+void fill_residuals(const DynamicModel& m, const DynamicGains& g, const double* ud, const double* yd, std::size_t nu, std::size_t p,
                     std::size_t samples, double* out) {
   if (p == 1) {
     // One output: the batch recursion (fixed sizes), B u(k) a block at a time.
@@ -165,8 +165,8 @@ void bind_analysis(nb::module_& m) {
   m.def("hminus_f", &band_extremum_of<-1>);
   m.def("performance_index", [](const nb::dict& model, const nb::dict& gains, double dlow, double dhigh, double flow,
                                 double fhigh, double dt) {
-    const Model mo = model_from(model);
-    const Gains g = gains_from(gains);
+    const DynamicModel mo = model_from(model);
+    const DynamicGains g = gains_from(gains);
     const sfd::FrequencyBand d{dlow, dhigh}, f{flow, fhigh};
     d.validate(dt, "disturbance_band");
     sfd::PerformanceIndex p;
@@ -179,7 +179,7 @@ void bind_analysis(nb::module_& m) {
     return out;
   });
   m.def("design_limit", [](const nb::dict& model, double flow, double fhigh, double dt) {
-    const Model mo = model_from(model);
+    const DynamicModel mo = model_from(model);
     const sfd::FrequencyBand f{flow, fhigh};
     sfd::BandExtremum e;
     {

@@ -78,7 +78,7 @@ nb::dict design_observer(const nb::dict& model, double dt, const std::vector<dou
                          const nb::object& disturbance_band, double fault_low, double fault_high, double rho_max,
                          const std::string& method, int starts, std::uint64_t seed, int max_evaluations,
                          double max_seconds, const nb::object& progress) {
-  const Model mo = model_from(model);
+  const DynamicModel mo = model_from(model);
   sfd::design::DesignOptions o;
   if (method == "pole") o.method = sfd::design::DesignMethod::PoleSpace;
   else if (method == "gain") o.method = sfd::design::DesignMethod::GainSpace;

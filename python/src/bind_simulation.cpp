@@ -50,7 +50,7 @@ PyConfig parse(const std::string& text, const std::string& path) {
   return p;
 }
 
-std::string gains_text(const Gains& g) {
+std::string gains_text(const DynamicGains& g) {
   std::string s;
   char v[32];
   for (const Eigen::MatrixXd* K : {&g.K1, &g.K2, &g.K3, &g.K4}) {
@@ -68,7 +68,7 @@ std::string gains_text(const Gains& g) {
 PyConfig with_observer(const PyConfig& from, const std::string& name, const nb::dict& gains) {
   sfd::app::check_name(name, "observer name");
   PyConfig p = from;
-  Gains g = gains_from(gains);
+  DynamicGains g = gains_from(gains);
   g.validate(p.c.plant.n(), p.c.plant.p());
   bool replaced = false;
   for (auto& o : p.c.observers)
@@ -273,7 +273,7 @@ nb::dict load_gains(const PyConfig& p, const std::string& path) {
 /// Writes `gains` as a gains file for this configuration's plant (that sfd-simulate
 /// --observer, sfd-embed and sfd-analyze read), through a temporary file and a rename.
 void save_gains(const PyConfig& p, const nb::dict& gains, const std::string& path) {
-  const Gains g = gains_from(gains);
+  const DynamicGains g = gains_from(gains);
   g.validate(p.c.plant.n(), p.c.plant.p());
   auto j = sfd::app::gains_record(g, p.c.plant, p.c.sample_time);
   j["description"] = "gains written by the Python package sfd";

@@ -21,8 +21,6 @@ namespace sfd::python {
 
 namespace nb = nanobind;
 using Plant = sfd::app::Plant;
-using Model = sfd::NominalModel<double, sfd::DynamicDims>;
-using Gains = sfd::DynamicGains;
 
 inline Eigen::MatrixXd matrix(const nb::dict& d, const char* key) { return nb::cast<Eigen::MatrixXd>(d[key]); }
 
@@ -78,8 +76,8 @@ inline nb::dict to_dict(const Plant& p) {
   return d;
 }
 
-inline Model model_from(const nb::dict& d) {
-  Model m;
+inline DynamicModel model_from(const nb::dict& d) {
+  DynamicModel m;
   m.Al = matrix(d, "Al");
   m.B = matrix(d, "B");
   m.C = matrix(d, "C");
@@ -98,7 +96,7 @@ inline Model model_from(const nb::dict& d) {
   return m;
 }
 
-inline nb::dict to_dict(const Model& m) {
+inline nb::dict to_dict(const DynamicModel& m) {
   nb::dict d;
   d["Al"] = m.Al;
   d["B"] = m.B;
@@ -110,8 +108,8 @@ inline nb::dict to_dict(const Model& m) {
   return d;
 }
 
-inline Gains gains_from(const nb::dict& d) {
-  Gains g;
+inline DynamicGains gains_from(const nb::dict& d) {
+  DynamicGains g;
   g.K1 = matrix(d, "K1");
   g.K2 = matrix(d, "K2");
   g.K3 = matrix(d, "K3");
@@ -119,7 +117,7 @@ inline Gains gains_from(const nb::dict& d) {
   return g;
 }
 
-inline nb::dict to_dict(const Gains& g) {
+inline nb::dict to_dict(const DynamicGains& g) {
   nb::dict d;
   d["K1"] = g.K1;
   d["K2"] = g.K2;

@@ -16,7 +16,6 @@
 namespace sfd::app {
 
 using Plant = SandwichPlant<double, DynamicDims>;
-using Gains = ObserverGains<double, Dynamic, Dynamic, Dynamic>;
 
 /// A signal over samples k = 0 … N−1.
 struct Signal {
@@ -62,7 +61,7 @@ struct Scenario {
 
 struct ObserverSpec {
   std::string name;
-  Gains gains;
+  DynamicGains gains;
 };
 
 /// The optional "design" section: defaults for sfd-design.
@@ -132,7 +131,7 @@ ContinuousBlock load_continuous_block(const std::filesystem::path& path);
 /// given as text; `where` prefixes field names in messages.
 /// A "plant_fingerprint" key in the file must equal `plant_fingerprint` (unless
 /// that is empty): gains are for the plant they were designed for.
-Gains parse_gains_json(const std::string& text, double sample_time, const std::string& where,
+DynamicGains parse_gains_json(const std::string& text, double sample_time, const std::string& where,
                        const std::string& plant_fingerprint = "");
 
 }  // namespace sfd::app

@@ -21,7 +21,7 @@ std::string cpp_literal(double x, bool single);
 
 /// The header text. Throws sfd::Error if the gains do not fit the plant, an entry
 /// is not finite, does not fit in float, or the namespace is not an identifier.
-std::string embedded_observer_header(const Plant& plant, double sample_time, const Gains& gains,
+std::string embedded_observer_header(const Plant& plant, double sample_time, const DynamicGains& gains,
                                      const EmbeddedHeaderOptions& options);
 
 }  // namespace sfd::app

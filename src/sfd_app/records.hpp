@@ -24,6 +24,6 @@ nlohmann::json error_dynamics_record(const ErrorDynamics<double>& e, double samp
 /// The part of a gains file every writer gives (parse_gains_json reads it back):
 /// K1 … K4, the fingerprint of the plant they were designed for, and their error
 /// dynamics. sfd-design adds its design records beside them.
-nlohmann::json gains_record(const Gains& gains, const Plant& plant, double sample_time);
+nlohmann::json gains_record(const DynamicGains& gains, const Plant& plant, double sample_time);
 
 }  // namespace sfd::app

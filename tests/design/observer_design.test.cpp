@@ -24,7 +24,7 @@ DesignOptions paper_options(DesignMethod method) {
 }
 
 /// A random one-output sandwich plant of docs/method.md §1 with stable blocks of sizes 2–4.
-sfd::NominalModel<double, sfd::DynamicDims> random_model(std::uint64_t seed) {
+sfd::DynamicModel random_model(std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   return sfd::nominal_model(sfd::test::random_plant(rng, 2 + seed % 3, 2 + (seed / 3) % 3, 1, 1, 2, 2));
 }
