@@ -32,6 +32,30 @@ std::vector<std::string> input_frequency_warnings(const Config& c, const Identif
   return out;
 }
 
+/// Peaks that stand less than `prominence` times above the median of the
+/// spectrum outside the fault band: noise maxima rather than disturbances.
+std::vector<std::string> weak_peak_warnings(const Identification& seen, const FrequencyBand& fault_band) {
+  constexpr double prominence = 10;
+  std::vector<double> floor;
+  for (std::size_t k = 0; k < seen.spectrum.omega.size(); ++k)
+    if (!fault_band.contains(seen.spectrum.omega[k])) floor.push_back(seen.spectrum.amplitude[k]);
+  std::vector<std::string> out;
+  if (floor.empty()) return out;
+  std::nth_element(floor.begin(), floor.begin() + std::ptrdiff_t(floor.size() / 2), floor.end());
+  const double median = floor[floor.size() / 2];
+  for (const auto& p : seen.peaks)
+    if (!(p.amplitude >= prominence * median)) {
+      char line[400];
+      std::snprintf(line, sizeof line,
+                    "the identified frequency %.4f rad/s stands only %.1f times above the median of the residual's "
+                    "spectrum (%.3g): it may be a maximum of the noise, not a disturbance, and a zero there buys "
+                    "nothing; give design.frequencies (or --frequencies), or fewer design.peaks (--peaks)",
+                    p.omega, median > 0 ? p.amplitude / median : 0.0, median);
+      out.push_back(line);
+    }
+  return out;
+}
+
 }  // namespace
 
 Identification identify(const Config& c, const std::string& observer, int peaks, const FrequencyBand& fault_band,
@@ -75,6 +99,7 @@ Identification identify(const Config& c, const std::string& observer, int peaks,
   seen.spectrum = sfd::amplitude_spectrum(residual, c.sample_time);
   for (const auto& p : seen.peaks) seen.frequencies.push_back(p.omega);
   seen.warnings = input_frequency_warnings(c, seen);
+  for (auto& w : weak_peak_warnings(seen, fault_band)) seen.warnings.push_back(std::move(w));
   return seen;
 }
 

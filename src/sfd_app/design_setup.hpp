@@ -34,8 +34,9 @@ struct Identification {
   std::vector<double> frequencies;       ///< [rad/s], as found (strongest first)
   sfd::Spectrum spectrum;                ///< for the spectrum plot
   std::vector<sfd::SpectralPeak> peaks;
-  /// Frequencies within a spectral bin of a sine input: the residual shows the
-  /// input there, and a zero assigned at it tunes the design to this test input.
+  /// Frequencies within a spectral bin of a sine input (the residual shows the
+  /// input there, and a zero assigned at it tunes the design to this test
+  /// input), and peaks less than 10 times the spectrum's median (noise maxima).
   std::vector<std::string> warnings;
 };
 
