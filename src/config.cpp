@@ -15,6 +15,7 @@
 #include "sfd/zero_assignment.hpp"
 #include "sfd_app/csv.hpp"
 #include "sfd_app/fingerprint.hpp"
+#include "sfd_app/records.hpp"
 
 namespace sfd::app {
 namespace {
@@ -472,6 +473,17 @@ DynamicGains parse_gains_json(const std::string& text, double sample_time, const
             "delete the key from the gains file to run them anyway");
   }
   return gains(j, where, sample_time);
+}
+
+nlohmann::json gains_record(const DynamicGains& gains, const Plant& plant, double sample_time) {
+  nlohmann::json j;
+  j["K1"] = rows(gains.K1);
+  j["K2"] = rows(gains.K2);
+  j["K3"] = rows(gains.K3);
+  j["K4"] = rows(gains.K4);
+  j["plant_fingerprint"] = plant_fingerprint(plant, sample_time);
+  j["error_dynamics"] = error_dynamics_record(sfd::error_dynamics(sfd::nominal_model(plant), gains), sample_time);
+  return j;
 }
 
 Config load_config(const std::filesystem::path& path) { return parse_config(read_file(path), path); }

@@ -2,8 +2,6 @@
 
 #include <cmath>
 
-#include "sfd_app/fingerprint.hpp"
-
 namespace sfd::app {
 
 nlohmann::json rows(const MatrixXd& M) {
@@ -22,17 +20,6 @@ nlohmann::json extremum_record(const BandExtremum& e) {
                       {"certified", e.certified}};
   if (e.status == ExtremumStatus::Unstable) j["status"] = "unstable";
   if (e.status == ExtremumStatus::Infinite) j["status"] = "infinite";
-  return j;
-}
-
-nlohmann::json gains_record(const DynamicGains& gains, const Plant& plant, double sample_time) {
-  nlohmann::json j;
-  j["K1"] = rows(gains.K1);
-  j["K2"] = rows(gains.K2);
-  j["K3"] = rows(gains.K3);
-  j["K4"] = rows(gains.K4);
-  j["plant_fingerprint"] = plant_fingerprint(plant, sample_time);
-  j["error_dynamics"] = error_dynamics_record(sfd::error_dynamics(sfd::nominal_model(plant), gains), sample_time);
   return j;
 }
 

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include "sfd/band.hpp"
 #include "sfd/observer.hpp"
 #include "sfd/plant.hpp"
@@ -133,5 +135,10 @@ ContinuousBlock load_continuous_block(const std::filesystem::path& path);
 /// that is empty): gains are for the plant they were designed for.
 DynamicGains parse_gains_json(const std::string& text, double sample_time, const std::string& where,
                        const std::string& plant_fingerprint = "");
+
+/// The part of a gains file every writer gives (parse_gains_json reads it back):
+/// K1 … K4, the fingerprint of the plant they were designed for, and their error
+/// dynamics. sfd-design adds its design records beside them.
+nlohmann::json gains_record(const DynamicGains& gains, const Plant& plant, double sample_time);
 
 }  // namespace sfd::app
