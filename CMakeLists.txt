@@ -49,7 +49,8 @@ if(SFD_WITH_DESIGN)
   add_library(sfd_design STATIC src/design/design_base.cpp src/design/detection_design.cpp
                                 src/design/nlopt_driver.cpp src/design/observer_design.cpp)
   add_library(sfd::design ALIAS sfd_design)
-  set_target_properties(sfd_design PROPERTIES EXPORT_NAME design POSITION_INDEPENDENT_CODE ON)
+  # One unit: the four files share the heavy frequency-domain headers.
+  set_target_properties(sfd_design PROPERTIES EXPORT_NAME design POSITION_INDEPENDENT_CODE ON UNITY_BUILD ON)
   target_link_libraries(sfd_design PUBLIC sfd PRIVATE ${NLOPT_LIBRARIES} Threads::Threads)  # NLopt::nlopt or NLopt::nlopt_cxx
   target_compile_options(sfd_design PRIVATE $<$<BOOL:${SFD_MAIN_PROJECT}>:-Wall -Wextra -Wpedantic $<$<BOOL:${SFD_WERROR}>:-Werror>>)
 endif()

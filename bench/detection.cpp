@@ -7,6 +7,7 @@
 #include <benchmark/benchmark.h>
 
 #include "sfd/detection_objective.hpp"
+#include "sfd/noise.hpp"
 #include "sfd/paper_example.hpp"
 #include "sfd/plant_simulator.hpp"
 #include "sfd/zero_assignment.hpp"

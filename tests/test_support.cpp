@@ -1,5 +1,6 @@
 #include "test_support.hpp"
 
+#include "sfd/noise.hpp"
 #include "sfd/observer.hpp"
 #include "sfd/plant_simulator.hpp"
 #include "sfd/stability.hpp"

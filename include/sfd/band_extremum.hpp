@@ -181,4 +181,11 @@ BandExtremum band_extremum(F&& f, const FrequencyBand& band, int sign, const std
   return best;
 }
 
+/// H∞,F, H−,F and J = H∞,F / H−,F of one design.
+struct PerformanceIndex {
+  BandExtremum hinf;
+  BandExtremum hminus;
+  double J = 0;
+};
+
 }  // namespace sfd

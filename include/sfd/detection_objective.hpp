@@ -19,7 +19,7 @@
 #include "box_sum_distribution.hpp"
 #include "detail/checks.hpp"
 #include "error.hpp"
-#include "observer_synthesis.hpp"
+#include "observer.hpp"
 #include "plant.hpp"
 #include "threshold.hpp"
 

@@ -165,13 +165,6 @@ void check_fault_reaches_output(const NominalModel<double, Dims>& model, const F
                   "): a fault at that frequency never reaches y and no observer can detect it");
 }
 
-/// H∞,F, H−,F and J = H∞,F / H−,F of one design.
-struct PerformanceIndex {
-  BandExtremum hinf;
-  BandExtremum hminus;
-  double J = 0;
-};
-
 /// Indices of the error dynamics over the two bands (docs/method.md §4.1), with the
 /// eigenvalues of Ã already at hand; certified unless `certify` is false (the
 /// sweep alone, for search loops whose result is certified afterwards).

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "sfd/error_dynamics.hpp"
+#include "sfd/indices.hpp"
 #include "sfd/stability.hpp"
 
 namespace sfd::design {

@@ -12,8 +12,7 @@
 
 #include "../band.hpp"
 #include "../band_extremum.hpp"
-#include "../indices.hpp"
-#include "../observer_synthesis.hpp"
+#include "../observer.hpp"
 #include "../plant.hpp"
 #include "nlopt_driver.hpp"
 
