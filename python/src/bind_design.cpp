@@ -61,8 +61,7 @@ std::function<void()> progress_tick(LatestProgress<Progress>& latest, const nb::
 }
 
 /// The figures both designs report of their result.
-template <typename Result>
-void put_figures(nb::dict& d, const Result& r, bool have) {
+void put_figures(nb::dict& d, const sfd::design::DesignReport& r, bool have) {
   d["index"] = have ? nb::object(to_dict(r.index)) : nb::object(nb::none());
   d["limit"] = to_dict(r.limit);
   d["no_bound"] = r.no_bound;

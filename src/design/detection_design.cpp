@@ -90,13 +90,14 @@ class DetectionSearch {
       assigned.push_back(z);
     }
     const MatrixXd K3 = choose_K3(model_, K1_assigned, o_.seed);  // raises for an unobservable (Al, C)
+    const Eigen::VectorXcd plant_poles = Poles(model_.Al).values, zeros = Poles(K1_assigned).values;
     std::vector<Point> starts(std::size_t(o_.starts));
     parallel_for(starts.size(), threads_, [&](std::size_t s) {
       if (stopped()) return;
       Point& p = starts[s];
       p.notches = assigned;
       p.K3 = K3;
-      p.x = detail::start_parameters(Poles(model_.Al).values, Poles(K1_assigned).values, o_.rho_max, int(s), o_.seed);
+      p.x = detail::start_parameters(plant_poles, zeros, o_.rho_max, int(s), o_.seed);
       for (const auto& z : assigned)
         if (z.searched) {
           p.x.push_back(1.0);

@@ -41,10 +41,11 @@ class JSearch {
   /// Runs every start (until stopped) into `res`; false when none was feasible.
   bool run(DesignResult& res) {
     bool have = false;
+    const Eigen::VectorXcd plant_poles = Poles(model_.Al).values, zeros = Poles(K1_).values;
     for (int s = 0; s < o_.starts; ++s) {
       if (stopped()) break;  // keep what the finished starts found
       progress_.start = s + 1;
-      const auto start = detail::start_parameters(Poles(model_.Al).values, Poles(K1_).values, o_.rho_max, s, o_.seed);
+      const auto start = detail::start_parameters(plant_poles, zeros, o_.rho_max, s, o_.seed);
       auto candidate = res.method == DesignMethod::PoleSpace ? pole_space(start) : gain_space(start);
       if (!candidate) continue;
       const auto idx = certified_index(*candidate, s);
