@@ -2,14 +2,19 @@
 // - seeded training: the residual of a candidate observer over 12 noisy runs of
 //   the paper's example (2000 samples each), fixed-size kernel (m = 4: 8 states;
 //   m = 8: 12 states);
+// - the same runs through the pole-zero filter (pole_zero_residual.hpp), which
+//   the pole-space search scores with: the prediction error once, then the
+//   cascade per candidate;
 // - expected training: the two noise-free runs (type 1 and 2), the distribution
-//   of the residual's output noise (built once) and the expected rates.
+//   of the residual's output noise and the expected rates, by the gains' kernel
+//   and by the poles' filter.
 #include <benchmark/benchmark.h>
 
 #include "sfd/detection_objective.hpp"
 #include "sfd/noise.hpp"
 #include "sfd/paper_example.hpp"
 #include "sfd/plant_simulator.hpp"
+#include "sfd/pole_zero_residual.hpp"
 #include "sfd/zero_assignment.hpp"
 
 namespace {
@@ -53,6 +58,43 @@ void BM_DetectionResiduals(benchmark::State& state) {
 }
 BENCHMARK(BM_DetectionResiduals)->Arg(4)->Arg(8)->Unit(benchmark::kMicrosecond);
 
+void BM_PoleZeroResiduals(benchmark::State& state) {
+  namespace P = sfd::paper;
+  const auto model = sfd::nominal_model(P::plant());
+  const sfd::PredictionError prediction(model);
+  const int runs = 12, samples = 2000;
+  std::vector<sfd::VectorXd> s(runs);
+  for (int run = 0; run < runs; ++run) {
+    sfd::PlantSimulator<double, P::Dims> sim(P::plant());
+    auto out = sim.make_step();
+    sfd::UniformNoise noise(std::uint64_t(run + 1));
+    sfd::MatrixXd u(samples, 1);
+    sfd::VectorXd y(samples);
+    for (int k = 0; k < samples; ++k) {
+      const Eigen::Matrix<double, 1, 1> uk{P::input(k)};
+      sim.step(uk, Eigen::Vector3d{P::d1(k), P::d2(k), noise(-0.01, 0.01)},
+               Eigen::Vector2d{P::fault1_actuator(k), P::fault1_sensor(k)}, out);
+      u(k, 0) = uk(0);
+      y(k) = out.y(0);
+    }
+    prediction.apply(u, y, s[std::size_t(run)]);
+  }
+  const auto g = P::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>();
+  const auto filter = sfd::PoleZeroFilter::of(sfd::eigenvalues(g.K1),
+                                              sfd::eigenvalues(sfd::residual_kernel(model.Al, model.C, g).Phi));
+  sfd::VectorXd r(samples);
+  for (auto _ : state) {
+    for (int run = 0; run < runs; ++run) {
+      r = s[std::size_t(run)];
+      filter.apply(r);
+    }
+    benchmark::DoNotOptimize(r.data());
+  }
+  state.SetItemsProcessed(state.iterations() * runs * samples);
+  state.SetLabel("m = 4, 12 runs x 2000 samples");
+}
+BENCHMARK(BM_PoleZeroResiduals)->Unit(benchmark::kMicrosecond);
+
 sfd::DetectionRecord noise_free_record(int type) {
   namespace P = sfd::paper;
   const int samples = 2000;
@@ -82,14 +124,17 @@ void BM_DetectionExpected(benchmark::State& state) {
   const std::vector<sfd::DetectionRecord> records{noise_free_record(1), noise_free_record(2)};
   const auto g = P::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>();
   const sfd::DetectionObjective objective(model, records);
+  const auto kernel = sfd::residual_kernel(model.Al, model.C, g);
+  const auto filter = sfd::PoleZeroFilter::of(sfd::eigenvalues(g.K1), sfd::eigenvalues(kernel.Phi));
   double sum = 0;
   for (auto _ : state) {
-    sum += objective.evaluate(sfd::residual_kernel(model.Al, model.C, g), 0);
+    sum += state.range(0) ? objective.evaluate(filter, 0) : objective.evaluate(sfd::residual_kernel(model.Al, model.C, g), 0);
     benchmark::DoNotOptimize(sum);
   }
-  state.SetLabel("paper's gains, 2 noise-free runs x 2000 samples, noise distribution built once");
+  state.SetLabel(std::string(state.range(0) ? "poles' filter" : "gains' kernel") +
+                 ", paper's gains, 2 noise-free runs x 2000 samples, noise distribution built once per evaluation");
 }
-BENCHMARK(BM_DetectionExpected)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DetectionExpected)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 void BM_ResidualNoiseDistribution(benchmark::State& state) {
   namespace P = sfd::paper;

@@ -231,3 +231,40 @@ TEST_CASE("detection objective: scoring allocates nothing once the scratch has g
   CHECK_THROWS_WITH(sfd::DetectionObjective(model, none), "training: no training record");
 }
 
+
+TEST_CASE("detection objective: from the poles and K1's zeros alone, the numbers of the gains",
+          "[detection_objective][pole_zero_residual]") {
+  const auto model = sfd::nominal_model(sfd::paper::plant());
+  const auto gains = sfd::paper::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>();
+  const auto kernel = sfd::residual_kernel(model.Al, model.C, gains);
+  const auto filter = sfd::PoleZeroFilter::of(sfd::eigenvalues(gains.K1), sfd::eigenvalues(kernel.Phi));
+  // Each threshold rule: fixed, a target false rate counted, and expected over the noise with calibration.
+  auto fixed = paper_record(1, 3);
+  auto counted = paper_record(2, 1);
+  counted.false_rate = 0.05;
+  auto expected = paper_record(1, 1, 2000, 0.0);
+  expected.output_noise = {0.01};
+  expected.false_rate = 0.05;
+  expected.calibration = {paper_record(0, 1, 2000, 0.0)};
+  expected.calibration[0].output_noise = {0.01};
+  const std::vector<sfd::DetectionRecord> records{fixed, counted, expected};
+  const sfd::DetectionObjective objective(model, records);
+  for (double soft : {0.0, 0.04}) {
+    CAPTURE(soft);
+    std::vector<sfd::RecordRates> by_gains, by_poles;
+    const double a = objective.evaluate(kernel, soft, &by_gains);
+    const double b = objective.evaluate(filter, soft, &by_poles);
+    // Hard counts may differ only where a sample sits within rounding of r_t; none does here.
+    CHECK(b == Approx(a).epsilon(1e-9));
+    for (std::size_t i = 0; i < records.size(); ++i) {
+      CHECK(by_poles[i].threshold == Approx(by_gains[i].threshold).epsilon(1e-9));
+      CHECK(by_poles[i].missed == Approx(by_gains[i].missed).margin(1e-9));
+      CHECK(by_poles[i].false_alarms == Approx(by_gains[i].false_alarms).margin(1e-9));
+    }
+  }
+  objective.evaluate(filter, 0.04);  // grows this thread's scratch
+  Eigen::internal::set_is_malloc_allowed(false);
+  const double again = objective.evaluate(filter, 0.04);
+  Eigen::internal::set_is_malloc_allowed(true);
+  CHECK(again == objective.evaluate(filter, 0.04));
+}

@@ -21,6 +21,7 @@
 #include "error.hpp"
 #include "observer.hpp"
 #include "plant.hpp"
+#include "pole_zero_residual.hpp"
 #include "threshold.hpp"
 
 namespace sfd {
@@ -64,31 +65,61 @@ namespace detail {
 
 /// One thread's scratch for the expected rates; it only allocates while growing.
 struct NoiseScratch {
-  VectorXd v, next;
+  VectorXd v, next, impulse;
   std::vector<double> halfwidths;
   BoxSumDistribution noise;
 };
 
+/// Impulse-response terms below this (relative to h_0 = 1) are left out of the noise.
+inline constexpr double negligible_noise_term = 1e-9;
+
 /// The distribution of the residual's part from uniform output noises of
-/// half-widths a_c: n(k) = Σ_j h_j Σ_c a_c U_c(k − j) with the noise's impulse
-/// response h_0 = 1, h_j = −c·Φ^(j−1) g (j ≥ 1), up to `length` terms or until
-/// the terms are negligible (below 1e-7 relative).
+/// half-widths a_c: n(k) = Σ_j h_j Σ_c a_c U_c(k − j), h the impulse response
+/// of R(z) (h_0 = 1), `terms` of it, without its negligible tail.
+inline void noise_of_impulse_response(const double* h, Eigen::Index terms, const std::vector<double>& amplitudes,
+                                      NoiseScratch& s) {
+  while (terms > 1 && std::abs(h[terms - 1]) < negligible_noise_term) --terms;
+  s.halfwidths.clear();
+  for (Eigen::Index j = 0; j < terms; ++j)
+    for (double a : amplitudes) s.halfwidths.push_back(a * h[j]);
+  s.noise.build(s.halfwidths);
+}
+
+/// The noise distribution for the observer `k`: h_0 = 1, h_j = −c·Φ^(j−1) g
+/// (j ≥ 1), up to `length` terms, or fewer once Φ's state is too small to
+/// give a term above negligible_noise_term again (for a normal Φ).
 inline void residual_noise(const ResidualKernel& k, const std::vector<double>& amplitudes, Eigen::Index length,
                            NoiseScratch& s) {
-  s.halfwidths.clear();
-  auto add = [&](double h) {
-    for (double a : amplitudes) s.halfwidths.push_back(a * h);
-  };
-  add(1);
+  if (s.impulse.size() < std::max<Eigen::Index>(length, 1)) s.impulse.resize(std::max<Eigen::Index>(length, 1));
+  s.impulse(0) = 1;
   s.v = k.g;
   const double c_norm = k.c.cwiseAbs().sum();
-  for (Eigen::Index j = 1; j < length; ++j) {
-    add(-k.c.dot(s.v));
-    if (c_norm * s.v.cwiseAbs().maxCoeff() <= 1e-7) break;  // |h_j| ≤ 1e-7 h_0 from here on (for a normal Φ)
+  Eigen::Index j = 1;
+  for (; j < length; ++j) {
+    s.impulse(j) = -k.c.dot(s.v);
+    if (c_norm * s.v.cwiseAbs().maxCoeff() <= 1e-3 * negligible_noise_term) break;
     s.next.noalias() = k.Phi * s.v;
     s.v.swap(s.next);
   }
-  s.noise.build(s.halfwidths);
+  noise_of_impulse_response(s.impulse.data(), std::min(j + 1, length), amplitudes, s);
+}
+
+/// The same for the pole-zero filter: h = R's impulse response, ã filtered,
+/// over a window doubled until its last quarter is negligible (or the record's length).
+inline void residual_noise(const PoleZeroFilter& f, const VectorXd& output_polynomial,
+                           const std::vector<double>& amplitudes, Eigen::Index length, NoiseScratch& s) {
+  if (s.impulse.size() < length) s.impulse.resize(length);
+  Eigen::Index window = std::min<Eigen::Index>(length, 256);
+  for (;;) {
+    auto h = s.impulse.head(window);
+    h.setZero();
+    const Eigen::Index taps = std::min(window, output_polynomial.size());
+    h.head(taps) = output_polynomial.head(taps);
+    f.apply(h);
+    if (window == length || h.tail(window / 4).cwiseAbs().maxCoeff() < 1e-3 * negligible_noise_term) break;
+    window = std::min(length, 2 * window);
+  }
+  noise_of_impulse_response(s.impulse.data(), window, amplitudes, s);
 }
 
 /// Missed and false fractions expected over the noise n: an alarm at k has
@@ -168,20 +199,29 @@ inline void append_fault_free(const DetectionRecord& rec, const VectorXd& r, std
     if (rec.faulty[std::size_t(i)] == 0) out.push_back(r(i));
 }
 
-/// B u(k) of a record and of its calibration runs, computed once.
+/// What the residual of a record and of its calibration runs is made from,
+/// computed once: B u(k) for the observer's recursion, and the prediction
+/// error s of pole_zero_residual.hpp for the pole-zero filter.
 struct PreparedRecord {
   const DetectionRecord* record = nullptr;
   MatrixXd Bu;
   std::vector<MatrixXd> calibration_Bu;
+  VectorXd s;
+  std::vector<VectorXd> calibration_s;
   double faulty = 0, fault_free = 0;
 };
 
 template <typename Model>
-PreparedRecord prepare_record(const Model& model, const DetectionRecord& rec) {
+PreparedRecord prepare_record(const Model& model, const DetectionRecord& rec,
+                              const PredictionError* prediction = nullptr) {
   PreparedRecord p;
   p.record = &rec;
   p.Bu = model.B * rec.u.transpose();
   for (const auto& c : rec.calibration) p.calibration_Bu.push_back(model.B * c.u.transpose());
+  if (prediction) {
+    prediction->apply(rec.u, rec.y, p.s);
+    for (const auto& c : rec.calibration) prediction->apply(c.u, c.y, p.calibration_s.emplace_back());
+  }
   std::tie(p.faulty, p.fault_free) = sample_classes(rec);
   return p;
 }
@@ -195,17 +235,51 @@ struct RecordScratch {
   const DetectionRecord* noise_of = nullptr;
 };
 
-/// A record's threshold (by its rule) and rates for the observer `k`: hard
-/// (soft = 0), soft, or expected over its output noise. No allocation once the
-/// scratch has grown.
-inline RecordRates score_record(const ResidualKernel& k, const PreparedRecord& p, double soft, RecordScratch& s) {
+/// The residuals of the observer's recursion (batch_residual.hpp).
+struct KernelResiduals {
+  const ResidualKernel& kernel;
+  void record(const PreparedRecord& p, VectorXd& out) const {
+    out.resize(p.record->y.size());
+    residuals(kernel, p.Bu, p.record->y, out);
+  }
+  void calibration(const PreparedRecord& p, std::size_t j, VectorXd& out) const {
+    out.resize(p.record->calibration[j].y.size());
+    residuals(kernel, p.calibration_Bu[j], p.record->calibration[j].y, out);
+  }
+  void noise(const DetectionRecord& rec, NoiseScratch& s) const {
+    residual_noise(kernel, rec.output_noise, rec.y.size(), s);
+  }
+};
+
+/// The residuals of the pole-zero filter (pole_zero_residual.hpp): the same
+/// numbers (to rounding) from the poles alone.
+struct FilterResiduals {
+  const PoleZeroFilter& filter;
+  const VectorXd& output_polynomial;
+  void record(const PreparedRecord& p, VectorXd& out) const {
+    out = p.s;
+    filter.apply(out);
+  }
+  void calibration(const PreparedRecord& p, std::size_t j, VectorXd& out) const {
+    out = p.calibration_s[j];
+    filter.apply(out);
+  }
+  void noise(const DetectionRecord& rec, NoiseScratch& s) const {
+    residual_noise(filter, output_polynomial, rec.output_noise, rec.y.size(), s);
+  }
+};
+
+/// A record's threshold (by its rule) and rates for the residuals of `source`:
+/// hard (soft = 0), soft, or expected over its output noise. No allocation
+/// once the scratch has grown.
+template <typename Source>
+RecordRates score_record(const Source& source, const PreparedRecord& p, double soft, RecordScratch& s) {
   const DetectionRecord& rec = *p.record;
-  s.residual.resize(rec.y.size());
-  residuals(k, p.Bu, rec.y, s.residual);
+  source.record(p, s.residual);
   const bool noisy = !rec.output_noise.empty();
   // Records of one system share their noise: its distribution is built once.
   if (noisy && (!s.noise_of || s.noise_of->output_noise != rec.output_noise || s.noise_of->y.size() != rec.y.size())) {
-    residual_noise(k, rec.output_noise, rec.y.size(), s.noise);
+    source.noise(rec, s.noise);
     s.noise_of = &rec;
   }
   double rt = rec.threshold;
@@ -213,8 +287,7 @@ inline RecordRates score_record(const ResidualKernel& k, const PreparedRecord& p
     s.fault_free.clear();
     if (rec.calibration.empty()) append_fault_free(rec, s.residual, s.fault_free);
     for (std::size_t j = 0; j < rec.calibration.size(); ++j) {
-      s.calibration_residual.resize(rec.calibration[j].y.size());
-      residuals(k, p.calibration_Bu[j], rec.calibration[j].y, s.calibration_residual);
+      source.calibration(p, j, s.calibration_residual);
       append_fault_free(rec.calibration[j], s.calibration_residual, s.fault_free);
     }
     if (noisy) {
@@ -277,8 +350,8 @@ RecordRates record_rates(const NominalModel<double, Dims>& model, const DynamicG
   if (model.C.rows() != 1) sfd::detail::raise("C", "record rates need one output, the plant has ", model.C.rows());
   detail::check_record(rec, model.B.cols(), "record");
   detail::RecordScratch scratch;
-  return detail::score_record(residual_kernel(model.Al, model.C, gains), detail::prepare_record(model, rec), 0,
-                              scratch);
+  const auto kernel = residual_kernel(model.Al, model.C, gains);
+  return detail::score_record(detail::KernelResiduals{kernel}, detail::prepare_record(model, rec), 0, scratch);
 }
 
 
@@ -293,13 +366,13 @@ class DetectionObjective {
   template <typename Dims>
   DetectionObjective(const NominalModel<double, Dims>& model, const std::vector<DetectionRecord>& records,
                      double missed_weight = 1, double false_weight = 1, const std::string& where = "training")
-      : Al_(model.Al), C_(model.C), missed_weight_(missed_weight), false_weight_(false_weight) {
+      : Al_(model.Al), C_(model.C), prediction_(model), missed_weight_(missed_weight), false_weight_(false_weight) {
     using sfd::detail::raise;
     if (records.empty()) raise(where, "no training record");
     double faulty = 0, fault_free = 0;
     for (std::size_t i = 0; i < records.size(); ++i) {
       detail::check_record(records[i], model.B.cols(), where + "[" + std::to_string(i) + "]");
-      prepared_.push_back(detail::prepare_record(model, records[i]));
+      prepared_.push_back(detail::prepare_record(model, records[i], &prediction_));
       faulty += prepared_.back().faulty;
       fault_free += prepared_.back().fault_free;
     }
@@ -317,19 +390,32 @@ class DetectionObjective {
   /// The same for an observer's residual kernel; allocates nothing once this
   /// thread's scratch has grown.
   double evaluate(const ResidualKernel& kernel, double soft, std::vector<RecordRates>* per_record = nullptr) const {
+    return score(detail::KernelResiduals{kernel}, soft, per_record);
+  }
+
+  /// The same for a one-output design given by its poles and K1's zeros
+  /// (pole_zero_residual.hpp), before any gain exists: the pole-space search's
+  /// objective, n + 2m multiply-adds a sample.
+  double evaluate(const PoleZeroFilter& filter, double soft, std::vector<RecordRates>* per_record = nullptr) const {
+    return score(detail::FilterResiduals{filter, prediction_.output_polynomial()}, soft, per_record);
+  }
+
+ private:
+  template <typename Source>
+  double score(const Source& source, double soft, std::vector<RecordRates>* per_record) const {
     thread_local detail::RecordScratch scratch;  // one per thread
     scratch.noise_of = nullptr;                 // new gains, new noise distribution
     double total = 0;
     for (const auto& p : prepared_) {
-      const RecordRates r = detail::score_record(kernel, p, soft, scratch);
+      const RecordRates r = detail::score_record(source, p, soft, scratch);
       if (per_record) per_record->push_back(r);
       total += missed_weight_ * r.missed + false_weight_ * r.false_alarms;
     }
     return 100 * total / double(prepared_.size());
   }
 
- private:
   MatrixXd Al_, C_;
+  PredictionError prediction_;
   double missed_weight_, false_weight_;
   std::vector<detail::PreparedRecord> prepared_;
 };

@@ -22,6 +22,7 @@
 #include "plant.hpp"
 #include "plant_simulator.hpp"
 #include "pole_placement.hpp"
+#include "pole_zero_residual.hpp"
 #include "residual_filter.hpp"
 #include "spectrum.hpp"
 #include "stability.hpp"

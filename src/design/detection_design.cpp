@@ -14,6 +14,7 @@
 #include "sfd/error_dynamics.hpp"
 #include "sfd/indices.hpp"
 #include "sfd/parallel_for.hpp"
+#include "sfd/pole_zero_residual.hpp"
 #include "sfd/stability.hpp"
 #include "sfd/zero_assignment.hpp"
 
@@ -171,6 +172,24 @@ class DetectionSearch {
     return r.gains;
   }
 
+  /// The residual filter of a point: its poles over K1's zeros.
+  PoleZeroFilter filter_of(const std::vector<double>& x, const std::vector<Notch>& z) const {
+    const Eigen::Index count = states_of(z);
+    const std::vector<double> px(x.begin(), x.begin() + std::ptrdiff_t(count));
+    std::vector<Section> zeros;
+    for (const auto& b : apply(x, z)) {
+      const ZeroBlock& k = b.block;
+      if (k.real) {
+        const double l = k.omega == 0.0 ? k.radius : -k.radius;
+        zeros.push_back({-l, 0});
+      } else {
+        const std::complex<double> l = std::polar(k.radius, k.omega * T_);
+        zeros.push_back({-2 * l.real(), std::norm(l)});
+      }
+    }
+    return PoleZeroFilter::pair(zeros, sections_of(detail::poles_from_parameters(px, count, o_.rho_max)));
+  }
+
   /// The notches with the searched radii and frequencies of x.
   std::vector<Notch> apply(const std::vector<double>& x, std::vector<Notch> z) const {
     std::size_t at = std::size_t(states_of(z));
@@ -228,15 +247,15 @@ class DetectionSearch {
     prob.on_evaluation = [&](int, double) { report(false, 0); };
     for (double soft : softness) {
       prob.x0 = p.x;
+      // Scored from the poles and notches alone (pole_zero_residual.hpp): no gains until the stage's end.
       prob.evaluate = [&, soft](const std::vector<double>& v, double&) {
-        const auto g = gains_of(v, p.notches, p.K3);
-        return g ? objective_(*g, soft) : 1e6;
+        return objective_.evaluate(filter_of(v, p.notches), soft);
       };
       const Outcome stage = minimise_cobyla(prob);
       p.evaluations += stage.evaluations;
       p.status = stage.status;
       p.message = stage.message;
-      if (stage.f < 1e6) p.x = stage.x;
+      if (std::isfinite(stage.f) && gains_of(stage.x, p.notches, p.K3)) p.x = stage.x;  // else keep a realisable point
       for (double& st : prob.initial_step) st *= 0.5;
       if (stopped()) break;
     }
