@@ -169,6 +169,11 @@ ParseOutcome parse_design_arguments(int argc, const char* const* argv, DesignArg
           ->check(CLI::NonNegativeNumber);
   app.add_option("--eval-seeds", a.eval_seeds, "detection: noise seeds of the evaluation runs (disjoint from training)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--detection-search", a.detection_search,
+                 "detection: gradient (L-BFGS on the exact gradient, then a short COBYLA polish; COBYLA where a "
+                 "counted target false rate has no gradient) or cobyla (annealed COBYLA stages, slower)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"gradient", "cobyla"}));
   app.add_option("--free-zero-pairs", a.free_zero_pairs, "detection: extra free zero pairs to try, one at a time")
       ->capture_default_str()
       ->check(CLI::Range(0, 4));

@@ -181,6 +181,8 @@ sfd::design::DetectionOptions detection_options(const sfd::design::DesignOptions
   static_cast<sfd::design::SearchOptions&>(o) = j;  // bands, margin, starts, seed, budget, stop
   o.frequencies = frequencies;
   o.free_zero_pairs = a.free_zero_pairs;
+  o.search = a.detection_search == "cobyla" ? sfd::design::DetectionSearchMethod::Cobyla
+                                            : sfd::design::DetectionSearchMethod::Gradient;
   return o;
 }
 

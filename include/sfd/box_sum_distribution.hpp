@@ -78,26 +78,36 @@ class BoxSumDistribution {
                        : std::clamp((x(i) + b0) / (2 * b0), 0.0, 1.0);
     for (std::size_t t = 2; t < exact; ++t) convolve_box(halfwidths[t]);
     for (int t = 0; t < lumped; ++t) convolve_box(lumped_box);
+    slope_.resize(grid_points);
+    slope_[0] = (cdf_[1] - cdf_[0]) / step_;
+    slope_[grid_points - 1] = (cdf_[grid_points - 1] - cdf_[grid_points - 2]) / step_;
+    for (std::size_t i = 1; i + 1 < grid_points; ++i) slope_[i] = (cdf_[i + 1] - cdf_[i - 1]) / (2 * step_);
   }
 
-  /// P(n ≤ value).
+  /// P(n ≤ value): the grid's values joined by cubic Hermite pieces with the
+  /// grid's central slopes, so that the CDF and its density are continuous
+  /// (a gradient search sees no kinks between grid points); exact where the
+  /// CDF is linear.
   double cdf(double value) const {
     if (step_ == 0) return value >= 0 ? 1.0 : 0.0;
     const double at = (value - low_) / step_;
     if (at <= 0) return 0;
     if (at >= double(grid_points - 1)) return 1;
     const auto i = std::size_t(at);
-    const double t = at - double(i);
-    return cdf_[i] + t * (cdf_[i + 1] - cdf_[i]);
+    return std::clamp(hermite(i, at - double(i)), 0.0, 1.0);
   }
 
-  /// The density at `value` (the slope of the CDF there; 0 for no noise).
+  /// The density at `value`: the derivative of cdf() (0 for no noise).
   double density(double value) const {
     if (step_ == 0) return 0;
     const double at = (value - low_) / step_;
     if (at <= 0 || at >= double(grid_points - 1)) return 0;
     const auto i = std::size_t(at);
-    return (cdf_[i + 1] - cdf_[i]) / step_;
+    const double t = at - double(i), t2 = t * t;
+    const double F = hermite(i, t);
+    if (F <= 0 || F >= 1) return 0;  // where cdf() is clamped
+    return ((6 * t2 - 6 * t) * (cdf_[i] - cdf_[i + 1])) / step_ + (3 * t2 - 4 * t + 1) * slope_[i] +
+           (3 * t2 - 2 * t) * slope_[i + 1];
   }
 
   /// S: the noise lies in [−S, S].
@@ -107,6 +117,13 @@ class BoxSumDistribution {
 
  private:
   double x(std::size_t i) const { return low_ + step_ * double(i); }
+
+  /// The CDF's cubic piece in grid cell i at fraction t of it.
+  double hermite(std::size_t i, double t) const {
+    const double t2 = t * t, t3 = t2 * t;
+    return (2 * t3 - 3 * t2 + 1) * cdf_[i] + (t3 - 2 * t2 + t) * step_ * slope_[i] + (3 * t2 - 2 * t3) * cdf_[i + 1] +
+           (t3 - t2) * step_ * slope_[i + 1];
+  }
 
   [[noreturn]] static void not_finite() {
     detail::raise("noise", "the sum of the scaled uniform terms is not finite (from an unstable residual filter?)");
@@ -142,7 +159,7 @@ class BoxSumDistribution {
   }
 
   double low_ = 0, step_ = 0, variance_ = 0;
-  std::vector<double> cdf_, integral_, next_;
+  std::vector<double> cdf_, slope_, integral_, next_;
 };
 
 }  // namespace sfd

@@ -7,6 +7,7 @@
 /// with the threshold fixed or set for a target false-alarm rate.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <optional>
@@ -152,7 +153,7 @@ inline std::pair<double, double> expected_false_rate(const std::vector<double>& 
 /// The smallest r_t at which the expected false-alarm rate over fault-free
 /// residual samples (at least one) is `rate`. φ falls continuously from 1 at
 /// t = 0 to 0 at t = max|r| + S, so a Newton step kept inside the bracket (else
-/// bisection) finds it; φ is piecewise linear, so it ends in a few steps.
+/// bisection) finds it in a few steps (φ is smooth between grid points of the noise CDF).
 inline double expected_threshold(const std::vector<double>& fault_free, const BoxSumDistribution& n, double rate) {
   double lo = 0, hi = 0;
   for (double r : fault_free) hi = std::max(hi, std::abs(r));
@@ -398,6 +399,130 @@ class DetectionObjective {
   /// objective, n + 2m multiply-adds a sample.
   double evaluate(const PoleZeroFilter& filter, double soft, std::vector<RecordRates>* per_record = nullptr) const {
     return score(detail::FilterResiduals{filter, prediction_.output_polynomial()}, soft, per_record);
+  }
+
+  /// Whether every record carries output noise (so that `soft` changes nothing).
+  bool all_noisy() const {
+    for (const auto& p : prepared_)
+      if (p.record->output_noise.empty()) return false;
+    return true;
+  }
+
+  /// Each record's output-noise distribution for this filter (an empty one
+  /// for a record without output noise): what evaluate() with a gradient holds fixed.
+  std::vector<BoxSumDistribution> noise_at(const PoleZeroFilter& filter) const {
+    std::vector<BoxSumDistribution> out;
+    detail::NoiseScratch s;
+    for (const auto& p : prepared_) {
+      if (!p.record->output_noise.empty())
+        detail::residual_noise(filter, prediction_.output_polynomial(), p.record->output_noise, p.record->y.size(), s);
+      out.push_back(p.record->output_noise.empty() ? BoxSumDistribution{} : s.noise);
+    }
+    return out;
+  }
+
+  /// Whether evaluate() gives a gradient for these records: each has a fixed
+  /// threshold, or a target false rate above 0 expected over its output noise
+  /// (a counted quantile's derivative is one sample's, not worth following).
+  bool has_gradient() const {
+    for (const auto& p : prepared_)
+      if (p.record->false_rate && (p.record->output_noise.empty() || !(*p.record->false_rate > 0))) return false;
+    return true;
+  }
+
+  /// The objective of the filter with each record's output-noise distribution
+  /// held at `noise` (from noise_at; with noise_at(filter) it is
+  /// evaluate(filter, soft)), and its exact gradient with respect to every
+  /// stage coefficient, returned by the factors' places in the lists the filter
+  /// was paired from (PoleZeroFilter::pair): ∂/∂(b1, b2) of each zero factor,
+  /// ∂/∂(a1, a2) of each pole factor. Throws sfd::Error unless has_gradient().
+  double evaluate(const PoleZeroFilter& filter, double soft, const std::vector<BoxSumDistribution>& noise,
+                  std::vector<std::array<double, 2>>& zero_gradient,
+                  std::vector<std::array<double, 2>>& pole_gradient) const {
+    if (!has_gradient()) detail::raise("training", "a counted target false rate has no gradient here");
+    if (noise.size() != prepared_.size()) detail::raise("noise", "has ", noise.size(), " distributions for ", prepared_.size(), " records");
+    int zeros = 0, poles = 0;
+    for (const auto& st : filter.stages) {
+      zeros = std::max(zeros, st.zero_from + 1);
+      poles = std::max(poles, st.pole_from + 1);
+    }
+    zero_gradient.assign(std::size_t(zeros), {0, 0});
+    pole_gradient.assign(std::size_t(poles), {0, 0});
+    VectorXd r, lambda, work;
+    std::vector<VectorXd> cal_r, cal_lambda;
+    std::vector<double> fault_free;
+    double total = 0;
+    const double per_record = 100 / double(prepared_.size());
+    for (std::size_t i = 0; i < prepared_.size(); ++i) {
+      const auto& p = prepared_[i];
+      const DetectionRecord& rec = *p.record;
+      const BoxSumDistribution& n = noise[i];
+      const bool noisy = !rec.output_noise.empty();
+      if (!noisy && !(soft > 0)) detail::raise("soft", "must be > 0 for the gradient of a record without output noise");
+      r = p.s;
+      filter.apply(r);
+      double rt = rec.threshold;
+      cal_r.resize(rec.calibration.size());
+      if (rec.false_rate) {  // noisy here (has_gradient)
+        fault_free.clear();
+        if (rec.calibration.empty()) detail::append_fault_free(rec, r, fault_free);
+        for (std::size_t j = 0; j < rec.calibration.size(); ++j) {
+          cal_r[j] = p.calibration_s[j];
+          filter.apply(cal_r[j]);
+          detail::append_fault_free(rec.calibration[j], cal_r[j], fault_free);
+        }
+        rt = detail::expected_threshold(fault_free, n, *rec.false_rate);
+      }
+      // The objective is a constant plus Σ ω_k A_k over the alarm probabilities A_k.
+      const double missed_w = p.faulty > 0 ? per_record * missed_weight_ / p.faulty : 0;
+      const double false_w = p.fault_free > 0 ? per_record * false_weight_ / p.fault_free : 0;
+      lambda = VectorXd::Zero(r.size());
+      double d_rt = 0;  // ∂objective/∂r_t
+      const double width = soft * rt;
+      for (Eigen::Index k = rec.transient; k < r.size(); ++k) {
+        const unsigned char c = rec.faulty[std::size_t(k)];
+        if (c == 2) continue;
+        double A, dA_dr, dA_drt;
+        if (noisy) {
+          A = 1 - n.cdf(rt - r(k)) + n.cdf(-rt - r(k));
+          const double up = n.density(rt - r(k)), down = n.density(-rt - r(k));
+          dA_dr = up - down;
+          dA_drt = -up - down;
+        } else {
+          const double z = (std::abs(r(k)) - rt) / width, sig = 1 / (1 + std::exp(-z));
+          A = sig;
+          dA_dr = sig * (1 - sig) * (r(k) >= 0 ? 1 : -1) / width;
+          dA_drt = -sig * (1 - sig) * std::abs(r(k)) / (width * rt);  // z = |r|/(s r_t) − 1/s
+        }
+        if (c == 1) {
+          total += missed_w * (1 - A);
+          lambda(k) = -missed_w * dA_dr;
+          d_rt -= missed_w * dA_drt;
+        } else {
+          total += false_w * A;
+          lambda(k) = false_w * dA_dr;
+          d_rt += false_w * dA_drt;
+        }
+      }
+      if (rec.false_rate) {
+        // φ(r_t) = the target over the calibration samples: d r_t = −Σ ∂φ/∂r_j d r_j / φ'(r_t).
+        const double slope = detail::expected_false_rate(fault_free, n, rt).second;
+        const double scale = slope < 0 ? -d_rt / (slope * double(fault_free.size())) : 0;
+        auto add = [&](const DetectionRecord& c, const VectorXd& rc, VectorXd& lc) {
+          for (Eigen::Index k = c.transient; k < rc.size(); ++k)
+            if (c.faulty[std::size_t(k)] == 0) lc(k) += scale * (n.density(rt - rc(k)) - n.density(-rt - rc(k)));
+        };
+        if (rec.calibration.empty()) add(rec, r, lambda);
+        cal_lambda.resize(rec.calibration.size());
+        for (std::size_t j = 0; j < rec.calibration.size(); ++j) {
+          cal_lambda[j] = VectorXd::Zero(cal_r[j].size());
+          add(rec.calibration[j], cal_r[j], cal_lambda[j]);
+          filter.add_gradient(p.calibration_s[j], cal_r[j], cal_lambda[j], zero_gradient, pole_gradient, work);
+        }
+      }
+      filter.add_gradient(p.s, r, lambda, zero_gradient, pole_gradient, work);
+    }
+    return total;
   }
 
  private:

@@ -15,6 +15,7 @@
 /// searches score a candidate before (and without) solving for its gains.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <complex>
 #include <vector>
@@ -149,6 +150,7 @@ class PredictionError {
 struct PoleZeroFilter {
   struct Stage {
     Section zero, pole;
+    int zero_from = -1, pole_from = -1;  ///< which factor of pair()'s lists this stage holds (−1: none)
   };
   std::vector<Stage> stages;
 
@@ -163,17 +165,60 @@ struct PoleZeroFilter {
   }
 
   /// The same from the factors themselves (the search's variables).
-  static PoleZeroFilter pair(const std::vector<Section>& zeros, std::vector<Section> poles) {
+  static PoleZeroFilter pair(const std::vector<Section>& zeros, const std::vector<Section>& poles) {
     PoleZeroFilter f;
-    for (const auto& z : zeros) {
+    std::vector<int> left(poles.size());
+    for (std::size_t i = 0; i < poles.size(); ++i) left[i] = int(i);
+    for (std::size_t j = 0; j < zeros.size(); ++j) {
+      if (left.empty()) {
+        f.stages.push_back({zeros[j], Section{}, int(j), -1});
+        continue;
+      }
       std::size_t best = 0;
-      for (std::size_t i = 1; i < poles.size(); ++i)
-        if (distance(z, poles[i]) < distance(z, poles[best])) best = i;
-      f.stages.push_back({z, poles.empty() ? Section{} : poles[best]});
-      if (!poles.empty()) poles.erase(poles.begin() + std::ptrdiff_t(best));
+      for (std::size_t i = 1; i < left.size(); ++i)
+        if (distance(zeros[j], poles[std::size_t(left[i])]) < distance(zeros[j], poles[std::size_t(left[best])])) best = i;
+      f.stages.push_back({zeros[j], poles[std::size_t(left[best])], int(j), left[best]});
+      left.erase(left.begin() + std::ptrdiff_t(best));
     }
-    for (const auto& p : poles) f.stages.push_back({Section{}, p});
+    for (int i : left) f.stages.push_back({Section{}, poles[std::size_t(i)], -1, i});
     return f;
+  }
+
+  /// Adds Σ_k λ(k) ∂r(k)/∂c for every coefficient c of every stage to
+  /// `zeros[zero_from]` = (∂b1, ∂b2) and `poles[pole_from]` = (∂a1, ∂a2), for
+  /// r = this filter applied to s (given, as `r`):
+  ///   ∂r/∂a_i = −q⁻ⁱ r / P (the stage's pole factor P),
+  ///   ∂r/∂b_i = q⁻ⁱ u, u = s through every factor but the stage's zero factor.
+  /// `work` is scratch.
+  void add_gradient(const VectorXd& s, const VectorXd& r, const VectorXd& lambda,
+                    std::vector<std::array<double, 2>>& zeros, std::vector<std::array<double, 2>>& poles,
+                    VectorXd& work) const {
+    const Eigen::Index K = r.size();
+    auto lagged = [&](const VectorXd& w, double& d1, double& d2) {
+      d1 = d2 = 0;
+      for (Eigen::Index k = 1; k < K; ++k) d1 += lambda(k) * w(k - 1);
+      for (Eigen::Index k = 2; k < K; ++k) d2 += lambda(k) * w(k - 2);
+    };
+    for (std::size_t i = 0; i < stages.size(); ++i) {
+      const Stage& st = stages[i];
+      double d1 = 0, d2 = 0;
+      if (st.pole_from >= 0) {
+        work = r;
+        PoleZeroFilter{{{Section{}, st.pole}}}.apply(work);
+        lagged(work, d1, d2);
+        poles[std::size_t(st.pole_from)][0] -= d1;
+        poles[std::size_t(st.pole_from)][1] -= d2;
+      }
+      if (st.zero_from >= 0) {
+        PoleZeroFilter without = *this;
+        without.stages[i].zero = Section{};
+        work = s;
+        without.apply(work);
+        lagged(work, d1, d2);
+        zeros[std::size_t(st.zero_from)][0] += d1;
+        zeros[std::size_t(st.zero_from)][1] += d2;
+      }
+    }
   }
 
   /// x ← the filter applied to x, from zero state, in place: sample by sample

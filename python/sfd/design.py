@@ -179,7 +179,7 @@ def design_for_detection(config: Any, frequencies: Optional[Sequence[float]] = N
                          starts: Optional[int] = None, seed: Optional[int] = None,
                          max_evaluations: Optional[int] = None, free_zero_pairs: int = 2,
                          train_noise: Optional[str] = None, train_seeds: Optional[Sequence[int]] = None,
-                         train_phases: int = 1,
+                         train_phases: int = 1, search: str = "gradient",
                          progress: Optional[Callable[[DetectionProgress], Any]] = None) -> DetectionResult:
     """The design for the fewest missed and false alarms at the scenarios'
     thresholds, as ``sfd-design --objective detection`` trains it (same
@@ -189,7 +189,8 @@ def design_for_detection(config: Any, frequencies: Optional[Sequence[float]] = N
     expectation over output noise (where all random disturbances only reach
     y; else seeds), "seeds" (the default with them): one run per seed of
     ``train_seeds`` (default 101 … 106), as sfd-design's --train-noise. ``train_phases`` > 1 also trains on other
-    disturbance phases (seeds 1001, 1002, …). Ctrl-C keeps the best design so far."""
+    disturbance phases (seeds 1001, 1002, …). ``search`` "gradient" or "cobyla",
+    as sfd-design's --detection-search. Ctrl-C keeps the best design so far."""
     from .simulation import Config
 
     if not isinstance(config, Config):
@@ -217,7 +218,8 @@ def design_for_detection(config: Any, frequencies: Optional[Sequence[float]] = N
         config._c, w, db, f[0], f[1], scalar(d["rho_max"] if rho_max is None else rho_max, "rho_max"),
         count(d["starts"] if starts is None else starts, "starts", 1), count(d["seed"] if seed is None else seed, "seed"),
         count(d["max_evaluations"] if max_evaluations is None else max_evaluations, "max_evaluations", 1),
-        count(free_zero_pairs, "free_zero_pairs"), train_noise, seeds, count(train_phases, "train_phases", 1), callback)
+        count(free_zero_pairs, "free_zero_pairs"), train_noise, seeds, count(train_phases, "train_phases", 1),
+        search, callback)
     index = None
     if r["index"] is not None:
         i = r["index"]

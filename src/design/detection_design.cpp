@@ -1,6 +1,7 @@
 #include "sfd/design/detection_design.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <complex>
@@ -142,7 +143,10 @@ class DetectionSearch {
       p.notches.push_back(z);
       p.K3 = choose_K3(model_, notch_K1(p.notches, T_), o_.seed + std::uint64_t(pair));
       Eigen::VectorXcd extended(poles.size() + 2);
-      extended << poles, std::polar(z.block.radius, z.block.omega * T_), std::polar(z.block.radius, -z.block.omega * T_);
+      // COBYLA starts from the exact cancellation; a gradient there is slow to
+      // part the pair, so the gradient search starts with the pole a little inside.
+      const double pole_radius = z.block.radius * (gradient_search() ? free_pair_pole_pull : 1.0);
+      extended << poles, std::polar(pole_radius, z.block.omega * T_), std::polar(pole_radius, -z.block.omega * T_);
       p.x = detail::parameters_from_poles(extended, o_.rho_max);
       for (const auto& b : p.notches)
         if (b.searched) {
@@ -172,22 +176,76 @@ class DetectionSearch {
     return r.gains;
   }
 
-  /// The residual filter of a point: its poles over K1's zeros.
-  PoleZeroFilter filter_of(const std::vector<double>& x, const std::vector<Notch>& z) const {
-    const Eigen::Index count = states_of(z);
-    const std::vector<double> px(x.begin(), x.begin() + std::ptrdiff_t(count));
-    std::vector<Section> zeros;
+  /// The factors of a point's residual filter: one zero factor per notch (in
+  /// order), one pole factor per slot of poles_from_parameters (in order).
+  struct Factors {
+    std::vector<Section> zeros, poles;
+  };
+
+  Factors factors_of(const std::vector<double>& x, const std::vector<Notch>& z) const {
+    Factors f;
     for (const auto& b : apply(x, z)) {
       const ZeroBlock& k = b.block;
       if (k.real) {
-        const double l = k.omega == 0.0 ? k.radius : -k.radius;
-        zeros.push_back({-l, 0});
+        f.zeros.push_back({k.omega == 0.0 ? -k.radius : k.radius, 0});  // 1 − λ q⁻¹, λ = ±ρ
       } else {
-        const std::complex<double> l = std::polar(k.radius, k.omega * T_);
-        zeros.push_back({-2 * l.real(), std::norm(l)});
+        f.zeros.push_back({-2 * k.radius * std::cos(k.omega * T_), k.radius * k.radius});
       }
     }
-    return PoleZeroFilter::pair(zeros, sections_of(detail::poles_from_parameters(px, count, o_.rho_max)));
+    const Eigen::Index count = states_of(z);
+    const double rho = o_.rho_max;
+    Eigen::Index at = 0;
+    for (; at + 1 < count; at += 2) {  // the slots of pole_slots.hpp: c ± j t √(ρ² − c²), or c ± |t| (ρ − |c|)
+      const double c = x[std::size_t(at)], t = x[std::size_t(at + 1)];
+      const double w2 = t >= 0 ? t * t * std::max(0.0, rho * rho - c * c) : t * t * (rho - std::abs(c)) * (rho - std::abs(c));
+      f.poles.push_back({-2 * c, t >= 0 ? c * c + w2 : c * c - w2});
+    }
+    if (at < count) f.poles.push_back({-x[std::size_t(at)], 0});
+    return f;
+  }
+
+  /// The residual filter of a point: its poles over K1's zeros.
+  PoleZeroFilter filter_of(const std::vector<double>& x, const std::vector<Notch>& z) const {
+    const Factors f = factors_of(x, z);
+    return PoleZeroFilter::pair(f.zeros, f.poles);
+  }
+
+  /// ∂objective/∂x from its derivatives by the factors' coefficients (the chain rule through factors_of).
+  void chain(const std::vector<double>& x, const std::vector<Notch>& z, const std::vector<std::array<double, 2>>& gz,
+             const std::vector<std::array<double, 2>>& gp, std::vector<double>& grad) const {
+    grad.assign(x.size(), 0.0);
+    const Eigen::Index count = states_of(z);
+    const double rho = o_.rho_max;
+    std::size_t slot = 0;
+    Eigen::Index at = 0;
+    for (; at + 1 < count; at += 2, ++slot) {
+      const double c = x[std::size_t(at)], t = x[std::size_t(at + 1)];
+      double da2_dc, da2_dt;
+      if (t >= 0) {
+        da2_dc = 2 * c * (1 - t * t);
+        da2_dt = 2 * t * std::max(0.0, rho * rho - c * c);
+      } else {
+        const double m = rho - std::abs(c);
+        da2_dc = 2 * c + 2 * t * t * m * (c >= 0 ? 1 : -1);
+        da2_dt = -2 * t * m * m;
+      }
+      grad[std::size_t(at)] = -2 * gp[slot][0] + da2_dc * gp[slot][1];
+      grad[std::size_t(at + 1)] = da2_dt * gp[slot][1];
+    }
+    if (at < count) grad[std::size_t(at)] = -gp[slot][0];
+    std::size_t i = std::size_t(count);
+    const auto notches = apply(x, z);
+    for (std::size_t j = 0; j < notches.size(); ++j) {
+      if (!notches[j].searched) continue;
+      const ZeroBlock& k = notches[j].block;
+      if (k.real) {
+        grad[i++] = (k.omega == 0.0 ? -1.0 : 1.0) * gz[j][0];
+      } else {
+        const double wT = k.omega * T_;
+        grad[i++] = -2 * std::cos(wT) * gz[j][0] + 2 * k.radius * gz[j][1];
+        grad[i++] = 2 * k.radius * T_ * std::sin(wT) * gz[j][0];
+      }
+    }
   }
 
   /// The notches with the searched radii and frequencies of x.
@@ -245,6 +303,7 @@ class DetectionSearch {
     prob.xtol_rel = 1e-6;
     prob.stop = o_.stop;
     prob.on_evaluation = [&](int, double) { report(false, 0); };
+    if (gradient_search()) return search_with_gradient(p, softness, prob);
     for (double soft : softness) {
       prob.x0 = p.x;
       // Scored from the poles and notches alone (pole_zero_residual.hpp): no gains until the stage's end.
@@ -259,6 +318,66 @@ class DetectionSearch {
       for (double& st : prob.initial_step) st *= 0.5;
       if (stopped()) break;
     }
+    finish(p);
+  }
+
+  /// The stages by L-BFGS on the exact gradient (detection_objective.hpp):
+  /// each holds the records' noise distributions at its start and is run
+  /// again from its end while that lowers the objective by more than 1e-4
+  /// points, up to 4 times, so that the distributions follow the point. Records
+  /// that all carry output noise score the same at every softness: one stage.
+  void search_with_gradient(Point& p, const std::vector<double>& softness, SearchProblem& prob) {
+    const std::vector<double> stages = objective_.all_noisy() ? std::vector<double>{softness.back()} : softness;
+    std::vector<std::array<double, 2>> gz, gp;
+    for (double soft : stages) {
+      double last = std::numeric_limits<double>::infinity();
+      for (int hold = 0; hold < 4 && !stopped(); ++hold) {
+        const auto noise = objective_.noise_at(filter_of(p.x, p.notches));
+        prob.x0 = p.x;
+        prob.evaluate_with_gradient = [&, soft](const std::vector<double>& v, std::vector<double>& grad) {
+          const double f = objective_.evaluate(filter_of(v, p.notches), soft, noise, gz, gp);
+          chain(v, p.notches, gz, gp, grad);
+          return f;
+        };
+        const Outcome stage = minimise_lbfgs(prob);
+        p.evaluations += stage.evaluations;
+        p.status = stage.status;
+        p.message = stage.message;
+        if (std::isfinite(stage.f) && gains_of(stage.x, p.notches, p.K3)) p.x = stage.x;
+        const double now = objective_.evaluate(filter_of(p.x, p.notches), soft);
+        if (!(now < last - 1e-4)) break;
+        last = now;
+      }
+      if (stopped()) break;
+    }
+    polish(p, stages.back(), prob);
+    finish(p);
+  }
+
+  /// A short COBYLA run from the gradient search's end on the objective itself
+  /// (noise distributions live), for what the held distributions and the
+  /// CDF grid's kinks hide from the gradient.
+  void polish(Point& p, double soft, SearchProblem& prob) {
+    if (stopped()) return;
+    prob.x0 = p.x;
+    SearchProblem polish = prob;
+    polish.max_evaluations = std::min(prob.max_evaluations, polish_evaluations);
+    for (double& st : polish.initial_step) st *= 0.25;
+    polish.evaluate = [&, soft](const std::vector<double>& v, double&) {
+      return objective_.evaluate(filter_of(v, p.notches), soft);
+    };
+    const Outcome stage = minimise_cobyla(polish);
+    p.evaluations += stage.evaluations;
+    if (std::isfinite(stage.f) && gains_of(stage.x, p.notches, p.K3)) p.x = stage.x;
+  }
+
+  static constexpr int polish_evaluations = 600;
+  static constexpr double free_pair_pole_pull = 0.9;
+
+  bool gradient_search() const { return o_.search == DetectionSearchMethod::Gradient && objective_.has_gradient(); }
+
+  /// A searched point's hard objective, by its gains.
+  void finish(Point& p) {
     const auto g = gains_of(p.x, p.notches, p.K3);
     if (!g) return;
     p.hard = objective_(*g, 0);

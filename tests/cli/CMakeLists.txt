@@ -196,7 +196,7 @@ foreach(kind j detection terminate)
   set(signal INT)
   set(delay 3)
   if(kind STREQUAL "detection")
-    set(args "-o|g.json|--frequencies|20|6|--starts|2|--objective|detection|-q")
+    set(args "-o|g.json|--frequencies|20|6|--starts|2|--objective|detection|--detection-search|cobyla|--max-evaluations|1000000|-q")  # minutes
     set(expect "detection objective: .* start\\(s\\): stopped")
     set(delay 8)  # past the J design and the training runs, also on a loaded machine
   else()

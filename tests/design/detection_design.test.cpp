@@ -156,3 +156,24 @@ TEST_CASE("detection: bad records and options are refused, a stop is reported", 
   CHECK(r.status == DesignStatus::ForcedStop);
   CHECK(r.gains.K4.size() == 0);
 }
+
+TEST_CASE("detection: the gradient search and COBYLA both beat the paper gains, the gradient one in fewer evaluations",
+          "[detection][design][gradient]") {
+  const auto model = sfd::nominal_model(sfd::paper::plant());
+  std::vector<DetectionRecord> training{paper_record(1, 1, 2000, 0.0), paper_record(2, 1, 2000, 0.0)};
+  for (auto& rec : training) rec.output_noise = {0.01};
+  const auto paper = sfd::paper::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>();
+  const double paper_points = sfd::DetectionObjective(model, training)(paper, 0);
+  auto o = quick_options();
+  o.free_zero_pairs = 0;
+  o.threads = 2;
+  o.search = sfd::design::DetectionSearchMethod::Gradient;
+  const auto gradient = sfd::design::design_for_detection(model, 0.01, training, o);
+  o.search = sfd::design::DetectionSearchMethod::Cobyla;
+  const auto cobyla = sfd::design::design_for_detection(model, 0.01, training, o);
+  CAPTURE(paper_points, gradient.objective, cobyla.objective, gradient.evaluations, cobyla.evaluations);
+  CHECK(gradient.objective < paper_points);
+  CHECK(cobyla.objective < paper_points);
+  CHECK(gradient.evaluations < cobyla.evaluations);  // the option is followed: two different searches
+  CHECK(gradient.status == sfd::design::DesignStatus::Converged);
+}

@@ -9,14 +9,18 @@
 /// J design, plus optionally the notches of K1 — each assigned frequency's
 /// rotation block becomes ρ·R(ω'T) with ρ ∈ [ρmin, 1] and ω' within ±detune of
 /// ω, so the zeros may leave the unit circle a little to trade notch depth for
-/// a better fault response. The objective is a smooth surrogate of the alarm
-/// rates: an alarm counts σ((|r| − r_t)/(s·r_t)) (a logistic step of relative
-/// width s), annealed over stages s = 0.15, 0.08, 0.04, each a COBYLA run from
-/// the last. A record that says how much uniform output noise it leaves out
-/// (`output_noise`) is instead scored by the rates' expectation over that noise
-/// (box_sum_distribution.hpp), which is smooth by itself and stands for
-/// infinitely many noise seeds. Starts run on all cores; each start is
-/// independent, so the result does not depend on the number of threads.
+/// a better fault response. Candidates are scored from their poles and notches
+/// alone (pole_zero_residual.hpp). The objective is a smooth surrogate of the
+/// alarm rates: an alarm counts σ((|r| − r_t)/(s·r_t)) (a logistic step of
+/// relative width s, annealed over the `softness` stages). A record that says
+/// how much uniform output noise it leaves out (`output_noise`) is instead
+/// scored by the rates' expectation over that noise (box_sum_distribution.hpp),
+/// which is smooth by itself and stands for infinitely many noise seeds. Each
+/// stage is L-BFGS on the objective's exact gradient, then a short COBYLA
+/// polish (docs/method.md §6); records with a counted target false rate, which
+/// has no useful gradient, are searched by COBYLA alone. Starts run on all
+/// cores; each start is independent, so the result does not depend on the
+/// number of threads.
 /// Compiled once, over run-time sizes, in the sfd::design library.
 
 #include <atomic>
@@ -40,7 +44,13 @@ struct DetectionProgress {
   double seconds = 0;
 };
 
+/// How each stage searches: L-BFGS on the exact gradient with a short COBYLA
+/// polish (where the records allow it, else COBYLA), or COBYLA alone (slower;
+/// on the paper's example 0.1 points lower, on others higher).
+enum class DetectionSearchMethod { Gradient, Cobyla };
+
 struct DetectionOptions : SearchOptions {
+  DetectionSearchMethod search = DetectionSearchMethod::Gradient;
   bool free_zeros = true;                     ///< let the notches move (radius, detune)
   double zero_radius_min = 0.9;
   double zero_detune = 0.15;                  ///< relative

@@ -1,6 +1,6 @@
 #pragma once
 /// \file design/nlopt_driver.hpp
-/// A guarded NLopt LN_COBYLA run (compiled in sfd::design, so that only it sees NLopt): keeps the best *feasible* point evaluated
+/// Guarded NLopt runs (LN_COBYLA, and LD_LBFGS with a gradient) (compiled in sfd::design, so that only it sees NLopt): keeps the best *feasible* point evaluated
 /// (not NLopt's last one), reports an infeasible end as infeasible whatever
 /// NLopt says, turns roundoff-limited / forced stop into outcomes, and never
 /// lets an exception or a NaN from the objective cross NLopt's C layer.
@@ -41,6 +41,8 @@ inline const char* to_string(DesignStatus s) {
 struct SearchProblem {
   /// Returns f(x) and sets `constraint`; may throw (reported as Failed).
   std::function<double(const std::vector<double>& x, double& constraint)> evaluate;
+  /// For minimise_lbfgs (no constraint): returns f(x) and sets `gradient` (sized as x); may throw.
+  std::function<double(const std::vector<double>& x, std::vector<double>& gradient)> evaluate_with_gradient;
   bool has_constraint = false;
   std::vector<double> x0, lower, upper, initial_step;
   int max_evaluations = 1000;
@@ -63,5 +65,11 @@ struct Outcome {
 /// Never throws for anything the objective does; throws std::invalid_argument
 /// only for inconsistent problem sizes.
 Outcome minimise_cobyla(const SearchProblem& problem);
+
+/// Minimises problem.evaluate_with_gradient with LD_LBFGS (limited-memory
+/// quasi-Newton) under the bounds, with the same guarantees; the initial steps
+/// and the constraint are not used. Stops at xtol_rel or when f changes by
+/// less than 1e-9 relative.
+Outcome minimise_lbfgs(const SearchProblem& problem);
 
 }  // namespace sfd::design
