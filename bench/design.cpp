@@ -1,12 +1,15 @@
 // End-to-end design of the paper example, one start, each method (wall time and
 // evaluations), and how often each method reaches J/J* ≤ 1.001 on 20 seeded
-// random sandwich systems (docs/method.md §4.5: the gain-space search often stalls).
+// random sandwich systems (docs/method.md §4.5: the gain-space search often stalls);
+// the detection design of the paper example on its expected-rate training runs,
+// by gradient and by COBYLA (wall time, evaluations, training objective).
 #include <algorithm>
 #include <random>
 #include <vector>
 
 #include <benchmark/benchmark.h>
 
+#include "sfd/design/detection_design.hpp"
 #include "sfd/design/observer_design.hpp"
 #include "sfd/paper_example.hpp"
 #include "test_support.hpp"
@@ -63,6 +66,23 @@ void BM_DesignQuality(benchmark::State& state) {
   state.counters["worst_J_over_Jstar"] = worst_ratio;
 }
 BENCHMARK(BM_DesignQuality)->Arg(0)->Arg(1)->Iterations(1)->Repetitions(1)->Unit(benchmark::kSecond);
+
+void BM_DetectionDesignPaper(benchmark::State& state) {
+  const auto model = sfd::nominal_model(sfd::paper::plant());
+  std::vector<sfd::DetectionRecord> training{sfd::test::paper_record(1, 1, 2000, 0.0),
+                                             sfd::test::paper_record(2, 1, 2000, 0.0)};
+  for (auto& r : training) r.output_noise = {0.01};
+  sfd::design::DetectionOptions o;
+  o.frequencies = {6.0, 20.0};
+  o.search = state.range(0) ? sfd::design::DetectionSearchMethod::Cobyla : sfd::design::DetectionSearchMethod::Gradient;
+  sfd::design::DetectionResult r;
+  for (auto _ : state) r = sfd::design::design_for_detection(model, 0.01, training, o);
+  state.counters["evaluations"] = r.evaluations;
+  state.counters["training_points"] = r.objective;
+  state.SetLabel(std::string(state.range(0) ? "cobyla" : "gradient") + ", 8 starts, 2 free pairs, all cores");
+}
+BENCHMARK(BM_DetectionDesignPaper)->Arg(0)->Arg(1)->Iterations(1)->Repetitions(1)->Unit(benchmark::kSecond)
+    ->UseRealTime();
 
 }  // namespace
 

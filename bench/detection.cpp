@@ -5,9 +5,13 @@
 // - the same runs through the pole-zero filter (pole_zero_residual.hpp), which
 //   the pole-space search scores with: the prediction error once, then the
 //   cascade per candidate;
+// - its value and exact gradient with the noise distribution held (what the
+//   gradient search evaluates);
 // - expected training: the two noise-free runs (type 1 and 2), the distribution
 //   of the residual's output noise and the expected rates, by the gains' kernel
 //   and by the poles' filter.
+#include <array>
+
 #include <benchmark/benchmark.h>
 
 #include "sfd/detection_objective.hpp"
@@ -135,6 +139,25 @@ void BM_DetectionExpected(benchmark::State& state) {
                  ", paper's gains, 2 noise-free runs x 2000 samples, noise distribution built once per evaluation");
 }
 BENCHMARK(BM_DetectionExpected)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+void BM_DetectionGradient(benchmark::State& state) {
+  namespace P = sfd::paper;
+  const auto model = sfd::nominal_model(P::plant());
+  const std::vector<sfd::DetectionRecord> records{noise_free_record(1), noise_free_record(2)};
+  const auto g = P::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>();
+  const sfd::DetectionObjective objective(model, records);
+  const auto filter = sfd::PoleZeroFilter::of(sfd::eigenvalues(g.K1),
+                                              sfd::eigenvalues(sfd::residual_kernel(model.Al, model.C, g).Phi));
+  const auto noise = objective.noise_at(filter);
+  std::vector<std::array<double, 2>> gz, gp;
+  double sum = 0;
+  for (auto _ : state) {
+    sum += objective.evaluate(filter, 0, noise, gz, gp);
+    benchmark::DoNotOptimize(sum);
+  }
+  state.SetLabel("value and gradient by all 12 coefficients, paper's gains, 2 noise-free runs x 2000 samples, noise held");
+}
+BENCHMARK(BM_DetectionGradient)->Unit(benchmark::kMicrosecond);
 
 void BM_ResidualNoiseDistribution(benchmark::State& state) {
   namespace P = sfd::paper;
