@@ -176,4 +176,19 @@ TEST_CASE("detection: the gradient search and COBYLA both beat the paper gains, 
   CHECK(cobyla.objective < paper_points);
   CHECK(gradient.evaluations < cobyla.evaluations);  // the option is followed: two different searches
   CHECK(gradient.status == sfd::design::DesignStatus::Converged);
+
+  // A stop during the gradient search keeps the best design so far.
+  std::atomic<bool> stop{false};
+  o.search = sfd::design::DetectionSearchMethod::Gradient;
+  o.starts = 6;
+  o.threads = 1;
+  o.stop = &stop;
+  o.progress = [&](const sfd::design::DetectionProgress& p) {
+    if (p.starts_done >= 1) stop = true;
+  };
+  const auto stopped = sfd::design::design_for_detection(model, 0.01, training, o);
+  CHECK(stopped.status == sfd::design::DesignStatus::ForcedStop);
+  REQUIRE(stopped.gains.K4.size() == 4);
+  CHECK(stopped.objective < paper_points);
+  CHECK(stopped.evaluations < gradient.evaluations * 3);  // not all six starts ran
 }
