@@ -192,15 +192,7 @@ class DetectionSearch {
         f.zeros.push_back({-2 * k.radius * std::cos(k.omega * T_), k.radius * k.radius});
       }
     }
-    const Eigen::Index count = states_of(z);
-    const double rho = o_.rho_max;
-    Eigen::Index at = 0;
-    for (; at + 1 < count; at += 2) {  // the slots of pole_slots.hpp: c ± j t √(ρ² − c²), or c ± |t| (ρ − |c|)
-      const double c = x[std::size_t(at)], t = x[std::size_t(at + 1)];
-      const double w2 = t >= 0 ? t * t * std::max(0.0, rho * rho - c * c) : t * t * (rho - std::abs(c)) * (rho - std::abs(c));
-      f.poles.push_back({-2 * c, t >= 0 ? c * c + w2 : c * c - w2});
-    }
-    if (at < count) f.poles.push_back({-x[std::size_t(at)], 0});
+    f.poles = detail::sections_from_parameters(x, states_of(z), o_.rho_max);
     return f;
   }
 
@@ -215,24 +207,7 @@ class DetectionSearch {
              const std::vector<std::array<double, 2>>& gp, std::vector<double>& grad) const {
     grad.assign(x.size(), 0.0);
     const Eigen::Index count = states_of(z);
-    const double rho = o_.rho_max;
-    std::size_t slot = 0;
-    Eigen::Index at = 0;
-    for (; at + 1 < count; at += 2, ++slot) {
-      const double c = x[std::size_t(at)], t = x[std::size_t(at + 1)];
-      double da2_dc, da2_dt;
-      if (t >= 0) {
-        da2_dc = 2 * c * (1 - t * t);
-        da2_dt = 2 * t * std::max(0.0, rho * rho - c * c);
-      } else {
-        const double m = rho - std::abs(c);
-        da2_dc = 2 * c + 2 * t * t * m * (c >= 0 ? 1 : -1);
-        da2_dt = -2 * t * m * m;
-      }
-      grad[std::size_t(at)] = -2 * gp[slot][0] + da2_dc * gp[slot][1];
-      grad[std::size_t(at + 1)] = da2_dt * gp[slot][1];
-    }
-    if (at < count) grad[std::size_t(at)] = -gp[slot][0];
+    detail::chain_through_sections(x, count, o_.rho_max, gp, grad);
     std::size_t i = std::size_t(count);
     const auto notches = apply(x, z);
     for (std::size_t j = 0; j < notches.size(); ++j) {
@@ -355,8 +330,7 @@ class DetectionSearch {
   }
 
   /// A short COBYLA run from the gradient search's end on the objective itself
-  /// (noise distributions live), for what the held distributions and the
-  /// CDF grid's kinks hide from the gradient.
+  /// (noise distributions live), for what the held distributions hide from the gradient.
   void polish(Point& p, double soft, SearchProblem& prob) {
     if (stopped()) return;
     prob.x0 = p.x;

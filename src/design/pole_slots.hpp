@@ -2,6 +2,7 @@
 // The pole-space search variables shared by the designs (private to sfd::design).
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <complex>
 #include <cstdint>
@@ -11,6 +12,7 @@
 #include "sfd/noise.hpp"
 #include "sfd/observer_synthesis.hpp"
 #include "sfd/plant.hpp"
+#include "sfd/pole_zero_residual.hpp"
 
 namespace sfd::design::detail {
 
@@ -38,6 +40,40 @@ inline Eigen::VectorXcd poles_from_parameters(const std::vector<double>& x, Eige
   }
   if (at < count) p(at) = x[i];
   return p;
+}
+
+/// The same poles as factors 1 + a1 q⁻¹ + a2 q⁻² of the residual filter's
+/// denominator, one per slot (pole_zero_residual.hpp): a1 = −2c and
+/// a2 = c² + t²(ρmax² − c²) for a complex pair, c² − t²(ρmax − |c|)² for a real one;
+/// an odd count ends with 1 − c q⁻¹.
+inline std::vector<Section> sections_from_parameters(const std::vector<double>& x, Eigen::Index count,
+                                                     double rho_max) {
+  std::vector<Section> out;
+  Eigen::Index at = 0;
+  for (; at + 1 < count; at += 2) {
+    const double c = x[std::size_t(at)], t = x[std::size_t(at + 1)];
+    const double m = rho_max - std::abs(c);
+    out.push_back({-2 * c, t >= 0 ? c * c + t * t * std::max(0.0, rho_max * rho_max - c * c) : c * c - t * t * m * m});
+  }
+  if (at < count) out.push_back({-x[std::size_t(at)], 0});
+  return out;
+}
+
+/// Adds to grad[0, count) the derivative by the slot parameters of a function
+/// whose derivatives by each slot's (a1, a2) are `by_section` (the chain rule
+/// through sections_from_parameters).
+inline void chain_through_sections(const std::vector<double>& x, Eigen::Index count, double rho_max,
+                                   const std::vector<std::array<double, 2>>& by_section, std::vector<double>& grad) {
+  std::size_t slot = 0;
+  Eigen::Index at = 0;
+  for (; at + 1 < count; at += 2, ++slot) {
+    const double c = x[std::size_t(at)], t = x[std::size_t(at + 1)], m = rho_max - std::abs(c);
+    const double da2_dc = t >= 0 ? 2 * c * (1 - t * t) : 2 * c + 2 * t * t * m * (c >= 0 ? 1 : -1);
+    const double da2_dt = t >= 0 ? 2 * t * std::max(0.0, rho_max * rho_max - c * c) : -2 * t * m * m;
+    grad[std::size_t(at)] += -2 * by_section[slot][0] + da2_dc * by_section[slot][1];
+    grad[std::size_t(at + 1)] += da2_dt * by_section[slot][1];
+  }
+  if (at < count) grad[std::size_t(at)] += -by_section[slot][0];
 }
 
 /// The inverse of poles_from_parameters for a conjugate-closed set inside the

@@ -183,12 +183,14 @@ TEST_CASE("detection: the gradient search and COBYLA both beat the paper gains, 
   o.starts = 6;
   o.threads = 1;
   o.stop = &stop;
+  int done = 0;
   o.progress = [&](const sfd::design::DetectionProgress& p) {
+    done = std::max(done, p.starts_done);
     if (p.starts_done >= 1) stop = true;
   };
   const auto stopped = sfd::design::design_for_detection(model, 0.01, training, o);
   CHECK(stopped.status == sfd::design::DesignStatus::ForcedStop);
+  CHECK(done == 1);  // one thread: no start begins after the stop
   REQUIRE(stopped.gains.K4.size() == 4);
   CHECK(stopped.objective < paper_points);
-  CHECK(stopped.evaluations < gradient.evaluations * 3);  // not all six starts ran
 }
