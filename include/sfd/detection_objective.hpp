@@ -123,6 +123,39 @@ inline void residual_noise(const PoleZeroFilter& f, const VectorXd& output_polyn
   noise_of_impulse_response(s.impulse.data(), window, amplitudes, s);
 }
 
+/// The probability of an alarm at a residual sample r for threshold r_t, and
+/// (when Derivatives) its derivatives by r and by r_t. The one rule of the
+/// objective, its threshold solve and its gradient.
+struct AlarmProbability {
+  double p = 0, by_r = 0, by_rt = 0;
+};
+
+/// Expected over the noise n: P(|r + n| > r_t) = 1 − F(r_t − r) + F(−r_t − r).
+template <bool Derivatives>
+AlarmProbability expected_alarm(const BoxSumDistribution& n, double r, double rt) {
+  AlarmProbability a;
+  a.p = 1 - n.cdf(rt - r) + n.cdf(-rt - r);
+  if constexpr (Derivatives) {
+    const double up = n.density(rt - r), down = n.density(-rt - r);
+    a.by_r = up - down;
+    a.by_rt = -up - down;
+  }
+  return a;
+}
+
+/// The logistic step σ((|r| − r_t)/w) of width w > 0.
+template <bool Derivatives>
+AlarmProbability soft_alarm(double r, double rt, double width) {
+  AlarmProbability a;
+  a.p = 1 / (1 + std::exp(-(std::abs(r) - rt) / width));
+  if constexpr (Derivatives) {
+    const double slope = a.p * (1 - a.p) / width;
+    a.by_r = slope * (r >= 0 ? 1 : -1);
+    a.by_rt = -slope * std::abs(r) / rt;  // w = s r_t: (|r| − r_t)/w = |r|/(s r_t) − 1/s
+  }
+  return a;
+}
+
 /// Missed and false fractions expected over the noise n: an alarm at k has
 /// probability P(|r(k) + n| > r_t) for the noise-free residual r(k).
 inline RecordRates expected_rates(const DetectionRecord& rec, const VectorXd& r, const BoxSumDistribution& n, double rt,
@@ -131,7 +164,7 @@ inline RecordRates expected_rates(const DetectionRecord& rec, const VectorXd& r,
   for (Eigen::Index i = rec.transient; i < r.size(); ++i) {
     const unsigned char c = rec.faulty[std::size_t(i)];
     if (c == 2) continue;
-    const double alarm = 1 - n.cdf(rt - r(i)) + n.cdf(-rt - r(i));
+    const double alarm = expected_alarm<false>(n, r(i), rt).p;
     if (c == 1) missed += 1 - alarm;
     else false_alarms += alarm;
   }
@@ -144,8 +177,9 @@ inline std::pair<double, double> expected_false_rate(const std::vector<double>& 
                                                      const BoxSumDistribution& n, double t) {
   double rate = 0, slope = 0;
   for (double r : fault_free) {
-    rate += 1 - n.cdf(t - r) + n.cdf(-t - r);
-    slope -= n.density(t - r) + n.density(-t - r);
+    const AlarmProbability a = expected_alarm<true>(n, r, t);
+    rate += a.p;
+    slope += a.by_rt;
   }
   return {rate / double(fault_free.size()), slope / double(fault_free.size())};
 }
@@ -187,7 +221,7 @@ inline RecordRates rates_from_magnitudes(const DetectionRecord& rec, const Vecto
   for (Eigen::Index i = rec.transient; i < mag.size(); ++i) {
     const unsigned char c = rec.faulty[std::size_t(i)];
     if (c == 2) continue;
-    const double alarm = width > 0 ? 1 / (1 + std::exp(-(mag(i) - rt) / width)) : double(mag(i) > rt);
+    const double alarm = width > 0 ? soft_alarm<false>(mag(i), rt, width).p : double(mag(i) > rt);
     if (c == 1) missed += 1 - alarm;
     else false_alarms += alarm;
   }
@@ -482,26 +516,16 @@ class DetectionObjective {
       for (Eigen::Index k = rec.transient; k < r.size(); ++k) {
         const unsigned char c = rec.faulty[std::size_t(k)];
         if (c == 2) continue;
-        double A, dA_dr, dA_drt;
-        if (noisy) {
-          A = 1 - n.cdf(rt - r(k)) + n.cdf(-rt - r(k));
-          const double up = n.density(rt - r(k)), down = n.density(-rt - r(k));
-          dA_dr = up - down;
-          dA_drt = -up - down;
-        } else {
-          const double z = (std::abs(r(k)) - rt) / width, sig = 1 / (1 + std::exp(-z));
-          A = sig;
-          dA_dr = sig * (1 - sig) * (r(k) >= 0 ? 1 : -1) / width;
-          dA_drt = -sig * (1 - sig) * std::abs(r(k)) / (width * rt);  // z = |r|/(s r_t) − 1/s
-        }
+        const detail::AlarmProbability a =
+            noisy ? detail::expected_alarm<true>(n, r(k), rt) : detail::soft_alarm<true>(r(k), rt, width);
         if (c == 1) {
-          total += missed_w * (1 - A);
-          lambda(k) = -missed_w * dA_dr;
-          d_rt -= missed_w * dA_drt;
+          total += missed_w * (1 - a.p);
+          lambda(k) = -missed_w * a.by_r;
+          d_rt -= missed_w * a.by_rt;
         } else {
-          total += false_w * A;
-          lambda(k) = false_w * dA_dr;
-          d_rt += false_w * dA_drt;
+          total += false_w * a.p;
+          lambda(k) = false_w * a.by_r;
+          d_rt += false_w * a.by_rt;
         }
       }
       if (rec.false_rate) {
@@ -510,7 +534,7 @@ class DetectionObjective {
         const double scale = slope < 0 ? -d_rt / (slope * double(fault_free.size())) : 0;
         auto add = [&](const DetectionRecord& c, const VectorXd& rc, VectorXd& lc) {
           for (Eigen::Index k = c.transient; k < rc.size(); ++k)
-            if (c.faulty[std::size_t(k)] == 0) lc(k) += scale * (n.density(rt - rc(k)) - n.density(-rt - rc(k)));
+            if (c.faulty[std::size_t(k)] == 0) lc(k) += scale * detail::expected_alarm<true>(n, rc(k), rt).by_r;
         };
         if (rec.calibration.empty()) add(rec, r, lambda);
         cal_lambda.resize(rec.calibration.size());
