@@ -52,7 +52,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   plant.B22 = matrix(n2, 1);
   plant.C2 = matrix(p, n2);
   plant.mu_l = 0.25 + double(in.byte()) / 64.0;
-  plant.backlash.m1 = plant.backlash.m2 = 1;
+  plant.nonlinearity.m1 = plant.nonlinearity.m2 = 1;
   plant.dA.setZero(n1 + n2, n1 + n2);
   plant.dB.setZero(n1 + n2, 1);
   plant.E = matrix(n1 + n2, 1);

@@ -209,8 +209,102 @@ std::vector<NamedSignal> signals(const json& j, const std::string& field, const 
   return out;
 }
 
+/// A flat array of numbers.
+VectorXd numbers(const json& j, const std::string& field) {
+  if (!j.is_array() || (!j.empty() && j.front().is_array())) raise(field, "must be a flat array of numbers, got ", shown(j));
+  return matrix(j, field);
+}
+
+/// Parameters as parsed, checked at once so a range error names the key the user wrote.
+template <typename Params>
+Params checked(Params p, const std::string& where) {
+  if (const Problem e = p.check()) throw Error(join(where, e.field), describe(e));
+  return p;
+}
+
+BacklashParams<double> backlash(const json& b, const std::string& where, bool typed) {
+  if (typed) only_keys(b, where, {"type", "m1", "m2", "D1", "D2", "v0"});
+  else only_keys(b, where, {"m1", "m2", "D1", "D2", "v0"});
+  BacklashParams<double> p;
+  p.m1 = number(b, where, "m1");
+  p.m2 = number(b, where, "m2");
+  p.D1 = number(b, where, "D1");
+  p.D2 = number(b, where, "D2");
+  p.v0 = number_or(b, where, "v0", 0.0);
+  return checked(p, where);
+}
+
+}  // namespace
+
+AnyNonlinearityParams<double> nonlinearity(const json& j, const std::string& where) {
+  if (!j.is_object()) raise(where, "must be a JSON object with a \"type\"");
+  const json& t = require(j, where, "type");
+  if (!t.is_string()) raise(join(where, "type"), "must be a string");
+  const std::string type = t.get<std::string>();
+  if (type == BacklashParams<double>::name) return backlash(j, where, true);
+  if (type == DeadZoneParams<double>::name) {
+    only_keys(j, where, {"type", "right", "left", "m_right", "m_left"});
+    DeadZoneParams<double> p;
+    p.right = number(j, where, "right");
+    p.left = number(j, where, "left");
+    p.m_right = number_or(j, where, "m_right", 1.0);
+    p.m_left = number_or(j, where, "m_left", 1.0);
+    return checked(p, where);
+  }
+  if (type == SaturationParams<double>::name || type == TanhSaturationParams<double>::name) {
+    only_keys(j, where, {"type", "lower", "upper", "slope"});
+    const double lower = number(j, where, "lower"), upper = number(j, where, "upper");
+    const double slope = number_or(j, where, "slope", 1.0);
+    if (type == SaturationParams<double>::name) return checked(SaturationParams<double>{lower, upper, slope}, where);
+    return checked(TanhSaturationParams<double>{lower, upper, slope}, where);
+  }
+  if (type == PrandtlIshlinskiiParams<double>::name) {
+    only_keys(j, where, {"type", "p0", "radii", "weights", "initial"});
+    PrandtlIshlinskiiParams<double> p;
+    p.p0 = number_or(j, where, "p0", 0.0);
+    p.radii = numbers(require(j, where, "radii"), join(where, "radii"));
+    p.weights = numbers(require(j, where, "weights"), join(where, "weights"));
+    if (p.weights.size() != p.radii.size())
+      raise(join(where, "weights"), "has ", p.weights.size(), " entries, radii has ", p.radii.size());
+    if (const json* init = optional(j, "initial")) {
+      p.initial = numbers(*init, join(where, "initial"));
+      if (p.initial.size() != p.radii.size())
+        raise(join(where, "initial"), "has ", p.initial.size(), " entries, radii has ", p.radii.size());
+    } else {
+      p.initial = VectorXd::Zero(p.radii.size());
+    }
+    return checked(p, where);
+  }
+  raise(join(where, "type"), "unknown nonlinearity '", excerpt(type),
+        "' (backlash, dead_zone, saturation, tanh_saturation, prandtl_ishlinskii)");
+}
+
+json nonlinearity_json(const AnyNonlinearityParams<double>& params) {
+  json j = std::visit(
+      [](const auto& p) -> json {
+        using P = std::decay_t<decltype(p)>;
+        if constexpr (std::is_same_v<P, BacklashParams<double>>)
+          return {{"m1", p.m1}, {"m2", p.m2}, {"D1", p.D1}, {"D2", p.D2}, {"v0", p.v0}};
+        else if constexpr (std::is_same_v<P, DeadZoneParams<double>>)
+          return {{"right", p.right}, {"left", p.left}, {"m_right", p.m_right}, {"m_left", p.m_left}};
+        else if constexpr (std::is_same_v<P, PrandtlIshlinskiiParams<double>>)
+          return {{"p0", p.p0},
+                  {"radii", std::vector<double>(p.radii.begin(), p.radii.end())},
+                  {"weights", std::vector<double>(p.weights.begin(), p.weights.end())},
+                  {"initial", std::vector<double>(p.initial.begin(), p.initial.end())}};
+        else
+          return {{"lower", p.lower}, {"upper", p.upper}, {"slope", p.slope}};
+      },
+      params.value);
+  j["type"] = params.type_name();
+  return j;
+}
+
+namespace {
+
 Plant plant(const json& j, const std::string& where) {
-  only_keys(j, where, {"A11", "B11", "C1", "A22", "B22", "C2", "backlash", "mu_l", "dA", "dB", "E", "Dd", "Bf", "Df"});
+  only_keys(j, where,
+            {"A11", "B11", "C1", "A22", "B22", "C2", "nonlinearity", "backlash", "mu_l", "dA", "dB", "E", "Dd", "Bf", "Df"});
   Plant p;
   p.A11 = matrix(require(j, where, "A11"), join(where, "A11"));
   p.B11 = matrix(require(j, where, "B11"), join(where, "B11"));
@@ -218,15 +312,14 @@ Plant plant(const json& j, const std::string& where) {
   p.A22 = matrix(require(j, where, "A22"), join(where, "A22"));
   p.B22 = matrix(require(j, where, "B22"), join(where, "B22"));
   p.C2 = matrix(require(j, where, "C2"), join(where, "C2"), /*flat_is_row=*/true);
-  const json& b = require(j, where, "backlash");
-  const std::string bw = join(where, "backlash");
-  only_keys(b, bw, {"m1", "m2", "D1", "D2", "v0"});
-  p.backlash.m1 = number(b, bw, "m1");
-  p.backlash.m2 = number(b, bw, "m2");
-  p.backlash.D1 = number(b, bw, "D1");
-  p.backlash.D2 = number(b, bw, "D2");
-  p.backlash.v0 = number_or(b, bw, "v0", 0.0);
-  p.mu_l = number_or(j, where, "mu_l", 1.0);
+  const json* general = optional(j, "nonlinearity");
+  const json* legacy = optional(j, "backlash");
+  if (general && legacy) raise(join(where, "backlash"), "give either nonlinearity or backlash, not both");
+  if (!general && !legacy) raise(join(where, "nonlinearity"), "missing (or give backlash, as before)");
+  // "backlash" keeps its old default mu_l = 1; a "nonlinearity" suggests its own.
+  p.nonlinearity = general ? nonlinearity(*general, join(where, "nonlinearity"))
+                           : AnyNonlinearityParams<double>(backlash(*legacy, join(where, "backlash"), false));
+  p.mu_l = number_or(j, where, "mu_l", general ? p.nonlinearity.suggested_mu_l() : 1.0);
   return p;
 }
 

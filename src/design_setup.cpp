@@ -23,7 +23,7 @@ std::vector<std::string> input_frequency_warnings(const Config& c, const Identif
         char line[400];
         std::snprintf(line, sizeof line,
                       "the identified frequency %.4f rad/s is the frequency of input '%s' (%g rad/s, within a "
-                      "spectral bin of %.4f rad/s): the zero there hides the backlash's response to this test input. "
+                      "spectral bin of %.4f rad/s): the zero there hides the nonlinearity's response to this test input. "
                       "That suits a command that is this sine in operation too; for any other, give "
                       "design.frequencies (or --frequencies) with the disturbance frequencies alone",
                       p.omega, in.name.c_str(), in.signal.frequency, bin);

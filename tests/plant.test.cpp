@@ -44,7 +44,7 @@ TEST_CASE("plant: the simulated state obeys the exact base-zone form X+ = Al X +
       f << (k % 100 < 20 ? 0.3 : 0.0);
       const VectorXd X = sim.state();
       sim.step(u, d, f, step);
-      ++zones[int(step.zone)];
+      ++zones[step.branch];
       const VectorXd X_lin = m.Al * X + m.B * u + m.Bd * step.d_star + m.Bf * f;
       const VectorXd y_lin = m.C * X + m.Dd * step.d_star + m.Df * f;
       REQUIRE((sim.state() - X_lin).cwiseAbs().maxCoeff() <= 1e-12 * (1 + X.cwiseAbs().maxCoeff()));
@@ -62,7 +62,7 @@ TEST_CASE("plant: first steps of the paper plant by hand", "[plant]") {
   const sfd::Vector<double, 2> f(0.0, 0.0);
   sim.step(sfd::Vector<double, 1>(1.0), d, f, s);  // X(0) = 0: y(0) = 0, x1(1) = [0.4; 0]
   CHECK(s.y(0) == 0.0);
-  CHECK(s.zone == sfd::BacklashZone::Memory);
+  CHECK(s.branch == int(sfd::BacklashZone::Memory));
   CHECK(sim.state().isApprox((VectorXd(4) << 0.4, 0, 0, 0).finished()));
   sim.step(sfd::Vector<double, 1>(0.0), d, f, s);
   // x(1) = x12 = 0: still memory. With ΔA11 = −0.05: x1(2) = [0.75·0.4; 0.1·0.4] = [0.3; 0.04].
@@ -72,7 +72,7 @@ TEST_CASE("plant: first steps of the paper plant by hand", "[plant]") {
   sim.step(sfd::Vector<double, 1>(0.0), d, f, s);
   // x(2) = 0.04 < v/m1 + D1 = 0.05: memory; v = 0.
   CHECK(s.x == Approx(0.04));
-  CHECK(s.zone == sfd::BacklashZone::Memory);
+  CHECK(s.branch == int(sfd::BacklashZone::Memory));
   CHECK(s.v == 0.0);
 }
 
@@ -96,15 +96,15 @@ TEST_CASE("plant: bad sizes and values name the field", "[plant][errors]") {
   check(q, "B11: expected a 2x1 matrix, got 3x1");
   q = p;
   q.mu_l = 0;
-  check(q, "mu_l: must be > 0 (the base-zone gain of the backlash), got 0");
+  check(q, "mu_l: must be > 0 (the base-zone gain of the nonlinearity), got 0");
   // An error keeps its message apart from its field, so a caller can place it in a scope.
   try {
     q.validate();
     FAIL("no error");
   } catch (const sfd::Error& e) {
     CHECK(e.field() == "mu_l");
-    CHECK(e.message() == "must be > 0 (the base-zone gain of the backlash), got 0");
-    CHECK(std::string(e.within("plant").what()) == "plant.mu_l: must be > 0 (the base-zone gain of the backlash), got 0");
+    CHECK(e.message() == "must be > 0 (the base-zone gain of the nonlinearity), got 0");
+    CHECK(std::string(e.within("plant").what()) == "plant.mu_l: must be > 0 (the base-zone gain of the nonlinearity), got 0");
     CHECK(e.within("plant").field() == "plant.mu_l");
     CHECK(std::string(e.within("").what()) == e.what());
     CHECK(std::string(sfd::Error("", "bare").within("scope").what()) == "scope: bare");
@@ -117,10 +117,10 @@ TEST_CASE("plant: bad sizes and values name the field", "[plant][errors]") {
   q.A22(1, 1) = std::numeric_limits<double>::infinity();
   check(q, "A22: entry (1,1) is not finite (inf)");
   q = p;
-  q.backlash.m1 = -1;
+  q.nonlinearity.m1 = -1;
   check(q, "backlash.m1: must be > 0, got -1");
   q = p;
-  q.backlash.D2 = -0.5;
+  q.nonlinearity.D2 = -0.5;
   check(q, "backlash.D2: must be >= 0, got -0.5");
   q = p;
   q.C1.resize(1, 3);

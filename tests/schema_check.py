@@ -66,6 +66,19 @@ CONFIG_CASES = [
     ("plant key", setting(["plant", "mu_L"], 1.0), False),
     ("backlash key", setting(["plant", "backlash", "D3"], 1.0), False),
     ("backlash without m1", lambda d: d["plant"]["backlash"].pop("m1"), False),
+    ("dead zone", lambda d: d["plant"].pop("backlash") and d["plant"].update(
+        nonlinearity={"type": "dead_zone", "right": 0.1, "left": 0.05}), True),
+    ("hysteresis", lambda d: d["plant"].pop("backlash") and d["plant"].update(
+        nonlinearity={"type": "prandtl_ishlinskii", "radii": [0.01, 0.02], "weights": [0.5, 0.5]}), True),
+    ("saturation without upper", lambda d: d["plant"].pop("backlash") and d["plant"].update(
+        nonlinearity={"type": "saturation", "lower": -1}), False),
+    ("unknown nonlinearity", lambda d: d["plant"].pop("backlash") and d["plant"].update(
+        nonlinearity={"type": "hysteron", "lower": -1}), False),
+    ("tanh key misspelt", lambda d: d["plant"].pop("backlash") and d["plant"].update(
+        nonlinearity={"type": "tanh_saturation", "lower": -1, "upper": 1, "slop": 2}), False),
+    ("nonlinearity and backlash", lambda d: d["plant"].update(
+        nonlinearity={"type": "saturation", "lower": -1, "upper": 1}), False),
+    ("no nonlinearity", lambda d: d["plant"].pop("backlash") and None, False),
     ("signal key", setting(["inputs", 0, "signal", "amplitde"], 1.0), False),
     ("signal type", setting(["inputs", 0, "signal", "type"], "square"), False),
     ("sine without frequency", lambda d: d["inputs"][0]["signal"].pop("frequency"), False),

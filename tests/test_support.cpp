@@ -23,7 +23,7 @@ SandwichPlant<double, DynamicDims> random_plant(std::mt19937_64& rng, Eigen::Ind
   P.A22 = random_stable(rng, n2, 0.5 + 0.4 * u(rng));
   P.B22 = random_matrix(rng, n2, 1);
   P.C2 = random_matrix(rng, p, n2);
-  P.backlash = {0.5 + u(rng), 0.5 + u(rng), 0.1 * u(rng), 0.1 * u(rng), 0.0};
+  P.nonlinearity = {0.5 + u(rng), 0.5 + u(rng), 0.1 * u(rng), 0.1 * u(rng), 0.0};
   P.mu_l = 0.5 + u(rng);
   const Eigen::Index n = n1 + n2;
   P.dA = random_matrix(rng, n, n, 0.02);

@@ -40,6 +40,28 @@ MatrixXd random_stable(std::mt19937_64& rng, Eigen::Index n, double radius);
 SandwichPlant<double, DynamicDims> random_plant(std::mt19937_64& rng, Eigen::Index n1, Eigen::Index n2,
                                                 Eigen::Index nu, Eigen::Index p, Eigen::Index q, Eigen::Index nf);
 
+/// `plant` with its backlash replaced by the nonlinearity `params`, and mu_l by its suggestion.
+template <typename N, typename Dims>
+SandwichPlant<double, Dims, N> with_nonlinearity(const SandwichPlant<double, Dims>& plant,
+                                                 const typename N::Params& params) {
+  SandwichPlant<double, Dims, N> p;
+  p.A11 = plant.A11;
+  p.B11 = plant.B11;
+  p.C1 = plant.C1;
+  p.A22 = plant.A22;
+  p.B22 = plant.B22;
+  p.C2 = plant.C2;
+  p.nonlinearity = params;
+  p.mu_l = params.suggested_mu_l();
+  p.dA = plant.dA;
+  p.dB = plant.dB;
+  p.E = plant.E;
+  p.Dd = plant.Dd;
+  p.Bf = plant.Bf;
+  p.Df = plant.Df;
+  return p;
+}
+
 /// Drives (Ã, B̃d, B̃f, C̃, D̃d, D̃f) from ξ(0) = 0 with recorded d*(k) (rows of
 /// `d_star`) and f(k) (rows of `f`); returns r(k) as rows.
 MatrixXd replay_error_dynamics(const ErrorDynamics<double>& s, const MatrixXd& d_star, const MatrixXd& f);

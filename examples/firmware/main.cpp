@@ -1,6 +1,7 @@
 // sfd on a Cortex-M4F: the paper's observer, single precision, built without
 // exceptions, RTTI or a heap, run on embedded samples of u(k), y(k). It also
-// steps the nonlinear plant model in float (hardware-in-the-loop style).
+// steps the nonlinear plant model in float (hardware-in-the-loop style), with the
+// nonlinearity type that samples.hpp names (the paper's backlash, or a hysteresis).
 // Every value goes out over semihosting as the hexadecimal bits of the float,
 // so the host compares exactly what was computed here.
 //
@@ -25,7 +26,7 @@ namespace data = firmware_samples;
 
 using Observer = sfd::Observer<float, sfd::ObserverDims<obs::n, obs::nu, obs::p, obs::m>>;
 using Dims = sfd::PlantDims<data::n1, data::n2, data::nu, data::p, data::q, data::nf>;
-using Simulator = sfd::PlantSimulator<float, Dims>;
+using Simulator = sfd::PlantSimulator<float, Dims, data::Nonlinearity>;
 
 /// A row-major R×C view of a generated array (column vectors stay column-major, as Eigen wants).
 template <int R, int C, std::size_t S>
@@ -78,15 +79,15 @@ int rejected(const char* what, const sfd::Problem& why) {
   return 1;
 }
 
-sfd::SandwichPlant<float, Dims> plant() {
-  sfd::SandwichPlant<float, Dims> p;
+Simulator::Plant plant() {
+  Simulator::Plant p;
   p.A11 = view<data::n1, data::n1>(data::A11);
   p.B11 = view<data::n1, data::nu>(data::B11);
   p.C1 = view<1, data::n1>(data::C1);
   p.A22 = view<data::n2, data::n2>(data::A22);
   p.B22 = view<data::n2, 1>(data::B22);
   p.C2 = view<data::p, data::n2>(data::C2);
-  p.backlash = {data::backlash[0], data::backlash[1], data::backlash[2], data::backlash[3], data::backlash[4]};
+  p.nonlinearity = data::nonlinearity();
   p.mu_l = data::mu_l;
   constexpr int n = data::n1 + data::n2;
   p.dA = view<n, n>(data::dA);
@@ -121,7 +122,7 @@ extern "C" int firmware_main() {
     for (int i = 0; i < data::p; ++i) emit('r', k, r(i));
     plant_sample(*simulator, u, view<data::q, 1>(data::d, std::size_t(k) * data::q),
                  view<data::nf, 1>(data::f, std::size_t(k) * data::nf), step);
-    for (int i = 0; i < data::p; ++i) emit('y', k, step.y(i), static_cast<int>(step.zone));
+    for (int i = 0; i < data::p; ++i) emit('y', k, step.y(i), step.branch);
   }
   semihosting::write("done\n");
   return 0;

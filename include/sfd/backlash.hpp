@@ -1,8 +1,13 @@
 #pragma once
 /// \file backlash.hpp
-/// The backlash (play) nonlinearity of docs/method.md §1.1, paper eqs (5)–(9).
+/// The backlash (play) nonlinearity of docs/method.md §1.1, paper eqs (5)–(9). With
+/// x(k) its input and v(k) its output:
+///   driving up   (branch 1):  v = m1 (x − D1)   if x(k) > x(k−1) and x > v(k−1)/m1 + D1,
+///   driving down (branch 3):  v = m2 (x + D2)   if x(k) < x(k−1) and x < v(k−1)/m2 − D2,
+///   memory       (branch 2):  v = v(k−1)        otherwise.
 
 #include "detail/checks.hpp"
+#include "nonlinearity.hpp"
 
 namespace sfd {
 
@@ -15,6 +20,13 @@ struct BacklashParams {
   Scalar D1 = Scalar(0);  ///< gap while driving up
   Scalar D2 = Scalar(0);  ///< gap while driving down
   Scalar v0 = Scalar(0);  ///< initial output memory v(-1)
+
+  static constexpr const char* name = "backlash";
+
+  /// The mean driving slope (m1 + m2)/2. sfd's configurations default mu_l to 1 for a
+  /// plant given by "backlash" (as before nonlinearities were general), and to this
+  /// for one given by "nonlinearity".
+  Scalar suggested_mu_l() const noexcept { return (m1 + m2) / Scalar(2); }
 
   /// The first bad field (scope "backlash"), or no problem. Never throws.
   Problem check() const noexcept {
@@ -37,10 +49,9 @@ struct BacklashParams {
 /// Zone numbers as in docs/method.md §1.1.
 enum class BacklashZone : int { DrivingUp = 1, Memory = 2, DrivingDown = 3 };
 
-/// One backlash step: v(k) = mu(k) x(k) + phi(k) in every zone.
+/// One backlash step: v(k) = mu(k) x(k) + phi(k) in every zone; branch = int(zone).
 template <typename Scalar>
-struct BacklashOutput {
-  Scalar v;
+struct BacklashOutput : NonlinearityOutput<Scalar> {
   BacklashZone zone;
   Scalar mu;
   Scalar phi;
@@ -48,9 +59,12 @@ struct BacklashOutput {
 
 /// Backlash with its memory x(k-1), v(k-1). The first step takes x(-1) = x(0),
 /// so it never starts in a driving zone.
-template <typename Scalar>
+template <typename Scalar_>
 class Backlash {
  public:
+  using Scalar = Scalar_;
+  using Params = BacklashParams<Scalar>;
+
   /// Throws sfd::Error if `params` is invalid.
   explicit Backlash(const BacklashParams<Scalar>& params) : p_(params) {
     p_.validate();
@@ -73,11 +87,11 @@ class Backlash {
     const Scalar dx = x - x_prev_;
     BacklashOutput<Scalar> out;
     if (dx > 0 && x > v_prev_ / p_.m1 + p_.D1) {
-      out = {p_.m1 * (x - p_.D1), BacklashZone::DrivingUp, p_.m1, -p_.m1 * p_.D1};
+      out = make(p_.m1 * (x - p_.D1), BacklashZone::DrivingUp, p_.m1, -p_.m1 * p_.D1);
     } else if (dx < 0 && x < v_prev_ / p_.m2 - p_.D2) {
-      out = {p_.m2 * (x + p_.D2), BacklashZone::DrivingDown, p_.m2, p_.m2 * p_.D2};
+      out = make(p_.m2 * (x + p_.D2), BacklashZone::DrivingDown, p_.m2, p_.m2 * p_.D2);
     } else {
-      out = {v_prev_, BacklashZone::Memory, Scalar(0), v_prev_};
+      out = make(v_prev_, BacklashZone::Memory, Scalar(0), v_prev_);
     }
     x_prev_ = x;
     v_prev_ = out.v;
@@ -87,6 +101,10 @@ class Backlash {
   const BacklashParams<Scalar>& params() const noexcept { return p_; }
 
  private:
+  static BacklashOutput<Scalar> make(Scalar v, BacklashZone zone, Scalar mu, Scalar phi) noexcept {
+    return {{v, static_cast<int>(zone)}, zone, mu, phi};
+  }
+
   BacklashParams<Scalar> p_;
   Scalar x_prev_{};
   Scalar v_prev_{};

@@ -35,7 +35,7 @@ SandwichPlant<Scalar, D> plant() {
   p.B22 << 0.25, 0;
   p.C2.resize(1, 2);
   p.C2 << 0, 1;
-  p.backlash = {Scalar(0.8), Scalar(0.8), Scalar(0.05), Scalar(0.05), Scalar(0)};
+  p.nonlinearity = {Scalar(0.8), Scalar(0.8), Scalar(0.05), Scalar(0.05), Scalar(0)};
   p.mu_l = Scalar(1);
   p.dA.setZero(4, 4);
   p.dA.diagonal() << -0.05, 0, -0.05, 0;

@@ -1,10 +1,11 @@
 #pragma once
 /// \file plant.hpp
-/// The sandwich plant L1 – backlash – L2 as plain data (docs/method.md §1.2–1.3), and its
-/// base-zone linear model with the nonlinearity as a disturbance (docs/method.md §1.4).
+/// The sandwich plant L1 – nonlinearity – L2 as plain data (docs/method.md §1.2–1.3), and
+/// its base-zone linear model with the nonlinearity as a disturbance (docs/method.md §1.4).
 
 #include "backlash.hpp"
 #include "detail/checks.hpp"
+#include "nonlinearity.hpp"
 #include "types.hpp"
 
 namespace sfd {
@@ -30,24 +31,27 @@ using DynamicDims = PlantDims<Dynamic, Dynamic, Dynamic, Dynamic, Dynamic, Dynam
 /// (the simulator and nominal_model() do).
 ///
 ///   x1(k+1) = A11 x1 + B11 u,            x(k) = C1 x1       (L1)
-///   v(k)    = backlash(x(k))                                  (§1.1)
+///   v(k)    = N(x(k), memory)                                 (backlash by default, §1.1)
 ///   x2(k+1) = A22 x2 + B22 v,            y    = C2 x2        (L2)
 ///   plus  dA X + dB u + E d + Bf f  on the state, Dd d + Df f on y.
-template <typename Scalar_, typename Dims_>
+/// Nonlinearity_: any type of nonlinearity.hpp (AnyNonlinearity for a run-time choice).
+template <typename Scalar_, typename Dims_, typename Nonlinearity_ = Backlash<Scalar_>>
 struct SandwichPlant {
+  static_assert(is_nonlinearity<Nonlinearity_>::value, "Nonlinearity_ must meet nonlinearity.hpp's interface");
   using Scalar = Scalar_;
   using Dims = Dims_;
+  using Nonlinearity = Nonlinearity_;
   static constexpr int N1 = Dims::N1, N2 = Dims::N2, N = Dims::N, NU = Dims::NU, P = Dims::P, Q = Dims::Q,
                        NF = Dims::NF, ND = Dims::ND;
 
   Matrix<Scalar, N1, N1> A11;
   Matrix<Scalar, N1, NU> B11;
-  RowVector<Scalar, N1> C1;  ///< backlash input x = C1 x1 (paper: last state of x1)
+  RowVector<Scalar, N1> C1;  ///< nonlinearity input x = C1 x1 (paper: last state of x1)
   Matrix<Scalar, N2, N2> A22;
-  Vector<Scalar, N2> B22;  ///< backlash output v enters L2 through B22
+  Vector<Scalar, N2> B22;  ///< nonlinearity output v enters L2 through B22
   Matrix<Scalar, P, N2> C2;
-  BacklashParams<Scalar> backlash;
-  Scalar mu_l = Scalar(1);  ///< base-zone gain replacing the backlash in Al (§1.4)
+  typename Nonlinearity::Params nonlinearity;
+  Scalar mu_l = Scalar(1);  ///< base-zone gain replacing the nonlinearity in Al (§1.4)
 
   Matrix<Scalar, N, N> dA;   ///< model uncertainty ΔA
   Matrix<Scalar, N, NU> dB;  ///< model uncertainty ΔB
@@ -65,7 +69,7 @@ struct SandwichPlant {
   Eigen::Index nf() const { return Bf.cols(); }
 
   /// Checks every size against A11, A22, B11, C2, E and Bf, and that all entries
-  /// are finite and the backlash valid. Returns the first problem; never throws.
+  /// are finite and the nonlinearity's parameters valid. Returns the first problem; never throws.
   Problem check() const noexcept {
     if (A11.rows() < 1) return Problem::empty("A11", "L1 needs at least one state");
     if (A22.rows() < 1) return Problem::empty("A22", "L2 needs at least one state");
@@ -77,8 +81,8 @@ struct SandwichPlant {
     if ((e = matrix_problem("A11", A11, n1_, n1_)) || (e = matrix_problem("B11", B11, n1_, nu_)) ||
         (e = matrix_problem("C1", C1, 1, n1_)) || (e = matrix_problem("A22", A22, n2_, n2_)) ||
         (e = matrix_problem("B22", B22, n2_, 1)) || (e = matrix_problem("C2", C2, p_, n2_)) ||
-        (e = backlash.check()) || (e = detail::scalar_problem("mu_l", mu_l)) ||
-        (!(mu_l > Scalar(0)) && (e = Problem::range("mu_l", "must be > 0 (the base-zone gain of the backlash)",
+        (e = nonlinearity.check()) || (e = detail::scalar_problem("mu_l", mu_l)) ||
+        (!(mu_l > Scalar(0)) && (e = Problem::range("mu_l", "must be > 0 (the base-zone gain of the nonlinearity)",
                                                      double(mu_l)))) ||
         (e = matrix_problem("dA", dA, n_, n_)) || (e = matrix_problem("dB", dB, n_, nu_)) ||
         (e = matrix_problem("E", E, n_, q_)) || (e = matrix_problem("Dd", Dd, p_, q_)) ||
@@ -91,7 +95,7 @@ struct SandwichPlant {
   void validate() const { detail::raise_if(check()); }
 };
 
-/// The plant with the backlash replaced by mu_l and everything else moved into
+/// The plant with the nonlinearity replaced by mu_l and everything else moved into
 /// the generalised disturbance d* (docs/method.md §1.4). Exactly equivalent to the plant:
 ///   X(k+1) = Al X + B u + Bd d* + Bf f,   y = C X + Dd d* + Df f,
 ///   d* = [dA X + dB u ; v - mu_l x ; d]  (size n + 1 + q).
@@ -121,8 +125,8 @@ DynamicModel dynamic_model(const NominalModel<double, Dims>& m) {
 
 /// Builds Al, B, C, Bd*, Dd* of docs/method.md §1.2/§1.4 from a plant. Throws sfd::Error
 /// if the plant is invalid.
-template <typename Scalar, typename Dims>
-NominalModel<Scalar, Dims> nominal_model(const SandwichPlant<Scalar, Dims>& plant) {
+template <typename Scalar, typename Dims, typename Nonlinearity>
+NominalModel<Scalar, Dims> nominal_model(const SandwichPlant<Scalar, Dims, Nonlinearity>& plant) {
   plant.validate();
   const auto n1 = plant.n1(), n2 = plant.n2(), n = plant.n(), nu = plant.nu(), p = plant.p(), q = plant.q();
   NominalModel<Scalar, Dims> m;

@@ -1,7 +1,8 @@
 #pragma once
 /// \file plant_simulator.hpp
 /// Steps the true nonlinear sandwich plant (docs/method.md §1.3, eq 13) and reports what a
-/// simulation knows but a user cannot measure: zone, backlash in/out, d*(k).
+/// simulation knows but a user cannot measure: the nonlinearity's input, output and
+/// branch, and d*(k).
 
 #include <optional>
 
@@ -13,22 +14,23 @@ namespace sfd {
 template <typename Scalar, typename Dims>
 struct PlantStep {
   Vector<Scalar, Dims::P> y;         ///< measured output y(k)
-  Scalar x{};                        ///< backlash input x(k) = C1 x1(k)
-  Scalar v{};                        ///< backlash output v(k)
-  BacklashZone zone{BacklashZone::Memory};
+  Scalar x{};                        ///< nonlinearity input x(k) = C1 x1(k)
+  Scalar v{};                        ///< nonlinearity output v(k)
+  int branch = 0;                    ///< the branch it took (its header numbers them)
   Vector<Scalar, Dims::ND> d_star;   ///< generalised disturbance d*(k) of docs/method.md §1.4
 };
 
-/// The plant with its state X = [x1; x2] and backlash memory.
-/// Zones are decided from the actual x(k), never from a model.
-/// Per step: backlash on x(k), then y(k), then the state update. For fixed
+/// The plant with its state X = [x1; x2] and the nonlinearity's memory.
+/// Branches are decided from the actual x(k), never from a model.
+/// Per step: the nonlinearity on x(k), then y(k), then the state update. For fixed
 /// sizes step() does not allocate.
-template <typename Scalar_, typename Dims_>
+template <typename Scalar_, typename Dims_, typename Nonlinearity_ = Backlash<Scalar_>>
 class PlantSimulator {
  public:
   using Scalar = Scalar_;
   using Dims = Dims_;
-  using Plant = SandwichPlant<Scalar, Dims>;
+  using Nonlinearity = Nonlinearity_;
+  using Plant = SandwichPlant<Scalar, Dims, Nonlinearity>;
   using Step = PlantStep<Scalar, Dims>;
   using State = Vector<Scalar, Dims::N>;
   using Input = Vector<Scalar, Dims::NU>;
@@ -36,7 +38,7 @@ class PlantSimulator {
   using Fault = Vector<Scalar, Dims::NF>;
 
   /// Throws sfd::Error if the plant is invalid (the problem plant.check() finds). Starts from X(0) = 0.
-  explicit PlantSimulator(const Plant& plant) : plant_(checked(plant)), backlash_(plant.backlash) {
+  explicit PlantSimulator(const Plant& plant) : plant_(checked(plant)), nonlinearity_(plant.nonlinearity) {
     X_.setZero(plant_.n());
     X_next_.setZero(plant_.n());
   }
@@ -50,20 +52,20 @@ class PlantSimulator {
     return PlantSimulator(plant);
   }
 
-  /// Restart at X(0) = X0 with fresh backlash memory (v(-1) = backlash.v0).
+  /// Restart at X(0) = X0 with the nonlinearity's memory as its parameters set it.
   /// Throws sfd::Error on a wrong size or non-finite entry.
   void reset(const State& X0) {
     detail::raise_if(detail::matrix_problem("X0", X0, plant_.n(), 1));
     X_ = X0;
-    backlash_.reset();
+    nonlinearity_.reset();
   }
   void reset() noexcept {
     X_.setZero(plant_.n());
-    backlash_.reset();
+    nonlinearity_.reset();
   }
 
   /// Advances one sample with input u(k), disturbance d(k), fault f(k); writes
-  /// y(k), x(k), v(k), the zone and d*(k) into `out`. Sizes are not checked here
+  /// y(k), x(k), v(k), the branch and d*(k) into `out`. Sizes are not checked here
   /// (hot path); use the checked overload for untrusted sizes.
   void step(const Input& u, const Disturbance& d, const Fault& f, Step& out) noexcept {
     const auto n1 = plant_.n1(), n2 = plant_.n2(), n = plant_.n();
@@ -71,9 +73,9 @@ class PlantSimulator {
     const auto x2 = X_.template segment<Dims::N2>(n1, n2);
 
     out.x = plant_.C1.transpose().dot(x1);
-    const BacklashOutput<Scalar> b = backlash_.step(out.x);
+    const auto b = nonlinearity_.step(out.x);
     out.v = b.v;
-    out.zone = b.zone;
+    out.branch = b.branch;
 
     out.y.noalias() = plant_.C2 * x2;
     out.y.noalias() += plant_.Dd * d;
@@ -122,7 +124,7 @@ class PlantSimulator {
   }
 
   Plant plant_;
-  Backlash<Scalar> backlash_;
+  Nonlinearity nonlinearity_;
   State X_;
   State X_next_;
 };

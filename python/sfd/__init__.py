@@ -1,5 +1,5 @@
-"""sfd: robust fault detection for sandwich systems (linear block – backlash –
-linear block) with dynamic observers, from Python.
+"""sfd: robust fault detection for sandwich systems (linear block – nonlinearity
+(backlash, dead zone, saturation, hysteresis) – linear block) with dynamic observers, from Python.
 
 The same C++ library as the command-line tools, with numpy arrays in and out:
 simulate the true nonlinear plant, compute certified H∞,F / H−,F indices,
@@ -13,13 +13,15 @@ from .analysis import (AlarmEvaluation, AlarmRates, BandExtremum, FaultEvent, Pe
                        design_limit, hinf_f, hminus_f, performance_index, residual_norm, residuals, threshold)
 from .design import (DesignProgress, DesignResult, DetectionProgress, DetectionResult, Identification, TrainingRates,
                      design_for_detection, design_observer, dominant_frequencies, identify_frequencies)
-from .models import Backlash, ErrorDynamics, Gains, NominalModel, Plant, StateSpace, error_dynamics
+from .models import (Backlash, DeadZone, ErrorDynamics, Gains, NominalModel, Plant, PrandtlIshlinskii, Saturation,
+                     StateSpace, TanhSaturation, error_dynamics)
 from .simulation import (Config, EventStats, MonteCarloResult, ObserverRun, ObserverStats, PlantRun, SimulationRun,
                          Stats, config_from_dict, load_config, load_gains, merge_monte_carlo, monte_carlo, save_gains, simulate,
                          simulate_plant)
 
 __all__ = [
-    "AlarmEvaluation", "AlarmRates", "Backlash", "BandExtremum", "Config", "DesignProgress", "DesignResult",
+    "AlarmEvaluation", "AlarmRates", "Backlash", "BandExtremum", "Config", "DeadZone", "DesignProgress", "DesignResult",
+    "PrandtlIshlinskii", "Saturation", "TanhSaturation",
     "DetectionProgress", "DetectionResult", "Identification", "TrainingRates", "design_for_detection",
     "identify_frequencies", "load_gains", "save_gains",
     "ErrorDynamics", "EventStats", "FaultEvent", "Gains", "MonteCarloResult", "NominalModel", "ObserverRun",

@@ -7,8 +7,9 @@ time in seconds, matrices as 2-D float64 arrays."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any, Optional, Tuple
+import json
+from dataclasses import dataclass, fields
+from typing import Any, ClassVar, Optional, Tuple, Union
 
 import numpy as np
 
@@ -16,20 +17,112 @@ from . import _sfd
 from ._checks import matrix, scalar
 
 
-@dataclass(frozen=True)
-class Backlash:
-    """Backlash v = B(x): slopes m1 (driving up), m2 (driving down) > 0, gaps
-    D1, D2 >= 0, and the initial output memory v0 = v(-1)."""
+class _Nonlinearity:
+    """Common to the nonlinearity classes: numbers checked on construction, the
+    configuration object they stand for, and the library's checks of it."""
 
+    type: ClassVar[str]
+    _vectors: ClassVar[Tuple[str, ...]] = ()
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name in self._vectors:
+                try:
+                    value = tuple(float(x) for x in np.asarray(value, dtype=np.float64).ravel())
+                except (TypeError, ValueError):
+                    raise ValueError(f"{self.type}.{f.name}: must be a list of numbers, got {value!r}") from None
+            else:
+                value = scalar(value, f"{self.type}.{f.name}")
+            object.__setattr__(self, f.name, value)
+        _sfd.check_nonlinearity(self._config())
+
+    def _config(self) -> str:
+        """The configuration's "nonlinearity" object, as JSON text."""
+        d = {"type": self.type}
+        d.update({f.name: list(getattr(self, f.name)) if f.name in self._vectors else getattr(self, f.name)
+                  for f in fields(self)})
+        return json.dumps(d)
+
+    def suggested_mu_l(self) -> float:
+        """The base slope this nonlinearity suggests (docs/nonlinearities.md)."""
+        return _sfd.check_nonlinearity(self._config())
+
+
+@dataclass(frozen=True)
+class Backlash(_Nonlinearity):
+    """Backlash v = B(x): slopes m1 (driving up), m2 (driving down) > 0, gaps
+    D1, D2 >= 0, and the initial output memory v0 = v(-1). Branches: 1 driving
+    up, 2 in the gap, 3 driving down."""
+
+    type: ClassVar[str] = "backlash"
     m1: float = 1.0
     m2: float = 1.0
     D1: float = 0.0
     D2: float = 0.0
     v0: float = 0.0
 
+
+@dataclass(frozen=True)
+class DeadZone(_Nonlinearity):
+    """Dead zone: v = m_right (x − right) above the band, m_left (x + left) below
+    it, 0 on −left ≤ x ≤ right. Branches: 1 above, 2 inside, 3 below."""
+
+    type: ClassVar[str] = "dead_zone"
+    right: float = 0.0
+    left: float = 0.0
+    m_right: float = 1.0
+    m_left: float = 1.0
+
+
+@dataclass(frozen=True)
+class Saturation(_Nonlinearity):
+    """Saturation: v = clamp(slope·x, lower, upper). Branches: 1 at upper, 2
+    linear, 3 at lower."""
+
+    type: ClassVar[str] = "saturation"
+    lower: float = -1.0
+    upper: float = 1.0
+    slope: float = 1.0
+
+
+@dataclass(frozen=True)
+class TanhSaturation(_Nonlinearity):
+    """Smooth saturation: v = upper·tanh(slope·x/upper) for x ≥ 0 and
+    |lower|·tanh(slope·x/|lower|) below (upper > 0 > lower). Branch 0."""
+
+    type: ClassVar[str] = "tanh_saturation"
+    lower: float = -1.0
+    upper: float = 1.0
+    slope: float = 1.0
+
+
+@dataclass(frozen=True)
+class PrandtlIshlinskii(_Nonlinearity):
+    """Prandtl–Ishlinskii hysteresis: v = p0·x + Σ weights[i]·z_i with plays
+    z_i(k) = max(x − radii[i], min(x + radii[i], z_i(k−1))) from z_i(−1) =
+    initial[i] (zeros when omitted). Branch: how many plays moved."""
+
+    type: ClassVar[str] = "prandtl_ishlinskii"
+    _vectors: ClassVar[Tuple[str, ...]] = ("radii", "weights", "initial")
+    radii: Tuple[float, ...] = ()
+    weights: Tuple[float, ...] = ()
+    p0: float = 0.0
+    initial: Optional[Tuple[float, ...]] = None
+
     def __post_init__(self) -> None:
-        for name in ("m1", "m2", "D1", "D2", "v0"):
-            object.__setattr__(self, name, scalar(getattr(self, name), f"backlash.{name}"))
+        if self.initial is None:
+            object.__setattr__(self, "initial", tuple(0.0 for _ in np.atleast_1d(self.radii)))
+        super().__post_init__()
+
+
+Nonlinearity = Union[Backlash, DeadZone, Saturation, TanhSaturation, PrandtlIshlinskii]
+_NONLINEARITIES = {c.type: c for c in (Backlash, DeadZone, Saturation, TanhSaturation, PrandtlIshlinskii)}
+
+
+def _nonlinearity_from_config(text: str) -> Nonlinearity:
+    d = json.loads(text)
+    return _NONLINEARITIES[d.pop("type")](**d)
 
 
 @dataclass(frozen=True)
@@ -92,14 +185,18 @@ def _discrete_dt(sys: Any, name: str) -> float:
 
 @dataclass(frozen=True)
 class Plant:
-    """The true plant L1 – backlash – L2:
+    """The true plant L1 – nonlinearity – L2:
 
         x1(k+1) = A11 x1 + B11 u,      x(k) = C1 x1        (L1)
-        v(k)    = backlash(x(k))
+        v(k)    = N(x(k), memory)
         x2(k+1) = A22 x2 + B22 v,      y(k) = C2 x2        (L2)
 
     plus dA X + dB u + E d + Bf f on the state X = [x1; x2] and Dd d + Df f on y.
-    ``mu_l`` is the base-zone gain that replaces the backlash in the linear model.
+    ``nonlinearity`` is one of Backlash, DeadZone, Saturation, TanhSaturation,
+    PrandtlIshlinskii (docs/nonlinearities.md); ``backlash=`` is the older way to
+    give a Backlash. ``mu_l`` is the base-zone gain that replaces the
+    nonlinearity in the linear model; when omitted it is 1 for ``backlash=`` (as
+    before) and the nonlinearity's ``suggested_mu_l()`` for ``nonlinearity=``.
     Sizes: A11 n1×n1, B11 n1×nu, C1 1×n1, A22 n2×n2, B22 n2×1, C2 p×n2, dA n×n,
     dB n×nu, E n×q, Dd p×q, Bf n×nf, Df p×nf (n = n1 + n2). Omitted uncertainty,
     disturbance and fault matrices are zero with q = nf = 0 columns."""
@@ -110,19 +207,31 @@ class Plant:
     A22: np.ndarray
     B22: np.ndarray
     C2: np.ndarray
-    backlash: Backlash = field(default_factory=Backlash)
-    mu_l: float = 1.0
+    backlash: Optional[Backlash] = None
+    mu_l: Optional[float] = None
     dA: Optional[np.ndarray] = None
     dB: Optional[np.ndarray] = None
     E: Optional[np.ndarray] = None
     Dd: Optional[np.ndarray] = None
     Bf: Optional[np.ndarray] = None
     Df: Optional[np.ndarray] = None
+    nonlinearity: Optional[Nonlinearity] = None
 
     def __post_init__(self) -> None:
-        if not isinstance(self.backlash, Backlash):
-            raise ValueError(f"backlash: expected sfd.Backlash, got {type(self.backlash).__name__}")
         set_ = lambda k, v: object.__setattr__(self, k, v)
+        if self.backlash is not None and self.nonlinearity is not None:
+            raise ValueError("backlash: give either nonlinearity or backlash, not both")
+        if self.backlash is not None and not isinstance(self.backlash, Backlash):
+            raise ValueError(f"backlash: expected sfd.Backlash, got {type(self.backlash).__name__}")
+        if self.nonlinearity is not None and not isinstance(self.nonlinearity, tuple(_NONLINEARITIES.values())):
+            raise ValueError(f"nonlinearity: expected one of sfd.{', sfd.'.join(c.__name__ for c in _NONLINEARITIES.values())}, "
+                             f"got {type(self.nonlinearity).__name__}")
+        legacy = self.nonlinearity is None
+        nl = (self.backlash or Backlash()) if legacy else self.nonlinearity
+        set_("nonlinearity", nl)
+        set_("backlash", nl if isinstance(nl, Backlash) else None)
+        if self.mu_l is None:
+            set_("mu_l", 1.0 if legacy else nl.suggested_mu_l())
         for name in ("A11", "B11", "C1", "A22", "B22", "C2"):
             set_(name, matrix(getattr(self, name), name))
         n1, n2, p, nu = self.A11.shape[0], self.A22.shape[0], self.C2.shape[0], self.B11.shape[1]
@@ -140,13 +249,12 @@ class Plant:
     def _native(self) -> dict:
         d = {k: getattr(self, k) for k in ("A11", "B11", "C1", "A22", "B22", "C2", "mu_l",
                                             "dA", "dB", "E", "Dd", "Bf", "Df")}
-        b = self.backlash
-        d["backlash"] = {"m1": b.m1, "m2": b.m2, "D1": b.D1, "D2": b.D2, "v0": b.v0}
+        d["nonlinearity"] = self.nonlinearity._config()
         return d
 
     @classmethod
     def _from_native(cls, d: dict) -> "Plant":
-        return cls(backlash=Backlash(**d.pop("backlash")), **d)
+        return cls(nonlinearity=_nonlinearity_from_config(d.pop("nonlinearity")), **d)
 
     @property
     def n(self) -> int:
@@ -157,7 +265,7 @@ class Plant:
         return self.C2.shape[0]
 
     def nominal_model(self) -> "NominalModel":
-        """The base-zone linear model (backlash replaced by mu_l, the rest in d*)."""
+        """The base-zone linear model (the nonlinearity replaced by mu_l, the rest in d*)."""
         return NominalModel(**_sfd.nominal_model(self._native()))
 
     def linear_blocks(self, dt: float) -> Tuple[Any, Any]:
@@ -168,19 +276,20 @@ class Plant:
                 control.ss(self.A22, self.B22, self.C2, np.zeros((self.C2.shape[0], 1)), dt))
 
     @classmethod
-    def from_control(cls, L1: Any, L2: Any, backlash: Backlash = Backlash(), mu_l: float = 1.0,
+    def from_control(cls, L1: Any, L2: Any, backlash: Optional[Backlash] = None, mu_l: Optional[float] = None,
                      **disturbances_and_faults: Any) -> Tuple["Plant", float]:
         """A plant from its linear blocks as discrete-time ``control.StateSpace``
-        objects with the same dt: L1 from u to the backlash input x (one
-        output), L2 from the backlash output v to y (one input), neither with
-        feedthrough. Returns the plant and dt."""
+        objects with the same dt: L1 from u to the nonlinearity's input x (one
+        output), L2 from its output v to y (one input), neither with
+        feedthrough. ``nonlinearity=`` may be given among the keywords.
+        Returns the plant and dt."""
         dt1, dt2 = _discrete_dt(L1, "L1"), _discrete_dt(L2, "L2")
         if dt1 != dt2:
             raise ValueError(f"L1 and L2 have different sample times ({dt1} s and {dt2} s)")
         if np.asarray(L1.C).shape[0] != 1:
-            raise ValueError(f"L1: must have one output (the backlash input x), has {np.asarray(L1.C).shape[0]}")
+            raise ValueError(f"L1: must have one output (the nonlinearity's input x), has {np.asarray(L1.C).shape[0]}")
         if np.asarray(L2.B).shape[1] != 1:
-            raise ValueError(f"L2: must have one input (the backlash output v), has {np.asarray(L2.B).shape[1]}")
+            raise ValueError(f"L2: must have one input (the nonlinearity's output v), has {np.asarray(L2.B).shape[1]}")
         for name, sys in (("L1", L1), ("L2", L2)):
             if np.any(np.asarray(sys.D) != 0):
                 raise ValueError(f"{name}: has a feedthrough D != 0, which the sandwich model does not have")

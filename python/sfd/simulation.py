@@ -199,9 +199,9 @@ class PlantRun:
     """The true plant's response; signals are (channels, samples) arrays."""
 
     y: np.ndarray       #: measured output
-    x: np.ndarray       #: backlash input x = C1 x1, (1, samples)
-    v: np.ndarray       #: backlash output, (1, samples)
-    zone: np.ndarray    #: (samples,) int: 1 driving up, 2 memory (in the gap), 3 driving down
+    x: np.ndarray       #: the nonlinearity's input x = C1 x1, (1, samples)
+    v: np.ndarray       #: its output, (1, samples)
+    branch: np.ndarray  #: (samples,) int: the branch it took (backlash: 1 driving up, 2 in the gap, 3 driving down)
     d_star: np.ndarray  #: the generalised disturbance [dA X + dB u; v − mu_l x; d], (n + 1 + q, samples)
 
 
@@ -217,7 +217,7 @@ def simulate_plant(plant: Plant, u: Any, d: Any = None, f: Any = None) -> PlantR
     d = np.zeros((plant.E.shape[1], N)) if d is None else signal(d, "d", plant.E.shape[1])
     f = np.zeros((plant.Bf.shape[1], N)) if f is None else signal(f, "f", plant.Bf.shape[1])
     r = _sfd.simulate_plant(plant._native(), u, d, f)
-    return PlantRun(r["y"], r["x"], r["v"], r["zone"][0].astype(np.int8), r["d_star"])
+    return PlantRun(r["y"], r["x"], r["v"], r["branch"][0].astype(np.int8), r["d_star"])
 
 
 @dataclass(frozen=True)

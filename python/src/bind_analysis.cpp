@@ -158,6 +158,10 @@ nb::ndarray<nb::numpy, std::complex<double>, nb::ndim<3>> frequency_response(
 void bind_analysis(nb::module_& m) {
   m.def("nominal_model", [](const nb::dict& plant) { return to_dict(sfd::nominal_model(plant_from(plant))); });
   m.def("check_plant", [](const nb::dict& plant) { plant_from(plant); });
+  m.def("check_nonlinearity", [](const std::string& config) {  // returns the suggested mu_l
+    const auto j = nlohmann::json::parse(config);  // written by sfd/models.py: an object with a "type"
+    return app::nonlinearity(j, j.at("type").get<std::string>()).suggested_mu_l();
+  });
   m.def("error_dynamics", [](const nb::dict& model, const nb::dict& gains) {
     return to_dict(sfd::error_dynamics(model_from(model), gains_from(gains)));
   });

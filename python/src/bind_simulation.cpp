@@ -219,7 +219,7 @@ nb::list merge(const std::vector<std::string>& paths) {
 }
 
 /// The true plant driven by given u (nu, N), d (q, N) and f (nf, N): y, the
-/// backlash's input x and output v, its zone and d*, from X(0) = 0.
+/// nonlinearity's input x and output v, its branch and d*, from X(0) = 0.
 nb::dict simulate_plant(const nb::dict& plant, const SignalView& u, const SignalView& d, const SignalView& f) {
   const Plant p = plant_from(plant);
   const std::size_t N = u.shape(1);
@@ -232,12 +232,12 @@ nb::dict simulate_plant(const nb::dict& plant, const SignalView& u, const Signal
   check(u, p.nu(), "u");
   check(d, p.q(), "d");
   check(f, p.nf(), "f");
-  double *y = nullptr, *x = nullptr, *v = nullptr, *ds = nullptr, *zone = nullptr;
+  double *y = nullptr, *x = nullptr, *v = nullptr, *ds = nullptr, *branch = nullptr;
   Array2 Y = new_array(std::size_t(p.p()), N, y), X = new_array(1, N, x), V = new_array(1, N, v),
-         D = new_array(std::size_t(p.n() + 1 + p.q()), N, ds), Z = new_array(1, N, zone);
+         D = new_array(std::size_t(p.n() + 1 + p.q()), N, ds), Z = new_array(1, N, branch);
   {
     nb::gil_scoped_release unlocked;
-    sfd::PlantSimulator<double, sfd::DynamicDims> sim(p);
+    sfd::app::Simulator sim(p);
     auto out = sim.make_step();
     Eigen::VectorXd uk(p.nu()), dk(p.q()), fk(p.nf());
     auto column = [&](const SignalView& s, Eigen::VectorXd& into, std::size_t k) {
@@ -252,7 +252,7 @@ nb::dict simulate_plant(const nb::dict& plant, const SignalView& u, const Signal
       for (Eigen::Index j = 0; j < out.d_star.size(); ++j) ds[std::size_t(j) * N + k] = out.d_star(j);
       x[k] = out.x;
       v[k] = out.v;
-      zone[k] = double(int(out.zone));
+      branch[k] = double(out.branch);
     }
   }
   nb::dict r;
@@ -260,7 +260,7 @@ nb::dict simulate_plant(const nb::dict& plant, const SignalView& u, const Signal
   r["x"] = X;
   r["v"] = V;
   r["d_star"] = D;
-  r["zone"] = Z;
+  r["branch"] = Z;
   return r;
 }
 

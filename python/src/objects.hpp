@@ -7,6 +7,7 @@
 
 #include <nanobind/eigen/dense.h>
 #include <nanobind/nanobind.h>
+#include <nlohmann/json.hpp>
 
 #include "sfd/band_extremum.hpp"
 #include "sfd/error_dynamics.hpp"
@@ -29,18 +30,15 @@ inline Plant plant_from(const nb::dict& d) {
   p.A11 = matrix(d, "A11");
   p.B11 = matrix(d, "B11");
   const Eigen::MatrixXd C1 = matrix(d, "C1"), B22 = matrix(d, "B22");
-  if (C1.rows() != 1) throw sfd::Error("C1", "must be one row (the backlash input x = C1 x1)");
-  if (B22.cols() != 1) throw sfd::Error("B22", "must be one column (the backlash output v enters L2 through it)");
+  if (C1.rows() != 1) throw sfd::Error("C1", "must be one row (the nonlinearity's input x = C1 x1)");
+  if (B22.cols() != 1) throw sfd::Error("B22", "must be one column (the nonlinearity's output v enters L2 through it)");
   p.C1 = C1.row(0);
   p.B22 = B22.col(0);
   p.A22 = matrix(d, "A22");
   p.C2 = matrix(d, "C2");
-  const nb::dict b = nb::cast<nb::dict>(d["backlash"]);
-  p.backlash.m1 = nb::cast<double>(b["m1"]);
-  p.backlash.m2 = nb::cast<double>(b["m2"]);
-  p.backlash.D1 = nb::cast<double>(b["D1"]);
-  p.backlash.D2 = nb::cast<double>(b["D2"]);
-  p.backlash.v0 = nb::cast<double>(b["v0"]);
+  // The nonlinearity arrives as the JSON text of a configuration's "nonlinearity" object,
+  // so Python and the tools read it with one parser.
+  p.nonlinearity = app::nonlinearity(nlohmann::json::parse(nb::cast<std::string>(d["nonlinearity"])), "nonlinearity");
   p.mu_l = nb::cast<double>(d["mu_l"]);
   p.dA = matrix(d, "dA");
   p.dB = matrix(d, "dB");
@@ -53,19 +51,14 @@ inline Plant plant_from(const nb::dict& d) {
 }
 
 inline nb::dict to_dict(const Plant& p) {
-  nb::dict d, b;
+  nb::dict d;
   d["A11"] = p.A11;
   d["B11"] = p.B11;
   d["C1"] = Eigen::MatrixXd(p.C1);
   d["A22"] = p.A22;
   d["B22"] = Eigen::MatrixXd(p.B22);
   d["C2"] = p.C2;
-  b["m1"] = p.backlash.m1;
-  b["m2"] = p.backlash.m2;
-  b["D1"] = p.backlash.D1;
-  b["D2"] = p.backlash.D2;
-  b["v0"] = p.backlash.v0;
-  d["backlash"] = b;
+  d["nonlinearity"] = app::nonlinearity_json(p.nonlinearity).dump();
   d["mu_l"] = p.mu_l;
   d["dA"] = p.dA;
   d["dB"] = p.dB;

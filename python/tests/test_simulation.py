@@ -4,6 +4,7 @@ LTI error system driven by the recorded d* and f."""
 
 import csv
 import json
+import math
 
 import numpy as np
 import pytest
@@ -87,27 +88,102 @@ def test_config_from_dict_and_pickle(paper, tmp_path):
         sfd.config_from_dict(text)
 
 
-def _plant_by_hand(P, u, d, f):
-    """The sandwich plant and its backlash written out sample by sample."""
-    b, n1 = P.backlash, P.A11.shape[0]
-    X = np.zeros(P.n)
-    x_prev, v_prev, ys, zones = None, b.v0, [], []
-    for k in range(u.shape[1]):
-        x1, x2 = X[:n1], X[n1:]
-        x = (P.C1 @ x1).item()
-        x_prev = x if x_prev is None else x_prev
-        if x > x_prev and x > v_prev / b.m1 + b.D1:
+def _backlash_by_hand(b):
+    """The backlash's zone table, with its memory: x -> (v, zone)."""
+    memory = {"x": None, "v": b.v0}
+
+    def step(x):
+        x_prev = x if memory["x"] is None else memory["x"]
+        if x > x_prev and x > memory["v"] / b.m1 + b.D1:
             v, zone = b.m1 * (x - b.D1), 1
-        elif x < x_prev and x < v_prev / b.m2 - b.D2:
+        elif x < x_prev and x < memory["v"] / b.m2 - b.D2:
             v, zone = b.m2 * (x + b.D2), 3
         else:
-            v, zone = v_prev, 2
+            v, zone = memory["v"], 2
+        memory.update(x=x, v=v)
+        return v, zone
+    return step
+
+
+def _nonlinearity_by_hand(N):
+    """Each nonlinearity's definition (docs/nonlinearities.md) written out: x -> (v, branch)."""
+    if isinstance(N, sfd.Backlash):
+        return _backlash_by_hand(N)
+    if isinstance(N, sfd.DeadZone):
+        return lambda x: ((N.m_right * (x - N.right), 1) if x > N.right else
+                          (N.m_left * (x + N.left), 3) if x < -N.left else (0.0, 2))
+    if isinstance(N, sfd.Saturation):
+        return lambda x: ((N.upper, 1) if N.slope * x > N.upper else
+                          (N.lower, 3) if N.slope * x < N.lower else (N.slope * x, 2))
+    if isinstance(N, sfd.TanhSaturation):
+        return lambda x: ((N.upper if x >= 0 else -N.lower) * math.tanh(N.slope * x / (N.upper if x >= 0 else -N.lower)), 0)
+    z = list(N.initial)
+
+    def play(x):
+        moved = 0
+        for i, r in enumerate(N.radii):
+            new = max(x - r, min(x + r, z[i]))
+            moved += new != z[i]
+            z[i] = new
+        return N.p0 * x + sum(w * zi for w, zi in zip(N.weights, z)), moved
+    return play
+
+
+def _plant_by_hand(P, u, d, f):
+    """The sandwich plant and its nonlinearity written out sample by sample."""
+    n1, step = P.A11.shape[0], _nonlinearity_by_hand(P.nonlinearity)
+    X = np.zeros(P.n)
+    ys, zones = [], []
+    for k in range(u.shape[1]):
+        x1, x2 = X[:n1], X[n1:]
+        v, zone = step((P.C1 @ x1).item())
         ys.append(P.C2 @ x2 + P.Dd @ d[:, k] + P.Df @ f[:, k])
         zones.append(zone)
         X = (np.concatenate([P.A11 @ x1 + P.B11 @ u[:, k], P.A22 @ x2 + P.B22[:, 0] * v])
              + P.dA @ X + P.dB @ u[:, k] + P.E @ d[:, k] + P.Bf @ f[:, k])
-        x_prev, v_prev = x, v
     return np.array(ys).T, np.array(zones)
+
+
+def test_every_nonlinearity_simulates_as_its_definition():
+    from conftest import random_plant
+
+    rng = np.random.default_rng(19)
+    kinds = [sfd.DeadZone(right=0.3, left=0.2, m_right=1.2, m_left=0.8),
+             sfd.Saturation(lower=-0.5, upper=0.7, slope=0.9),
+             sfd.TanhSaturation(lower=-0.5, upper=0.7, slope=0.9),
+             sfd.PrandtlIshlinskii(radii=[0.05, 0.2, 0.4], weights=[0.5, 0.3, 0.2], p0=0.1)]
+    for N in kinds:
+        base = random_plant(rng, 2, 2, 1)
+        N_samples = 400
+        u = np.sin(0.05 * np.arange(N_samples))[np.newaxis, :]
+        u *= 1 / np.abs(sfd.simulate_plant(base, u).x).max()  # so that x swings over ±1, where N acts
+        P = sfd.Plant(base.A11, base.B11, base.C1, base.A22, base.B22, base.C2, nonlinearity=N,
+                      E=base.E, Dd=base.Dd, Bf=base.Bf, Df=base.Df)
+        assert P.mu_l == pytest.approx(N.suggested_mu_l()) and P.backlash is None
+        d = 0.1 * rng.standard_normal((P.E.shape[1], N_samples))
+        f = (np.arange(N_samples) > 200).astype(float)[np.newaxis, :].repeat(P.Bf.shape[1], axis=0)
+        run = sfd.simulate_plant(P, u, d, f)
+        y, branches = _plant_by_hand(P, u, d, f)
+        np.testing.assert_allclose(run.y, y, rtol=1e-12, atol=1e-12)
+        np.testing.assert_array_equal(run.branch, branches)
+        assert len(set(branches)) > (0 if isinstance(N, sfd.TanhSaturation) else 1)
+        # the nonlinearity survives the way to C++ and back
+        assert sfd.Plant._from_native(P._native()).nonlinearity == N
+
+
+def test_nonlinearity_arguments_are_checked():
+    with pytest.raises(ValueError, match="dead_zone.right: must be >= 0, got -1"):
+        sfd.DeadZone(right=-1)
+    with pytest.raises(ValueError, match="saturation.upper: must be > lower"):
+        sfd.Saturation(lower=1, upper=0)
+    with pytest.raises(ValueError, match="prandtl_ishlinskii.radii: needs at least one play"):
+        sfd.PrandtlIshlinskii()
+    with pytest.raises(ValueError, match="prandtl_ishlinskii.weights: has 1 entries, radii has 2"):
+        sfd.PrandtlIshlinskii(radii=[0.1, 0.2], weights=[1.0])
+    with pytest.raises(ValueError, match="not both"):
+        sfd.Plant([[0.5]], [[1.0]], [[1.0]], [[0.5]], [[1.0]], [[1.0]], backlash=sfd.Backlash(), nonlinearity=sfd.DeadZone())
+    legacy = sfd.Plant([[0.5]], [[1.0]], [[1.0]], [[0.5]], [[1.0]], [[1.0]], backlash=sfd.Backlash(m1=0.5, m2=0.5))
+    assert legacy.mu_l == 1.0 and legacy.nonlinearity == legacy.backlash  # backlash= keeps mu_l = 1
 
 
 def test_simulate_plant_is_the_plant_written_out():
@@ -122,7 +198,7 @@ def test_simulate_plant_is_the_plant_written_out():
         run = sfd.simulate_plant(P, u, d, f)
         y, zones = _plant_by_hand(P, u, d, f)
         np.testing.assert_allclose(run.y, y, rtol=1e-12, atol=1e-12)
-        np.testing.assert_array_equal(run.zone, zones)
+        np.testing.assert_array_equal(run.branch, zones)
         assert set(zones) == {1, 2, 3}  # every zone visited
         # and its residual is the error system driven by d* and f (the exactness identity)
         M = P.nominal_model()

@@ -10,14 +10,18 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "sfd/any_nonlinearity.hpp"
 #include "sfd/band.hpp"
 #include "sfd/observer.hpp"
 #include "sfd/plant.hpp"
+#include "sfd/plant_simulator.hpp"
 #include "sfd/threshold.hpp"
 
 namespace sfd::app {
 
-using Plant = SandwichPlant<double, DynamicDims>;
+/// The tools' plant: sizes and the nonlinearity's type chosen at run time.
+using Plant = SandwichPlant<double, DynamicDims, AnyNonlinearity<double>>;
+using Simulator = PlantSimulator<double, DynamicDims, AnyNonlinearity<double>>;
 
 /// A signal over samples k = 0 … N−1.
 struct Signal {
@@ -104,6 +108,13 @@ struct Config {
 /// Reads and validates a configuration. Throws sfd::Error naming the field
 /// (e.g. "plant.backlash.m1: must be > 0, got -1") for every problem found.
 Config load_config(const std::filesystem::path& path);
+
+/// A configuration's "nonlinearity" object, {"type": …, its parameters}, read and
+/// checked; errors name the field under `where`. Types and keys: docs/nonlinearities.md.
+AnyNonlinearityParams<double> nonlinearity(const nlohmann::json& j, const std::string& where);
+
+/// The "nonlinearity" object that nonlinearity() reads back to the same parameters.
+nlohmann::json nonlinearity_json(const AnyNonlinearityParams<double>& params);
 
 /// load_config on text already read; `path` names it and is the base of relative CSV paths.
 Config parse_config(const std::string& json_text, const std::filesystem::path& path);

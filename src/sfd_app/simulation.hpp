@@ -79,8 +79,8 @@ class ScenarioStepper {
   const Config* c_;
   const Scenario* sc_;
   std::vector<SignalSource> inputs_, disturbances_;
-  PlantSimulator<double, DynamicDims> plant_;
-  PlantSimulator<double, DynamicDims>::Step step_;
+  Simulator plant_;
+  Simulator::Step step_;
   VectorXd u_, d_, f_;
   std::vector<bool> active_;
   int k_ = -1;

@@ -50,8 +50,9 @@ TEST_CASE("config: examples/paper.json is the paper example of docs/method.md §
   CHECK(c.plant.Dd == p.Dd);
   CHECK(c.plant.Bf == p.Bf);
   CHECK(c.plant.Df == p.Df);
-  CHECK(c.plant.backlash.m1 == p.backlash.m1);
-  CHECK(c.plant.backlash.D2 == p.backlash.D2);
+  REQUIRE(c.plant.nonlinearity.get_if<sfd::BacklashParams<double>>());
+  CHECK(c.plant.nonlinearity.get_if<sfd::BacklashParams<double>>()->m1 == p.nonlinearity.m1);
+  CHECK(c.plant.nonlinearity.get_if<sfd::BacklashParams<double>>()->D2 == p.nonlinearity.D2);
   CHECK(c.plant.mu_l == p.mu_l);
   REQUIRE(c.observers.size() == 2);
   const auto g = sfd::paper::gains();
@@ -131,7 +132,7 @@ TEST_CASE("config: every other check of the loader gives its message", "[app][co
       {"{\"name\": \"u\",", "{\"name\": \"\",", "inputs[0].name: '' is not a name: 1 to 64 letters, digits and _ - . + (not starting with . or -), as names become file names, CSV columns and code comments"},
       {"\"name\": \"type1\"", "\"name\": \"../../escaped\"", "scenarios[0].name: '../../escaped' is not a name: 1 to 64 letters, digits and _ - . + (not starting with . or -), as names become file names, CSV columns and code comments"},
       {"\"name\": \"paper\"", "\"name\": \"a\\n#define Al\"", "observers[0].name: 'a?#define Al' is not a name: 1 to 64 letters, digits and _ - . + (not starting with . or -), as names become file names, CSV columns and code comments"},
-      {"\"mu_l\": 1.0", "\"mu_l\": 0", "plant.mu_l: must be > 0 (the base-zone gain of the backlash), got 0"},
+      {"\"mu_l\": 1.0", "\"mu_l\": 0", "plant.mu_l: must be > 0 (the base-zone gain of the nonlinearity), got 0"},
       {"\"K1_frequencies\": [20.0, 6.0]", "\"K1_frequencies\": [20.0, 20.0]", "observers[0].K1_frequencies[1]: repeats K1_frequencies[0] (20 rad/s): a frequency assigned twice leaves a mode on the unit circle that no gain moves"},
       {"\"B11\": [0.4, 0.0]", "\"B11\": \"wide\"", "plant.B11: must be an array of rows or a flat array, got \"wide\""},
       {"\"A11\": [[0.8, 0.0], [0.1, 0.45]]", "\"A11\": [[0.8, 0.0], 0.1]", "plant.A11[1]: must be an array (a row)"},

@@ -53,6 +53,27 @@ cli_test(unknown_scenario CONFIG ${PAPER} ARGS "%CONFIG%|--scenario|type3" EXIT 
   STDERR "error: scenario: no scenario named 'type3' \\(the file has: type1, type2\\)\n$")
 cli_test(unknown_disturbance CONFIG ${PAPER} ARGS "%CONFIG%|--off|d9" EXIT 1
   STDERR "error: disturbance: no disturbance named 'd9'\n$")
+# The other nonlinearities: each example designs (J) and embeds; their parameters are checked.
+foreach(example dead_zone saturation tanh_saturation hysteresis)
+  set(EXAMPLE ${PROJECT_SOURCE_DIR}/examples/${example}.json)
+  cli_test(example_${example} TOOL sfd-design CONFIG ${EXAMPLE} ARGS "%CONFIG%|-o|g.json|--starts|2" EXIT 0
+    STDOUT "J/J\\* = 1\\.00.*rho\\(A~\\)")
+  cli_test(example_${example} TOOL sfd-embed CONFIG ${EXAMPLE} ARGS "%CONFIG%|--observer|conventional|-o|o.hpp" EXIT 0)
+endforeach()
+set(DEAD_ZONE ${PROJECT_SOURCE_DIR}/examples/dead_zone.json)
+cli_test(dead_zone_negative CONFIG ${DEAD_ZONE} FROM "\"right\": 0.5" TO "\"right\": -0.5" ARGS "%CONFIG%" EXIT 1
+  STDERR "error: plant.nonlinearity.right: must be >= 0, got -0.5\n$")
+cli_test(nonlinearity_unknown CONFIG ${DEAD_ZONE} FROM "\"type\": \"dead_zone\"" TO "\"type\": \"deadzone\"" ARGS "%CONFIG%"
+  EXIT 1 STDERR "error: plant.nonlinearity.type: unknown nonlinearity 'deadzone' \\(backlash, dead_zone, saturation")
+cli_test(nonlinearity_misspelt CONFIG ${DEAD_ZONE} FROM "\"m_left\"" TO "\"m_lft\"" ARGS "%CONFIG%" EXIT 1
+  STDERR "error: plant.nonlinearity.m_lft: unknown key; did you mean 'm_left'\\?\n$")
+cli_test(nonlinearity_and_backlash CONFIG ${DEAD_ZONE} FROM "\"nonlinearity\":" TO "\"backlash\": {}, \"nonlinearity\":"
+  ARGS "%CONFIG%" EXIT 1 STDERR "error: plant.backlash: give either nonlinearity or backlash, not both\n$")
+cli_test(hysteresis_weights CONFIG ${PROJECT_SOURCE_DIR}/examples/hysteresis.json FROM "\"weights\": [0.35, 0.25, 0.2]"
+  TO "\"weights\": [0.35, 0.25]" ARGS "%CONFIG%" EXIT 1
+  STDERR "error: plant.nonlinearity.weights: has 2 entries, radii has 3\n$")
+cli_test(saturation_limits CONFIG ${PROJECT_SOURCE_DIR}/examples/saturation.json FROM "\"upper\": 1.2" TO "\"upper\": -1.2"
+  ARGS "%CONFIG%" EXIT 1 STDERR "error: plant.nonlinearity.upper: must be > lower, got -1.2\n$")
 cli_test(bad_option ARGS "x.json|--bogus" EXIT 2 STDERR "^sfd-simulate: error: .*--bogus.* \\(see --help\\)\n$")
 cli_test(bad_seed CONFIG ${PAPER} ARGS "%CONFIG%|--seed|minus" EXIT 2 STDERR "^sfd-simulate: error: .*seed.*minus")
 

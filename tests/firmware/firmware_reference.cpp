@@ -1,12 +1,14 @@
 // The host side of the firmware test.
-//   firmware_reference samples OUT.hpp
-//       writes the embedded data: the paper's plant (docs/method.md §5), 600 samples of u, d,
-//       f (fault type 1, actuator fault from k = 400) and y, all rounded to float.
-//   firmware_reference check CONFIG OBSERVER QEMU_OUTPUT [NM_OUTPUT TRACE]
+//   firmware_reference samples NONLINEARITY OUT.hpp
+//       writes the embedded data: the paper's plant (docs/method.md §5) with the named
+//       nonlinearity ("backlash", the paper's, or "prandtl_ishlinskii", a three-play
+//       hysteresis of fixed size), 600 samples of u, d, f (fault type 1, actuator fault
+//       from k = 400) and y, all rounded to float.
+//   firmware_reference check NONLINEARITY CONFIG OBSERVER QEMU_OUTPUT [NM_OUTPUT TRACE]
 //       recomputes the same samples, runs the observer in double precision on the
 //       same float inputs and float-rounded gains, and compares with what the
 //       firmware printed: each residual must lie within an a-priori bound on the
-//       float rounding (below); the float plant must take the same backlash zones.
+//       float rounding (below); the float plant must take the same branches.
 //       With `arm-none-eabi-nm -S` output and a QEMU instruction trace (-singlestep
 //       -d exec) it also reports code sizes and instructions per sample, and fails
 //       if a heap or exception symbol was linked.
@@ -32,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "sfd/any_nonlinearity.hpp"
 #include "sfd/noise.hpp"
 #include "sfd/observer.hpp"
 #include "sfd/paper_example.hpp"
@@ -43,8 +46,9 @@ namespace {
 
 constexpr int count = 600;
 using Dims = sfd::paper::Dims;
-using Plant = sfd::SandwichPlant<double, Dims>;
+using Plant = sfd::SandwichPlant<double, Dims, sfd::AnyNonlinearity<double>>;
 using Mat = Eigen::MatrixXd;
+constexpr int hysteresis_plays = 3;
 
 double to_float(double x) { return static_cast<double>(static_cast<float>(x)); }
 template <typename M>
@@ -52,16 +56,45 @@ M to_float(M m) {
   return m.unaryExpr([](double x) { return to_float(x); });
 }
 
-Plant float_plant() {
-  Plant p = sfd::paper::plant();
+/// The paper's plant with the named nonlinearity, every parameter rounded to float.
+Plant float_plant(const std::string& nonlinearity) {
+  const auto paper = sfd::paper::plant();
+  Plant p;
+  p.A11 = paper.A11;
+  p.B11 = paper.B11;
+  p.C1 = paper.C1;
+  p.A22 = paper.A22;
+  p.B22 = paper.B22;
+  p.C2 = paper.C2;
+  p.mu_l = paper.mu_l;
+  p.dA = paper.dA;
+  p.dB = paper.dB;
+  p.E = paper.E;
+  p.Dd = paper.Dd;
+  p.Bf = paper.Bf;
+  p.Df = paper.Df;
+  if (nonlinearity == "backlash") {
+    const auto& b = paper.nonlinearity;
+    p.nonlinearity = sfd::BacklashParams<double>{to_float(b.m1), to_float(b.m2), to_float(b.D1), to_float(b.D2),
+                                                 to_float(b.v0)};
+  } else if (nonlinearity == "prandtl_ishlinskii") {
+    // Plays of three widths around the paper's gap, weights summing to its slope 0.8.
+    sfd::PrandtlIshlinskiiParams<double> h;
+    h.p0 = to_float(0.1);
+    h.radii = to_float(Eigen::Vector3d(0.02, 0.05, 0.1));
+    h.weights = to_float(Eigen::Vector3d(0.3, 0.25, 0.15));
+    h.initial = Eigen::Vector3d::Zero();
+    static_assert(hysteresis_plays == 3);
+    p.nonlinearity = h;
+  } else {
+    throw std::runtime_error("unknown nonlinearity " + nonlinearity + " (backlash, prandtl_ishlinskii)");
+  }
   p.A11 = to_float(p.A11);
   p.B11 = to_float(p.B11);
   p.C1 = to_float(p.C1);
   p.A22 = to_float(p.A22);
   p.B22 = to_float(p.B22);
   p.C2 = to_float(p.C2);
-  p.backlash = {to_float(p.backlash.m1), to_float(p.backlash.m2), to_float(p.backlash.D1), to_float(p.backlash.D2),
-                to_float(p.backlash.v0)};
   p.mu_l = to_float(p.mu_l);
   p.dA = to_float(p.dA);
   p.dB = to_float(p.dB);
@@ -74,13 +107,13 @@ Plant float_plant() {
 
 struct Samples {
   std::vector<double> u, d, f, y;  // row k: nu, q, nf, p values
-  std::vector<int> zone;           // the double plant's backlash zone
+  std::vector<int> branch;         // the double plant's nonlinearity branch
 };
 
 Samples make_samples(const Plant& plant) {
   Samples s;
   sfd::UniformNoise noise(1);
-  sfd::PlantSimulator<double, Dims> sim(plant);
+  sfd::PlantSimulator<double, Dims, sfd::AnyNonlinearity<double>> sim(plant);
   auto out = sim.make_step();
   for (int k = 0; k < count; ++k) {
     const Eigen::Matrix<double, 1, 1> u{to_float(sfd::paper::input(k))};
@@ -91,7 +124,7 @@ Samples make_samples(const Plant& plant) {
     s.d.insert(s.d.end(), d.data(), d.data() + 3);
     s.f.insert(s.f.end(), f.data(), f.data() + 2);
     s.y.push_back(out.y(0));
-    s.zone.push_back(static_cast<int>(out.zone));
+    s.branch.push_back(out.branch);
   }
   return s;
 }
@@ -109,13 +142,36 @@ void write_matrix(std::ostream& os, const char* name, const M& m) {
   write_array(os, name, v);
 }
 
-int write_samples(const char* path) {
-  const Plant p = float_plant();
+/// The nonlinearity as the firmware declares it: its type and a function giving its parameters.
+void write_nonlinearity(std::ostream& os, const Plant& p) {
+  const auto f = [](double x) { return sfd::app::cpp_literal(x, true); };
+  if (const auto* b = p.nonlinearity.get_if<sfd::BacklashParams<double>>()) {
+    os << "using Nonlinearity = sfd::Backlash<float>;\n"
+       << "inline Nonlinearity::Params nonlinearity() { return {" << f(b->m1) << ", " << f(b->m2) << ", " << f(b->D1)
+       << ", " << f(b->D2) << ", " << f(b->v0) << "}; }\n";
+  } else if (const auto* h = p.nonlinearity.get_if<sfd::PrandtlIshlinskiiParams<double>>()) {
+    const auto list = [&](const Eigen::VectorXd& v) {
+      std::string s;
+      for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + f(v(i));
+      return s;
+    };
+    os << "using Nonlinearity = sfd::PrandtlIshlinskii<float, " << h->plays() << ">;\n"
+       << "inline Nonlinearity::Params nonlinearity() {\n  Nonlinearity::Params h;\n  h.p0 = " << f(h->p0)
+       << ";\n  h.radii << " << list(h->radii) << ";\n  h.weights << " << list(h->weights)
+       << ";\n  h.initial << " << list(h->initial) << ";\n  return h;\n}\n";
+  } else {
+    throw std::runtime_error("no firmware declaration for this nonlinearity");
+  }
+}
+
+int write_samples(const std::string& nonlinearity, const char* path) {
+  const Plant p = float_plant(nonlinearity);
   const Samples s = make_samples(p);
   std::ostringstream os;
-  os << "// Generated by firmware_reference (tests/firmware). The paper's plant (docs/method.md §5) and\n"
-        "// 600 samples of fault type 1, rounded to float, for the firmware example.\n"
-        "#pragma once\n\n#include <array>\n\nnamespace firmware_samples {\n\n"
+  os << "// Generated by firmware_reference (tests/firmware). The paper's plant (docs/method.md §5) with a\n"
+        "// " << nonlinearity << " and 600 samples of fault type 1, rounded to float, for the firmware example.\n"
+        "#pragma once\n\n#include <array>\n\n#include <sfd/backlash.hpp>\n#include <sfd/prandtl_ishlinskii.hpp>\n\n"
+        "namespace firmware_samples {\n\n"
      << "inline constexpr int count = " << count << ";\n"
      << "inline constexpr int n1 = 2, n2 = 2, nu = 1, p = 1, q = 3, nf = 2;\n";
   write_matrix(os, "A11", p.A11);
@@ -124,7 +180,7 @@ int write_samples(const char* path) {
   write_matrix(os, "A22", p.A22);
   write_matrix(os, "B22", p.B22);
   write_matrix(os, "C2", p.C2);
-  write_array(os, "backlash", {p.backlash.m1, p.backlash.m2, p.backlash.D1, p.backlash.D2, p.backlash.v0});
+  write_nonlinearity(os, p);
   os << "inline constexpr float mu_l = " << sfd::app::cpp_literal(p.mu_l, true) << ";\n";
   write_matrix(os, "dA", p.dA);
   write_matrix(os, "dB", p.dB);
@@ -144,7 +200,7 @@ int write_samples(const char* path) {
 
 struct FirmwareRun {
   std::vector<double> r, y;
-  std::vector<int> zone;
+  std::vector<int> branch;
   bool done = false;
 };
 
@@ -163,7 +219,7 @@ FirmwareRun read_firmware(const char* path) {
   while (std::getline(in, line)) {
     std::istringstream ls(line);
     std::string tag, hex;
-    int k = -1, zone = 0;
+    int k = -1, branch = 0;
     ls >> tag;
     if (tag == "done") run.done = true;
     if (tag != "r" && tag != "y") continue;
@@ -172,14 +228,14 @@ FirmwareRun read_firmware(const char* path) {
     if (k != int(v.size())) throw std::runtime_error("firmware output out of order at: " + line);
     v.push_back(from_bits(hex));
     if (tag == "y") {
-      ls >> zone;
-      run.zone.push_back(zone);
+      ls >> branch;
+      run.branch.push_back(branch);
     }
   }
   return run;
 }
 
-int check(const char* config_path, const std::string& name, const char* output) {
+int check(const std::string& nonlinearity, const char* config_path, const std::string& name, const char* output) {
   const auto config = sfd::app::load_config(config_path);
   const sfd::app::ObserverSpec* spec = nullptr;
   for (const auto& o : config.observers)
@@ -193,7 +249,7 @@ int check(const char* config_path, const std::string& name, const char* output) 
   const Eigen::Index n = Al.rows(), m = g.m(), p = C.rows(), nu = B.cols();
   sfd::DynamicObserver<> obs(Al, B, C, g);
 
-  const Samples s = make_samples(float_plant());
+  const Samples s = make_samples(float_plant(nonlinearity));
   const FirmwareRun fw = read_firmware(output);
   if (!fw.done || int(fw.r.size()) != count * p || int(fw.y.size()) != count * p)
     throw std::runtime_error("the firmware output is incomplete");
@@ -247,17 +303,17 @@ int check(const char* config_path, const std::string& name, const char* output) 
               count, max_err, max_err / max_r, max_r, bound_at_max, max_ratio);
 
   double max_y_err = 0, max_y = 0;
-  int zone_mismatch = 0;
+  int branch_mismatch = 0;
   for (int k = 0; k < count; ++k) {
     max_y_err = std::max(max_y_err, std::abs(fw.y[k] - s.y[k]));
     max_y = std::max(max_y, std::abs(s.y[k]));
-    zone_mismatch += fw.zone[k] != s.zone[k];
+    branch_mismatch += fw.branch[k] != s.branch[k];
   }
-  std::printf("plant: max |y_float - y_double| = %.3g (%.2g of max |y| = %.3g), backlash zone differs at %d of %d samples\n",
-              max_y_err, max_y_err / max_y, max_y, zone_mismatch, count);
-  // The plant is nonlinear (the zone switches), so there is no a-priori bound as
-  // above; what must hold is that float takes the same zones and stays close.
-  if (zone_mismatch > 0 || max_y_err > 1e-4 * max_y) {
+  std::printf("plant (%s): max |y_float - y_double| = %.3g (%.2g of max |y| = %.3g), branch differs at %d of %d samples\n",
+              nonlinearity.c_str(), max_y_err, max_y_err / max_y, max_y, branch_mismatch, count);
+  // The plant is nonlinear (the branch switches), so there is no a-priori bound as
+  // above; what must hold is that float takes the same branches and stays close.
+  if (branch_mismatch > 0 || max_y_err > 1e-4 * max_y) {
     std::printf("FAIL: the float plant departs from the double plant\n");
     return 1;
   }
@@ -325,12 +381,13 @@ int report(const char* nm_path, const char* trace_path) {
 int main(int argc, char** argv) {
   try {
     const std::string mode = argc > 1 ? argv[1] : "";
-    if (mode == "samples" && argc == 3) return write_samples(argv[2]);
-    if (mode == "check" && (argc == 5 || argc == 7)) {
-      const int status = check(argv[2], argv[3], argv[4]);
-      return status != 0 || argc == 5 ? status : report(argv[5], argv[6]);
+    if (mode == "samples" && argc == 4) return write_samples(argv[2], argv[3]);
+    if (mode == "check" && (argc == 6 || argc == 8)) {
+      const int status = check(argv[2], argv[3], argv[4], argv[5]);
+      return status != 0 || argc == 6 ? status : report(argv[6], argv[7]);
     }
-    std::fprintf(stderr, "usage: firmware_reference samples OUT.hpp | check CONFIG OBSERVER QEMU_OUTPUT [NM TRACE]\n");
+    std::fprintf(stderr, "usage: firmware_reference samples NONLINEARITY OUT.hpp | "
+                         "check NONLINEARITY CONFIG OBSERVER QEMU_OUTPUT [NM TRACE]\n");
     return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "firmware_reference: %s\n", e.what());
