@@ -221,6 +221,7 @@ int main(int argc, char** argv) {
     for (const auto& output : {a.output, a.header, a.summary_json})
       if (!output.empty()) sfd::app::check_not_input(output, a.config, "the output");
     const auto config = sfd::app::load_config(a.config);
+    if (const auto note = sfd::app::mu_l_note(config); !note.empty()) std::fprintf(stderr, "sfd-design: note: %s\n", note.c_str());
     summary["config"] = a.config;
     auto o = sfd::app::design_options(config, a);
     std::string source;

@@ -4,7 +4,8 @@ docs/nonlinearities.md designed for detection at several mu_l, the table of its 
 usage: python3 examples/mu_l_study.py SFD_DESIGN [WORK_DIR]
 
 For each plant and slope it writes the configuration with that mu_l, runs
-`SFD_DESIGN CONFIG --objective detection -q`, and reads the rows of the printed
+`SFD_DESIGN CONFIG --objective detection -q` ("fit": the least-squares slope the
+tools fit), and reads the rows of the printed
 evaluation (mean over seeds 1..20; "unseen" moves the faults by 150 samples).
 Prints a Markdown table; about two minutes on two cores."""
 
@@ -17,13 +18,13 @@ import tempfile
 
 HERE = pathlib.Path(__file__).resolve().parent
 
-# (example, the slopes to try: the type's suggestion first)
+# (example, the slopes to try: the type's suggestion first, "fit" last)
 STUDY = [
-    ("paper", [1.0, 0.8]),
-    ("dead_zone", [0.95, 0.7, 0.5]),
-    ("saturation", [1.0, 0.8, 0.6]),
-    ("tanh_saturation", [1.0, 0.8, 0.6]),
-    ("hysteresis", [1.0, 0.7, 0.45]),
+    ("paper", [1.0, 0.8, "fit"]),
+    ("dead_zone", [0.95, 0.7, 0.5, "fit"]),
+    ("saturation", [1.0, 0.8, 0.6, "fit"]),
+    ("tanh_saturation", [1.0, 0.8, 0.6, "fit"]),
+    ("hysteresis", [1.0, 0.7, 0.45, "fit"]),
 ]
 
 
@@ -35,7 +36,7 @@ def rows(text, table):
             inside = True
             continue
         if inside:
-            m = re.match(r"\s+(conventional|J-optimal|detection)\s+(.*)", line)
+            m = re.match(r"\s+(.+?)\s+(-?[0-9.]+%.*)", line)
             if m:
                 out[m.group(1)] = [float(x) for x in re.findall(r"(-?[0-9.]+)%?", m.group(2))[:5]]
             elif not line.startswith("  observer"):
@@ -62,7 +63,9 @@ def main():
                 continue
             seen, unseen = rows(run.stdout, "seen scenarios"), rows(run.stdout, "unseen")
             d, u, c = seen["detection"], unseen["detection"], seen["conventional"]
-            print(f"| {name} | {mu:g} | {d[0]:.2f} % / {d[1]:.2f} % | {d[2]:.2f} % / {d[3]:.2f} % | {d[4]:.2f} | {u[4]:.2f} | {c[4]:.2f} |",
+            fitted = re.search(r"note: mu_l = ([0-9.]+)", run.stderr)
+            shown = f"fit: {float(fitted.group(1)):.3f}" if fitted else f"{mu:g}"
+            print(f"| {name} | {shown} | {d[0]:.2f} % / {d[1]:.2f} % | {d[2]:.2f} % / {d[3]:.2f} % | {d[4]:.2f} | {u[4]:.2f} | {c[4]:.2f} |",
                   flush=True)
 
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <initializer_list>
 #include <fstream>
 #include <limits>
@@ -16,6 +17,7 @@
 #include "sfd_app/csv.hpp"
 #include "sfd_app/fingerprint.hpp"
 #include "sfd_app/records.hpp"
+#include "sfd_app/simulation.hpp"
 
 namespace sfd::app {
 namespace {
@@ -302,7 +304,8 @@ json nonlinearity_json(const AnyNonlinearityParams<double>& params) {
 
 namespace {
 
-Plant plant(const json& j, const std::string& where) {
+/// The plant section; *fit_mu_l tells whether "mu_l" is "fit" (then mu_l is left at 1 here).
+Plant plant(const json& j, const std::string& where, bool* fit_mu_l) {
   only_keys(j, where,
             {"A11", "B11", "C1", "A22", "B22", "C2", "nonlinearity", "backlash", "mu_l", "dA", "dB", "E", "Dd", "Bf", "Df"});
   Plant p;
@@ -316,10 +319,14 @@ Plant plant(const json& j, const std::string& where) {
   const json* legacy = optional(j, "backlash");
   if (general && legacy) raise(join(where, "backlash"), "give either nonlinearity or backlash, not both");
   if (!general && !legacy) raise(join(where, "nonlinearity"), "missing (or give backlash, as before)");
-  // "backlash" keeps its old default mu_l = 1; a "nonlinearity" suggests its own.
   p.nonlinearity = general ? nonlinearity(*general, join(where, "nonlinearity"))
                            : AnyNonlinearityParams<double>(backlash(*legacy, join(where, "backlash"), false));
-  p.mu_l = number_or(j, where, "mu_l", general ? p.nonlinearity.suggested_mu_l() : 1.0);
+  // Without mu_l, "backlash" keeps its old default 1, and a "nonlinearity" is fitted.
+  const json* mu = optional(j, "mu_l");
+  *fit_mu_l = mu ? mu->is_string() && mu->get<std::string>() == "fit" : general != nullptr;
+  if (mu && mu->is_string() && !*fit_mu_l)
+    raise(join(where, "mu_l"), "must be a number or \"fit\", got ", shown(*mu));
+  if (!*fit_mu_l) p.mu_l = number_or(j, where, "mu_l", 1.0);
   return p;
 }
 
@@ -579,6 +586,15 @@ nlohmann::json gains_record(const DynamicGains& gains, const Plant& plant, doubl
   return j;
 }
 
+std::string mu_l_note(const Config& c) {
+  if (!c.mu_l_fitted) return {};
+  char text[200];
+  std::snprintf(text, sizeof text,
+                "mu_l = %.6g (fitted: the least-squares slope of v on x over the fault-free run, samples %d..%d)",
+                c.plant.mu_l, c.transient, c.samples - 1);
+  return text;
+}
+
 Config load_config(const std::filesystem::path& path) { return parse_config(read_file(path), path); }
 
 Config parse_config(const std::string& json_text, const std::filesystem::path& path) {
@@ -597,7 +613,7 @@ Config parse_config(const std::string& json_text, const std::filesystem::path& p
   c.rms_window = int(integer_or(root, "rms_window", 1, 1, c.samples));
   c.recovery = int(integer_or(root, "recovery", 0, 0, c.samples));
 
-  c.plant = plant(require(root, "", "plant"), "plant");
+  c.plant = plant(require(root, "", "plant"), "plant", &c.mu_l_fitted);
   const json& pj = root["plant"];
   const Eigen::Index n1 = c.plant.A11.rows(), n2 = c.plant.A22.rows(), n = n1 + n2;
   const Eigen::Index nu = c.plant.B11.cols(), p = c.plant.C2.rows();
@@ -646,6 +662,7 @@ Config parse_config(const std::string& json_text, const std::filesystem::path& p
   } catch (const Error& e) {
     throw e.within("plant");
   }
+  if (c.mu_l_fitted) c.plant.mu_l = fitted_mu_l(c);
 
   const json& sj = require(root, "", "scenarios");
   if (!sj.is_array() || sj.empty()) raise("scenarios", "must be a non-empty array");

@@ -194,8 +194,12 @@ Training training_set(const Config& c, bool expected, const std::vector<std::uin
   t.expectation_refused = expected && !t.expected_over;
   if (!t.expected_over) t.seeds = seeds;
   t.records = training_records(t.expected_over ? noise_free : c, t.seeds, t.expected_over, phases);
-  t.description = std::to_string(t.records.size()) + " training runs (" + std::to_string(c.scenarios.size()) +
-                  " scenarios x " + (phases > 1 ? std::to_string(phases) + " phase sets x " : std::string());
+  const auto counted = [](std::size_t n, const char* one, const char* many) {
+    return std::to_string(n) + " " + (n == 1 ? one : many);
+  };
+  t.description = counted(t.records.size(), "training run (", "training runs (") +
+                  counted(c.scenarios.size(), "scenario x ", "scenarios x ") +
+                  (phases > 1 ? std::to_string(phases) + " phase sets x " : std::string());
   if (t.expected_over && t.expected_over->empty()) {
     t.description += "no seed: no random disturbance)";
   } else if (t.expected_over) {

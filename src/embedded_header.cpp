@@ -87,7 +87,7 @@ std::string embedded_observer_header(const Plant& plant, double sample_time, con
   os << "//\n"
         "// The dynamic robust observer of Zhou & Tan (2015) (docs/method.md §2), row-major arrays:\n"
         "//   r(k) = y(k) - C xh(k);  z(k+1) = K1 z + K2 r;  xh(k+1) = Al xh + B u + K3 z + K4 r\n"
-        "// Al, B, C: the base-zone model (backlash replaced by its gain mu_l).\n";
+        "// Al, B, C: the base-zone model (the nonlinearity replaced by its gain mu_l).\n";
   char rho_text[40];
   std::snprintf(rho_text, sizeof rho_text, "%.6f", rho);
   os << "// rho(A~) = " << rho_text << " (double precision, on the plant's nominal model).\n"

@@ -68,6 +68,25 @@ bool ScenarioStepper::next() {
   return true;
 }
 
+double fitted_mu_l(const Config& c) {
+  Scenario fault_free;
+  fault_free.name = "fault-free";
+  fault_free.faults.assign(c.fault_names.size(), {});
+  ScenarioStepper run(c, fault_free, c.noise_seed);
+  double xv = 0, xx = 0;
+  while (run.next())
+    if (run.k() >= c.transient) {
+      xv += run.x() * run.v();
+      xx += run.x() * run.x();
+    }
+  if (!(xx > 0))
+    detail::raise("plant.mu_l", "cannot fit: the nonlinearity's input x is 0 throughout the fault-free run");
+  const double mu = xv / xx;
+  if (!(mu > 0) || !std::isfinite(mu))
+    detail::raise("plant.mu_l", "the fit over the fault-free run gives ", mu, ", not > 0: give mu_l a number");
+  return mu;
+}
+
 std::vector<std::string> residual_columns(const Config& c) {
   std::vector<std::string> out;
   const Eigen::Index p = c.plant.p();

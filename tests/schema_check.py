@@ -79,6 +79,8 @@ CONFIG_CASES = [
     ("nonlinearity and backlash", lambda d: d["plant"].update(
         nonlinearity={"type": "saturation", "lower": -1, "upper": 1}), False),
     ("no nonlinearity", lambda d: d["plant"].pop("backlash") and None, False),
+    ("mu_l fit", setting(["plant", "mu_l"], "fit"), True),
+    ("mu_l other text", setting(["plant", "mu_l"], "best"), False),
     ("signal key", setting(["inputs", 0, "signal", "amplitde"], 1.0), False),
     ("signal type", setting(["inputs", 0, "signal", "type"], "square"), False),
     ("sine without frequency", lambda d: d["inputs"][0]["signal"].pop("frequency"), False),

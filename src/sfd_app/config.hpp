@@ -93,6 +93,7 @@ struct Config {
   int rms_window = 1;  ///< residual evaluation: RMS of ‖r‖ over this many samples (1: ‖r(k)‖ itself)
   int recovery = 0;    ///< fault-free samples after a fault that the false-alarm rate leaves out (the residual settling)
   Plant plant;
+  bool mu_l_fitted = false;  ///< plant.mu_l is fitted_mu_l() of this configuration ("fit", or omitted with "nonlinearity")
   std::vector<NamedSignal> inputs;         ///< nu entries
   std::vector<NamedSignal> disturbances;   ///< q entries, columns of E and Dd
   std::vector<std::string> fault_names;    ///< nf entries, columns of Bf and Df
@@ -104,6 +105,9 @@ struct Config {
   /// Switches a disturbance off by name; throws sfd::Error if there is none.
   void disable_disturbance(const std::string& name);
 };
+
+/// "mu_l = … (fitted: …)" when the configuration asked for "mu_l": "fit", else empty.
+std::string mu_l_note(const Config& config);
 
 /// Reads and validates a configuration. Throws sfd::Error naming the field
 /// (e.g. "plant.backlash.m1: must be > 0, got -1") for every problem found.

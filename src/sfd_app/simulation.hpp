@@ -74,6 +74,8 @@ class ScenarioStepper {
   const std::vector<bool>& active() const { return active_; }  ///< per fault channel: f_j ≠ 0
   const VectorXd& y() const { return step_.y; }
   const VectorXd& d_star() const { return step_.d_star; }
+  double x() const { return step_.x; }  ///< the nonlinearity's input x(k)
+  double v() const { return step_.v; }  ///< its output v(k)
 
  private:
   const Config* c_;
@@ -85,6 +87,12 @@ class ScenarioStepper {
   std::vector<bool> active_;
   int k_ = -1;
 };
+
+/// The least-squares slope of v on x, Σ x v / Σ x², over the configuration's fault-free
+/// run (its inputs and disturbances, noise seed noise_seed) after the transient: the base
+/// slope that makes δ = v − mu_l·x smallest in energy there ("mu_l": "fit",
+/// docs/nonlinearities.md §6). Throws sfd::Error when x is 0 throughout or the slope is not > 0.
+double fitted_mu_l(const Config& config);
 
 /// The CSV column of each residual entry: r_<observer> (one output) or r_<observer>_<j>.
 std::vector<std::string> residual_columns(const Config& config);

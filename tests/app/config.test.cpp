@@ -1,7 +1,10 @@
 #include "sfd_app/config.hpp"
 #include "sfd_app/fingerprint.hpp"
+#include "sfd_app/simulation.hpp"
 
 #include <fstream>
+
+#include <nlohmann/json.hpp>
 
 #include <catch2/catch.hpp>
 
@@ -237,4 +240,71 @@ TEST_CASE("config: a gains file takes sfd-design's record but no unknown key", "
   CHECK_THROWS_WITH(
       sfd::app::parse_gains_json("{" + k + ", \"plant_fingerprint\": \"0123456789abcdef\"}", 0.01, "g.json", mine),
       Catch::StartsWith("g.json: plant_fingerprint: the gains were designed for another plant (0123456789abcdef; this one is " + mine));
+}
+
+TEST_CASE("config: every nonlinearity type reads back what nonlinearity_json writes", "[app][config][nonlinearity]") {
+  for (const char* text : {R"({"type": "backlash", "m1": 0.8, "m2": 0.7, "D1": 0.05, "D2": 0.04, "v0": 0.01})",
+                           R"({"type": "dead_zone", "right": 0.2, "left": 0.1, "m_right": 1.1, "m_left": 0.9})",
+                           R"({"type": "saturation", "lower": -0.5, "upper": 0.7, "slope": 1.2})",
+                           R"({"type": "tanh_saturation", "lower": -0.5, "upper": 0.7, "slope": 1.2})",
+                           R"({"type": "prandtl_ishlinskii", "p0": 0.1, "radii": [0.1, 0.2], "weights": [0.5, 0.4],
+                               "initial": [0.01, -0.02]})"}) {
+    CAPTURE(text);
+    const auto read = sfd::app::nonlinearity(nlohmann::json::parse(text), "n");
+    CHECK(sfd::app::nonlinearity_json(read) == nlohmann::json::parse(text));
+  }
+  CHECK_THROWS_WITH(sfd::app::nonlinearity(nlohmann::json::parse(R"({"type": "dead_zone", "right": 0.2})"), "n"),
+                    "n.left: missing");
+  CHECK_THROWS_WITH(sfd::app::nonlinearity(nlohmann::json::parse(R"({"right": 0.2})"), "n"), "n.type: missing");
+}
+
+TEST_CASE("config: \"mu_l\": \"fit\" is the least-squares slope of v on x over the fault-free run",
+          "[app][config][nonlinearity]") {
+  std::ifstream in(std::filesystem::path(SFD_SOURCE_DIR) / "examples" / "dead_zone.json");
+  std::string text(std::istreambuf_iterator<char>(in), {});
+  const std::string key = "\"nonlinearity\":";
+  text.replace(text.find(key), key.size(), "\"mu_l\": \"fit\", " + key);
+  const auto path = std::filesystem::temp_directory_path() / "sfd_config_fit.json";
+  std::ofstream(path) << text;
+  const auto c = sfd::app::load_config(path);
+  REQUIRE(c.mu_l_fitted);
+  // Omitted with "nonlinearity", mu_l is fitted too; with "backlash" it stays 1 (as before).
+  const auto omitted = sfd::app::load_config(std::filesystem::path(SFD_SOURCE_DIR) / "examples" / "dead_zone.json");
+  CHECK(omitted.mu_l_fitted);
+  CHECK(omitted.plant.mu_l == c.plant.mu_l);
+  CHECK(sfd::app::mu_l_note(c).find("fitted") != std::string::npos);
+  // The same run from the library's own pieces: the signals, the plant, the sums. (The
+  // example's noise enters y alone, so its seed does not change x or v.)
+  sfd::app::Simulator sim(c.plant);
+  auto step = sim.make_step();
+  std::vector<std::vector<double>> u, d;
+  for (std::size_t j = 0; j < c.inputs.size(); ++j)
+    u.push_back(sfd::app::signal_samples(c.inputs[j].signal, c.samples, c.sample_time, 0));
+  for (std::size_t j = 0; j < c.disturbances.size(); ++j)
+    d.push_back(sfd::app::signal_samples(c.disturbances[j].signal, c.samples, c.sample_time, 0));
+  std::vector<double> x, v;
+  Eigen::VectorXd uk(c.plant.nu()), dk(c.plant.q()), f = Eigen::VectorXd::Zero(c.plant.nf());
+  for (int k = 0; k < c.samples; ++k) {
+    for (std::size_t j = 0; j < u.size(); ++j) uk(Eigen::Index(j)) = u[j][std::size_t(k)];
+    for (std::size_t j = 0; j < d.size(); ++j) dk(Eigen::Index(j)) = d[j][std::size_t(k)];
+    sim.step(uk, dk, f, step);
+    if (k >= c.transient) x.push_back(step.x), v.push_back(step.v);
+  }
+  const auto energy = [&](double mu) {
+    double e = 0;
+    for (std::size_t i = 0; i < x.size(); ++i) e += (v[i] - mu * x[i]) * (v[i] - mu * x[i]);
+    return e;
+  };
+  const double mu = c.plant.mu_l;
+  CHECK(mu > 0.5);
+  CHECK(mu < 0.95);  // below the outer slopes' mean: the band passes nothing
+  // It minimises the energy of δ = v − mu_l x: a parabola, so both neighbours are higher.
+  CHECK(energy(mu) < energy(mu * (1 + 1e-4)));
+  CHECK(energy(mu) < energy(mu * (1 - 1e-4)));
+  CHECK(energy(mu) < energy(c.plant.nonlinearity.suggested_mu_l()));
+
+  std::string bad = text;
+  bad.replace(bad.find("\"fit\""), 5, "\"fitted\"");
+  std::ofstream(path) << bad;
+  CHECK_THROWS_WITH(sfd::app::load_config(path), "plant.mu_l: must be a number or \"fit\", got \"fitted\"");
 }
