@@ -47,7 +47,7 @@ if(SFD_WITH_DESIGN)
   # Compiled once over run-time sizes: the searches gain nothing from fixed
   # sizes, and every user of the design no longer compiles them again.
   add_library(sfd_design STATIC src/design/design_base.cpp src/design/detection_design.cpp
-                                src/design/nlopt_driver.cpp src/design/observer_design.cpp)
+                                src/design/nlopt_driver.cpp src/design/nonsmooth_bfgs.cpp src/design/observer_design.cpp)
   add_library(sfd::design ALIAS sfd_design)
   # One unit: the four files share the heavy frequency-domain headers.
   set_target_properties(sfd_design PROPERTIES EXPORT_NAME design POSITION_INDEPENDENT_CODE ON UNITY_BUILD ON)

@@ -144,8 +144,10 @@ ParseOutcome parse_design_arguments(int argc, const char* const* argv, DesignArg
   for (std::uint64_t s = 1; s <= 20; ++s) a.eval_seeds.push_back(s);
   app.add_option("config", a.config, "system description (JSON)")->required();
   app.add_option("-o,--output", a.output, "gains file to write (the format sfd-simulate reads)")->capture_default_str();
-  app.add_option("--method", a.method, "pole (default for one output) or gain (the paper's COBYLA over K2, K3, K4)")
-      ->check(CLI::IsMember({"pole", "gain"}));
+  app.add_option("--method", a.method,
+                 "pole (default for one output), gain (the paper's COBYLA over K2, K3, K4) or gain-gradient "
+                 "(nonsmooth BFGS over K2, K3, K4 with exact gradients; any number of outputs)")
+      ->check(CLI::IsMember({"pole", "gain", "gain-gradient"}));
   app.add_option("--starts", a.starts, "number of seeded starts")->check(CLI::Range(1, 1000000));
   app.add_option("--rho-max", a.rho_max, "stability margin: rho(A~) <= rho_max, in (0, 1)");
   app.add_option("--fault-band", a.fault_band, "fault band LOW HIGH [rad/s]")->expected(2);

@@ -490,8 +490,9 @@ DesignSection design_section(const json& j, double T) {
   band("disturbance_band", d.disturbance_band);
   d.rho_max = number_or(j, w, "rho_max", d.rho_max);
   if (const json* m = optional(j, "method")) {
-    if (!m->is_string() || (m->get<std::string>() != "pole" && m->get<std::string>() != "gain"))
-      raise(join(w, "method"), "must be \"pole\" or \"gain\", got ", shown(*m));
+    if (!m->is_string() || (m->get<std::string>() != "pole" && m->get<std::string>() != "gain" &&
+                            m->get<std::string>() != "gain-gradient"))
+      raise(join(w, "method"), "must be \"pole\", \"gain\" or \"gain-gradient\", got ", shown(*m));
     d.method = m->get<std::string>();
   }
   d.starts = int(integer_or(j, "starts", d.starts, 1, 1000));

@@ -115,8 +115,10 @@ void print_j_search(const sfd::design::DesignResult& r, const sfd::design::Desig
   std::printf("frequencies: ");
   for (std::size_t i = 0; i < r.frequencies.size(); ++i) std::printf("%s%.4f", i ? ", " : "", r.frequencies[i]);
   std::printf(" rad/s (%s)\n", source.c_str());
-  std::printf("method: %s-space, %d start(s), seed %llu: %s, %d evaluations, %.3f s\n", sfd::design::to_string(r.method),
-              o.starts, static_cast<unsigned long long>(o.seed), sfd::design::to_string(r.status), r.evaluations,
+  const char* method = r.method == sfd::design::DesignMethod::PoleSpace   ? "pole-space"
+                       : r.method == sfd::design::DesignMethod::GainSpace ? "gain-space"
+                                                                          : "gain-space gradient (nonsmooth BFGS)";
+  std::printf("method: %s, %d start(s), seed %llu: %s, %d evaluations, %.3f s\n", method, o.starts, static_cast<unsigned long long>(o.seed), sfd::design::to_string(r.status), r.evaluations,
               r.seconds);
   if (!r.message.empty()) std::printf("note: %s\n", r.message.c_str());
 }

@@ -161,8 +161,10 @@ std::vector<sfd::DetectionRecord> training_records(const Config& c, const std::v
 sfd::design::DesignOptions design_options(const Config& c, const DesignArguments& a) {
   const auto& d = c.design;
   sfd::design::DesignOptions o;
-  o.method = (a.method.empty() ? d.method : a.method) == "gain" ? sfd::design::DesignMethod::GainSpace
-                                                             : sfd::design::DesignMethod::PoleSpace;
+  const std::string method = a.method.empty() ? d.method : a.method;
+  o.method = method == "gain"            ? sfd::design::DesignMethod::GainSpace
+             : method == "gain-gradient" ? sfd::design::DesignMethod::GainGradient
+                                         : sfd::design::DesignMethod::PoleSpace;
   o.starts = a.starts.value_or(d.starts);
   o.seed = a.seed.value_or(d.seed);
   o.rho_max = a.rho_max.value_or(d.rho_max);

@@ -30,7 +30,7 @@ class DesignResult:
     (Ctrl-C or a callback that raised StopIteration: the best design so far is
     kept), "infeasible" or "failed" (then ``gains`` is None and ``message`` says why)."""
 
-    method: str                        #: "pole" or "gain"
+    method: str                        #: "pole", "gain" or "gain-gradient"
     status: str
     message: str
     gains: Optional[Gains]
@@ -58,7 +58,8 @@ def design_observer(model: Any, dt: float, frequencies: Sequence[float],
     frequencies: disturbance frequencies [rad/s] that K1 assigns as zeros of
     the residual (empty: a conventional observer, m = 0). disturbance_band,
     fault_band: Ωd (None: [0, π/dt]) and Ωf in rad/s. method "pole" (one
-    output; J/J* reaches 1) or "gain" (the paper's COBYLA; used for p > 1).
+    output; J/J* reaches 1), "gain" (the paper's COBYLA; used for p > 1) or
+    "gain-gradient" (nonsmooth BFGS over the gains with exact gradients).
     max_seconds: per start, 0 for none. progress(DesignProgress) is called
     about ten times a second from the calling thread; Ctrl-C stops the design
     and returns the best point found (status "stopped", interrupted True)."""
@@ -66,8 +67,8 @@ def design_observer(model: Any, dt: float, frequencies: Sequence[float],
     w = list(series(np.asarray(list(frequencies), dtype=float) if len(frequencies) else np.zeros(0), "frequencies"))
     d = None if disturbance_band is None else _band(disturbance_band, "disturbance_band")
     f = _band(fault_band, "fault_band")
-    if method not in ("pole", "gain"):
-        raise ValueError(f"method: '{method}' is neither 'pole' nor 'gain'")
+    if method not in ("pole", "gain", "gain-gradient"):
+        raise ValueError(f"method: '{method}' is not 'pole', 'gain' or 'gain-gradient'")
     callback = None
     if progress is not None:
         if not callable(progress):

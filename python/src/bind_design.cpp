@@ -81,7 +81,8 @@ nb::dict design_observer(const nb::dict& model, double dt, const std::vector<dou
   sfd::design::DesignOptions o;
   if (method == "pole") o.method = sfd::design::DesignMethod::PoleSpace;
   else if (method == "gain") o.method = sfd::design::DesignMethod::GainSpace;
-  else throw sfd::Error("method", "'" + method + "' is neither 'pole' nor 'gain'");
+  else if (method == "gain-gradient") o.method = sfd::design::DesignMethod::GainGradient;
+  else throw sfd::Error("method", "'" + method + "' is not 'pole', 'gain' or 'gain-gradient'");
   o.frequencies = frequencies;
   o.disturbance_band = optional_band(disturbance_band);
   o.fault_band = {fault_low, fault_high};

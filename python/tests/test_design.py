@@ -41,6 +41,21 @@ def test_design_figures_are_those_of_its_gains(paper):
     np.testing.assert_allclose(np.unique(np.round(w, 9)), [6.0, 20.0], rtol=1e-12)
 
 
+def test_the_gradient_search_reaches_the_bound_and_its_J_is_python_controls(paper):
+    r = sfd.design_observer(paper.nominal_model(), paper.dt, [20.0, 6.0], method="gain-gradient", starts=2)
+    assert r.method == "gain-gradient" and r.ratio <= 1.001
+    # J from python-control's frequency response of the error system, on a fine grid of each band
+    import control
+    e = sfd.error_dynamics(paper.nominal_model(), r.gains, paper.dt)
+    def norms(B, D, w):
+        sys = control.ss(e.A, B, e.C, D, paper.dt)
+        resp = np.asarray(sys.frequency_response(w).fresp)  # (outputs, inputs, len(w))
+        return np.sqrt((np.abs(resp) ** 2).sum(axis=(0, 1)))
+    hinf = norms(e.Bd, e.Dd, np.linspace(1e-6, np.pi / paper.dt, 20001)).max()
+    hminus = norms(e.Bf, e.Df, np.linspace(0, 1.0, 2001)).min()
+    assert hinf / hminus == pytest.approx(r.index.J, rel=1e-3)
+
+
 def test_progress_is_reported_and_a_raising_callback_stops_the_design(paper):
     seen = []
     r = sfd.design_observer(paper.nominal_model(), paper.dt, [20.0, 6.0], method="gain", starts=1,

@@ -7,10 +7,13 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <random>
 #include <string>
 
 #include "pole_slots.hpp"
+#include "sfd/design/nonsmooth_bfgs.hpp"
 #include "sfd/error_dynamics.hpp"
+#include "sfd/index_gradient.hpp"
 #include "sfd/indices.hpp"
 #include "sfd/residual_filter.hpp"
 #include "sfd/stability.hpp"
@@ -46,7 +49,9 @@ class JSearch {
       if (stopped()) break;  // keep what the finished starts found
       progress_.start = s + 1;
       const auto start = detail::start_parameters(plant_poles, zeros, o_.rho_max, s, o_.seed);
-      auto candidate = res.method == DesignMethod::PoleSpace ? pole_space(start) : gain_space(start);
+      auto candidate = res.method == DesignMethod::PoleSpace ? pole_space(start)
+                       : res.method == DesignMethod::GainSpace ? gain_space(start, s)
+                                                               : gain_gradient(start, s);
       if (!candidate) continue;
       const auto idx = certified_index(*candidate, s);
       if (idx && idx->J < best_J_) {
@@ -132,32 +137,88 @@ class JSearch {
     return Candidate{*realised, detail::poles_from_parameters(out.x, count_, o_.rho_max)};
   }
 
-  /// The paper's search: the entries of K2, K3, K4 from placed poles (one
-  /// output) or K2 = K4 = 0, under ρ(Ã) ≤ ρmax.
-  std::optional<Candidate> gain_space(const std::vector<double>& start) {
+  /// Start s of the gain-space searches: the gains that place the seeded starting poles.
+  /// For several outputs they are placed for one combination y' = cᵀy of the outputs (c
+  /// all-equal at the first start, seeded at the others): K2 = K2' cᵀ and K4 = K4' cᵀ give
+  /// Ã the placed poles, so every start is feasible.
+  std::optional<std::vector<double>> gain_start(const std::vector<double>& start, int s) {
     DynamicGains g0;
     if (p_ == 1) {
       const auto r0 = place(start, "no stabilising start: pole placement: ");
       if (!r0) return std::nullopt;
       g0 = *r0;
     } else {
-      g0.K1 = K1_;
-      g0.K2 = MatrixXd::Zero(m_, p_);
-      g0.K3 = K3_;
-      g0.K4 = MatrixXd::Zero(n_, p_);  // stable when Al is
+      Eigen::VectorXd c = Eigen::VectorXd::Ones(p_);
+      if (s > 0) {
+        std::mt19937_64 rng(o_.seed * 1000003u + std::uint64_t(s));
+        for (Eigen::Index i = 0; i < p_; ++i) c(i) = double(rng() >> 11) * 0x1.0p-52 - 1;
+      }
+      c.normalize();
+      DynamicModel one = model_;
+      one.C = c.transpose() * model_.C;
+      one.Dd = c.transpose() * model_.Dd;
+      one.Df = c.transpose() * model_.Df;
+      const auto r = detail::realise(one, K1_, K3_, detail::poles_from_parameters(start, count_, o_.rho_max));
+      if (r.placement.status != PlacementStatus::Placed) {
+        last_status_ = DesignStatus::Failed;
+        last_message_ = "no stabilising start: pole placement for one combination of the outputs: " + r.placement.message;
+        return std::nullopt;
+      }
+      g0 = r.gains;
+      g0.K2 = r.gains.K2 * c.transpose();
+      g0.K4 = r.gains.K4 * c.transpose();
     }
-    auto unpack = [&](const std::vector<double>& x) {
-      DynamicGains g;
-      g.K1 = K1_;
-      g.K2 = Eigen::Map<const MatrixXd>(x.data(), m_, p_);
-      g.K3 = Eigen::Map<const MatrixXd>(x.data() + m_ * p_, n_, m_);
-      g.K4 = Eigen::Map<const MatrixXd>(x.data() + m_ * p_ + n_ * m_, n_, p_);
-      return g;
-    };
+    std::vector<double> x(g0.K2.data(), g0.K2.data() + g0.K2.size());
+    x.insert(x.end(), g0.K3.data(), g0.K3.data() + g0.K3.size());
+    x.insert(x.end(), g0.K4.data(), g0.K4.data() + g0.K4.size());
+    return x;
+  }
+
+  /// The gains that the gain-space variables x = [K2; K3; K4] (each column-major) stand for.
+  DynamicGains unpack(const std::vector<double>& x) const {
+    DynamicGains g;
+    g.K1 = K1_;
+    g.K2 = Eigen::Map<const MatrixXd>(x.data(), m_, p_);
+    g.K3 = Eigen::Map<const MatrixXd>(x.data() + m_ * p_, n_, m_);
+    g.K4 = Eigen::Map<const MatrixXd>(x.data() + m_ * p_ + n_ * m_, n_, p_);
+    return g;
+  }
+
+  /// The gain-space gradient search from start s: nonsmooth BFGS on log J.
+  std::optional<Candidate> gain_gradient(const std::vector<double>& start, int s) {
+    const auto x0 = gain_start(start, s);
+    if (!x0) return std::nullopt;
     SearchProblem prob = problem();
-    prob.x0.assign(g0.K2.data(), g0.K2.data() + g0.K2.size());
-    prob.x0.insert(prob.x0.end(), g0.K3.data(), g0.K3.data() + g0.K3.size());
-    prob.x0.insert(prob.x0.end(), g0.K4.data(), g0.K4.data() + g0.K4.size());
+    prob.x0 = *x0;
+    const auto report = prob.on_evaluation;
+    prob.on_evaluation = [report](int evals, double best_log_J) { report(evals, std::exp(best_log_J)); };
+    prob.evaluate_with_gradient = [&](const std::vector<double>& x, std::vector<double>& grad) {
+      const auto e = error_dynamics(model_, unpack(x));
+      const Poles poles(e.A);
+      if (!(poles.spectral_radius <= o_.rho_max)) return std::numeric_limits<double>::infinity();
+      const auto idx = performance_index(e, dband_, o_.fault_band, T_, poles, /*certify=*/false);
+      if (!std::isfinite(idx.J) || !(idx.J > 0)) return std::numeric_limits<double>::infinity();
+      GainGradient gr;
+      log_J_gradient(model_, e, idx.hinf.omega, idx.hminus.omega, T_, gr);
+      std::copy(gr.K2.data(), gr.K2.data() + gr.K2.size(), grad.begin());
+      std::copy(gr.K3.data(), gr.K3.data() + gr.K3.size(), grad.begin() + gr.K2.size());
+      std::copy(gr.K4.data(), gr.K4.data() + gr.K4.size(), grad.begin() + gr.K2.size() + gr.K3.size());
+      return std::log(idx.J);  // the swept J; its gradient is that of the extremal frequencies' values
+    };
+    const Outcome out = minimise_nonsmooth_bfgs(prob);
+    last_status_ = out.status;
+    last_message_ = out.status == DesignStatus::Converged ? std::string() : out.message;
+    if (!out.feasible) return std::nullopt;
+    return Candidate{unpack(out.x), {}};
+  }
+
+  /// The paper's search: COBYLA over the entries of K2, K3, K4 from gain_start(),
+  /// under ρ(Ã) ≤ ρmax.
+  std::optional<Candidate> gain_space(const std::vector<double>& start, int s) {
+    const auto x0 = gain_start(start, s);
+    if (!x0) return std::nullopt;
+    SearchProblem prob = problem();
+    prob.x0 = *x0;
     for (double v : prob.x0) {
       const double scale = std::max(1.0, std::abs(v));
       prob.lower.push_back(v - 10 * scale);
@@ -241,9 +302,9 @@ DesignResult design_observer(const DynamicModel& model, double sample_time, Desi
   check_fault_reaches_output(model, options.fault_band, T);
   check_observable(model);
   const bool one_output = model.C.rows() == 1;
-  res.method = one_output ? options.method : DesignMethod::GainSpace;
+  res.method = one_output || options.method != DesignMethod::PoleSpace ? options.method : DesignMethod::GainGradient;
   if (!one_output && options.method == DesignMethod::PoleSpace)
-    res.message = "pole-space design needs one output; used the gain-space design";
+    res.message = "pole-space design needs one output; used the gain-space gradient design";
   res.limit = design_limit(model, options.fault_band, T);
 
   JSearch search(model, T, dband, options, K1, res.limit.value);

@@ -101,7 +101,7 @@ cli_test(unobservable TOOL sfd-design CONFIG ${PAPER} FROM "\"B22\": [0.25, 0.0]
   ARGS "%CONFIG%|--frequencies|20|6" EXIT 1 STDERR "error: plant: \\(Al, C\\) is not observable")
 cli_test(bad_method TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--method|newton" EXIT 2 STDERR "method")
 cli_test(bad_design_section TOOL sfd-design CONFIG ${PAPER} FROM "\"method\": \"pole\"" TO "\"method\": \"fast\""
-  ARGS "%CONFIG%" EXIT 1 STDERR "error: design.method: must be \"pole\" or \"gain\", got \"fast\"\n$")
+  ARGS "%CONFIG%" EXIT 1 STDERR "error: design.method: must be \"pole\", \"gain\" or \"gain-gradient\", got \"fast\"\n$")
 # The designed gains feed sfd-simulate.
 cli_test(with_designed_observer CONFIG ${PAPER}
   ARGS "%CONFIG%|--observer|mine=${PROJECT_SOURCE_DIR}/tests/cli/paper_gains.json|--scenario|type1" EXIT 0

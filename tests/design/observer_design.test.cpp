@@ -33,7 +33,7 @@ sfd::DynamicModel random_model(std::uint64_t seed) {
 
 TEST_CASE("design: both methods reach J* on the paper example", "[design][paper]") {
   const auto model = sfd::nominal_model(sfd::paper::plant());
-  for (auto method : {DesignMethod::PoleSpace, DesignMethod::GainSpace}) {
+  for (auto method : {DesignMethod::PoleSpace, DesignMethod::GainSpace, DesignMethod::GainGradient}) {
     CAPTURE(sfd::design::to_string(method));
     const auto r = sfd::design::design_observer(model, 0.01, paper_options(method));
     CAPTURE(r.ratio, r.index.J, r.limit.value, r.spectral_radius, r.message);
@@ -52,7 +52,7 @@ TEST_CASE("design: both methods reach J* on the paper example", "[design][paper]
 
 TEST_CASE("design: the same seed gives the same design", "[design]") {
   const auto model = sfd::nominal_model(sfd::paper::plant());
-  for (auto method : {DesignMethod::PoleSpace, DesignMethod::GainSpace}) {
+  for (auto method : {DesignMethod::PoleSpace, DesignMethod::GainSpace, DesignMethod::GainGradient}) {
     auto o = paper_options(method);
     o.starts = 1;
     const auto a = sfd::design::design_observer(model, 0.01, o);
@@ -84,6 +84,51 @@ TEST_CASE("design: pole space reaches the bound on 20 random sandwich systems, f
       CHECK(r.spectral_radius <= rho_max * (1 + 1e-9));
       if (rho_max > 0.99) CHECK(r.ratio <= 1.001);
     }
+  }
+}
+
+TEST_CASE("design: the gain-space gradient search reaches the bound on 20 random one-output plants",
+          "[design][random]") {
+  int reached = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    CAPTURE(seed);
+    DesignOptions o;
+    o.method = DesignMethod::GainGradient;
+    o.frequencies = {8.0 + double(seed % 5), 30.0};
+    o.fault_band = {0.0, 1.0};
+    o.seed = seed;
+    const auto r = sfd::design::design_observer(random_model(seed), 0.01, o);
+    CAPTURE(r.ratio, sfd::design::to_string(r.status), r.message);
+    CHECK(r.spectral_radius <= 0.999 * (1 + 1e-9));
+    CHECK(r.ratio >= 1 - 1e-9);
+    reached += r.ratio <= 1.001;
+  }
+  CHECK(reached == 20);
+}
+
+TEST_CASE("design: for two outputs the gradient search finds a lower certified J than COBYLA from the same starts",
+          "[design][random]") {
+  for (std::uint64_t seed : {3u, 9u}) {
+    CAPTURE(seed);
+    std::mt19937_64 rng(seed);
+    const auto model = sfd::nominal_model(sfd::test::random_plant(rng, 2 + seed % 3, 2 + (seed / 3) % 3, 1, 2, 2, 2));
+    DesignOptions o;
+    o.frequencies = {8.0 + double(seed % 5), 30.0};
+    o.fault_band = {0.0, 1.0};
+    o.seed = seed;
+    o.starts = 2;
+    o.method = DesignMethod::GainSpace;
+    const auto cobyla = sfd::design::design_observer(model, 0.01, o);
+    o.method = DesignMethod::GainGradient;
+    const auto gradient = sfd::design::design_observer(model, 0.01, o);
+    CAPTURE(cobyla.index.J, gradient.index.J, gradient.message);
+    REQUIRE(gradient.gains.K2.cols() == 2);
+    CHECK(gradient.method == DesignMethod::GainGradient);
+    CHECK(gradient.index.hinf.certified);
+    CHECK(gradient.index.hminus.certified);
+    CHECK(gradient.spectral_radius <= 0.999 * (1 + 1e-9));
+    CHECK(gradient.index.J < cobyla.index.J);
+    CHECK(gradient.evaluations < cobyla.evaluations);
   }
 }
 

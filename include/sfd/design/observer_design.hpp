@@ -5,7 +5,10 @@
 ///    radius ≤ ρmax by construction, J from the residual filter, gains by
 ///    pole placement; or
 ///  - the paper's gain-space search (eq 27): LN_COBYLA over K2, K3, K4 with
-///    the constraint ρ(Ã) ≤ ρmax.
+///    the constraint ρ(Ã) ≤ ρmax; or
+///  - the gain-space gradient search: nonsmooth BFGS on log J over K2, K3, K4, with
+///    ∇ log J from the extremal frequencies (index_gradient.hpp), ρ(Ã) ≤ ρmax kept by
+///    rejecting any step beyond it (docs/method.md §4.6). Any number of outputs.
 /// Several seeded starts; the best feasible design is kept; reproducible.
 /// Compiled once, over run-time sizes, in the sfd::design library.
 
@@ -22,9 +25,11 @@
 
 namespace sfd::design {
 
-enum class DesignMethod { PoleSpace, GainSpace };
+enum class DesignMethod { PoleSpace, GainSpace, GainGradient };
 
-inline const char* to_string(DesignMethod m) { return m == DesignMethod::PoleSpace ? "pole" : "gain"; }
+inline const char* to_string(DesignMethod m) {
+  return m == DesignMethod::PoleSpace ? "pole" : m == DesignMethod::GainSpace ? "gain" : "gain-gradient";
+}
 
 struct DesignProgress {
   int start = 0, starts = 0;   ///< current start (1-based) and how many
@@ -34,7 +39,7 @@ struct DesignProgress {
 };
 
 struct DesignOptions : SearchOptions {
-  DesignMethod method = DesignMethod::PoleSpace;  ///< GainSpace is used anyway for p > 1
+  DesignMethod method = DesignMethod::PoleSpace;  ///< for p > 1, PoleSpace becomes GainGradient
   double max_seconds = 0;                         ///< per start, 0: none
   double xtol_rel = 1e-7;
   std::function<void(const DesignProgress&)> progress;  ///< called after every evaluation
