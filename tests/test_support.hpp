@@ -5,6 +5,9 @@
 #include <cstdint>
 #include <filesystem>
 #include <random>
+#include <string>
+
+#include <unistd.h>
 
 #include "sfd/alarms.hpp"
 #include "sfd/detection_objective.hpp"
@@ -13,6 +16,14 @@
 #include "sfd/plant.hpp"
 
 namespace sfd::test {
+
+/// `name` in a temporary folder of this process's own: tests run in parallel, and two
+/// build trees' tests may run at once.
+inline std::filesystem::path scratch(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("sfd-tests-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  return dir / name;
+}
 
 /// The paper's example as the tools read it.
 inline const std::filesystem::path paper_json = std::filesystem::path(SFD_SOURCE_DIR) / "examples" / "paper.json";

@@ -28,7 +28,7 @@ sfd::app::Config load_mutated(const std::string& from, const std::string& to) {
   const auto at = text.find(from);
   REQUIRE(at != std::string::npos);
   text.replace(at, from.size(), to);
-  const auto path = std::filesystem::temp_directory_path() / "sfd_config_test.json";
+  const auto path = sfd::test::scratch("sfd_config_test.json");
   std::ofstream(path) << text;
   return sfd::app::load_config(path);
 }
@@ -103,7 +103,7 @@ TEST_CASE("config: bad input names the field", "[app][config][errors]") {
 }
 
 TEST_CASE("config: gains from a gains file", "[app][config]") {
-  const auto dir = std::filesystem::temp_directory_path() / "sfd_gains_test";
+  const auto dir = sfd::test::scratch("sfd_gains_test");
   std::filesystem::create_directories(dir);
   std::ofstream(dir / "g.json") << R"({"K1_frequencies": [20, 6], "K2": [0.1, 0.1, -0.1, -0.3],
     "K3": [[0,0,0,0],[0,0,0,0],[0,0,0,0],[0,0,0,0]], "K4": [0.5, 0, 0.3, 0.6]})";
@@ -193,7 +193,7 @@ TEST_CASE("config: every other check of the loader gives its message", "[app][co
   }
   // A CSV signal must cover the run (the CSV sits beside the mutated config).
   {
-    std::ofstream csv(std::filesystem::temp_directory_path() / "sfd_config_short.csv");
+    std::ofstream csv(sfd::test::scratch("sfd_config_short.csv"));
     csv << "d3\n";
     for (int k = 0; k < 10; ++k) csv << 0.001 * k << "\n";
   }
@@ -201,7 +201,7 @@ TEST_CASE("config: every other check of the loader gives its message", "[app][co
                                  "{\"type\": \"csv\", \"file\": \"sfd_config_short.csv\", \"column\": \"d3\"}"),
                     Catch::StartsWith("disturbances[2].signal.file: ") &&
                         Catch::EndsWith("has 10 rows, the run needs 2000"));
-  const auto path = std::filesystem::temp_directory_path() / "sfd_config_top.json";
+  const auto path = sfd::test::scratch("sfd_config_top.json");
   std::ofstream(path) << "[1, 2]";
   CHECK_THROWS_WITH(sfd::app::load_config(path), path.string() + ": the top level must be a JSON object");
   auto config = sfd::app::load_config(paper_json);
@@ -264,7 +264,7 @@ TEST_CASE("config: \"mu_l\": \"fit\" is the least-squares slope of v on x over t
   std::string text(std::istreambuf_iterator<char>(in), {});
   const std::string key = "\"nonlinearity\":";
   text.replace(text.find(key), key.size(), "\"mu_l\": \"fit\", " + key);
-  const auto path = std::filesystem::temp_directory_path() / "sfd_config_fit.json";
+  const auto path = sfd::test::scratch("sfd_config_fit.json");
   std::ofstream(path) << text;
   const auto c = sfd::app::load_config(path);
   REQUIRE(c.mu_l_fitted);

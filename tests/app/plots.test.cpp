@@ -24,7 +24,7 @@ void check_readable(const sfd::app::Figure& f) {
 
 TEST_CASE("plots: a run's residuals, one panel per observer, thresholds in sight", "[app][plots]") {
   const auto c = sfd::app::load_config(paper_json);
-  const auto run = sfd::app::simulate_to_file(c, c.scenarios[0], 1, 5, std::filesystem::temp_directory_path() / "sfd_plot_run.csv", false);
+  const auto run = sfd::app::simulate_to_file(c, c.scenarios[0], 1, 5, sfd::test::scratch("sfd_plot_run.csv"), false);
   const auto& f = run.plot;
   check_readable(f);
   REQUIRE(f.panels.size() == run.observers.size());
@@ -52,7 +52,7 @@ TEST_CASE("plots: 200 000 samples stay under 1 MB", "[app][plots]") {
   auto c = sfd::app::load_config(paper_json);
   c.samples = 200000;
   c.scenarios.resize(1);
-  const auto run = sfd::app::simulate_to_file(c, c.scenarios[0], 1, 5, std::filesystem::temp_directory_path() / "sfd_plot_long.csv", false);
+  const auto run = sfd::app::simulate_to_file(c, c.scenarios[0], 1, 5, sfd::test::scratch("sfd_plot_long.csv"), false);
   const auto svg = sfd::app::render_svg(run.plot);
   CHECK(svg.size() < 1000000);
   for (const auto& pts : svg_checks::polyline_points(svg)) CHECK(pts.size() <= 4 * 701);

@@ -42,7 +42,7 @@ std::vector<std::string> files_in(const std::filesystem::path& dir) {
 
 TEST_CASE("recorded data: simulate mode on a simulation's own CSV, for every evaluation option", "[app][recorded]") {
   auto c = sfd::app::load_config(paper_json);
-  const auto dir = std::filesystem::temp_directory_path() / "sfd_recorded_test";
+  const auto dir = sfd::test::scratch("sfd_recorded_test");
   // Per scenario; a moving-RMS evaluation with per-observer thresholds from a
   // rule; other numbers of consecutive alarms and another transient.
   for (int s = 0; s < 6; ++s) {
@@ -111,7 +111,7 @@ TEST_CASE("recorded data: simulate mode on a simulation's own CSV, for every eva
 
 TEST_CASE("recorded data: bad files name line and column and leave no output behind", "[app][recorded][errors]") {
   const auto c = sfd::app::load_config(paper_json);
-  const auto dir = std::filesystem::temp_directory_path() / "sfd_recorded_bad";
+  const auto dir = sfd::test::scratch("sfd_recorded_bad");
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   auto o = options({}, {0.025, 0.025});
@@ -153,7 +153,7 @@ TEST_CASE("recorded data: bad files name line and column and leave no output beh
 
 TEST_CASE("recorded data: logger dialects and jitter", "[app][recorded]") {
   const auto c = sfd::app::load_config(paper_json);
-  const auto dir = std::filesystem::temp_directory_path() / "sfd_recorded_dialects";
+  const auto dir = sfd::test::scratch("sfd_recorded_dialects");
   std::filesystem::create_directories(dir);
   auto o = options({"fault"}, {0.025, 0.025});
   // The same three samples, written as three loggers would.
@@ -184,7 +184,7 @@ TEST_CASE("recorded data: logger dialects and jitter", "[app][recorded]") {
 
 TEST_CASE("recorded data: streams from a stream, writes through what is not a regular file", "[app][recorded]") {
   const auto c = sfd::app::load_config(paper_json);
-  const auto dir = std::filesystem::temp_directory_path() / "sfd_recorded_through";
+  const auto dir = sfd::test::scratch("sfd_recorded_through");
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const auto o = options({}, {0.025, 0.025});

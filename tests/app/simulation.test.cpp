@@ -61,7 +61,7 @@ TEST_CASE("simulation: seeds are reproducible, and a recorded CSV disturbance re
   CHECK(a.d.col(0) == other.d.col(0));  // only the noise stream depends on the seed
 
   // Write the run with its disturbances, then read d3 back from that CSV.
-  const auto dir = std::filesystem::temp_directory_path() / "sfd_sim_test";
+  const auto dir = sfd::test::scratch("sfd_sim_test");
   sfd::app::simulate_to_file(c, c.scenarios[0], 5, 5, dir / "run.csv", /*with_disturbances=*/true);
   CHECK_FALSE(std::filesystem::exists(dir / "run.csv.partial"));
   const auto table = sfd::app::read_csv(dir / "run.csv");
@@ -80,7 +80,7 @@ TEST_CASE("simulation: seeds are reproducible, and a recorded CSV disturbance re
 }
 
 TEST_CASE("csv: bad cells name file, row and column", "[app][csv][errors]") {
-  const auto dir = std::filesystem::temp_directory_path() / "sfd_csv_test";
+  const auto dir = sfd::test::scratch("sfd_csv_test");
   std::filesystem::create_directories(dir);
   std::ofstream(dir / "a.csv") << "k,u\n0,1.5\n1,abc\n";
   CHECK_THROWS_WITH(sfd::app::read_csv(dir / "a.csv"), Catch::EndsWith("a.csv:3: column 'u': not a finite number: 'abc'"));
