@@ -592,7 +592,7 @@ std::string mu_l_note(const Config& c) {
   char text[200];
   std::snprintf(text, sizeof text,
                 "mu_l = %.6g (fitted: the least-squares slope of v on x over the fault-free run, samples %d..%d)",
-                c.plant.mu_l, c.transient, c.samples - 1);
+                c.plant.mu_l, c.transient, mu_l_fit_last(c));
   return text;
 }
 

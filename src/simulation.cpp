@@ -74,7 +74,7 @@ double fitted_mu_l(const Config& c) {
   fault_free.faults.assign(c.fault_names.size(), {});
   ScenarioStepper run(c, fault_free, c.noise_seed);
   double xv = 0, xx = 0;
-  while (run.next())
+  while (run.next() && run.k() <= mu_l_fit_last(c))
     if (run.k() >= c.transient) {
       xv += run.x() * run.v();
       xx += run.x() * run.x();

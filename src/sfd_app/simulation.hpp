@@ -3,6 +3,7 @@
 /// Runs one scenario of a configuration: the true plant, every observer on its
 /// u, y, and the alarm rates of docs/method.md §5.1.
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -88,8 +89,13 @@ class ScenarioStepper {
   int k_ = -1;
 };
 
+/// The last sample the fit of fitted_mu_l() uses: 10^5 samples after the transient at most,
+/// so that loading a long configuration stays quick.
+inline int mu_l_fit_last(const Config& c) { return std::min(c.samples - 1, c.transient + 99999); }
+
 /// The least-squares slope of v on x, Σ x v / Σ x², over the configuration's fault-free
-/// run (its inputs and disturbances, noise seed noise_seed) after the transient: the base
+/// run (its inputs and disturbances, noise seed noise_seed) after the transient, up to
+/// mu_l_fit_last(): the base
 /// slope that makes δ = v − mu_l·x smallest in energy there ("mu_l": "fit",
 /// docs/nonlinearities.md §6). Throws sfd::Error when x is 0 throughout or the slope is not > 0.
 double fitted_mu_l(const Config& config);
