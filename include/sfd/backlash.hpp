@@ -23,9 +23,10 @@ struct BacklashParams {
 
   static constexpr const char* name = "backlash";
 
-  /// The mean driving slope (m1 + m2)/2. sfd's configurations default mu_l to 1 for a
-  /// plant given by "backlash" (as before nonlinearities were general), and to this
-  /// for one given by "nonlinearity".
+  /// The mean driving slope (m1 + m2)/2, for a plant without signals to fit on. The tools
+  /// take mu_l = 1 for a plant given by "backlash" (as before nonlinearities were general)
+  /// and fit it to the configured motion for one given by "nonlinearity"
+  /// (docs/nonlinearities.md §6).
   Scalar suggested_mu_l() const noexcept { return (m1 + m2) / Scalar(2); }
 
   /// The first bad field (scope "backlash"), or no problem. Never throws.
