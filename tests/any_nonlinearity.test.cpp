@@ -34,7 +34,8 @@ void same_as_held(const typename N::Params& params, const std::string& name) {
       any.reset();
     }
   }
-  if (name != "tanh_saturation") CHECK(branches != 1 << 0);  // more than one branch was taken
+  // More than one branch was taken (tanh has only branch 0).
+  if (name != "tanh_saturation") CHECK((branches & (branches - 1)) != 0);
 }
 
 }  // namespace

@@ -124,6 +124,10 @@ Outcome minimise_nonsmooth_bfgs(const SearchProblem& problem) {
       H += (rho * rho * y.dot(Hy) + rho) * s * s.transpose() - rho * (Hy * s.transpose() + s * Hy.transpose());
     }
     history.push_back(f);
+    if (s.norm() <= problem.xtol_rel * std::max(1.0, x.norm())) {
+      why = "the step fell below xtol_rel";
+      break;
+    }
     if (history.size() > 10 && history[history.size() - 11] - f <= 1e-12 * std::max(1.0, std::abs(f))) {
       why = "f fell by less than 1e-12 over 10 iterations";
       break;

@@ -22,6 +22,11 @@ TEST_CASE("nonsmooth BFGS: a smooth quadratic, a nonsmooth max and a wall of +in
     const auto out = minimise_nonsmooth_bfgs(p);
     CHECK(out.status == DesignStatus::Converged);
     for (double v : out.x) CHECK(v == Approx(1).margin(1e-6));
+    // A coarse xtol_rel ends the same run sooner, further from the minimiser.
+    p.xtol_rel = 1e-2;
+    const auto coarse = minimise_nonsmooth_bfgs(p);
+    CHECK(coarse.message == "the step fell below xtol_rel");
+    CHECK(coarse.evaluations < out.evaluations);
   }
   SECTION("max(|x1|, 2|x2 - 1|) + 0.1 x3^2: nonsmooth at its minimiser (0, 1, 0)") {
     p.x0 = {2, -1, 3};

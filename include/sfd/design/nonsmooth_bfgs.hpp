@@ -14,8 +14,9 @@ namespace sfd::design {
 
 /// Minimises problem.evaluate_with_gradient from problem.x0 (which must give a finite
 /// value), with its budget, time limit and stop flag. Ends converged when the line search
-/// can make no progress (at a kink or a minimum) or f has fallen by less than 1e-12
-/// relative over 10 iterations; never throws for what the objective does.
+/// can make no progress (at a kink or a minimum), a step is shorter than
+/// problem.xtol_rel·max(1, ‖x‖), or f has fallen by less than 1e-12 relative over 10
+/// iterations; never throws for what the objective does.
 Outcome minimise_nonsmooth_bfgs(const SearchProblem& problem);
 
 }  // namespace sfd::design
