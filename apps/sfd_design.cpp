@@ -120,18 +120,19 @@ bool detection_stage(const sfd::app::Config& config, const sfd::app::DesignArgum
                      sfd::app::OutputSet& outputs, const std::string& stem) {
   check_phase_seeds(a);
   const auto training = sfd::app::training_set(config, a.train_noise == "expected", a.train_seeds, a.train_phases);
-  if (training.expectation_refused) {
-    std::printf("note: a random disturbance drives the plant, so training uses noise seeds %s instead of the "
-                "expectation over output noise\n", sfd::app::seed_ranges(a.train_seeds).c_str());
+  if (!training.expectation_refused.empty()) {
+    std::printf("note: %s, so training uses noise seeds %s instead of the expectation over output noise\n",
+                training.expectation_refused.c_str(), sfd::app::seed_ranges(a.train_seeds).c_str());
     sfd::app::check_disjoint_seeds(a.train_seeds, a.eval_seeds);
   }
   auto dopt = sfd::app::detection_options(o, j.frequencies, a);
+  if (j.gains.K4.size() > 0) dopt.start_gains = {j.gains};  // the J design is one of the starts
   sfd::app::Progress progress("sfd-design", a.quiet);
   dopt.progress = [&](const sfd::design::DetectionProgress& p) { show_detection_progress(progress, p, dopt.free_zero_pairs); };
   const auto det = sfd::design::design_for_detection(sfd::nominal_model(config.plant), config.sample_time,
                                                      training.records, dopt);
   progress.finish();
-  sfd::app::print_detection_search(det, training, dopt.starts);
+  sfd::app::print_detection_search(det, training, dopt);
   if (det.gains.K4.size() == 0 && det.status == sfd::design::DesignStatus::ForcedStop) {
     std::printf("note: interrupted before a detection start finished; writing the J design\n");
     shown.status = det.status;

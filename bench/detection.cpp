@@ -106,7 +106,7 @@ sfd::DetectionRecord noise_free_record(int type) {
   auto out = sim.make_step();
   sfd::DetectionRecord r;
   r.u.resize(samples, 1);
-  r.y.resize(samples);
+  r.y.resize(samples, 1);
   r.threshold = type == 1 ? P::threshold_type1 : P::threshold_type2;
   r.transient = P::transient;
   r.output_noise = {0.01};

@@ -149,8 +149,11 @@ nlohmann::json j_design_summary(const sfd::design::DesignResult& r, const sfd::d
           {"warnings", r.warnings}};
 }
 
-void print_detection_search(const sfd::design::DetectionResult& r, const Training& t, int starts) {
-  std::printf("detection objective: %s, %d start(s): %s, %d evaluations, %.1f s\n", t.description.c_str(), starts,
+void print_detection_search(const sfd::design::DetectionResult& r, const Training& t,
+                            const sfd::design::DetectionOptions& o) {
+  const std::string starts = o.start_gains.empty() ? std::to_string(o.starts) + " start(s)"
+                             : "the J design and " + std::to_string(o.starts) + " seeded start(s)";
+  std::printf("detection objective: %s, %s: %s, %d evaluations, %.1f s\n", t.description.c_str(), starts.c_str(),
               sfd::design::to_string(r.status), r.evaluations, r.seconds);
 }
 

@@ -103,12 +103,21 @@ Identification identify(const Config& c, const std::string& observer, int peaks,
   return seen;
 }
 
-std::optional<std::vector<double>> output_noise_only(Config& c) {
+std::optional<std::vector<double>> output_noise_only(Config& c, std::string* why) {
   std::vector<double> halfwidths;
+  bool random = false;
+  for (const auto& d : c.disturbances) random = random || d.signal.kind == Signal::Kind::Uniform;
+  if (random && c.plant.C2.rows() > 1) {
+    if (why) *why = "the plant has several outputs (no closed form for the norm of the residual with noise)";
+    return std::nullopt;
+  }
   for (Eigen::Index j = 0; j < Eigen::Index(c.disturbances.size()); ++j) {
     auto& s = c.disturbances[std::size_t(j)].signal;
     if (s.kind != Signal::Kind::Uniform) continue;
-    if (c.plant.E.col(j).cwiseAbs().maxCoeff() > 0) return std::nullopt;
+    if (c.plant.E.col(j).cwiseAbs().maxCoeff() > 0) {
+      if (why) *why = "a random disturbance drives the plant";
+      return std::nullopt;
+    }
     halfwidths.push_back(std::abs(c.plant.Dd(0, j)) * (s.high - s.low) / 2);
     s.kind = Signal::Kind::Constant;
     s.value = (s.low + s.high) / 2;
@@ -134,7 +143,7 @@ std::vector<sfd::DetectionRecord> training_records(const Config& c, const std::v
         const auto run = simulate(plant_only, s, seed);
         sfd::DetectionRecord r;
         r.u = run.u;
-        r.y = run.y.col(0);
+        r.y = run.y;
         r.faulty = sfd::sample_classes(run.fault_active, std::size_t(c.recovery));  // the evaluation's rule
         r.threshold = sc.threshold;
         r.transient = c.transient;
@@ -192,8 +201,7 @@ Training training_set(const Config& c, bool expected, const std::vector<std::uin
   if (phases < 1) throw sfd::Error("train_phases", "must be >= 1, got " + std::to_string(phases));
   Training t;
   Config noise_free = c;  // for expected training: output noise at its mean
-  if (expected) t.expected_over = output_noise_only(noise_free);
-  t.expectation_refused = expected && !t.expected_over;
+  if (expected) t.expected_over = output_noise_only(noise_free, &t.expectation_refused);
   if (!t.expected_over) t.seeds = seeds;
   t.records = training_records(t.expected_over ? noise_free : c, t.seeds, t.expected_over, phases);
   const auto counted = [](std::size_t n, const char* one, const char* many) {

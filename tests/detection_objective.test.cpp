@@ -42,7 +42,7 @@ TEST_CASE("detection objective: a recovery window counts as the evaluation count
     DynObserver obs(model.Al, model.B, model.C, g);
     sfd::AlarmEvaluator e(1, std::size_t(rec.transient), 5, recovery);
     for (Eigen::Index k = 0; k < rec.y.size(); ++k)
-      e.add(std::abs(obs.step(rec.u.row(k).transpose(), rec.y.segment(k, 1))(0)) > rec.threshold,
+      e.add(std::abs(obs.step(rec.u.row(k).transpose(), rec.y.row(k).transpose())(0)) > rec.threshold,
             {active[std::size_t(k)]});
     CHECK(fast.missed == Approx(e.rates().missed_rate()).margin(1e-15));
     CHECK(fast.false_alarms == Approx(e.rates().false_rate()).margin(1e-15));
@@ -102,7 +102,7 @@ TEST_CASE("detection objective: a target false rate sets each design's threshold
     DynObserver obs(model.Al, model.B, model.C, g);
     std::vector<double> fault_free;
     for (Eigen::Index k = 0; k < noisy.y.size(); ++k) {
-      const double m = std::abs(obs.step(noisy.u.row(k).transpose(), noisy.y.segment(k, 1))(0));
+      const double m = std::abs(obs.step(noisy.u.row(k).transpose(), noisy.y.row(k).transpose())(0));
       if (k >= noisy.transient && !noisy.faulty[std::size_t(k)]) fault_free.push_back(m);
     }
     CHECK(counted.threshold == Approx(sfd::threshold_for_false_rate(fault_free, 0.05)).margin(1e-12));
@@ -160,7 +160,7 @@ TEST_CASE("detection objective: a target false rate sets each design's threshold
       for (const auto* q : {&quiet, &quiet2}) {
         DynObserver obs(model.Al, model.B, model.C, g);
         for (Eigen::Index k = 0; k < K; ++k) {
-          const double m = std::abs(obs.step(q->u.row(k).transpose(), q->y.segment(k, 1))(0));
+          const double m = std::abs(obs.step(q->u.row(k).transpose(), q->y.row(k).transpose())(0));
           if (k >= q->transient) pooled.push_back(m);
         }
       }

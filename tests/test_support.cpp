@@ -57,7 +57,7 @@ DetectionRecord paper_record(int type, std::uint64_t seed, int samples, double n
   r.threshold = type == 1 ? P::threshold_type1 : P::threshold_type2;
   r.transient = P::transient;
   r.u.resize(samples, 1);
-  r.y.resize(samples);
+  r.y.resize(samples, 1);
   for (int k = 0; k < samples; ++k) {
     const Eigen::Matrix<double, 1, 1> u{P::input(k)};
     const Eigen::Vector3d d{P::d1(k), P::d2(k), noise(-noise_halfwidth, noise_halfwidth)};
@@ -79,7 +79,7 @@ AlarmRates observer_rates(const NominalModel<double, paper::Dims>& model, const 
   std::vector<double> norm;
   std::vector<bool> fault;
   for (Eigen::Index k = 0; k < r.y.size(); ++k) {
-    norm.push_back(std::abs(obs.step(r.u.row(k).transpose(), r.y.segment(k, 1))(0)));
+    norm.push_back(std::abs(obs.step(r.u.row(k).transpose(), r.y.row(k).transpose())(0)));
     fault.push_back(r.faulty[std::size_t(k)] != 0);
   }
   return sfd::alarm_rates(norm, fault, r.threshold, std::size_t(r.transient));

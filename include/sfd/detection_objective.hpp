@@ -3,8 +3,10 @@
 /// What the detection-oriented design (design/detection_design.hpp) scores,
 /// without the search: records of what an observer sees and the truth, and
 /// the missed- and false-alarm rates of given gains on them — counted at a
-/// hard threshold, or expected over uniform output noise (docs/method.md §6),
-/// with the threshold fixed or set for a target false-alarm rate.
+/// hard threshold, or (one output) expected over uniform output noise
+/// (docs/method.md §6), with the threshold fixed or set for a target
+/// false-alarm rate. For several outputs an alarm is ‖r(k)‖ > r_t, as in the
+/// evaluation.
 
 #include <algorithm>
 #include <array>
@@ -20,6 +22,7 @@
 #include "box_sum_distribution.hpp"
 #include "detail/checks.hpp"
 #include "error.hpp"
+#include "multi_output_residual.hpp"
 #include "observer.hpp"
 #include "plant.hpp"
 #include "pole_zero_residual.hpp"
@@ -30,7 +33,7 @@ namespace sfd {
 /// One record to train (or evaluate) on: what the observer sees, and the truth.
 struct DetectionRecord {
   MatrixXd u;                       ///< samples × nu
-  VectorXd y;                       ///< samples (one output)
+  MatrixXd y;                       ///< samples × p (the outputs)
   /// Per sample: 1 where a fault is active, 0 fault-free, 2 neither (a recovery
   /// window after a fault: not counted, see sfd::sample_classes).
   std::vector<unsigned char> faulty;
@@ -49,6 +52,7 @@ struct DetectionRecord {
   /// given, the rates are their expectation over these noises. Exact for noise
   /// that only enters the output (the plant's nonlinearity never sees it) and
   /// for the stationary residual: the noise before k = 0 counts as if it were there.
+  /// One output only: for several, the noise stays in `y` (seeded runs).
   std::vector<double> output_noise;
   std::string label;
 };
@@ -243,6 +247,8 @@ struct PreparedRecord {
   std::vector<MatrixXd> calibration_Bu;
   VectorXd s;
   std::vector<VectorXd> calibration_s;
+  MatrixXd Yt;                          ///< yᵀ (p × samples), for OutputKernel
+  std::vector<MatrixXd> calibration_Yt;
   double faulty = 0, fault_free = 0;
 };
 
@@ -254,9 +260,11 @@ PreparedRecord prepare_record(const Model& model, const DetectionRecord& rec,
   p.Bu = model.B * rec.u.transpose();
   for (const auto& c : rec.calibration) p.calibration_Bu.push_back(model.B * c.u.transpose());
   if (prediction) {
-    prediction->apply(rec.u, rec.y, p.s);
-    for (const auto& c : rec.calibration) prediction->apply(c.u, c.y, p.calibration_s.emplace_back());
+    prediction->apply(rec.u, rec.y.col(0), p.s);
+    for (const auto& c : rec.calibration) prediction->apply(c.u, c.y.col(0), p.calibration_s.emplace_back());
   }
+  p.Yt = rec.y.transpose();
+  for (const auto& c : rec.calibration) p.calibration_Yt.push_back(c.y.transpose());
   std::tie(p.faulty, p.fault_free) = sample_classes(rec);
   return p;
 }
@@ -274,15 +282,32 @@ struct RecordScratch {
 struct KernelResiduals {
   const ResidualKernel& kernel;
   void record(const PreparedRecord& p, VectorXd& out) const {
-    out.resize(p.record->y.size());
-    residuals(kernel, p.Bu, p.record->y, out);
+    out.resize(p.record->y.rows());
+    residuals(kernel, p.Bu, p.record->y.col(0), out);
   }
   void calibration(const PreparedRecord& p, std::size_t j, VectorXd& out) const {
-    out.resize(p.record->calibration[j].y.size());
-    residuals(kernel, p.calibration_Bu[j], p.record->calibration[j].y, out);
+    out.resize(p.record->calibration[j].y.rows());
+    residuals(kernel, p.calibration_Bu[j], p.record->calibration[j].y.col(0), out);
   }
   void noise(const DetectionRecord& rec, NoiseScratch& s) const {
-    residual_noise(kernel, rec.output_noise, rec.y.size(), s);
+    residual_noise(kernel, rec.output_noise, rec.y.rows(), s);
+  }
+};
+
+/// The norms ‖r(k)‖ of the residuals for any number of outputs
+/// (multi_output_residual.hpp); for records without output noise (check_record
+/// refuses it for several outputs).
+struct OutputResiduals {
+  const OutputKernel& kernel;
+  void record(const PreparedRecord& p, VectorXd& out) const { norms(p.Bu, p.Yt, out); }
+  void calibration(const PreparedRecord& p, std::size_t j, VectorXd& out) const {
+    norms(p.calibration_Bu[j], p.calibration_Yt[j], out);
+  }
+  void noise(const DetectionRecord&, NoiseScratch&) const {}
+  void norms(const MatrixXd& Bu, const MatrixXd& Yt, VectorXd& out) const {
+    thread_local MatrixXd R;
+    output_residuals(kernel, Bu, Yt, R);
+    out = R.colwise().norm().transpose();
   }
 };
 
@@ -300,7 +325,7 @@ struct FilterResiduals {
     filter.apply(out);
   }
   void noise(const DetectionRecord& rec, NoiseScratch& s) const {
-    residual_noise(filter, output_polynomial, rec.output_noise, rec.y.size(), s);
+    residual_noise(filter, output_polynomial, rec.output_noise, rec.y.rows(), s);
   }
 };
 
@@ -337,11 +362,22 @@ RecordRates score_record(const Source& source, const PreparedRecord& p, double s
   return rates_from_magnitudes(rec, s.residual, rt, p.faulty, p.fault_free, soft);
 }
 
+/// One thread's scratch for the gradient on ‖r‖.
+struct OutputGradientScratch {
+  MatrixXd R, W, Lambda, mu;
+  VectorXd norm;
+  std::vector<MatrixXd> cal_R, cal_W;
+  std::vector<VectorXd> cal_norm;
+  std::vector<double> fault_free;
+};
+
 /// Checks a record: sizes, finite samples, its output noise and threshold rule
 /// (`where` names it in messages), and its calibration runs the same way.
-inline void check_record(const DetectionRecord& rec, Eigen::Index inputs, const std::string& where) {
+inline void check_record(const DetectionRecord& rec, Eigen::Index inputs, Eigen::Index outputs,
+                         const std::string& where) {
   using sfd::detail::raise;
-  const Eigen::Index K = rec.y.size();
+  const Eigen::Index K = rec.y.rows();
+  if (rec.y.cols() != outputs) raise(where + ".y", "has ", rec.y.cols(), " columns for ", outputs, " outputs");
   sfd::detail::check_matrix(where + ".u", rec.u, K, inputs);
   sfd::detail::check_finite(where + ".y", rec.y);
   if (rec.faulty.size() != std::size_t(K)) raise(where + ".faulty", "has ", rec.faulty.size(), " entries for ", K, " samples");
@@ -350,6 +386,9 @@ inline void check_record(const DetectionRecord& rec, Eigen::Index inputs, const 
   if (rec.transient < 0 || rec.transient >= K) raise(where + ".transient", "must lie in [0, ", K, "), got ", rec.transient);
   for (double a : rec.output_noise)
     if (!(a >= 0) || !std::isfinite(a)) raise(where + ".output_noise", "must be finite and >= 0, got ", a);
+  if (outputs > 1 && !rec.output_noise.empty())
+    raise(where + ".output_noise", "the rates expected over output noise need one output (the plant has ", outputs,
+          "); keep the noise in y");
   if (!rec.false_rate) {
     if (!(rec.threshold > 0) || !std::isfinite(rec.threshold))
       raise(where + ".threshold", "must be finite and > 0, got ", rec.threshold);
@@ -361,10 +400,11 @@ inline void check_record(const DetectionRecord& rec, Eigen::Index inputs, const 
   for (std::size_t j = 0; j < rec.calibration.size(); ++j) {
     const auto& c = rec.calibration[j];
     const std::string cw = where + ".calibration[" + std::to_string(j) + "]";
-    sfd::detail::check_matrix(cw + ".u", c.u, c.y.size(), inputs);
+    if (c.y.cols() != outputs) raise(cw + ".y", "has ", c.y.cols(), " columns for ", outputs, " outputs");
+    sfd::detail::check_matrix(cw + ".u", c.u, c.y.rows(), inputs);
     sfd::detail::check_finite(cw + ".y", c.y);
-    if (c.faulty.size() != std::size_t(c.y.size())) raise(cw + ".faulty", "has ", c.faulty.size(), " entries for ", c.y.size(), " samples");
-    if (c.transient < 0 || c.transient > c.y.size()) raise(cw + ".transient", "must lie in [0, ", c.y.size(), "], got ", c.transient);
+    if (c.faulty.size() != std::size_t(c.y.rows())) raise(cw + ".faulty", "has ", c.faulty.size(), " entries for ", c.y.rows(), " samples");
+    if (c.transient < 0 || c.transient > c.y.rows()) raise(cw + ".transient", "must lie in [0, ", c.y.rows(), "], got ", c.transient);
     if (c.output_noise != rec.output_noise) raise(cw + ".output_noise", "must be the record's own output noise");
     fault_free += sample_classes(c).second;
   }
@@ -382,11 +422,15 @@ template <typename Dims>
 RecordRates record_rates(const NominalModel<double, Dims>& model, const DynamicGains& gains,
                          const DetectionRecord& rec) {
   gains.validate(model.Al.rows(), model.C.rows());
-  if (model.C.rows() != 1) sfd::detail::raise("C", "record rates need one output, the plant has ", model.C.rows());
-  detail::check_record(rec, model.B.cols(), "record");
+  detail::check_record(rec, model.B.cols(), model.C.rows(), "record");
   detail::RecordScratch scratch;
+  const auto prepared = detail::prepare_record(model, rec);
+  if (model.C.rows() > 1) {
+    const auto kernel = output_kernel(model.Al, model.C, gains);
+    return detail::score_record(detail::OutputResiduals{kernel}, prepared, 0, scratch);
+  }
   const auto kernel = residual_kernel(model.Al, model.C, gains);
-  return detail::score_record(detail::KernelResiduals{kernel}, detail::prepare_record(model, rec), 0, scratch);
+  return detail::score_record(detail::KernelResiduals{kernel}, prepared, 0, scratch);
 }
 
 
@@ -401,13 +445,14 @@ class DetectionObjective {
   template <typename Dims>
   DetectionObjective(const NominalModel<double, Dims>& model, const std::vector<DetectionRecord>& records,
                      double missed_weight = 1, double false_weight = 1, const std::string& where = "training")
-      : Al_(model.Al), C_(model.C), prediction_(model), missed_weight_(missed_weight), false_weight_(false_weight) {
+      : Al_(model.Al), C_(model.C), missed_weight_(missed_weight), false_weight_(false_weight) {
     using sfd::detail::raise;
+    if (model.C.rows() == 1) prediction_.emplace(model);
     if (records.empty()) raise(where, "no training record");
     double faulty = 0, fault_free = 0;
     for (std::size_t i = 0; i < records.size(); ++i) {
-      detail::check_record(records[i], model.B.cols(), where + "[" + std::to_string(i) + "]");
-      prepared_.push_back(detail::prepare_record(model, records[i], &prediction_));
+      detail::check_record(records[i], model.B.cols(), model.C.rows(), where + "[" + std::to_string(i) + "]");
+      prepared_.push_back(detail::prepare_record(model, records[i], prediction_ ? &*prediction_ : nullptr));
       faulty += prepared_.back().faulty;
       fault_free += prepared_.back().fault_free;
     }
@@ -419,8 +464,11 @@ class DetectionObjective {
   /// records with output noise give their expected rates whatever `soft`.
   /// `per_record`, if given, gets every record's rates appended.
   double operator()(const DynamicGains& gains, double soft, std::vector<RecordRates>* per_record = nullptr) const {
+    if (outputs() > 1) return evaluate(output_kernel(Al_, C_, gains), soft, per_record);
     return evaluate(residual_kernel(Al_, C_, gains), soft, per_record);
   }
+
+  Eigen::Index outputs() const { return C_.rows(); }
 
   /// The same for an observer's residual kernel; allocates nothing once this
   /// thread's scratch has grown.
@@ -428,11 +476,18 @@ class DetectionObjective {
     return score(detail::KernelResiduals{kernel}, soft, per_record);
   }
 
+  /// The same on ‖r(k)‖ for the observer of any number of outputs.
+  double evaluate(const OutputKernel& kernel, double soft, std::vector<RecordRates>* per_record = nullptr) const {
+    no_output_noise();
+    return score(detail::OutputResiduals{kernel}, soft, per_record);
+  }
+
   /// The same for a one-output design given by its poles and K1's zeros
   /// (pole_zero_residual.hpp), before any gain exists: the pole-space search's
   /// objective, n + 2m multiply-adds a sample.
   double evaluate(const PoleZeroFilter& filter, double soft, std::vector<RecordRates>* per_record = nullptr) const {
-    return score(detail::FilterResiduals{filter, prediction_.output_polynomial()}, soft, per_record);
+    one_output("the pole-zero filter");
+    return score(detail::FilterResiduals{filter, prediction_->output_polynomial()}, soft, per_record);
   }
 
   /// Whether every record carries output noise (so that `soft` changes nothing).
@@ -445,11 +500,12 @@ class DetectionObjective {
   /// Each record's output-noise distribution for this filter (an empty one
   /// for a record without output noise): what evaluate() with a gradient holds fixed.
   std::vector<BoxSumDistribution> noise_at(const PoleZeroFilter& filter) const {
+    one_output("the pole-zero filter");
     std::vector<BoxSumDistribution> out;
     detail::NoiseScratch s;
     for (const auto& p : prepared_) {
       if (!p.record->output_noise.empty())
-        detail::residual_noise(filter, prediction_.output_polynomial(), p.record->output_noise, p.record->y.size(), s);
+        detail::residual_noise(filter, prediction_->output_polynomial(), p.record->output_noise, p.record->y.rows(), s);
       out.push_back(p.record->output_noise.empty() ? BoxSumDistribution{} : s.noise);
     }
     return out;
@@ -473,6 +529,7 @@ class DetectionObjective {
   double evaluate(const PoleZeroFilter& filter, double soft, const std::vector<BoxSumDistribution>& noise,
                   std::vector<std::array<double, 2>>& zero_gradient,
                   std::vector<std::array<double, 2>>& pole_gradient) const {
+    one_output("the pole-zero filter");
     if (!has_gradient()) detail::raise("training", "a counted target false rate has no gradient here");
     if (noise.size() != prepared_.size()) detail::raise("noise", "has ", noise.size(), " distributions for ", prepared_.size(), " records");
     int zeros = 0, poles = 0;
@@ -549,7 +606,95 @@ class DetectionObjective {
     return total;
   }
 
+  /// The objective at softness `soft` > 0 on ‖r(k)‖ for the observer `k` of
+  /// any number of outputs, and its exact gradient by Φ and G into `grad`
+  /// (multi_output_residual.hpp; reset here). Records without output noise
+  /// only. A counted target false rate's r_t is one fault-free sample's
+  /// ‖r‖, and moves with it: the gradient is exact wherever that sample does
+  /// not change.
+  double evaluate(const OutputKernel& k, double soft, KernelGradient& grad) const {
+    using sfd::detail::raise;
+    if (!(soft > 0)) raise("soft", "must be > 0 for the gradient on ‖r‖, got ", soft);
+    no_output_noise();
+    grad.reset(k);
+    thread_local detail::OutputGradientScratch s;
+    double total = 0;
+    const double per_record = 100 / double(prepared_.size());
+    for (const auto& p : prepared_) {
+      const DetectionRecord& rec = *p.record;
+      const MatrixXd& Y = p.Yt;
+      output_residuals(k, p.Bu, Y, s.R, &s.W);
+      s.norm = s.R.colwise().norm().transpose();
+      double rt = rec.threshold;
+      // Where r_t comes from (a counted target false rate): calibration run `from` (−1: this record), sample `at`.
+      int from = -1;
+      Eigen::Index at = -1;
+      const std::size_t calibrations = rec.calibration.size();
+      s.cal_R.resize(calibrations);
+      s.cal_W.resize(calibrations);
+      s.cal_norm.resize(calibrations);
+      if (rec.false_rate) {
+        s.fault_free.clear();
+        if (calibrations == 0) detail::append_fault_free(rec, s.norm, s.fault_free);
+        for (std::size_t j = 0; j < calibrations; ++j) {
+          output_residuals(k, p.calibration_Bu[j], p.calibration_Yt[j], s.cal_R[j], &s.cal_W[j]);
+          s.cal_norm[j] = s.cal_R[j].colwise().norm().transpose();
+          detail::append_fault_free(rec.calibration[j], s.cal_norm[j], s.fault_free);
+        }
+        rt = threshold_for_false_rate_in_place(s.fault_free, *rec.false_rate);
+        auto find = [&](const DetectionRecord& c, const VectorXd& a) {
+          for (Eigen::Index i = c.transient; i < a.size(); ++i)
+            if (c.faulty[std::size_t(i)] == 0 && a(i) == rt) return i;
+          return Eigen::Index(-1);
+        };
+        if (calibrations == 0) at = find(rec, s.norm);
+        for (std::size_t j = 0; j < calibrations && at < 0; ++j)
+          if ((at = find(rec.calibration[j], s.cal_norm[j])) >= 0) from = int(j);
+      }
+      const double missed_w = p.faulty > 0 ? per_record * missed_weight_ / p.faulty : 0;
+      const double false_w = p.fault_free > 0 ? per_record * false_weight_ / p.fault_free : 0;
+      s.Lambda = MatrixXd::Zero(s.R.rows(), s.R.cols());
+      double d_rt = 0;  // ∂objective/∂r_t
+      const double width = soft * rt;
+      for (Eigen::Index i = rec.transient; i < s.norm.size(); ++i) {
+        const unsigned char c = rec.faulty[std::size_t(i)];
+        if (c == 2) continue;
+        const detail::AlarmProbability a = detail::soft_alarm<true>(s.norm(i), rt, width);
+        double by_norm = 0;
+        if (c == 1) {
+          total += missed_w * (1 - a.p);
+          by_norm = -missed_w * a.by_r;
+          d_rt -= missed_w * a.by_rt;
+        } else {
+          total += false_w * a.p;
+          by_norm = false_w * a.by_r;
+          d_rt += false_w * a.by_rt;
+        }
+        if (s.norm(i) > 0) s.Lambda.col(i) = (by_norm / s.norm(i)) * s.R.col(i);  // ∂‖r‖/∂r = r/‖r‖
+      }
+      if (at >= 0 && from < 0 && s.norm(at) > 0) s.Lambda.col(at) += (d_rt / s.norm(at)) * s.R.col(at);
+      add_kernel_gradient(k, s.W, Y, s.Lambda, grad, s.mu);
+      if (from >= 0 && s.cal_norm[std::size_t(from)](at) > 0) {
+        const auto j = std::size_t(from);
+        s.Lambda = MatrixXd::Zero(s.cal_R[j].rows(), s.cal_R[j].cols());
+        s.Lambda.col(at) = (d_rt / s.cal_norm[j](at)) * s.cal_R[j].col(at);
+        add_kernel_gradient(k, s.cal_W[j], p.calibration_Yt[j], s.Lambda, grad, s.mu);
+      }
+    }
+    return total;
+  }
+
  private:
+  void no_output_noise() const {
+    for (const auto& p : prepared_)
+      if (!p.record->output_noise.empty())
+        detail::raise("training", "the residuals on ‖r‖ take records without output noise (it stays in y)");
+  }
+
+  void one_output(const char* what) const {
+    if (outputs() != 1) detail::raise("C", what, " is for one output, the plant has ", outputs());
+  }
+
   template <typename Source>
   double score(const Source& source, double soft, std::vector<RecordRates>* per_record) const {
     thread_local detail::RecordScratch scratch;  // one per thread
@@ -564,7 +709,7 @@ class DetectionObjective {
   }
 
   MatrixXd Al_, C_;
-  PredictionError prediction_;
+  std::optional<PredictionError> prediction_;  // one output
   double missed_weight_, false_weight_;
   std::vector<detail::PreparedRecord> prepared_;
 };

@@ -155,9 +155,24 @@ nb::dict design_for_detection(const PyConfig& p, const std::vector<double>& freq
   o.progress = [&](const sfd::design::DetectionProgress& d) { latest.put(d); };
   const auto tick = progress_tick(latest, progress);
   sfd::app::Training training;
+  // The J design first, with the same options and the file's method, as one of the
+  // starts: what sfd-design --objective detection does.
+  sfd::app::DesignArguments j_args;
+  j_args.starts = starts;
+  j_args.seed = seed;
+  j_args.rho_max = rho_max;
+  j_args.max_evaluations = max_evaluations;
+  j_args.fault_band = {fault_low, fault_high};
+  if (o.disturbance_band) j_args.disturbance_band = {o.disturbance_band->low, o.disturbance_band->high};
+  j_args.frequencies = frequencies;
+  auto j_options = sfd::app::design_options(p.c, j_args);
+  j_options.stop = &stop;
   std::function<sfd::design::DetectionResult()> work = [&] {
+    const auto model = sfd::nominal_model(p.c.plant);
+    const auto j = sfd::design::design_observer(model, p.c.sample_time, j_options);
+    if (j.gains.K4.size() > 0) o.start_gains = {j.gains};
     training = sfd::app::training_set(p.c, train_noise == "expected", train_seeds, train_phases);
-    return sfd::design::design_for_detection(sfd::nominal_model(p.c.plant), p.c.sample_time, training.records, o);
+    return sfd::design::design_for_detection(model, p.c.sample_time, training.records, o);
   };
   bool interrupted = false;
   const auto r = run_interruptible(work, stop, tick, true, &interrupted);

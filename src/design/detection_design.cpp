@@ -12,7 +12,9 @@
 #include <utility>
 
 #include "pole_slots.hpp"
+#include "sfd/design/nonsmooth_bfgs.hpp"
 #include "sfd/error_dynamics.hpp"
+#include "sfd/multi_output_residual.hpp"
 #include "sfd/indices.hpp"
 #include "sfd/parallel_for.hpp"
 #include "sfd/pole_zero_residual.hpp"
@@ -55,8 +57,9 @@ MatrixXd notch_K1(const std::vector<Notch>& notches, double T) {
   return zero_blocks_K1(blocks, T);
 }
 
-/// A point of the search: pole slots for the n + m states, then per searched
-/// notch its radius (and frequency, for a pair).
+/// A point of the search: pole slots for the n + m states (one output) or the
+/// gains K2, K3, K4 (several outputs), then per searched notch its radius (and
+/// frequency, for a pair).
 struct Point {
   std::vector<double> x;
   std::vector<Notch> notches;
@@ -70,15 +73,20 @@ struct Point {
 
 /// The search of docs/method.md §6 in its steps: several starts with the
 /// assigned notches, then free zero pairs added one at a time while they help.
+/// One output: in the pole space, scored by the pole-zero filter. Several
+/// outputs (§6.1): in the gain space, on ‖r(k)‖, by nonsmooth BFGS on the
+/// exact gradient, with ρ(Ã) ≤ ρmax a wall no step crosses; the notches'
+/// radius and frequency are mapped from the real line into their bounds.
 class DetectionSearch {
  public:
   DetectionSearch(const DynamicModel& model, double T, const DetectionObjective& objective, DetectionOptions o)
       : model_(model), T_(T), nyquist_(pi / T), objective_(objective), o_(std::move(o)),
-        threads_(thread_count(o_.threads)) {
-    progress_ = {0, 0, o_.starts, 0, std::numeric_limits<double>::infinity(), 0};
+        threads_(thread_count(o_.threads)), gain_space_(model.C.rows() > 1) {
+    progress_ = {0, 0, int(o_.start_gains.size()) + o_.starts, 0, std::numeric_limits<double>::infinity(), 0};
   }
 
-  /// Phase 0: the assigned notches, o.starts seeded starts; the best, or none.
+  /// Phase 0: the assigned notches, from o.start_gains and o.starts seeded
+  /// starts; the best, or none.
   std::optional<Point> best_start(const MatrixXd& K1_assigned, int& evaluations, int& best_index) {
     std::vector<Notch> assigned;
     for (const auto& b : zero_blocks(o_.frequencies, T_)) {
@@ -93,18 +101,41 @@ class DetectionSearch {
     }
     const MatrixXd K3 = choose_K3(model_, K1_assigned, o_.seed);  // raises for an unobservable (Al, C)
     const Eigen::VectorXcd plant_poles = Poles(model_.Al).values, zeros = Poles(K1_assigned).values;
-    std::vector<Point> starts(std::size_t(o_.starts));
+    const std::size_t given = o_.start_gains.size();
+    std::vector<Point> starts(given + std::size_t(o_.starts));
     parallel_for(starts.size(), threads_, [&](std::size_t s) {
       if (stopped()) return;
       Point& p = starts[s];
       p.notches = assigned;
       p.K3 = K3;
-      p.x = detail::start_parameters(plant_poles, zeros, o_.rho_max, int(s), o_.seed);
-      for (const auto& z : assigned)
-        if (z.searched) {
-          p.x.push_back(1.0);
-          if (!z.block.real) p.x.push_back(z.block.omega);
+      const int seeded = int(s) - int(given);
+      if (gain_space_) {
+        DynamicGains g;
+        if (seeded < 0) {
+          g = o_.start_gains[s];
+        } else {
+          const auto poles = detail::poles_from_parameters(
+              detail::start_parameters(plant_poles, zeros, o_.rho_max, seeded, o_.seed), states_of(assigned), o_.rho_max);
+          const auto r = detail::realise_for_outputs(model_, K1_assigned, K3, poles, seeded, o_.seed);
+          if (r.placement.status != PlacementStatus::Placed) {
+            p.message = "no stabilising start: pole placement for one combination of the outputs: " + r.placement.message;
+            return;
+          }
+          g = r.gains;
         }
+        for (auto& z : p.notches)  // the bounded map cannot reach r = 1: start just inside
+          z.block.radius = std::min(z.block.radius, z.r_hi - start_notch_pull * (z.r_hi - z.r_lo));
+        p.x = gain_variables(g, p.notches);
+      } else {
+        p.x = seeded < 0 ? detail::parameters_from_poles(
+                               Poles(residual_kernel(model_.Al, model_.C, o_.start_gains[s]).Phi).values, o_.rho_max)
+                         : detail::start_parameters(plant_poles, zeros, o_.rho_max, seeded, o_.seed);
+        for (const auto& z : assigned)
+          if (z.searched) {
+            p.x.push_back(1.0);
+            if (!z.block.real) p.x.push_back(z.block.omega);
+          }
+      }
       search(p, o_.softness, 1.0);
     });
     best_index = -1;
@@ -112,7 +143,14 @@ class DetectionSearch {
       evaluations += starts[s].evaluations;
       if (starts[s].ok && (best_index < 0 || starts[s].hard < starts[std::size_t(best_index)].hard)) best_index = int(s);
     }
-    if (best_index < 0) return std::nullopt;
+    if (best_index < 0) {
+      for (const auto& p : starts)
+        if (!p.message.empty()) {
+          failure_ = p.message;  // one start's reason says what went wrong
+          break;
+        }
+      return std::nullopt;
+    }
     return starts[std::size_t(best_index)];
   }
 
@@ -120,7 +158,7 @@ class DetectionSearch {
   /// pole–zero pair at each of o.free_zero_starts; the best try if it improves.
   std::optional<Point> with_free_pair(const Point& best, int pair, int& evaluations) {
     const auto g = gains_of(best.x, best.notches, best.K3);
-    const Eigen::VectorXcd poles = Poles(residual_kernel(model_.Al, model_.C, *g).Phi).values;
+    const Eigen::VectorXcd poles = Poles(output_kernel(model_.Al, model_.C, *g).Phi).values;
     const auto current = apply(best.x, best.notches);
     std::vector<Point> tried(o_.free_zero_starts.size());
     {
@@ -141,6 +179,22 @@ class DetectionSearch {
       z.w_hi = 0.99 * nyquist_;
       p.notches = current;
       p.notches.push_back(z);
+      if (gain_space_) {
+        // The new block's states start almost cut off (small seeded K2 rows and K3
+        // columns): exactly zero would be a stationary point of the objective.
+        UniformNoise rng(o_.seed * 7919u + std::uint64_t(pair) * 31u + c);
+        DynamicGains h = *g;
+        const Eigen::Index n = model_.Al.rows(), m = g->K1.rows(), outputs = model_.C.rows();
+        h.K2.conservativeResize(m + 2, outputs);
+        h.K3.conservativeResize(n, m + 2);
+        for (Eigen::Index i = 0; i < outputs; ++i)
+          for (Eigen::Index r = m; r < m + 2; ++r) h.K2(r, i) = free_pair_coupling * (rng.unit() - 0.5);
+        for (Eigen::Index r = 0; r < n; ++r)
+          for (Eigen::Index i = m; i < m + 2; ++i) h.K3(r, i) = free_pair_coupling * (rng.unit() - 0.5);
+        p.x = gain_variables(h, p.notches);
+        search(p, o_.refine_softness, 0.4);
+        return;
+      }
       p.K3 = choose_K3(model_, notch_K1(p.notches, T_), o_.seed + std::uint64_t(pair));
       Eigen::VectorXcd extended(poles.size() + 2);
       // COBYLA starts from the exact cancellation; a gradient there is slow to
@@ -168,6 +222,7 @@ class DetectionSearch {
   /// The gains of a point, or none where pole placement cannot realise it.
   std::optional<DynamicGains> gains_of(const std::vector<double>& x, const std::vector<Notch>& z,
                                        const MatrixXd& K3) const {
+    if (gain_space_) return unpack(x, z);
     const Eigen::Index count = states_of(z);
     const std::vector<double> px(x.begin(), x.begin() + std::ptrdiff_t(count));
     const auto r = detail::realise(model_, notch_K1(apply(x, z), T_), K3,
@@ -225,22 +280,104 @@ class DetectionSearch {
 
   /// The notches with the searched radii and frequencies of x.
   std::vector<Notch> apply(const std::vector<double>& x, std::vector<Notch> z) const {
-    std::size_t at = std::size_t(states_of(z));
+    std::size_t at = std::size_t(notch_offset(z));
     for (auto& b : z)
       if (b.searched) {
-        b.block.radius = x[at++];
-        if (!b.block.real) b.block.omega = x[at++];
+        b.block.radius = notch_value(x[at++], b.r_lo, b.r_hi);
+        if (!b.block.real) b.block.omega = notch_value(x[at++], b.w_lo, b.w_hi);
       }
     return z;
   }
 
+  /// Gain space: x = [K2, K3, K4 (each column-major), the notches' variables].
+  std::vector<double> gain_variables(const DynamicGains& g, const std::vector<Notch>& z) const {
+    std::vector<double> x(g.K2.data(), g.K2.data() + g.K2.size());
+    x.insert(x.end(), g.K3.data(), g.K3.data() + g.K3.size());
+    x.insert(x.end(), g.K4.data(), g.K4.data() + g.K4.size());
+    for (const auto& b : z)
+      if (b.searched) {
+        x.push_back(notch_variable(b.block.radius, b.r_lo, b.r_hi));
+        if (!b.block.real) x.push_back(notch_variable(b.block.omega, b.w_lo, b.w_hi));
+      }
+    return x;
+  }
+
+  DynamicGains unpack(const std::vector<double>& x, const std::vector<Notch>& z) const {
+    const Eigen::Index n = model_.Al.rows(), m = states_of(z) - n, p = model_.C.rows();
+    DynamicGains g;
+    g.K1 = notch_K1(apply(x, z), T_);
+    g.K2 = Eigen::Map<const MatrixXd>(x.data(), m, p);
+    g.K3 = Eigen::Map<const MatrixXd>(x.data() + m * p, n, m);
+    g.K4 = Eigen::Map<const MatrixXd>(x.data() + m * p + n * m, n, p);
+    return g;
+  }
+
+  /// ∂objective/∂x in the gain space from its derivatives by the gains (the
+  /// chain rule through unpack: K1's blocks ρ·R(ωT) or ±ρ, and the bounded maps).
+  void gain_chain(const std::vector<double>& x, const std::vector<Notch>& z, const DynamicGains& d,
+                  std::vector<double>& grad) const {
+    grad.assign(x.size(), 0.0);
+    std::copy(d.K2.data(), d.K2.data() + d.K2.size(), grad.begin());
+    std::copy(d.K3.data(), d.K3.data() + d.K3.size(), grad.begin() + d.K2.size());
+    std::copy(d.K4.data(), d.K4.data() + d.K4.size(), grad.begin() + d.K2.size() + d.K3.size());
+    std::size_t i = std::size_t(notch_offset(z));
+    Eigen::Index at = 0;
+    for (const auto& b : apply(x, z)) {
+      const ZeroBlock& k = b.block;
+      if (k.real) {
+        if (b.searched) {
+          grad[i] = (k.omega == 0.0 ? 1.0 : -1.0) * d.K1(at, at) * notch_slope(x[i], b.r_lo, b.r_hi);
+          ++i;
+        }
+        at += 1;
+        continue;
+      }
+      if (b.searched) {
+        const double c = std::cos(k.omega * T_), s = std::sin(k.omega * T_);
+        const Eigen::Matrix2d D = d.K1.block<2, 2>(at, at);
+        const double by_radius = D(0, 0) * c - D(0, 1) * s + D(1, 0) * s + D(1, 1) * c;
+        const double by_omega = k.radius * T_ * (-D(0, 0) * s - D(0, 1) * c + D(1, 0) * c - D(1, 1) * s);
+        grad[i] = by_radius * notch_slope(x[i], b.r_lo, b.r_hi);
+        grad[i + 1] = by_omega * notch_slope(x[i + 1], b.w_lo, b.w_hi);
+        i += 2;
+      }
+      at += 2;
+    }
+  }
+
   bool stopped() const { return o_.stop && o_.stop->load(); }
+
+  /// Why no start succeeded (after best_start found none), if a start said.
+  const std::string& failure() const { return failure_; }
 
  private:
   Eigen::Index states_of(const std::vector<Notch>& z) const {
     Eigen::Index m = 0;
     for (const auto& b : z) m += b.block.real ? 1 : 2;
     return model_.Al.rows() + m;
+  }
+
+  /// Where the notches' variables start in x.
+  Eigen::Index notch_offset(const std::vector<Notch>& z) const {
+    if (!gain_space_) return states_of(z);
+    const Eigen::Index n = model_.Al.rows(), m = states_of(z) - n, p = model_.C.rows();
+    return m * p + n * m + n * p;
+  }
+
+  /// A notch variable's value: itself (pole space, under COBYLA's bounds) or
+  /// lo + (hi − lo) σ(v) (gain space, where the search has no bounds), its
+  /// derivative, and its inverse.
+  double notch_value(double v, double lo, double hi) const {
+    return gain_space_ ? lo + (hi - lo) / (1 + std::exp(-v)) : v;
+  }
+  double notch_slope(double v, double lo, double hi) const {
+    const double s = 1 / (1 + std::exp(-v));
+    return (hi - lo) * s * (1 - s);
+  }
+  double notch_variable(double value, double lo, double hi) const {
+    if (!gain_space_) return value;
+    const double f = std::min(1 - 1e-9, std::max(1e-9, (value - lo) / (hi - lo)));
+    return std::log(f / (1 - f));
   }
 
   double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
@@ -260,6 +397,11 @@ class DetectionSearch {
   /// Annealed COBYLA stages from p.x; `step` scales the initial steps.
   void search(Point& p, const std::vector<double>& softness, double step) {
     SearchProblem prob;
+    prob.max_evaluations = o_.max_evaluations;
+    prob.xtol_rel = 1e-6;
+    prob.stop = o_.stop;
+    prob.on_evaluation = [&](int, double) { report(false, 0); };
+    if (gain_space_) return search_gains(p, softness, prob);  // no bounds: the variables are unbounded
     detail::add_pole_slots(prob, states_of(p.notches), o_.rho_max, 0.05 * step, 0.1 * step);
     for (const auto& b : p.notches)
       if (b.searched) {
@@ -274,10 +416,6 @@ class DetectionSearch {
       }
     // Bounds hold the start: clip (a pole radius at ρmax, a detuned ω).
     for (std::size_t i = 0; i < p.x.size(); ++i) p.x[i] = std::min(prob.upper[i], std::max(prob.lower[i], p.x[i]));
-    prob.max_evaluations = o_.max_evaluations;
-    prob.xtol_rel = 1e-6;
-    prob.stop = o_.stop;
-    prob.on_evaluation = [&](int, double) { report(false, 0); };
     if (gradient_search()) return search_with_gradient(p, softness, prob);
     for (double soft : softness) {
       prob.x0 = p.x;
@@ -329,6 +467,29 @@ class DetectionSearch {
     finish(p);
   }
 
+  /// Several outputs: the stages by nonsmooth BFGS on the exact gradient on
+  /// ‖r(k)‖ (detection_objective.hpp), over the gains and the notches' variables.
+  void search_gains(Point& p, const std::vector<double>& softness, SearchProblem& prob) {
+    KernelGradient by_kernel;
+    for (double soft : softness) {
+      prob.x0 = p.x;
+      prob.evaluate_with_gradient = [&, soft](const std::vector<double>& v, std::vector<double>& grad) {
+        const OutputKernel k = output_kernel(model_.Al, model_.C, unpack(v, p.notches));
+        if (!(Poles(k.Phi).spectral_radius <= o_.rho_max)) return std::numeric_limits<double>::infinity();
+        const double f = objective_.evaluate(k, soft, by_kernel);
+        gain_chain(v, p.notches, gains_gradient(by_kernel, model_.C, model_.Al.rows()), grad);
+        return f;
+      };
+      const Outcome stage = minimise_nonsmooth_bfgs(prob);
+      p.evaluations += stage.evaluations;
+      p.status = stage.status;
+      p.message = stage.message;
+      if (stage.feasible) p.x = stage.x;
+      if (stopped()) break;
+    }
+    finish(p);
+  }
+
   /// A short COBYLA run from the gradient search's end on the objective itself
   /// (noise distributions live), for what the held distributions hide from the gradient.
   void polish(Point& p, double soft, SearchProblem& prob) {
@@ -347,13 +508,16 @@ class DetectionSearch {
 
   static constexpr int polish_evaluations = 600;
   static constexpr double free_pair_pole_pull = 0.9;
+  static constexpr double free_pair_coupling = 0.05;  // gain space: a new block's K2 rows and K3 columns, ±half
+  static constexpr double start_notch_pull = 0.02;    // gain space: an assigned notch starts this fraction inside
 
   bool gradient_search() const { return o_.search == DetectionSearchMethod::Gradient && objective_.has_gradient(); }
 
-  /// A searched point's hard objective, by its gains.
+  /// A searched point's hard objective, by its gains (a gain-space point only inside ρmax).
   void finish(Point& p) {
     const auto g = gains_of(p.x, p.notches, p.K3);
     if (!g) return;
+    if (gain_space_ && !(Poles(output_kernel(model_.Al, model_.C, *g).Phi).spectral_radius <= o_.rho_max)) return;
     p.hard = objective_(*g, 0);
     p.ok = true;
     report(true, p.hard);
@@ -364,9 +528,11 @@ class DetectionSearch {
   const DetectionObjective& objective_;
   const DetectionOptions o_;
   const unsigned threads_;
+  const bool gain_space_;
   const std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
   std::mutex report_mutex_;
   DetectionProgress progress_;
+  std::string failure_;
 };
 
 }  // namespace
@@ -376,10 +542,18 @@ DetectionResult design_for_detection(const DynamicModel& model, double sample_ti
   const double T = sample_time;
   const auto t0 = std::chrono::steady_clock::now();
   auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
-  if (model.C.rows() != 1) raise("C", "the detection-oriented design needs one output, the plant has ", model.C.rows());
   const FrequencyBand dband = validate(o, T);
   validate_detection(o);
+  if (model.C.rows() > 1 && o.search == DetectionSearchMethod::Cobyla)
+    raise("search", "COBYLA searches one output's poles; several outputs are searched in the gain space by gradient");
   const MatrixXd K1_assigned = zero_assignment_K1(o.frequencies, T);  // validates the frequencies
+  for (std::size_t i = 0; i < o.start_gains.size(); ++i) {
+    const std::string where = "start_gains[" + std::to_string(i) + "]";
+    if (const Problem e = o.start_gains[i].check(model.Al.rows(), model.C.rows())) raise(where + "." + field_name(e), describe(e));
+    if (o.start_gains[i].K1 != K1_assigned) raise(where + ".K1", "must be the assigned frequencies' K1");
+    if (!(Poles(error_dynamics(model, o.start_gains[i]).A).spectral_radius <= o.rho_max))
+      raise(where, "rho(A~) exceeds rho_max = ", o.rho_max);
+  }
   const DetectionObjective objective(model, training, o.missed_weight, o.false_weight);
 
   DetectionSearch search(model, T, objective, o);
@@ -388,7 +562,8 @@ DetectionResult design_for_detection(const DynamicModel& model, double sample_ti
   auto best = search.best_start(K1_assigned, res.evaluations, best_index);
   if (!best) {
     res.status = search.stopped() ? DesignStatus::ForcedStop : DesignStatus::Failed;
-    res.message = "no start reached a design that pole placement could realise";
+    res.message = search.failure().empty() ? "no start reached a design that pole placement could realise"
+                                           : "no start reached a design; " + search.failure();
     res.seconds = seconds();
     return res;
   }
@@ -408,6 +583,22 @@ DetectionResult design_for_detection(const DynamicModel& model, double sample_ti
     res.notch_frequencies.push_back(b.block.omega);
     res.notch_radii.push_back(b.block.radius);
   }
+  // A given start as it is, where no search improved on it (in the gain space
+  // its notches start just inside the unit circle, so its search starts beside it).
+  for (std::size_t i = 0; i < o.start_gains.size(); ++i)
+    if (objective(o.start_gains[i], 0) < best->hard) {
+      best->hard = objective(o.start_gains[i], 0);
+      res.gains = o.start_gains[i];
+      res.best_start = int(i) + 1;
+      res.free_pairs_added = 0;
+      res.notch_frequencies.clear();
+      res.notch_radii.clear();
+      for (const auto& b : zero_blocks(o.frequencies, T)) {
+        res.notch_frequencies.push_back(b.omega);
+        res.notch_radii.push_back(b.radius);
+      }
+      res.message = "no search improved on start_gains[" + std::to_string(i) + "], which is kept";
+    }
   res.objective = objective(res.gains, 0, &res.training);
   certify(res, model, dband, o.fault_band, T, o.rho_max, design_limit(model, o.fault_band, T));
   return res;

@@ -7,7 +7,6 @@
 #include <functional>
 #include <memory>
 #include <optional>
-#include <random>
 #include <string>
 
 #include "pole_slots.hpp"
@@ -148,25 +147,14 @@ class JSearch {
       if (!r0) return std::nullopt;
       g0 = *r0;
     } else {
-      Eigen::VectorXd c = Eigen::VectorXd::Ones(p_);
-      if (s > 0) {
-        std::mt19937_64 rng(o_.seed * 1000003u + std::uint64_t(s));
-        for (Eigen::Index i = 0; i < p_; ++i) c(i) = double(rng() >> 11) * 0x1.0p-52 - 1;
-      }
-      c.normalize();
-      DynamicModel one = model_;
-      one.C = c.transpose() * model_.C;
-      one.Dd = c.transpose() * model_.Dd;
-      one.Df = c.transpose() * model_.Df;
-      const auto r = detail::realise(one, K1_, K3_, detail::poles_from_parameters(start, count_, o_.rho_max));
+      const auto r = detail::realise_for_outputs(model_, K1_, K3_, detail::poles_from_parameters(start, count_, o_.rho_max),
+                                                 s, o_.seed);
       if (r.placement.status != PlacementStatus::Placed) {
         last_status_ = DesignStatus::Failed;
         last_message_ = "no stabilising start: pole placement for one combination of the outputs: " + r.placement.message;
         return std::nullopt;
       }
       g0 = r.gains;
-      g0.K2 = r.gains.K2 * c.transpose();
-      g0.K4 = r.gains.K4 * c.transpose();
     }
     std::vector<double> x(g0.K2.data(), g0.K2.data() + g0.K2.size());
     x.insert(x.end(), g0.K3.data(), g0.K3.data() + g0.K3.size());

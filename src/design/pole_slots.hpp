@@ -6,6 +6,7 @@
 #include <cmath>
 #include <complex>
 #include <cstdint>
+#include <random>
 #include <vector>
 
 #include "sfd/design/nlopt_driver.hpp"
@@ -155,6 +156,31 @@ inline RealisedGains realise(const DynamicModel& model, const MatrixXd& K1, cons
     g = gains_from_poles(model, K1, K3, moved);
   }
   return g;
+}
+
+/// The same for a model of several outputs: placed for one combination
+/// y' = cᵀy of the outputs (c all-equal at start 0, seeded at the others), then
+/// K2 = K2' cᵀ and K4 = K4' cᵀ, which give Ã the same poles. One output: realise().
+inline RealisedGains realise_for_outputs(const DynamicModel& model, const MatrixXd& K1, const MatrixXd& K3,
+                                         const Eigen::VectorXcd& poles, int start, std::uint64_t seed) {
+  const Eigen::Index p = model.C.rows();
+  if (p == 1) return realise(model, K1, K3, poles);
+  Eigen::VectorXd c = Eigen::VectorXd::Ones(p);
+  if (start > 0) {
+    std::mt19937_64 rng(seed * 1000003u + std::uint64_t(start));
+    for (Eigen::Index i = 0; i < p; ++i) c(i) = double(rng() >> 11) * 0x1.0p-52 - 1;
+  }
+  c.normalize();
+  DynamicModel one = model;
+  one.C = c.transpose() * model.C;
+  one.Dd = c.transpose() * model.Dd;
+  one.Df = c.transpose() * model.Df;
+  RealisedGains r = realise(one, K1, K3, poles);
+  if (r.placement.status == PlacementStatus::Placed) {
+    r.gains.K2 = r.gains.K2 * c.transpose();
+    r.gains.K4 = r.gains.K4 * c.transpose();
+  }
+  return r;
 }
 
 }  // namespace sfd::design::detail

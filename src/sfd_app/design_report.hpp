@@ -28,7 +28,8 @@ void print_j_figures(const sfd::design::DesignResult& r, const sfd::design::Desi
 nlohmann::json j_design_summary(const sfd::design::DesignResult& r, const sfd::design::DesignOptions& o);
 
 /// "detection objective: …" — the training and how the search ended.
-void print_detection_search(const sfd::design::DetectionResult& r, const Training& t, int starts);
+void print_detection_search(const sfd::design::DetectionResult& r, const Training& t,
+                            const sfd::design::DetectionOptions& o);
 
 /// The training rates, thresholds, notches and the bound of a detection design.
 void print_detection_figures(const sfd::design::DetectionResult& r, const Training& t);

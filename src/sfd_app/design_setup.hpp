@@ -48,10 +48,12 @@ Identification identify(const Config& c, const std::string& observer, int peaks,
                         const std::atomic<bool>* stop = nullptr);
 
 /// The half-widths of the random disturbances, if each one only reaches y (a
-/// uniform signal whose column of E is zero), scaled by its column of Dd (one
-/// output), and switches them in `c` to their mean. Nothing if a random one
-/// drives the plant: its effect then passes the backlash and has no closed form.
-std::optional<std::vector<double>> output_noise_only(Config& c);
+/// uniform signal whose column of E is zero), scaled by its column of Dd, and
+/// switches them in `c` to their mean. Nothing, with the reason in `why`, if
+/// a random one drives the plant (its effect then passes the nonlinearity and
+/// has no closed form) or the plant has several outputs (the distribution of
+/// ‖r + noise‖ has none either).
+std::optional<std::vector<double>> output_noise_only(Config& c, std::string* why = nullptr);
 
 /// Training with other disturbance phases draws them from seeds 1001, 1002, …
 inline constexpr std::uint64_t first_phase_seed = 1001;
@@ -75,9 +77,9 @@ struct Training {
   /// half-widths (no seed); else the records ran with `seeds`.
   std::optional<std::vector<double>> expected_over;
   std::vector<std::uint64_t> seeds;
-  /// Expected training was asked for, but a random disturbance drives the
-  /// plant, so the records ran with `seeds` instead.
-  bool expectation_refused = false;
+  /// Why the records ran with `seeds` although expected training was asked
+  /// for (output_noise_only); empty when it was not refused.
+  std::string expectation_refused;
   std::string description;  ///< "12 training runs (2 scenarios x seeds 101-106)", for reports
 };
 

@@ -3,10 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 #include <catch2/catch.hpp>
 
 #include "../test_support.hpp"
+#include "sfd/zero_assignment.hpp"
+#include "sfd_app/design_report.hpp"
 
 using sfd::test::paper_json;
 
@@ -55,4 +58,108 @@ TEST_CASE("design setup: peaks of the noise floor are identified with a warning 
   }
   CHECK(weak > 0);  // with 8 peaks asked, some are the noise's
   CHECK(weak < 8);  // the backlash's response to the 6 rad/s input stands out
+}
+
+namespace {
+
+/// Missed + false of observer i over the scenarios of an evaluation [points].
+double four_rates(const std::vector<sfd::app::ScenarioEvaluation>& ev, std::size_t i) {
+  double sum = 0;
+  for (const auto& e : ev) sum += e.observers[i].missed.mean + e.observers[i].false_alarms.mean;
+  return sum;
+}
+
+}  // namespace
+
+TEST_CASE("design setup: the two-output detection design beats the J design's rates on training and unseen runs",
+          "[design_setup][detection][multi_output]") {
+  auto c = sfd::app::load_config(std::filesystem::path(SFD_SOURCE_DIR) / "examples" / "two_encoder_drive.json");
+  REQUIRE(c.plant.C2.rows() == 2);
+  std::string why;
+  auto noise_free = c;
+  CHECK_FALSE(sfd::app::output_noise_only(noise_free, &why));
+  CHECK(why.find("several outputs") != std::string::npos);
+  const auto training = sfd::app::training_set(c, true, {101}, 1);
+  CHECK(training.expectation_refused == why);  // expected training asked for, seeds used
+  REQUIRE(training.records.size() == 2);
+  CHECK(training.records[0].y.cols() == 2);
+
+  sfd::app::DesignArguments args;
+  auto jo = sfd::app::design_options(c, args);
+  jo.starts = 2;
+  const auto model = sfd::nominal_model(c.plant);
+  const auto j = sfd::design::design_observer(model, c.sample_time, jo);
+  REQUIRE(j.gains.K4.size() > 0);
+  args.free_zero_pairs = 1;
+  auto o = sfd::app::detection_options(jo, j.frequencies, args);
+  o.starts = 1;
+  o.start_gains = {j.gains};
+  const auto det = sfd::design::design_for_detection(model, c.sample_time, training.records, o);
+  REQUIRE(det.gains.K4.size() > 0);
+  CHECK(std::isfinite(det.index.J));
+  CHECK(det.spectral_radius <= jo.rho_max);
+
+  // Training: no worse than the J design, which was one of the starts; and the
+  // rates it reports, counted again by the observer step by step.
+  const sfd::DetectionObjective objective(model, training.records);
+  CHECK(det.objective == Approx(objective(det.gains, 0)).epsilon(1e-12));
+  CHECK(det.objective < objective(j.gains, 0));
+  for (std::size_t i = 0; i < training.records.size(); ++i) {
+    const auto& rec = training.records[i];
+    auto norms = [&](const sfd::DetectionRecord& r) {
+      sfd::DynamicObserver<> obs(model.Al, model.B, model.C, det.gains);
+      std::vector<double> out;
+      for (Eigen::Index k = 0; k < r.y.rows(); ++k) out.push_back(obs.step(r.u.row(k).transpose(), r.y.row(k).transpose()).norm());
+      return out;
+    };
+    std::vector<double> fault_free;
+    const auto cal = norms(rec.calibration.at(0));
+    for (std::size_t k = std::size_t(rec.calibration[0].transient); k < cal.size(); ++k) fault_free.push_back(cal[k]);
+    const double rt = sfd::threshold_for_false_rate(fault_free, *rec.false_rate);
+    const auto own = norms(rec);
+    double missed = 0, false_alarms = 0, faulty = 0, clean = 0;
+    for (std::size_t k = std::size_t(rec.transient); k < own.size(); ++k) {
+      if (rec.faulty[k] == 2) continue;
+      (rec.faulty[k] ? faulty : clean) += 1;
+      (rec.faulty[k] ? missed : false_alarms) += rec.faulty[k] ? own[k] <= rt : own[k] > rt;
+    }
+    CAPTURE(i);
+    CHECK(det.training[i].threshold == Approx(rt).epsilon(1e-12));
+    CHECK(det.training[i].missed == Approx(missed / faulty).margin(1e-12));
+    CHECK(det.training[i].false_alarms == Approx(false_alarms / clean).margin(1e-12));
+  }
+
+  // Unseen: other noise seeds, and the faults moved with other disturbance phases.
+  auto eval = c;
+  eval.observers = {{"J", j.gains}, {"detection", det.gains}};
+  const auto ev = sfd::app::evaluate_observers(eval, {1, 2, 3, 4, 5}, 150);
+  CAPTURE(four_rates(ev.seen, 0), four_rates(ev.seen, 1), four_rates(ev.unseen, 0), four_rates(ev.unseen, 1));
+  CHECK(four_rates(ev.seen, 1) < 0.8 * four_rates(ev.seen, 0));
+  CHECK(four_rates(ev.unseen, 1) < 0.8 * four_rates(ev.unseen, 0));
+}
+
+TEST_CASE("design setup: the two-output detection design refuses COBYLA and wrong start gains", "[design_setup][multi_output]") {
+  const auto c = sfd::app::load_config(std::filesystem::path(SFD_SOURCE_DIR) / "examples" / "two_encoder_drive.json");
+  const auto training = sfd::app::training_set(c, false, {101}, 1);
+  const auto model = sfd::nominal_model(c.plant);
+  sfd::design::DetectionOptions o;
+  o.frequencies = c.design.frequencies;
+  o.fault_band = c.design.fault_band;
+  o.starts = 1;
+  o.search = sfd::design::DetectionSearchMethod::Cobyla;
+  CHECK_THROWS_WITH(sfd::design::design_for_detection(model, c.sample_time, training.records, o),
+                    Catch::Contains("search: COBYLA searches one output's poles"));
+  o.search = sfd::design::DetectionSearchMethod::Gradient;
+  sfd::DynamicGains g;
+  g.K1 = sfd::zero_assignment_K1(o.frequencies, c.sample_time);
+  g.K2 = sfd::MatrixXd::Zero(g.K1.rows(), 2);
+  g.K3 = sfd::MatrixXd::Zero(5, g.K1.rows());
+  g.K4 = sfd::MatrixXd::Zero(5, 1);
+  o.start_gains = {g};
+  CHECK_THROWS_WITH(sfd::design::design_for_detection(model, c.sample_time, training.records, o),
+                    Catch::Contains("start_gains[0].K4: expected a 5x2 matrix"));
+  g.K4 = sfd::MatrixXd::Zero(5, 2);
+  o.start_gains = {g};  // K2 = K4 = 0 leaves K1's zeros on the unit circle as poles: rho = 1
+  CHECK_THROWS_WITH(sfd::design::design_for_detection(model, c.sample_time, training.records, o),
+                    Catch::Contains("start_gains[0]: rho(A~) exceeds rho_max"));
 }

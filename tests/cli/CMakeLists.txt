@@ -162,7 +162,7 @@ cli_test(detection_expected TOOL sfd-design CONFIG ${PAPER}
   EXIT 0 STDOUT "detection objective: 2 training runs \\(2 scenarios x no seed: rates expected over the output noise, half-width 0.01\\).*training: missed \\+ false.* type1 .*evaluation: mean over seeds 1..2 \\(training used no seed\\).*\n +detection +[0-9.]+% +[0-9.]+% +[0-9.]+% +[0-9.]+% +[0-9.]+ .*the detection design's sum is [0-9.]+ % of paper's \\(unseen [0-9.]+ %\\)")
 cli_test(detection_deterministic TOOL sfd-design CONFIG ${PAPER} FROM "\"type\": \"uniform\", \"low\": -0.01, \"high\": 0.01" TO "\"type\": \"off\""
   ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--max-evaluations|40|--free-zero-pairs|0|--eval-seeds|1|-q"
-  EXIT 0 STDOUT "detection objective: 2 training runs \\(2 scenarios x no seed: no random disturbance\\), 1 start")
+  EXIT 0 STDOUT "detection objective: 2 training runs \\(2 scenarios x no seed: no random disturbance\\), the J design and 1 seeded start")
 cli_test(detection_expected_with_seeds TOOL sfd-design CONFIG ${PAPER}
   ARGS "%CONFIG%|--objective|detection|--train-noise|expected|--train-seeds|7" EXIT 1
   STDERR "^sfd-design: error: --train-seeds: needs --train-noise seeds \\(expected training uses no seed\\)\n$")

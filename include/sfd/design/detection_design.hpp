@@ -5,7 +5,7 @@
 /// the r_t that gives a target false-alarm rate — measured on recorded or
 /// simulated training data, instead of for J = H∞,F / H−,F.
 ///
-/// Search space (one output): the n + m closed-loop poles, as in the pole-space
+/// Search space, one output: the n + m closed-loop poles, as in the pole-space
 /// J design, plus optionally the notches of K1 — each assigned frequency's
 /// rotation block becomes ρ·R(ω'T) with ρ ∈ [ρmin, 1] and ω' within ±detune of
 /// ω, so the zeros may leave the unit circle a little to trade notch depth for
@@ -18,9 +18,14 @@
 /// which is smooth by itself and stands for infinitely many noise seeds. Each
 /// stage is L-BFGS on the objective's exact gradient, then a short COBYLA
 /// polish (docs/method.md §6); records with a counted target false rate, which
-/// has no useful gradient, are searched by COBYLA alone. Starts run on all
-/// cores; each start is independent, so the result does not depend on the
-/// number of threads.
+/// has no useful gradient, are searched by COBYLA alone.
+/// Several outputs: an alarm is ‖r(k)‖ > r_t, the output noise stays in the
+/// records' y (seeded runs), and the search is over the gains K2, K3, K4 and
+/// the notches, by nonsmooth BFGS on the exact gradient of the soft objective
+/// (multi_output_residual.hpp); ρ(Ã) ≤ ρmax is a wall no step crosses, and
+/// every start is feasible: seeded starts place their poles for one combination
+/// of the outputs. Starts run on all cores; each start is independent, so the
+/// result does not depend on the number of threads.
 /// Compiled once, over run-time sizes, in the sfd::design library.
 
 #include <atomic>
@@ -59,6 +64,10 @@ struct DetectionOptions : SearchOptions {
   double missed_weight = 1, false_weight = 1;
   std::vector<double> softness{0.3, 0.15, 0.08, 0.04};
   std::vector<double> refine_softness{0.08, 0.04, 0.02};  ///< stages after adding a free pair
+  /// Gains to start from besides the seeded starts (K1 that of `frequencies`,
+  /// ρ(Ã) ≤ ρmax), e.g. the J design's: a training objective no worse than
+  /// theirs is then one search away.
+  std::vector<DynamicGains> start_gains;
   unsigned threads = 0;                       ///< 0: all cores
   std::function<void(const DetectionProgress&)> progress;  ///< called from one thread at a time
 };
@@ -71,7 +80,7 @@ struct DetectionResult : DesignReport {
   std::vector<RecordRates> training;      ///< per record: hard (or expected) rates, and the r_t they used
 };
 
-/// Designs gains for few missed and false alarms on `training` (one output).
+/// Designs gains for few missed and false alarms on `training`.
 /// Throws sfd::Error for bad options or records (sizes, non-finite samples,
 /// thresholds ≤ 0, no faulty or no fault-free sample at all) and for an
 /// unobservable (Al, C). J of the result is reported, not optimised.
