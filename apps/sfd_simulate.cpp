@@ -249,8 +249,8 @@ int main(int argc, char** argv) {
         }
       }
       sfd::app::RecordedOptions ro;
-      ro.u_columns = a.u_columns;
-      ro.y_columns = a.y_columns;
+      ro.u_columns = a.u_columns.empty() ? sfd::app::input_columns(config) : a.u_columns;
+      ro.y_columns = a.y_columns.empty() ? sfd::app::output_columns(config) : a.y_columns;
       ro.fault_columns = a.fault_columns;
       ro.time_column = a.time_column;
       ro.time_tolerance = a.time_tolerance;

@@ -71,8 +71,10 @@ ParseOutcome parse_simulate_arguments(int argc, const char* const* argv, Simulat
                  "with --time-column: a step may differ from sample_time by this fraction of it")
       ->capture_default_str()
       ->check(CLI::Range(1e-12, 0.999999));
-  app.add_option("--u-columns", a.u_columns, "input column(s) of the recorded CSV")->capture_default_str();
-  app.add_option("--y-columns", a.y_columns, "output column(s) of the recorded CSV")->capture_default_str();
+  app.add_option("--u-columns", a.u_columns,
+                 "input column(s) of the recorded CSV (default: the configuration's input names, as sfd-simulate writes them)");
+  app.add_option("--y-columns", a.y_columns,
+                 "output column(s) of the recorded CSV (default: y, or y1 y2 ... for several outputs, as sfd-simulate writes them)");
   app.add_option("--fault-columns", a.fault_columns, "ground-truth fault column(s): non-zero = faulty");
   app.add_option("--time-column", a.time_column, "time column, checked to advance by sample_time");
   app.add_option("--threshold", a.threshold, "alarm threshold in --recorded mode (default: the first scenario's)");

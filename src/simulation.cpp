@@ -87,6 +87,19 @@ double fitted_mu_l(const Config& c) {
   return mu;
 }
 
+std::vector<std::string> input_columns(const Config& c) {
+  std::vector<std::string> out;
+  for (const auto& in : c.inputs) out.push_back(in.name);
+  return out;
+}
+
+std::vector<std::string> output_columns(const Config& c) {
+  std::vector<std::string> out;
+  const Eigen::Index p = c.plant.p();
+  for (Eigen::Index j = 0; j < p; ++j) out.push_back(p == 1 ? "y" : "y" + std::to_string(j + 1));
+  return out;
+}
+
 std::vector<std::string> residual_columns(const Config& c) {
   std::vector<std::string> out;
   const Eigen::Index p = c.plant.p();
@@ -287,8 +300,8 @@ StreamedRun simulate_to_file(const Config& c, const Scenario& sc, std::uint64_t 
   out.text("k");
   out.text("t");
   const Eigen::Index p = c.plant.p();
-  for (const auto& in : c.inputs) out.text(in.name);
-  for (Eigen::Index j = 0; j < p; ++j) out.text(p == 1 ? "y" : "y" + std::to_string(j + 1));
+  for (const auto& name : input_columns(c)) out.text(name);
+  for (const auto& name : output_columns(c)) out.text(name);
   for (const auto& f : c.fault_names) out.text(f);
   for (const auto& r : residual_columns(c)) out.text(r);
   if (with_disturbances)

@@ -184,6 +184,22 @@ TEST_CASE("hostile: a zero of Gyf in the fault band is an error naming it, off t
                     Catch::StartsWith("faults: no fault reaches y"));
 }
 
+TEST_CASE("hostile: an integrator in the plant (a position output) is no zero of Gyf in the fault band", "[hostile]") {
+  auto P = sfd::paper::plant<double, sfd::DynamicDims>();
+  P.A22 << 1.0, T, 0.0, 0.9;  // the first output state integrates the second: a pole at z = 1
+  const auto model = sfd::nominal_model(P);
+  sfd::FrequencyResponse gyf(sfd::plant_fault_channel(model, T));
+  // The response at 0 is rounding's idea of infinity, and ~1 in the band's upper part.
+  CHECK(!(gyf.frobenius_norm(0) < 1e12));
+  CHECK(gyf.frobenius_norm(0.5) > 1e-3);
+  CHECK_NOTHROW(sfd::check_fault_reaches_output(model, FrequencyBand{0, 0.5}, T));
+  // A fault channel that is zero indeed is still refused.
+  P.Bf.setZero();
+  P.Df.setZero();
+  CHECK_THROWS_WITH(sfd::check_fault_reaches_output(sfd::nominal_model(P), FrequencyBand{0, 0.5}, T),
+                    Catch::StartsWith("faults: no fault reaches y"));
+}
+
 TEST_CASE("hostile: balancing is exact and puts row and column norms within a factor of 4", "[hostile]") {
   std::mt19937_64 rng(5);
   for (int trial = 0; trial < 20; ++trial) {

@@ -147,13 +147,24 @@ void check_fault_reaches_output(const NominalModel<double, Dims>& model, const F
   const StateSpace<double> gyf = plant_fault_channel(model, sample_time);
   FrequencyResponse fr(gyf);
   const auto norm = [&](double w) { return fr.frobenius_norm(w); };
-  const auto critical = Poles(gyf.A).frequencies(sample_time);
+  const Poles poles(gyf.A);
+  const auto critical = poles.frequencies(sample_time);
   const FrequencyBand full = FrequencyBand::full(sample_time);
-  double peak = band_extremum(norm, full, +1, critical, detail::uniform_points(full, sample_time)).value;
-  if (!std::isfinite(peak)) {  // a plant pole on the circle: take the largest finite value of a grid
-    peak = 0;
+  // A plant pole on the circle (an integrator: a position output) makes the
+  // peak infinite, or as large as rounding lets it be: then the peak is the
+  // largest value of a grid kept 1 % of π/T away from such poles.
+  std::vector<double> on_circle;
+  for (Eigen::Index i = 0; i < poles.values.size(); ++i)
+    if (std::abs(poles.values(i)) >= 1 - 1e-9) on_circle.push_back(std::abs(std::arg(poles.values(i))) / sample_time);
+  double peak = 0;
+  if (on_circle.empty()) {
+    peak = band_extremum(norm, full, +1, critical, detail::uniform_points(full, sample_time)).value;
+  } else {
     for (int i = 0; i <= 256; ++i) {
-      const double v = norm(full.high * i / 256);
+      const double w = full.high * i / 256;
+      bool near = false;
+      for (double c : on_circle) near = near || std::abs(w - c) < 0.01 * full.high;
+      const double v = near ? 0.0 : norm(w);
       if (std::isfinite(v)) peak = std::max(peak, v);
     }
   }

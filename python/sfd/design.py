@@ -184,7 +184,9 @@ def design_for_detection(config: Any, frequencies: Optional[Sequence[float]] = N
                          progress: Optional[Callable[[DetectionProgress], Any]] = None) -> DetectionResult:
     """The design for the fewest missed and false alarms at the scenarios'
     thresholds, as ``sfd-design --objective detection`` trains it (same
-    options, same gains). Options left None come from the file's design
+    options, same gains): the J design first, with these options and the
+    file's method, as one of the starts. For several outputs an alarm is
+    ‖r(k)‖ > r_t and training always uses seeds. Options left None come from the file's design
     section; ``frequencies`` None identifies them (identify_frequencies).
     train_noise "expected" (the default without ``train_seeds``): the rates'
     expectation over output noise (where all random disturbances only reach

@@ -36,7 +36,8 @@ struct SimulateArguments {
   std::size_t consecutive = 5;
   std::string recorded, recorded_out, time_column;  ///< recorded_out empty: OUT_DIR/recorded.csv
   double time_tolerance = 0.01;
-  std::vector<std::string> u_columns{"u"}, y_columns{"y"}, fault_columns;
+  /// Empty: the columns a simulation writes (input_columns, output_columns).
+  std::vector<std::string> u_columns, y_columns, fault_columns;
   std::optional<double> threshold;
   std::size_t monte_carlo_runs = 0;
   unsigned threads = 0;

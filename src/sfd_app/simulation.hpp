@@ -103,6 +103,11 @@ double fitted_mu_l(const Config& config);
 /// The CSV column of each residual entry: r_<observer> (one output) or r_<observer>_<j>.
 std::vector<std::string> residual_columns(const Config& config);
 
+/// The CSV columns of the inputs (their names) and of the outputs (y, or y1 … yp),
+/// as a simulation writes them: a recorded log's columns unless told otherwise.
+std::vector<std::string> input_columns(const Config& config);
+std::vector<std::string> output_columns(const Config& config);
+
 /// Moving RMS over the last `window` samples (fewer at the start), one sample
 /// at a time: a common residual evaluation that trades delay for fewer false
 /// alarms. The running sum of squares is re-summed now and then against drift.

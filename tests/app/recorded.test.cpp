@@ -109,6 +109,33 @@ TEST_CASE("recorded data: simulate mode on a simulation's own CSV, for every eva
   }
 }
 
+TEST_CASE("recorded data: a two-output simulation's CSV, read by the columns a simulation writes", "[app][recorded]") {
+  const auto c = sfd::app::load_config(std::filesystem::path(SFD_SOURCE_DIR) / "examples" / "two_encoder_drive.json");
+  const auto dir = sfd::test::scratch("sfd_recorded_two_outputs");
+  const auto& sc = c.scenarios[0];
+  const auto run = sfd::app::simulate(c, sc, 7, 5);
+  sfd::app::simulate_to_file(c, sc, 7, 5, dir / "run.csv", false);
+  CHECK(sfd::app::output_columns(c) == std::vector<std::string>{"y1", "y2"});
+  CHECK(sfd::app::input_columns(c) == std::vector<std::string>{"speed_command"});
+  const auto written = sfd::app::read_csv(dir / "run.csv");
+  REQUIRE(written.header.size() > 4);
+  CHECK(std::vector<std::string>(written.header.begin() + 2, written.header.begin() + 5) ==
+        std::vector<std::string>{"speed_command", "y1", "y2"});
+  std::vector<double> thresholds;
+  for (const auto& obs : run.observers) thresholds.push_back(obs.threshold);
+  auto o = options(c.fault_names, thresholds, std::size_t(c.transient));
+  o.u_columns = sfd::app::input_columns(c);
+  o.y_columns = sfd::app::output_columns(c);
+  o.recovery = std::size_t(c.recovery);
+  const auto sum = sfd::app::run_recorded(c, dir / "run.csv", dir / "res.csv", o);
+  REQUIRE(sum.observers.size() == run.observers.size());
+  for (std::size_t i = 0; i < run.observers.size(); ++i) {
+    CHECK(sum.observers[i].rates.missed == run.observers[i].rates.missed);
+    CHECK(sum.observers[i].rates.false_alarms == run.observers[i].rates.false_alarms);
+    CHECK(sum.observers[i].rates.faulty > 0);
+  }
+}
+
 TEST_CASE("recorded data: bad files name line and column and leave no output behind", "[app][recorded][errors]") {
   const auto c = sfd::app::load_config(paper_json);
   const auto dir = sfd::test::scratch("sfd_recorded_bad");
