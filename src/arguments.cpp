@@ -163,32 +163,43 @@ ParseOutcome parse_design_arguments(int argc, const char* const* argv, DesignArg
                  "thresholds, trained on simulated runs")
       ->check(CLI::IsMember({"j", "detection"}))
       ->capture_default_str();
-  app.add_option("--train-noise", a.train_noise,
+  std::vector<CLI::Option*> detection_only;  // refused with --objective j, which would ignore them
+  detection_only.push_back(app.add_option("--train-noise", a.train_noise,
                      "detection: expected (the rates' expectation over output noise, no seed; the default) or seeds "
                      "(one training run per seed, the default when --train-seeds is given or noise drives the plant)")
-      ->check(CLI::IsMember({"expected", "seeds"}));
+      ->check(CLI::IsMember({"expected", "seeds"})));
   auto* train_seeds =
       app.add_option("--train-seeds", a.train_seeds, "detection: noise seeds of the training runs")
           ->capture_default_str()
           ->check(CLI::NonNegativeNumber);
-  app.add_option("--eval-seeds", a.eval_seeds, "detection: noise seeds of the evaluation runs (disjoint from training)")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--detection-search", a.detection_search,
+  detection_only.push_back(train_seeds);
+  detection_only.push_back(app.add_option("--eval-seeds", a.eval_seeds, "detection: noise seeds of the evaluation runs (disjoint from training)")
+      ->check(CLI::NonNegativeNumber));
+  detection_only.push_back(app.add_option("--detection-search", a.detection_search,
                  "detection: gradient (L-BFGS on the exact gradient, then a short COBYLA polish; COBYLA where a "
                  "counted target false rate has no gradient) or cobyla (annealed COBYLA stages, slower)")
       ->capture_default_str()
-      ->check(CLI::IsMember({"gradient", "cobyla"}));
-  app.add_option("--free-zero-pairs", a.free_zero_pairs, "detection: extra free zero pairs to try, one at a time")
+      ->check(CLI::IsMember({"gradient", "cobyla"})));
+  detection_only.push_back(app.add_option("--free-zero-pairs", a.free_zero_pairs, "detection: extra free zero pairs to try, one at a time")
       ->capture_default_str()
-      ->check(CLI::Range(0, 4));
-  app.add_option("--train-phases", a.train_phases,
+      ->check(CLI::Range(0, 4)));
+  detection_only.push_back(app.add_option("--train-phases", a.train_phases,
                  "detection: train on each scenario with this many disturbance-phase sets: the file's, then phases "
                  "drawn from seeds 1001, 1002, ... (never the evaluation seeds)")
       ->capture_default_str()
-      ->check(CLI::Range(1, 100));
-  app.add_option("--shift", a.shift, "detection: fault onsets moved by this many samples in the unseen scenario")
+      ->check(CLI::Range(1, 100)));
+  detection_only.push_back(app.add_option("--shift", a.shift, "detection: fault onsets moved by this many samples in the unseen scenario")
       ->capture_default_str()
-      ->check(CLI::Range(0, 1000000));
+      ->check(CLI::Range(0, 1000000)));
+  detection_only.push_back(app.add_option("--missed-weight", a.missed_weight,
+                                          "detection: weight of the missed-alarm rate in the objective")
+                               ->capture_default_str()
+                               ->check(CLI::Range(0.0, 1e6)));
+  detection_only.push_back(app.add_option("--false-weight", a.false_weight,
+                                          "detection: weight of the false-alarm rate in the objective (fewer false "
+                                          "alarms at the cost of missed ones when above --missed-weight)")
+                               ->capture_default_str()
+                               ->check(CLI::Range(0.0, 1e6)));
   app.add_option("--frequency-axis", a.frequency_axis, "plots: log or linear frequency axis")
       ->check(CLI::IsMember({"log", "linear"}))
       ->capture_default_str();
@@ -202,6 +213,9 @@ ParseOutcome parse_design_arguments(int argc, const char* const* argv, DesignArg
   return parse_with(app, "sfd-design", argc, argv, [&] {
     if (a.summary_json == "-" && a.output == "-")
       throw sfd::Error("--summary-json", "and --output cannot both be standard output");
+    if (a.objective != "detection")
+      for (const auto* option : detection_only)
+        if (option->count()) throw sfd::Error(option->get_name(), "applies to --objective detection only");
     if (a.train_noise.empty()) a.train_noise = train_seeds->count() ? "seeds" : "expected";
     if (a.train_noise == "expected" && train_seeds->count())
       throw sfd::Error("--train-seeds", "needs --train-noise seeds (expected training uses no seed)");

@@ -158,7 +158,11 @@ void print_detection_search(const sfd::design::DetectionResult& r, const Trainin
 }
 
 void print_detection_figures(const sfd::design::DetectionResult& r, const Training& t) {
-  std::printf("  training: missed + false, mean over runs = %.3f points;", r.objective);
+  if (r.missed_weight == 1 && r.false_weight == 1)
+    std::printf("  training: missed + false, mean over runs = %.3f points;", r.objective);
+  else
+    std::printf("  training: %g x missed + %g x false, mean over runs = %.3f points;", r.missed_weight, r.false_weight,
+                r.objective);
   for (std::size_t i = 0; i < r.training.size(); ++i)
     std::printf("%s %s %s/%s", i ? "," : "", t.records[i].label.c_str(),
                 percent_or_dash(r.training[i].missed, r.training[i].faulty).c_str(),
@@ -192,6 +196,8 @@ nlohmann::json detection_summary(const sfd::design::DetectionResult& r, const Tr
           {"seconds", r.seconds},
           {"training", t.description},
           {"training_objective_points", r.objective},
+          {"missed_weight", r.missed_weight},
+          {"false_weight", r.false_weight},
           {"training_runs", runs},
           {"notch_frequencies", r.notch_frequencies},
           {"notch_radii", r.notch_radii},
@@ -212,6 +218,8 @@ nlohmann::json detection_gains_record(const sfd::design::DetectionResult& r, con
           {"training_seeds", t.seeds},
           {"evaluation_seeds", evaluation_seeds},
           {"training_objective", r.objective},
+          {"missed_weight", r.missed_weight},
+          {"false_weight", r.false_weight},
           {"notch_frequencies", r.notch_frequencies},
           {"notch_radii", r.notch_radii}};
 }

@@ -192,6 +192,8 @@ sfd::design::DetectionOptions detection_options(const sfd::design::DesignOptions
   static_cast<sfd::design::SearchOptions&>(o) = j;  // bands, margin, starts, seed, budget, stop
   o.frequencies = frequencies;
   o.free_zero_pairs = a.free_zero_pairs;
+  o.missed_weight = a.missed_weight;
+  o.false_weight = a.false_weight;
   o.search = a.detection_search == "cobyla" ? sfd::design::DetectionSearchMethod::Cobyla
                                             : sfd::design::DetectionSearchMethod::Gradient;
   return o;

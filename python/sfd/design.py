@@ -180,7 +180,8 @@ def design_for_detection(config: Any, frequencies: Optional[Sequence[float]] = N
                          starts: Optional[int] = None, seed: Optional[int] = None,
                          max_evaluations: Optional[int] = None, free_zero_pairs: int = 2,
                          train_noise: Optional[str] = None, train_seeds: Optional[Sequence[int]] = None,
-                         train_phases: int = 1, search: str = "gradient",
+                         train_phases: int = 1, search: str = "gradient", missed_weight: float = 1.0,
+                         false_weight: float = 1.0,
                          progress: Optional[Callable[[DetectionProgress], Any]] = None) -> DetectionResult:
     """The design for the fewest missed and false alarms at the scenarios'
     thresholds, as ``sfd-design --objective detection`` trains it (same
@@ -193,7 +194,9 @@ def design_for_detection(config: Any, frequencies: Optional[Sequence[float]] = N
     y; else seeds), "seeds" (the default with them): one run per seed of
     ``train_seeds`` (default 101 … 106), as sfd-design's --train-noise. ``train_phases`` > 1 also trains on other
     disturbance phases (seeds 1001, 1002, …). ``search`` "gradient" or "cobyla",
-    as sfd-design's --detection-search. Ctrl-C keeps the best design so far."""
+    as sfd-design's --detection-search. ``missed_weight`` and ``false_weight``
+    weigh the two rates in the objective (--missed-weight, --false-weight).
+    Ctrl-C keeps the best design so far."""
     from .simulation import Config
 
     if not isinstance(config, Config):
@@ -222,7 +225,7 @@ def design_for_detection(config: Any, frequencies: Optional[Sequence[float]] = N
         count(d["starts"] if starts is None else starts, "starts", 1), count(d["seed"] if seed is None else seed, "seed"),
         count(d["max_evaluations"] if max_evaluations is None else max_evaluations, "max_evaluations", 1),
         count(free_zero_pairs, "free_zero_pairs"), train_noise, seeds, count(train_phases, "train_phases", 1),
-        search, callback)
+        search, scalar(missed_weight, "missed_weight"), scalar(false_weight, "false_weight"), callback)
     index = None
     if r["index"] is not None:
         i = r["index"]

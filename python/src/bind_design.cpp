@@ -134,7 +134,8 @@ nb::dict design_for_detection(const PyConfig& p, const std::vector<double>& freq
                               const nb::object& disturbance_band, double fault_low, double fault_high, double rho_max,
                               int starts, std::uint64_t seed, int max_evaluations, int free_zero_pairs,
                               const std::string& train_noise, const std::vector<std::uint64_t>& train_seeds,
-                              int train_phases, const std::string& search, const nb::object& progress) {
+                              int train_phases, const std::string& search, double missed_weight, double false_weight,
+                              const nb::object& progress) {
   if (train_noise != "expected" && train_noise != "seeds")
     throw sfd::Error("train_noise", "'" + train_noise + "' is neither 'expected' nor 'seeds'");
   if (search != "gradient" && search != "cobyla")
@@ -148,6 +149,8 @@ nb::dict design_for_detection(const PyConfig& p, const std::vector<double>& freq
   o.seed = seed;
   o.max_evaluations = max_evaluations;
   o.free_zero_pairs = free_zero_pairs;
+  o.missed_weight = missed_weight;
+  o.false_weight = false_weight;
   o.search = search == "cobyla" ? sfd::design::DetectionSearchMethod::Cobyla : sfd::design::DetectionSearchMethod::Gradient;
   std::atomic<bool> stop{false};
   o.stop = &stop;
@@ -215,7 +218,7 @@ void bind_design(nb::module_& m) {
         nb::arg("disturbance_band").none(), nb::arg("fault_low"), nb::arg("fault_high"), nb::arg("rho_max"),
         nb::arg("starts"), nb::arg("seed"), nb::arg("max_evaluations"), nb::arg("free_zero_pairs"),
         nb::arg("train_noise"), nb::arg("train_seeds"), nb::arg("train_phases"), nb::arg("search"),
-        nb::arg("progress").none());
+        nb::arg("missed_weight"), nb::arg("false_weight"), nb::arg("progress").none());
   m.def("design_observer", &design_observer, nb::arg("model"), nb::arg("dt"), nb::arg("frequencies"),
         nb::arg("disturbance_band").none(), nb::arg("fault_low"), nb::arg("fault_high"), nb::arg("rho_max"),
         nb::arg("method"), nb::arg("starts"), nb::arg("seed"), nb::arg("max_evaluations"), nb::arg("max_seconds"),

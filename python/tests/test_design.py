@@ -168,3 +168,16 @@ def test_gains_files_travel_between_python_and_the_tools(paper, tmp_path):
 def test_detection_training_seeds_are_never_ignored(paper):
     with pytest.raises(ValueError, match="train_seeds: given with train_noise='expected'"):
         sfd.design_for_detection(paper, starts=1, max_evaluations=10, train_noise="expected", train_seeds=[1])
+
+
+def test_detection_weights_reach_the_objective(paper):
+    """The objective is the weighted rates' mean over the training runs: weights that were
+    ignored would leave it the unweighted sum."""
+    r = sfd.design_for_detection(paper, [20.0, 6.0], starts=1, max_evaluations=60, free_zero_pairs=0,
+                                 missed_weight=0.5, false_weight=3.0)
+    weighted = 100 * np.mean([0.5 * t.missed + 3.0 * t.false_alarms for t in r.training])
+    plain = 100 * np.mean([t.missed + t.false_alarms for t in r.training])
+    assert r.objective == pytest.approx(weighted, rel=1e-12)
+    assert abs(weighted - plain) > 1e-3
+    with pytest.raises(ValueError, match="weights: must be >= 0 and not both 0"):
+        sfd.design_for_detection(paper, [20.0, 6.0], starts=1, max_evaluations=10, missed_weight=0, false_weight=0)

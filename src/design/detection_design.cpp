@@ -558,6 +558,8 @@ DetectionResult design_for_detection(const DynamicModel& model, double sample_ti
 
   DetectionSearch search(model, T, objective, o);
   DetectionResult res;
+  res.missed_weight = o.missed_weight;
+  res.false_weight = o.false_weight;
   int best_index = -1;
   auto best = search.best_start(K1_assigned, res.evaluations, best_index);
   if (!best) {

@@ -59,6 +59,7 @@ struct DesignArguments {
   std::string train_noise;  ///< "expected" or "seeds" (after parsing; the default depends on --train-seeds)
   std::vector<std::uint64_t> train_seeds{101, 102, 103, 104, 105, 106}, eval_seeds;  ///< eval: 1..20 by default
   int shift = 150, free_zero_pairs = 2;
+  double missed_weight = 1, false_weight = 1;  ///< detection: the objective's weights
   std::string detection_search = "gradient";  ///< detection: "gradient" or "cobyla"
   int train_phases = 1;  ///< detection: training runs per scenario, the first with the file's disturbance phases
   std::string frequency_axis = "log", magnitude = "abs";  ///< how the frequency plots are drawn

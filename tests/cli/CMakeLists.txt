@@ -160,6 +160,15 @@ cli_test(detection TOOL sfd-design CONFIG ${PAPER}
 cli_test(detection_expected TOOL sfd-design CONFIG ${PAPER}
   ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--max-evaluations|40|--free-zero-pairs|0|--eval-seeds|1|2|-q"
   EXIT 0 STDOUT "detection objective: 2 training runs \\(2 scenarios x no seed: rates expected over the output noise, half-width 0.01\\).*training: missed \\+ false.* type1 .*evaluation: mean over seeds 1..2 \\(training used no seed\\).*\n +detection +[0-9.]+% +[0-9.]+% +[0-9.]+% +[0-9.]+% +[0-9.]+ .*the detection design's sum is [0-9.]+ % of paper's \\(unseen [0-9.]+ %\\)")
+# Detection options without the detection objective would be ignored: they are errors.
+cli_test(detection_option_without_detection TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--free-zero-pairs|1|-q"
+  EXIT 1 STDERR "--free-zero-pairs: applies to --objective detection only")
+cli_test(detection_weights TOOL sfd-design CONFIG ${PAPER}
+  ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--max-evaluations|40|--free-zero-pairs|0|--eval-seeds|1|--false-weight|3|-q"
+  EXIT 0 STDOUT "training: 1 x missed \\+ 3 x false, mean over runs = [0-9.]+ points")
+cli_test(detection_weights_both_zero TOOL sfd-design CONFIG ${PAPER}
+  ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--missed-weight|0|--false-weight|0|-q"
+  EXIT 1 STDERR "weights: must be >= 0 and not both 0")
 cli_test(detection_deterministic TOOL sfd-design CONFIG ${PAPER} FROM "\"type\": \"uniform\", \"low\": -0.01, \"high\": 0.01" TO "\"type\": \"off\""
   ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--max-evaluations|40|--free-zero-pairs|0|--eval-seeds|1|-q"
   EXIT 0 STDOUT "detection objective: 2 training runs \\(2 scenarios x no seed: no random disturbance\\), the J design and 1 seeded start")

@@ -77,6 +77,7 @@ struct DetectionResult : DesignReport {
   std::vector<double> notch_radii;        ///< ρ of K1's blocks
   int free_pairs_added = 0;               ///< free zero pairs that improved the objective
   double objective = 0;                   ///< weighted hard rates on the training records [percentage points]
+  double missed_weight = 1, false_weight = 1;  ///< the weights it was designed with
   std::vector<RecordRates> training;      ///< per record: hard (or expected) rates, and the r_t they used
 };
 
