@@ -97,3 +97,47 @@ TEST_CASE("detection gradient: exact for the paper's records, by each threshold 
                       "training: a counted target false rate has no gradient here");
   }
 }
+
+TEST_CASE("detection gradient: the held noise distribution leaves out little of the expected objective's derivative",
+          "[detection_objective][gradient]") {
+  // The gradient holds each record's noise distribution at the point (its own
+  // dependence on the design is left out, docs/method.md §6): against central
+  // differences of the objective with the distribution live, on the paper's gains.
+  const auto model = sfd::nominal_model(sfd::paper::plant());
+  const auto g = sfd::paper::gains<double, sfd::Dynamic, sfd::Dynamic, sfd::Dynamic>();
+  auto zeros = sfd::sections_of(sfd::eigenvalues(g.K1));
+  auto poles = sfd::sections_of(sfd::eigenvalues(sfd::residual_kernel(model.Al, model.C, g).Phi));
+  for (bool false_rate : {false, true}) {
+    auto a = paper_record(1, 1, 2000, 0.0), b = paper_record(2, 1, 2000, 0.0);
+    a.output_noise = b.output_noise = {0.01};
+    if (false_rate) a.false_rate = b.false_rate = 0.05;
+    const std::vector<sfd::DetectionRecord> records{a, b};
+    const sfd::DetectionObjective o(model, records);
+    Gradient gz, gp;
+    const auto filter = sfd::PoleZeroFilter::pair(zeros, poles);
+    o.evaluate(filter, 0, o.noise_at(filter), gz, gp);
+    double gap = 0, size = 0;
+    const double h = 1e-6;
+    for (int which = 0; which < 2; ++which) {
+      auto& list = which ? poles : zeros;
+      const Gradient& held = which ? gp : gz;
+      for (std::size_t i = 0; i < list.size(); ++i)
+        for (int c = 0; c < 2; ++c) {
+          double& coefficient = c ? list[i].a2 : list[i].a1;
+          if (c == 1 && coefficient == 0) continue;
+          const double saved = coefficient;
+          coefficient = saved + h;
+          const double up = o.evaluate(sfd::PoleZeroFilter::pair(zeros, poles), 0);
+          coefficient = saved - h;
+          const double down = o.evaluate(sfd::PoleZeroFilter::pair(zeros, poles), 0);
+          coefficient = saved;
+          const double live = (up - down) / (2 * h);
+          gap += (live - held[i][std::size_t(c)]) * (live - held[i][std::size_t(c)]);
+          size += live * live;
+        }
+    }
+    CAPTURE(false_rate, std::sqrt(gap / size));
+    CHECK(size > 0);
+    CHECK(std::sqrt(gap / size) < 2e-3);  // measured: 5.5e-4 (fixed r_t), 1.3e-4 (target rate)
+  }
+}
