@@ -60,6 +60,11 @@ foreach(example dead_zone saturation tanh_saturation hysteresis)
     STDOUT "J/J\\* = 1\\.00.*rho\\(A~\\)")
   cli_test(example_${example} TOOL sfd-embed CONFIG ${EXAMPLE} ARGS "%CONFIG%|--observer|conventional|-o|o.hpp" EXIT 0)
 endforeach()
+# Two outputs: the J design falls back to the gain-space gradient search and says there is no bound.
+set(EXAMPLE ${PROJECT_SOURCE_DIR}/examples/two_encoder_drive.json)
+cli_test(example_two_encoder_drive TOOL sfd-design CONFIG ${EXAMPLE} ARGS "%CONFIG%|-o|g.json|--starts|2" EXIT 0
+  STDOUT "method: gain-space gradient.*no bound J\\* \\(J\\* bounds J for one output only; this plant has 2\\)")
+cli_test(example_two_encoder_drive TOOL sfd-embed CONFIG ${EXAMPLE} ARGS "%CONFIG%|--observer|conventional|-o|o.hpp" EXIT 0)
 set(DEAD_ZONE ${PROJECT_SOURCE_DIR}/examples/dead_zone.json)
 cli_test(dead_zone_negative CONFIG ${DEAD_ZONE} FROM "\"right\": 0.5" TO "\"right\": -0.5" ARGS "%CONFIG%" EXIT 1
   STDERR "error: plant.nonlinearity.right: must be >= 0, got -0.5\n$")
