@@ -13,12 +13,6 @@
 
 namespace {
 
-double four_rates(const std::vector<sfd::app::ScenarioEvaluation>& ev, std::size_t i) {
-  double sum = 0;
-  for (const auto& e : ev) sum += e.observers[i].missed.mean + e.observers[i].false_alarms.mean;
-  return sum;
-}
-
 void BM_TwoOutputDetection(benchmark::State& state) {
   const auto c = sfd::app::load_config(std::filesystem::path(SFD_SOURCE_DIR) / "examples" / "two_encoder_drive.json");
   const sfd::app::DesignArguments a;  // sfd-design's defaults
@@ -39,10 +33,10 @@ void BM_TwoOutputDetection(benchmark::State& state) {
     const sfd::DetectionObjective objective(model, training.records);
     state.counters["J_design_training_points"] = objective(j.gains, 0);
     state.counters["detection_training_points"] = det.objective;
-    state.counters["J_design_seen_sum"] = four_rates(ev.seen, 0);
-    state.counters["detection_seen_sum"] = four_rates(ev.seen, 1);
-    state.counters["J_design_unseen_sum"] = four_rates(ev.unseen, 0);
-    state.counters["detection_unseen_sum"] = four_rates(ev.unseen, 1);
+    state.counters["J_design_seen_sum"] = sfd::app::rate_sum(ev.seen, 0);
+    state.counters["detection_seen_sum"] = sfd::app::rate_sum(ev.seen, 1);
+    state.counters["J_design_unseen_sum"] = sfd::app::rate_sum(ev.unseen, 0);
+    state.counters["detection_unseen_sum"] = sfd::app::rate_sum(ev.unseen, 1);
     state.counters["evaluations"] = det.evaluations;
     state.counters["detection_seconds"] = det.seconds;
     state.ResumeTiming();

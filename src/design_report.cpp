@@ -45,12 +45,6 @@ std::string percent_or_dash(double rate, double samples) {
   return text;
 }
 
-/// Missed + false of observer i, summed over the scenarios (unrounded means).
-double rate_sum(const std::vector<ScenarioEvaluation>& ev, std::size_t i) {
-  double sum = 0;
-  for (const auto& e : ev) sum += e.observers[i].missed.mean + e.observers[i].false_alarms.mean;
-  return sum;
-}
 
 /// A table: a row per observer (and per published reference), the mean missed
 /// and false rates of every scenario, their sum, and the mean delay to the first
@@ -110,6 +104,12 @@ nlohmann::json table_record(const std::vector<ScenarioEvaluation>& ev) {
 }
 
 }  // namespace
+
+double rate_sum(const std::vector<ScenarioEvaluation>& ev, std::size_t i) {
+  double sum = 0;
+  for (const auto& e : ev) sum += e.observers[i].missed.mean + e.observers[i].false_alarms.mean;
+  return sum;
+}
 
 void print_j_search(const sfd::design::DesignResult& r, const sfd::design::DesignOptions& o, const std::string& source) {
   std::printf("frequencies: ");

@@ -365,7 +365,7 @@ RecordRates score_record(const Source& source, const PreparedRecord& p, double s
 /// One thread's scratch for the gradient on ‖r‖.
 struct OutputGradientScratch {
   MatrixXd R, W, Lambda, mu;
-  VectorXd norm;
+  VectorXd norm, by_norm;
   std::vector<MatrixXd> cal_R, cal_W;
   std::vector<VectorXd> cal_norm;
   std::vector<double> fault_free;
@@ -564,27 +564,11 @@ class DetectionObjective {
         }
         rt = detail::expected_threshold(fault_free, n, *rec.false_rate);
       }
-      // The objective is a constant plus Σ ω_k A_k over the alarm probabilities A_k.
-      const double missed_w = p.faulty > 0 ? per_record * missed_weight_ / p.faulty : 0;
-      const double false_w = p.fault_free > 0 ? per_record * false_weight_ / p.fault_free : 0;
-      lambda = VectorXd::Zero(r.size());
       double d_rt = 0;  // ∂objective/∂r_t
       const double width = soft * rt;
-      for (Eigen::Index k = rec.transient; k < r.size(); ++k) {
-        const unsigned char c = rec.faulty[std::size_t(k)];
-        if (c == 2) continue;
-        const detail::AlarmProbability a =
-            noisy ? detail::expected_alarm<true>(n, r(k), rt) : detail::soft_alarm<true>(r(k), rt, width);
-        if (c == 1) {
-          total += missed_w * (1 - a.p);
-          lambda(k) = -missed_w * a.by_r;
-          d_rt -= missed_w * a.by_rt;
-        } else {
-          total += false_w * a.p;
-          lambda(k) = false_w * a.by_r;
-          d_rt += false_w * a.by_rt;
-        }
-      }
+      weigh_alarms(p, per_record, r.size(), [&](Eigen::Index k) {
+        return noisy ? detail::expected_alarm<true>(n, r(k), rt) : detail::soft_alarm<true>(r(k), rt, width);
+      }, total, lambda, d_rt);
       if (rec.false_rate) {
         // φ(r_t) = the target over the calibration samples: d r_t = −Σ ∂φ/∂r_j d r_j / φ'(r_t).
         const double slope = detail::expected_false_rate(fault_free, n, rt).second;
@@ -651,32 +635,18 @@ class DetectionObjective {
         for (std::size_t j = 0; j < calibrations && at < 0; ++j)
           if ((at = find(rec.calibration[j], s.cal_norm[j])) >= 0) from = int(j);
       }
-      const double missed_w = p.faulty > 0 ? per_record * missed_weight_ / p.faulty : 0;
-      const double false_w = p.fault_free > 0 ? per_record * false_weight_ / p.fault_free : 0;
-      s.Lambda = MatrixXd::Zero(s.R.rows(), s.R.cols());
       double d_rt = 0;  // ∂objective/∂r_t
       const double width = soft * rt;
-      for (Eigen::Index i = rec.transient; i < s.norm.size(); ++i) {
-        const unsigned char c = rec.faulty[std::size_t(i)];
-        if (c == 2) continue;
-        const detail::AlarmProbability a = detail::soft_alarm<true>(s.norm(i), rt, width);
-        double by_norm = 0;
-        if (c == 1) {
-          total += missed_w * (1 - a.p);
-          by_norm = -missed_w * a.by_r;
-          d_rt -= missed_w * a.by_rt;
-        } else {
-          total += false_w * a.p;
-          by_norm = false_w * a.by_r;
-          d_rt += false_w * a.by_rt;
-        }
-        if (s.norm(i) > 0) s.Lambda.col(i) = (by_norm / s.norm(i)) * s.R.col(i);  // ∂‖r‖/∂r = r/‖r‖
-      }
+      weigh_alarms(p, per_record, s.norm.size(),
+                   [&](Eigen::Index i) { return detail::soft_alarm<true>(s.norm(i), rt, width); }, total, s.by_norm, d_rt);
+      s.Lambda.setZero(s.R.rows(), s.R.cols());
+      for (Eigen::Index i = 0; i < s.norm.size(); ++i)
+        if (s.norm(i) > 0) s.Lambda.col(i) = (s.by_norm(i) / s.norm(i)) * s.R.col(i);  // ∂‖r‖/∂r = r/‖r‖
       if (at >= 0 && from < 0 && s.norm(at) > 0) s.Lambda.col(at) += (d_rt / s.norm(at)) * s.R.col(at);
       add_kernel_gradient(k, s.W, Y, s.Lambda, grad, s.mu);
       if (from >= 0 && s.cal_norm[std::size_t(from)](at) > 0) {
         const auto j = std::size_t(from);
-        s.Lambda = MatrixXd::Zero(s.cal_R[j].rows(), s.cal_R[j].cols());
+        s.Lambda.setZero(s.cal_R[j].rows(), s.cal_R[j].cols());
         s.Lambda.col(at) = (d_rt / s.cal_norm[j](at)) * s.cal_R[j].col(at);
         add_kernel_gradient(k, s.cal_W[j], p.calibration_Yt[j], s.Lambda, grad, s.mu);
       }
@@ -685,6 +655,34 @@ class DetectionObjective {
   }
 
  private:
+  /// Adds a record's share of the objective, Σ_k ω_k A_k over its counted
+  /// samples' alarm probabilities A_k = alarm(k) (the constant 1 of a missed
+  /// alarm, 1 − A_k, included), to `total`; sets ∂/∂r(k) of it in `by_r` (0
+  /// where a sample is not counted) and adds ∂/∂r_t to `by_rt`. `share` is the
+  /// record's weight in percentage points. The one rule both gradients share.
+  template <typename Alarm>
+  void weigh_alarms(const detail::PreparedRecord& p, double share, Eigen::Index samples, const Alarm& alarm,
+                    double& total, VectorXd& by_r, double& by_rt) const {
+    const DetectionRecord& rec = *p.record;
+    const double missed_w = p.faulty > 0 ? share * missed_weight_ / p.faulty : 0;
+    const double false_w = p.fault_free > 0 ? share * false_weight_ / p.fault_free : 0;
+    by_r.setZero(samples);
+    for (Eigen::Index k = rec.transient; k < samples; ++k) {
+      const unsigned char c = rec.faulty[std::size_t(k)];
+      if (c == 2) continue;
+      const detail::AlarmProbability a = alarm(k);
+      if (c == 1) {
+        total += missed_w * (1 - a.p);
+        by_r(k) = -missed_w * a.by_r;
+        by_rt -= missed_w * a.by_rt;
+      } else {
+        total += false_w * a.p;
+        by_r(k) = false_w * a.by_r;
+        by_rt += false_w * a.by_rt;
+      }
+    }
+  }
+
   void no_output_noise() const {
     for (const auto& p : prepared_)
       if (!p.record->output_noise.empty())

@@ -11,6 +11,7 @@
 #include <string>
 #include <utility>
 
+#include "gain_variables.hpp"
 #include "pole_slots.hpp"
 #include "sfd/design/nonsmooth_bfgs.hpp"
 #include "sfd/error_dynamics.hpp"
@@ -291,9 +292,8 @@ class DetectionSearch {
 
   /// Gain space: x = [K2, K3, K4 (each column-major), the notches' variables].
   std::vector<double> gain_variables(const DynamicGains& g, const std::vector<Notch>& z) const {
-    std::vector<double> x(g.K2.data(), g.K2.data() + g.K2.size());
-    x.insert(x.end(), g.K3.data(), g.K3.data() + g.K3.size());
-    x.insert(x.end(), g.K4.data(), g.K4.data() + g.K4.size());
+    std::vector<double> x(std::size_t(notch_offset(z)));
+    detail::put_gains(g.K2, g.K3, g.K4, x.data());
     for (const auto& b : z)
       if (b.searched) {
         x.push_back(notch_variable(b.block.radius, b.r_lo, b.r_hi));
@@ -303,13 +303,7 @@ class DetectionSearch {
   }
 
   DynamicGains unpack(const std::vector<double>& x, const std::vector<Notch>& z) const {
-    const Eigen::Index n = model_.Al.rows(), m = states_of(z) - n, p = model_.C.rows();
-    DynamicGains g;
-    g.K1 = notch_K1(apply(x, z), T_);
-    g.K2 = Eigen::Map<const MatrixXd>(x.data(), m, p);
-    g.K3 = Eigen::Map<const MatrixXd>(x.data() + m * p, n, m);
-    g.K4 = Eigen::Map<const MatrixXd>(x.data() + m * p + n * m, n, p);
-    return g;
+    return detail::gains_at(x.data(), notch_K1(apply(x, z), T_), model_.Al.rows(), model_.C.rows());
   }
 
   /// ∂objective/∂x in the gain space from its derivatives by the gains (the
@@ -317,9 +311,7 @@ class DetectionSearch {
   void gain_chain(const std::vector<double>& x, const std::vector<Notch>& z, const DynamicGains& d,
                   std::vector<double>& grad) const {
     grad.assign(x.size(), 0.0);
-    std::copy(d.K2.data(), d.K2.data() + d.K2.size(), grad.begin());
-    std::copy(d.K3.data(), d.K3.data() + d.K3.size(), grad.begin() + d.K2.size());
-    std::copy(d.K4.data(), d.K4.data() + d.K4.size(), grad.begin() + d.K2.size() + d.K3.size());
+    detail::put_gains(d.K2, d.K3, d.K4, grad.data());
     std::size_t i = std::size_t(notch_offset(z));
     Eigen::Index at = 0;
     for (const auto& b : apply(x, z)) {
@@ -360,8 +352,8 @@ class DetectionSearch {
   /// Where the notches' variables start in x.
   Eigen::Index notch_offset(const std::vector<Notch>& z) const {
     if (!gain_space_) return states_of(z);
-    const Eigen::Index n = model_.Al.rows(), m = states_of(z) - n, p = model_.C.rows();
-    return m * p + n * m + n * p;
+    const Eigen::Index n = model_.Al.rows();
+    return detail::gain_variable_count(n, states_of(z) - n, model_.C.rows());
   }
 
   /// A notch variable's value: itself (pole space, under COBYLA's bounds) or
@@ -588,8 +580,8 @@ DetectionResult design_for_detection(const DynamicModel& model, double sample_ti
   // A given start as it is, where no search improved on it (in the gain space
   // its notches start just inside the unit circle, so its search starts beside it).
   for (std::size_t i = 0; i < o.start_gains.size(); ++i)
-    if (objective(o.start_gains[i], 0) < best->hard) {
-      best->hard = objective(o.start_gains[i], 0);
+    if (const double as_given = objective(o.start_gains[i], 0); as_given < best->hard) {
+      best->hard = as_given;
       res.gains = o.start_gains[i];
       res.best_start = int(i) + 1;
       res.free_pairs_added = 0;

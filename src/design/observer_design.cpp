@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 
+#include "gain_variables.hpp"
 #include "pole_slots.hpp"
 #include "sfd/design/nonsmooth_bfgs.hpp"
 #include "sfd/error_dynamics.hpp"
@@ -156,21 +157,13 @@ class JSearch {
       }
       g0 = r.gains;
     }
-    std::vector<double> x(g0.K2.data(), g0.K2.data() + g0.K2.size());
-    x.insert(x.end(), g0.K3.data(), g0.K3.data() + g0.K3.size());
-    x.insert(x.end(), g0.K4.data(), g0.K4.data() + g0.K4.size());
+    std::vector<double> x(std::size_t(detail::gain_variable_count(n_, m_, p_)));
+    detail::put_gains(g0.K2, g0.K3, g0.K4, x.data());
     return x;
   }
 
   /// The gains that the gain-space variables x = [K2; K3; K4] (each column-major) stand for.
-  DynamicGains unpack(const std::vector<double>& x) const {
-    DynamicGains g;
-    g.K1 = K1_;
-    g.K2 = Eigen::Map<const MatrixXd>(x.data(), m_, p_);
-    g.K3 = Eigen::Map<const MatrixXd>(x.data() + m_ * p_, n_, m_);
-    g.K4 = Eigen::Map<const MatrixXd>(x.data() + m_ * p_ + n_ * m_, n_, p_);
-    return g;
-  }
+  DynamicGains unpack(const std::vector<double>& x) const { return detail::gains_at(x.data(), K1_, n_, p_); }
 
   /// The gain-space gradient search from start s: nonsmooth BFGS on log J.
   std::optional<Candidate> gain_gradient(const std::vector<double>& start, int s) {
@@ -188,9 +181,7 @@ class JSearch {
       if (!std::isfinite(idx.J) || !(idx.J > 0)) return std::numeric_limits<double>::infinity();
       GainGradient gr;
       log_J_gradient(model_, e, idx.hinf.omega, idx.hminus.omega, T_, gr);
-      std::copy(gr.K2.data(), gr.K2.data() + gr.K2.size(), grad.begin());
-      std::copy(gr.K3.data(), gr.K3.data() + gr.K3.size(), grad.begin() + gr.K2.size());
-      std::copy(gr.K4.data(), gr.K4.data() + gr.K4.size(), grad.begin() + gr.K2.size() + gr.K3.size());
+      detail::put_gains(gr.K2, gr.K3, gr.K4, grad.data());
       return std::log(idx.J);  // the swept J; its gradient is that of the extremal frequencies' values
     };
     const Outcome out = minimise_nonsmooth_bfgs(prob);

@@ -56,6 +56,9 @@ struct DesignEvaluation {
 };
 DesignEvaluation evaluate_observers(const Config& c, const std::vector<std::uint64_t>& seeds, int shift);
 
+/// Missed + false of observer i, summed over the scenarios (unrounded means) [percent].
+double rate_sum(const std::vector<ScenarioEvaluation>& ev, std::size_t i);
+
 /// Both tables, and how the last observer's sum compares with the first's.
 /// `training` names what training used.
 void print_evaluation(const DesignEvaluation& ev, const std::string& training);

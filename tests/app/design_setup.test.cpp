@@ -60,17 +60,6 @@ TEST_CASE("design setup: peaks of the noise floor are identified with a warning 
   CHECK(weak < 8);  // the backlash's response to the 6 rad/s input stands out
 }
 
-namespace {
-
-/// Missed + false of observer i over the scenarios of an evaluation [points].
-double four_rates(const std::vector<sfd::app::ScenarioEvaluation>& ev, std::size_t i) {
-  double sum = 0;
-  for (const auto& e : ev) sum += e.observers[i].missed.mean + e.observers[i].false_alarms.mean;
-  return sum;
-}
-
-}  // namespace
-
 TEST_CASE("design setup: the two-output detection design beats the J design's rates on training and unseen runs",
           "[design_setup][detection][multi_output]") {
   auto c = sfd::app::load_config(std::filesystem::path(SFD_SOURCE_DIR) / "examples" / "two_encoder_drive.json");
@@ -133,9 +122,9 @@ TEST_CASE("design setup: the two-output detection design beats the J design's ra
   auto eval = c;
   eval.observers = {{"J", j.gains}, {"detection", det.gains}};
   const auto ev = sfd::app::evaluate_observers(eval, {1, 2, 3, 4, 5}, 150);
-  CAPTURE(four_rates(ev.seen, 0), four_rates(ev.seen, 1), four_rates(ev.unseen, 0), four_rates(ev.unseen, 1));
-  CHECK(four_rates(ev.seen, 1) < 0.8 * four_rates(ev.seen, 0));
-  CHECK(four_rates(ev.unseen, 1) < 0.8 * four_rates(ev.unseen, 0));
+  CAPTURE(sfd::app::rate_sum(ev.seen, 0), sfd::app::rate_sum(ev.seen, 1), sfd::app::rate_sum(ev.unseen, 0), sfd::app::rate_sum(ev.unseen, 1));
+  CHECK(sfd::app::rate_sum(ev.seen, 1) < 0.8 * sfd::app::rate_sum(ev.seen, 0));
+  CHECK(sfd::app::rate_sum(ev.unseen, 1) < 0.8 * sfd::app::rate_sum(ev.unseen, 0));
 }
 
 TEST_CASE("design setup: the two-output detection design refuses COBYLA and wrong start gains", "[design_setup][multi_output]") {
