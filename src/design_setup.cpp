@@ -79,14 +79,16 @@ Identification identify(const Config& c, const std::string& observer, int peaks,
   ScenarioStepper plant(plant_only, none, c.noise_seed);
   sfd::DynamicObserver<> obs(
       sfd::nominal_model(c.plant), chosen->gains);
-  std::vector<double> residual;
-  residual.reserve(std::size_t(std::max(0, c.samples - c.transient)));
+  // One signal per output: a disturbance that only one sensor sees is found too.
+  std::vector<std::vector<double>> residual(std::size_t(c.plant.C2.rows()));
+  for (auto& r : residual) r.reserve(std::size_t(std::max(0, c.samples - c.transient)));
   while (plant.next()) {
-    const double r = obs.step(plant.u(), plant.y())(0);
-    if (!std::isfinite(r))
+    const auto& r = obs.step(plant.u(), plant.y());
+    if (!r.allFinite())
       throw sfd::Error("design.identify_with", "the residual of '" + chosen->name + "' is not finite at k = " +
                                                    std::to_string(plant.k()) + ": is this observer stable?");
-    if (plant.k() >= c.transient) residual.push_back(r);
+    if (plant.k() >= c.transient)
+      for (std::size_t i = 0; i < residual.size(); ++i) residual[i].push_back(r(Eigen::Index(i)));
     if (stop && stop->load()) throw sfd::Error("identification", "interrupted");
   }
   Identification seen;

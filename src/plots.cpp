@@ -132,6 +132,12 @@ double marker_x(double omega, double sample_time, const FrequencyPlotStyle& styl
   return style.log_frequency ? std::max(omega, pi / sample_time * 1e-4) : omega;
 }
 
+/// An extremum at ω = 0 is certified at a rounding's distance from it (1e-10 rad/s, say):
+/// the label says 0, as the printed report does.
+double labelled_frequency(double omega, double sample_time) {
+  return std::abs(omega) < 1e-6 * pi / sample_time ? 0.0 : omega;
+}
+
 }  // namespace
 
 Figure response_figure(const StateSpace<double>& gd_sys, const StateSpace<double>& gf_sys,
@@ -171,8 +177,8 @@ Figure response_figure(const StateSpace<double>& gd_sys, const StateSpace<double
   p.series = {sd, sf};
   p.shadings = {{{{fault_band.low, fault_band.high}}, "fault band", "#dddddd"}};
   char a[96], b[96];
-  std::snprintf(a, sizeof a, "H-inf,F %.4g at %.4g rad/s", d.hinf.value, d.hinf.omega);
-  std::snprintf(b, sizeof b, "H-,F %.4g at %.4g rad/s", d.hminus.value, d.hminus.omega);
+  std::snprintf(a, sizeof a, "H-inf,F %.4g at %.4g rad/s", d.hinf.value, labelled_frequency(d.hinf.omega, T));
+  std::snprintf(b, sizeof b, "H-,F %.4g at %.4g rad/s", d.hminus.value, labelled_frequency(d.hminus.omega, T));
   p.markers = {{marker_x(d.hinf.omega, T, style), magnitude(d.hinf.value), a},
                {marker_x(d.hminus.omega, T, style), magnitude(d.hminus.value), b}};
   f.panels.push_back(p);

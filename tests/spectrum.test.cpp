@@ -50,6 +50,47 @@ TEST_CASE("spectrum: amplitude scale and the excluded band", "[spectrum]") {
   CHECK_THROWS_WITH(sfd::amplitude_spectrum(x, T), "signal: sample 7 is not finite");
 }
 
+TEST_CASE("spectrum: several outputs: the norm of the amplitude vector, and a tone that one output alone carries",
+          "[spectrum]") {
+  const double T = 0.01;
+  const int N = 1000;
+  const double b = 2 * sfd::pi / (N * T);
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    CAPTURE(seed);
+    sfd::UniformNoise u(seed);
+    // A tone on bin 20 in both outputs (amplitudes a and c): the bin shows hypot(a, c).
+    // An off-bin tone w2, smaller, in the second output only; a larger off-bin one w1 in the first.
+    const double a = 0.5 + u.unit(), c = 0.5 + u.unit(), w1 = 60 * b + u.unit() * b, w2 = 120 * b + u.unit() * b;
+    std::vector<std::vector<double>> r(2, std::vector<double>(N));
+    for (int k = 0; k < N; ++k) {
+      const double t = T * k;
+      r[0][std::size_t(k)] = a * std::sin(20 * b * t) + 3.0 * std::sin(w1 * t + 0.2);
+      r[1][std::size_t(k)] = c * std::cos(20 * b * t) + 0.2 * std::sin(w2 * t + 1.0);
+    }
+    const auto s = sfd::amplitude_spectrum(r, T);
+    REQUIRE(s.amplitude.size() == std::size_t(N / 2 + 1));
+    CHECK(s.amplitude[20] == Approx(std::hypot(a, c)).epsilon(1e-3));
+    // Outside the band: the two off-bin tones are the only local maxima (a Hann window's
+    // leakage falls off monotonically from bin to bin).
+    const auto peaks = sfd::dominant_frequencies(r, T, 3, sfd::FrequencyBand{0.0, 25 * b});
+    REQUIRE(peaks.size() == 2);
+    CAPTURE(peaks[0].omega, peaks[1].omega, w1, w2);
+    CHECK(peaks[0].omega == Approx(w1).epsilon(1e-3));
+    CHECK(peaks[0].amplitude == Approx(3.0).epsilon(0.02));
+    CHECK(peaks[1].omega == Approx(w2).epsilon(1e-3));  // seen by the second output only
+    CHECK(peaks[1].amplitude == Approx(0.2).epsilon(0.05));
+    // The first output alone does not show it.
+    for (const auto& p : sfd::dominant_frequencies(r[0], T, 3, sfd::FrequencyBand{0.0, 25 * b}))
+      CHECK(std::abs(p.omega - w2) > b);
+  }
+  CHECK_THROWS_WITH(sfd::amplitude_spectrum(std::vector<std::vector<double>>{}, 0.01),
+                    "signal: needs at least one output");
+  CHECK_THROWS_WITH(sfd::amplitude_spectrum(std::vector<std::vector<double>>{std::vector<double>(10, 1.0),
+                                                                             std::vector<double>(9, 1.0)},
+                                            0.01),
+                    "signal: output 1 has 9 samples, output 0 has 10");
+}
+
 TEST_CASE("spectrum: the conventional observer's residual on the paper scenario peaks at 6 and 20 rad/s",
           "[spectrum][paper]") {
   namespace paper = sfd::paper;

@@ -3,7 +3,10 @@
 /// Amplitude spectrum of a residual and its dominant peaks (docs/method.md §4.2): Hann
 /// window, local maxima outside an excluded band, the h largest, each refined
 /// between bins (log-parabolic interpolation, then the maximum of the windowed
-/// DTFT, which removes the interpolation's bias).
+/// DTFT, which removes the interpolation's bias). A residual of several outputs is
+/// given as one signal per output; its amplitude at ω is the Euclidean norm of the
+/// outputs' amplitudes, the length of the sinusoid's amplitude vector, as alarms
+/// measure ‖r(k)‖.
 
 #include <algorithm>
 #include <cmath>
@@ -95,27 +98,46 @@ inline std::vector<std::complex<double>> dft(const std::vector<double>& y) {
   return X;
 }
 
-/// Hann-windowed amplitude spectrum of x (mean removed). Throws sfd::Error for
-/// fewer than 8 samples, non-finite samples or T ≤ 0.
-inline Spectrum amplitude_spectrum(const std::vector<double>& x, double T) {
-  detail::check_signal(x, T);
-  double wsum = 0;
-  const std::vector<double> y = detail::hann_windowed(x, wsum);
-  const std::vector<std::complex<double>> X = dft(y);
-  const std::size_t N = x.size();
+namespace detail {
+inline void check_channels(const std::vector<std::vector<double>>& channels, double T) {
+  if (channels.empty()) raise("signal", "needs at least one output");
+  for (std::size_t i = 0; i < channels.size(); ++i) {
+    if (channels[i].size() != channels[0].size())
+      raise("signal", "output ", i, " has ", channels[i].size(), " samples, output 0 has ", channels[0].size());
+    check_signal(channels[i], T);
+  }
+}
+}  // namespace detail
+
+/// Hann-windowed amplitude spectrum of a residual of one signal per output (mean
+/// removed), the norm over outputs at each bin. Throws sfd::Error for no output,
+/// outputs of different lengths, fewer than 8 samples, non-finite samples or T ≤ 0.
+inline Spectrum amplitude_spectrum(const std::vector<std::vector<double>>& channels, double T) {
+  detail::check_channels(channels, T);
+  const std::size_t N = channels[0].size();
   Spectrum s;
-  for (std::size_t k = 0; k <= N / 2; ++k) {
-    s.omega.push_back(2 * pi * double(k) / (double(N) * T));
-    s.amplitude.push_back((k == 0 ? 1.0 : 2.0) * std::abs(X[k]) / wsum);
+  for (std::size_t k = 0; k <= N / 2; ++k) s.omega.push_back(2 * pi * double(k) / (double(N) * T));
+  s.amplitude.assign(N / 2 + 1, 0.0);
+  for (const auto& x : channels) {
+    double wsum = 0;
+    const std::vector<std::complex<double>> X = dft(detail::hann_windowed(x, wsum));
+    for (std::size_t k = 0; k <= N / 2; ++k)  // hypot(0, a) is a: one output's spectrum is its own
+      s.amplitude[k] = std::hypot(s.amplitude[k], (k == 0 ? 1.0 : 2.0) * std::abs(X[k]) / wsum);
   }
   return s;
 }
 
-/// The h largest spectral peaks of x outside `exclude` (e.g. the fault band),
-/// largest first, each refined between bins. Fewer than h if x has fewer peaks.
-inline std::vector<SpectralPeak> dominant_frequencies(const std::vector<double>& x, double T, int h,
-                                                      std::optional<FrequencyBand> exclude = std::nullopt) {
-  const Spectrum s = amplitude_spectrum(x, T);
+/// The spectrum of one signal x.
+inline Spectrum amplitude_spectrum(const std::vector<double>& x, double T) {
+  return amplitude_spectrum(std::vector<std::vector<double>>{x}, T);
+}
+
+/// The h largest spectral peaks outside `exclude` (e.g. the fault band) of a
+/// residual of one signal per output, largest first, each refined between bins.
+/// Fewer than h if the residual has fewer peaks.
+inline std::vector<SpectralPeak> dominant_frequencies(const std::vector<std::vector<double>>& channels, double T,
+                                                      int h, std::optional<FrequencyBand> exclude = std::nullopt) {
+  const Spectrum s = amplitude_spectrum(channels, T);
   if (h < 0) detail::raise("peaks", "must be >= 0, got ", h);
   std::vector<std::size_t> peaks;
   for (std::size_t k = 1; k + 1 < s.amplitude.size(); ++k) {
@@ -127,17 +149,23 @@ inline std::vector<SpectralPeak> dominant_frequencies(const std::vector<double>&
   if (peaks.size() > std::size_t(h)) peaks.resize(std::size_t(h));
 
   double wsum = 0;
-  const std::vector<double> y = detail::hann_windowed(x, wsum);
-  const double bin = 2 * pi / (double(x.size()) * T);
-  // |windowed DTFT| at ω, scaled like the spectrum.
+  std::vector<std::vector<double>> windowed;
+  for (const auto& x : channels) windowed.push_back(detail::hann_windowed(x, wsum));
+  const std::size_t N = channels[0].size();
+  const double bin = 2 * pi / (double(N) * T);
+  // The norm over outputs of the windowed DTFT at ω, scaled like the spectrum.
   auto amplitude_at = [&](double omega) {
-    std::complex<double> acc = 0, rot = std::polar(1.0, -omega * T), ph = 1;
-    for (std::size_t n = 0; n < y.size(); ++n) {
-      acc += y[n] * ph;
-      ph *= rot;
-      if ((n & 255) == 255) ph /= std::abs(ph);  // keep the phasor on the unit circle
+    double norm = 0;
+    for (const auto& y : windowed) {
+      std::complex<double> acc = 0, rot = std::polar(1.0, -omega * T), ph = 1;
+      for (std::size_t n = 0; n < N; ++n) {
+        acc += y[n] * ph;
+        ph *= rot;
+        if ((n & 255) == 255) ph /= std::abs(ph);  // keep the phasor on the unit circle
+      }
+      norm = std::hypot(norm, 2 * std::abs(acc) / wsum);
     }
-    return 2 * std::abs(acc) / wsum;
+    return norm;
   };
   std::vector<SpectralPeak> out;
   for (std::size_t k : peaks) {
@@ -159,6 +187,12 @@ inline std::vector<SpectralPeak> dominant_frequencies(const std::vector<double>&
     out.push_back({w, amplitude_at(w)});
   }
   return out;
+}
+
+/// The peaks of one signal x.
+inline std::vector<SpectralPeak> dominant_frequencies(const std::vector<double>& x, double T, int h,
+                                                      std::optional<FrequencyBand> exclude = std::nullopt) {
+  return dominant_frequencies(std::vector<std::vector<double>>{x}, T, h, exclude);
 }
 
 }  // namespace sfd

@@ -60,6 +60,31 @@ TEST_CASE("design setup: peaks of the noise floor are identified with a warning 
   CHECK(weak < 8);  // the backlash's response to the 6 rad/s input stands out
 }
 
+TEST_CASE("design setup: with two outputs identification finds a disturbance that only the second sensor sees",
+          "[design_setup][identification][multi_output]") {
+  auto c = sfd::app::load_config(std::filesystem::path(SFD_SOURCE_DIR) / "examples" / "two_encoder_drive.json");
+  // The load encoder's noise channel becomes a 25 rad/s vibration of that sensor: it
+  // enters the second output only, and no state.
+  const Eigen::Index j = 3;
+  REQUIRE(c.disturbances[std::size_t(j)].name == "load_encoder_noise");
+  REQUIRE(c.plant.E.col(j).isZero());
+  REQUIRE(c.plant.Dd(0, j) == 0);
+  REQUIRE(c.plant.Dd(1, j) != 0);
+  auto& s = c.disturbances[std::size_t(j)].signal;
+  s = sfd::app::Signal{};
+  s.kind = sfd::app::Signal::Kind::Sine;
+  s.amplitude = 0.01;
+  s.frequency = 25.0;
+  // The two largest peaks: the 3 rad/s test input (through the play) and the vibration,
+  // at its amplitude (the residual of L = 0 passes a sensor's disturbance unchanged).
+  const auto seen = sfd::app::identify(c, "conventional", 2, {0, 1});
+  REQUIRE(seen.peaks.size() == 2);
+  CAPTURE(seen.peaks[0].omega, seen.peaks[1].omega);
+  CHECK(seen.peaks[0].omega == Approx(3.0).epsilon(1e-3));
+  CHECK(seen.peaks[1].omega == Approx(25.0).epsilon(1e-4));
+  CHECK(seen.peaks[1].amplitude == Approx(0.01).epsilon(1e-3));
+}
+
 TEST_CASE("design setup: the two-output detection design beats the J design's rates on training and unseen runs",
           "[design_setup][detection][multi_output]") {
   auto c = sfd::app::load_config(std::filesystem::path(SFD_SOURCE_DIR) / "examples" / "two_encoder_drive.json");

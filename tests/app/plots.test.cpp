@@ -84,4 +84,13 @@ TEST_CASE("plots: frequency response and spectrum, log or linear, abs or dB", "[
       CHECK(m.y == Approx(decibels ? 20 * std::log10(index.hinf.value) : index.hinf.value).epsilon(1e-12));
       check_readable(sfd::app::spectrum_figure("conventional", spectrum, peaks, fault, style));
     }
+  // An extremum certified a rounding away from ω = 0 is labelled 0, as the report prints it;
+  // one inside the band keeps its frequency.
+  auto at_zero = d;
+  at_zero.hinf.omega = 5.5;
+  at_zero.hminus.omega = 1.411e-10;
+  const auto f = sfd::app::response_figure(sfd::disturbance_channel(e, T), sfd::fault_channel(e, T), fault, at_zero,
+                                           sfd::app::FrequencyPlotStyle{true, false});
+  CHECK(f.panels[0].markers[0].label.find("at 5.5 rad/s") != std::string::npos);
+  CHECK(f.panels[0].markers[1].label.find("at 0 rad/s") != std::string::npos);
 }
