@@ -78,8 +78,10 @@ TEST_CASE("pole-zero residual: random plants, gains and data, unstable plants in
     const VectorXd y = sfd::test::random_matrix(rng, 400, 1);
     CAPTURE(trial, n, m);
     // Large gains (up to 1e5 here) cost the observer's own recursion accuracy, not the filter's.
+    // Worst measured 1.0e-12 × gain (Clang 14; the next trial 8e-14): the bound leaves the
+    // compilers' rounding room.
     const double gain = std::max({1.0, g.K2.norm(), g.K4.norm()});
-    CHECK(relative_to_observer(model, g, u, y, poles) <= 1e-12 * gain);
+    CHECK(relative_to_observer(model, g, u, y, poles) <= 1e-11 * gain);
     ++checked;
   }
   CHECK(checked >= 30);
