@@ -132,8 +132,8 @@ double marker_x(double omega, double sample_time, const FrequencyPlotStyle& styl
   return style.log_frequency ? std::max(omega, pi / sample_time * 1e-4) : omega;
 }
 
-/// An extremum at ω = 0 is certified at a rounding's distance from it (1e-10 rad/s, say):
-/// the label says 0, as the printed report does.
+/// An extremum at ω = 0 is certified a rounding away from it (1e-10 rad/s, say): below a
+/// millionth of π/T, invisible on either axis, the label says 0.
 double labelled_frequency(double omega, double sample_time) {
   return std::abs(omega) < 1e-6 * pi / sample_time ? 0.0 : omega;
 }
