@@ -102,6 +102,6 @@ if(SFD_INSTALL)
   install(FILES ${PROJECT_BINARY_DIR}/sfdConfig.cmake ${PROJECT_BINARY_DIR}/sfdConfigVersion.cmake
           DESTINATION ${SFD_CMAKE_DIR})
   if(SFD_BUILD_APPS)
-    install(TARGETS sfd-simulate sfd-design sfd-analyze sfd-embed sfd-discretize RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+    install(TARGETS sfd-simulate sfd-design sfd-analyze sfd-embed sfd-discretize sfd-calibrate sfd-monitor RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   endif()
 endif()

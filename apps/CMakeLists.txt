@@ -12,6 +12,12 @@ target_link_libraries(sfd-discretize PRIVATE sfd::app sfd_warnings)
 add_executable(sfd-analyze sfd_analyze.cpp)
 target_link_libraries(sfd-analyze PRIVATE sfd::app sfd_warnings)
 
+add_executable(sfd-calibrate sfd_calibrate.cpp)
+target_link_libraries(sfd-calibrate PRIVATE sfd::app sfd_warnings)
+
+add_executable(sfd-monitor sfd_monitor.cpp)
+target_link_libraries(sfd-monitor PRIVATE sfd::app sfd_warnings)
+
 add_executable(sfd-design sfd_design.cpp)
 target_link_libraries(sfd-design PRIVATE sfd::app sfd::design nlohmann_json::nlohmann_json sfd_warnings)
 

@@ -15,6 +15,7 @@
 #include "sfd/plant.hpp"
 #include "sfd/stability.hpp"
 #include "sfd_app/arguments.hpp"
+#include "sfd_app/calibration.hpp"
 #include "sfd_app/config.hpp"
 #include "sfd_app/csv.hpp"
 #include "sfd_app/output_file.hpp"
@@ -29,6 +30,14 @@ using sfd::app::ExitCode;
 using sfd::app::status;
 
 namespace {
+
+/// A rate in percent for a table, or "-" where it has no samples to count.
+std::string percent(double rate) {
+  if (std::isnan(rate)) return "-";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.2f%%", 100 * rate);
+  return b;
+}
 
 /// The evaluation table: one row per observer (threshold, rates, ρ(Ã), delays
 /// of every fault event), the references, missed per fault, the outputs.
@@ -45,8 +54,8 @@ void print_evaluation(std::FILE* out, const std::string& heading,
   }
   std::fprintf(out, "\n");
   for (const auto& o : observers) {
-    std::fprintf(out, "  %-16s %10.4g %8.2f%% %8.2f%% %9.6f", o.name.c_str(), o.threshold, 100 * o.rates.missed_rate(),
-                 100 * o.rates.false_rate(), o.spectral_radius);
+    std::fprintf(out, "  %-16s %10.4g %9s %9s %9.6f", o.name.c_str(), o.threshold, percent(o.rates.missed_rate()).c_str(),
+                 percent(o.rates.false_rate()).c_str(), o.spectral_radius);
     for (const auto& e : o.events) {
       std::string d = e.detected ? std::to_string(e.delay()) : "-";
       d += " / ";
@@ -57,6 +66,9 @@ void print_evaluation(std::FILE* out, const std::string& heading,
   }
   for (const auto& ref : references)
     std::fprintf(out, "  %-16s %10s %8.2f%% %8.2f%%   (reference)\n", ref.label.c_str(), "", ref.missed, ref.false_alarms);
+  const auto& r0 = observers.front().rates;
+  if (r0.faulty == 0) std::fprintf(out, "  missed: - (no faulty sample after the transient)\n");
+  if (r0.fault_free == 0) std::fprintf(out, "  false: - (no fault-free sample counted)\n");
   if (!events.empty())
     std::fprintf(out, "  delays: samples from onset to the first alarm / to the first of %zu alarms in a row (T = %g s)\n",
                  consecutive, sample_time);
@@ -75,6 +87,32 @@ void print_evaluation(std::FILE* out, const std::string& heading,
     std::fprintf(out, "\n");
   }
   std::fprintf(out, "  %s\n", outputs.c_str());
+}
+
+/// The alarm events of each observer (no ground truth needed): alarm samples,
+/// events, confirmed events and when the first ones were confirmed.
+void print_alarm_events(std::FILE* out, const std::vector<sfd::app::ObserverEvaluation>& observers,
+                        std::size_t consecutive, double sample_time) {
+  std::fprintf(out, "  alarm events: one starts at an alarm, is confirmed by %zu alarms in a row, clears after %zu quiet samples\n",
+               consecutive, consecutive);
+  std::fprintf(out, "  %-16s %10s %18s %8s %10s   %s\n", "observer", "threshold", "alarm samples", "events", "confirmed",
+               "first confirmed at [s]");
+  for (const auto& o : observers) {
+    const auto& e = o.alarm_events;
+    char samples[48];
+    if (e.evaluated == 0) std::snprintf(samples, sizeof samples, "- (none evaluated)");
+    else std::snprintf(samples, sizeof samples, "%.2f%% (%zu)", 100.0 * double(e.alarm_samples) / double(e.evaluated), e.alarm_samples);
+    std::string first;
+    for (std::size_t i = 0; i < e.confirmed.size() && i < 5; ++i) {
+      char t[32];
+      std::snprintf(t, sizeof t, "%s%.3f", i ? ", " : "", double(e.confirmed[i].confirmed_at) * sample_time);
+      first += t;
+    }
+    if (e.confirmed_events > 5) first += ", ...";
+    if (first.empty()) first = "-";
+    std::fprintf(out, "  %-16s %10.4g %18s %8zu %10zu   %s\n", o.name.c_str(), o.threshold, samples, e.events,
+                 e.confirmed_events, first.c_str());
+  }
 }
 
 /// What a recovery window leaves out, for the headings ("" without one).
@@ -228,33 +266,17 @@ int main(int argc, char** argv) {
       return status(ExitCode::Done);
     }
     if (!a.recorded.empty()) {
-      // Thresholds as a simulation of the scenario would set them: a fixed r_t,
-      // or the rule calibrated on the configuration's simulated fault-free runs.
       if (scenarios.size() > 1)
         throw sfd::Error("--scenario", "--recorded takes the thresholds of one scenario, " +
                                            std::to_string(scenarios.size()) + " given");
-      const auto& sc = config.scenario(scenarios.empty() ? config.scenarios.front().name : scenarios.front());
-      const std::uint64_t seed = a.seed.value_or(config.noise_seed);
-      std::string source = "scenario " + sc.name + ", fixed";
-      std::vector<double> thresholds;
-      if (a.threshold) {
-        thresholds.assign(config.observers.size(), *a.threshold);
-        source = "--threshold";
-      } else {
-        thresholds = sfd::app::observer_thresholds(config, sc, seed);
-        if (sc.rule.kind != sfd::app::ThresholdRule::Kind::Fixed) {
-          source = "scenario " + sc.name + "'s rule on simulated fault-free runs (seeds";
-          for (auto s : sfd::app::calibration_seeds(sc, seed)) source += " " + std::to_string(s);
-          source += ")";
-        }
-      }
+      if (!scenarios.empty() && (a.threshold || !a.thresholds_file.empty()))
+        throw sfd::Error("--scenario", "gives the thresholds of its rule; --threshold or --thresholds gives them instead");
+      const auto thresholds = sfd::app::log_thresholds(config, a.thresholds_file, a.threshold,
+                                                       scenarios.empty() ? "" : scenarios.front(),
+                                                       a.seed.value_or(config.noise_seed));
       sfd::app::RecordedOptions ro;
-      ro.u_columns = a.u_columns.empty() ? sfd::app::input_columns(config) : a.u_columns;
-      ro.y_columns = a.y_columns.empty() ? sfd::app::output_columns(config) : a.y_columns;
-      ro.fault_columns = a.fault_columns;
-      ro.time_column = a.time_column;
-      ro.time_tolerance = a.time_tolerance;
-      ro.thresholds = thresholds;
+      static_cast<sfd::app::LogColumns&>(ro) = sfd::app::log_columns(a);
+      ro.thresholds = thresholds.values;
       ro.transient = std::size_t(config.transient);
       ro.rms_window = config.rms_window;
       ro.recovery = std::size_t(config.recovery);
@@ -268,17 +290,23 @@ int main(int argc, char** argv) {
       const std::string shown_csv = csv == "-" ? std::string("standard output") : csv.string();
       const std::string outputs = "residuals: " + shown_csv + ", plot: " + svg.string();
       const bool rates = !a.fault_columns.empty();
+      char heading[600];
+      const std::string statistic = config.rms_window > 1 ? ", on the moving RMS of |r|" : "";
       if (!rates) {
-        std::printf("recorded %s: %zu samples; no --fault-columns, so no rates\n  %s\n", shown_input.c_str(), sum.rows,
-                    outputs.c_str());
+        std::snprintf(heading, sizeof heading, "recorded %s: %zu samples, %d..%zu evaluated; thresholds: %s%s",
+                      shown_input.c_str(), sum.rows, config.transient, sum.rows == 0 ? 0 : sum.rows - 1,
+                      thresholds.source.c_str(), statistic.c_str());
+        std::printf("%s\n", heading);
+        print_alarm_events(stdout, sum.observers, consecutive, config.sample_time);
+        std::printf("  no --fault-columns: no missed or false rates (no ground truth)\n  %s\n", outputs.c_str());
       } else {
-        char heading[600];
         const auto& r0 = sum.observers.front().rates;
         std::snprintf(heading, sizeof heading,
                       "recorded %s: %zu samples, %d..%zu evaluated (%zu faulty, %zu fault-free%s); thresholds: %s%s",
                       shown_input.c_str(), sum.rows, config.transient, sum.rows == 0 ? 0 : sum.rows - 1, r0.faulty,
-                      r0.fault_free, recovery_text(config).c_str(), source.c_str(), config.rms_window > 1 ? ", on the moving RMS of |r|" : "");
+                      r0.fault_free, recovery_text(config).c_str(), thresholds.source.c_str(), statistic.c_str());
         print_evaluation(stdout, heading, sum.observers, a.fault_columns, {}, consecutive, config.sample_time, outputs);
+        print_alarm_events(stdout, sum.observers, consecutive, config.sample_time);
       }
       if (!a.summary_json.empty()) {
         auto j = sfd::app::summary_head("sfd-simulate");
@@ -290,14 +318,17 @@ int main(int argc, char** argv) {
         j["consecutive"] = consecutive;
         j["rms_window"] = config.rms_window;
         j["recovery"] = config.recovery;
-        j["thresholds_from"] = source;
+        j["thresholds_from"] = thresholds.source;
         j["fault_columns"] = a.fault_columns;
         for (const auto& o : sum.observers) {
+          nlohmann::json r;
           if (rates) {
-            j["observers"].push_back(sfd::app::evaluation_record(o, a.fault_columns));
+            r = sfd::app::evaluation_record(o, a.fault_columns);
           } else {  // no ground truth: no rates to report
-            j["observers"].push_back({{"name", o.name}, {"threshold", o.threshold}, {"rho", o.spectral_radius}});
+            r = {{"name", o.name}, {"threshold", o.threshold}, {"rho", o.spectral_radius}};
           }
+          r["alarm_events"] = sfd::app::alarm_events_record(o.alarm_events);
+          j["observers"].push_back(r);
         }
         j["outputs"] = {{"residuals", shown_csv}, {"plot", svg.string()}};
         j["warnings"] = warnings;

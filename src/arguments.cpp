@@ -11,7 +11,65 @@ namespace sfd::app {
 
 namespace {
 
+/// The options of LogArguments, one wording for every tool that reads logs.
+/// Ground truth (--fault-columns) only where a log may have it: not for
+/// calibration (fault-free logs) nor a live monitor.
+void add_log_options(CLI::App& app, LogArguments& a, bool ground_truth) {
+  app.add_option("--time-tolerance", a.time_tolerance,
+                 "with --time-column: a step may differ from sample_time by this fraction of it")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-12, 0.999999));
+  app.add_option("--u-columns", a.u_columns,
+                 "input column(s) of the recorded CSV (default: the configuration's input names, as sfd-simulate writes them)");
+  app.add_option("--y-columns", a.y_columns,
+                 "output column(s) of the recorded CSV (default: y, or y1 y2 ... for several outputs, as sfd-simulate writes them)");
+  if (ground_truth)
+    app.add_option("--fault-columns", a.fault_columns, "ground-truth fault column(s): non-zero = faulty");
+  app.add_option("--time-column", a.time_column, "time column, checked to advance by sample_time");
+  app.add_option("--decimal", a.decimal,
+                 "the CSV's decimal mark: point, comma (\"0,25\", with ';' or tab between cells) or auto (comma only "
+                 "where the cells read no other way)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "point", "comma"}));
+}
+
+/// NAME=GAINS.json pairs; throws sfd::Error for another form or a duplicate name.
+std::vector<std::pair<std::string, std::string>> observer_pairs(const std::vector<std::string>& specs) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& spec : specs) {
+    const auto eq = spec.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
+      throw sfd::Error("--observer", "expected NAME=GAINS.json, got '" + spec + "'");
+    out.emplace_back(spec.substr(0, eq), spec.substr(eq + 1));
+  }
+  return out;
+}
+
+/// Throws sfd::Error naming `option` if a value repeats.
+void check_distinct(const std::vector<std::string>& values, const char* option) {
+  for (std::size_t i = 0; i < values.size(); ++i)
+    for (std::size_t j = i + 1; j < values.size(); ++j)
+      if (values[i] == values[j]) throw sfd::Error(option, "'" + values[i] + "' is given twice");
+}
+
+void check_log_arguments(const LogArguments& a) {
+  check_distinct(a.u_columns, "--u-columns");
+  check_distinct(a.y_columns, "--y-columns");
+  check_distinct(a.fault_columns, "--fault-columns");
+}
+
 }  // namespace
+
+LogColumns log_columns(const LogArguments& a) {
+  LogColumns c;
+  c.u_columns = a.u_columns;
+  c.y_columns = a.y_columns;
+  c.fault_columns = a.fault_columns;
+  c.time_column = a.time_column;
+  c.time_tolerance = a.time_tolerance;
+  c.decimal = decimal_mark(a.decimal, "--decimal");
+  return c;
+}
 
 std::string error_line(const char* tool, const std::string& what, const char* suffix) {
   std::string line = std::string(tool) + ": error: ";
@@ -67,17 +125,12 @@ ParseOutcome parse_simulate_arguments(int argc, const char* const* argv, Simulat
   app.add_option("--recorded", a.recorded, "run the observers on measured data (CSV; - for stdin) instead of simulating");
   app.add_option("--recorded-out", a.recorded_out,
                  "residual CSV written in --recorded mode (- for stdout; default OUT_DIR/recorded.csv)");
-  app.add_option("--time-tolerance", a.time_tolerance,
-                 "with --time-column: a step may differ from sample_time by this fraction of it")
-      ->capture_default_str()
-      ->check(CLI::Range(1e-12, 0.999999));
-  app.add_option("--u-columns", a.u_columns,
-                 "input column(s) of the recorded CSV (default: the configuration's input names, as sfd-simulate writes them)");
-  app.add_option("--y-columns", a.y_columns,
-                 "output column(s) of the recorded CSV (default: y, or y1 y2 ... for several outputs, as sfd-simulate writes them)");
-  app.add_option("--fault-columns", a.fault_columns, "ground-truth fault column(s): non-zero = faulty");
-  app.add_option("--time-column", a.time_column, "time column, checked to advance by sample_time");
-  app.add_option("--threshold", a.threshold, "alarm threshold in --recorded mode (default: the first scenario's)");
+  add_log_options(app, a, true);
+  auto* threshold = app.add_option("--threshold", a.threshold,
+                                   "alarm threshold in --recorded mode (default: the first scenario's)");
+  app.add_option("--thresholds", a.thresholds_file,
+                 "in --recorded mode, each observer's threshold from this file of sfd-calibrate")
+      ->excludes(threshold);
   app.add_option("--monte-carlo", a.monte_carlo_runs, "run N noise seeds (seed, seed + 1, ...) and print statistics")
       ->check(CLI::Range(std::size_t(0), std::size_t(1000000)));
   app.add_option("--threads", a.threads, "threads for --monte-carlo (default: all cores)")
@@ -98,7 +151,7 @@ ParseOutcome parse_simulate_arguments(int argc, const char* const* argv, Simulat
                                "summaries, merged: exactly those of one run over all their seeds");
   // An option the chosen mode would not use is an error, not silently ignored.
   for (const char* recorded_only : {"--recorded-out", "--time-tolerance", "--u-columns", "--y-columns",
-                                    "--fault-columns", "--time-column", "--threshold"})
+                                    "--fault-columns", "--time-column", "--threshold", "--thresholds", "--decimal"})
     app.get_option(recorded_only)->needs(app.get_option("--recorded"));
   for (const char* monte_carlo_only : {"--threads", "--random-phases"})
     app.get_option(monte_carlo_only)->needs(app.get_option("--monte-carlo"));
@@ -111,7 +164,8 @@ ParseOutcome parse_simulate_arguments(int argc, const char* const* argv, Simulat
                              "problem or 'ok', run nothing");
   for (const char* run_option : {"--seed", "--out-dir", "--consecutive", "--recovery", "--recorded", "--recorded-out",
                                  "--time-tolerance", "--u-columns",
-                                 "--y-columns", "--fault-columns", "--time-column", "--threshold", "--monte-carlo",
+                                 "--y-columns", "--fault-columns", "--time-column", "--threshold", "--thresholds",
+                                 "--decimal", "--monte-carlo",
                                  "--threads", "--random-phases", "--rms-window", "--write-disturbances"})
     check->excludes(app.get_option(run_option));
   app.callback([&] {
@@ -123,12 +177,95 @@ ParseOutcome parse_simulate_arguments(int argc, const char* const* argv, Simulat
   return parse_with(app, "sfd-simulate", argc, argv, [&] {
     if (a.summary_json == "-" && a.recorded_out == "-")
       throw sfd::Error("--summary-json", "and --recorded-out cannot both be standard output");
-    for (const auto& spec : observer_specs) {
-      const auto eq = spec.find('=');
-      if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
-        throw sfd::Error("--observer", "expected NAME=GAINS.json, got '" + spec + "'");
-      a.observers.emplace_back(spec.substr(0, eq), spec.substr(eq + 1));
-    }
+    a.observers = observer_pairs(observer_specs);
+    check_log_arguments(a);
+  });
+}
+
+ParseOutcome parse_calibrate_arguments(int argc, const char* const* argv, CalibrateArguments& a) {
+  CLI::App app{"Calibrate alarm thresholds on fault-free logs of the machine: run every observer on the logs, set\n"
+               "each r_t so that the false-alarm rate is below a target with a stated confidence (the samples'\n"
+               "correlation counted), check it on a held-back part of the logs, and write a thresholds file\n"
+               "that sfd-simulate --recorded and sfd-monitor read (--thresholds).",
+               "sfd-calibrate"};
+  std::vector<std::string> observer_specs;
+  app.add_option("config", a.config, "system description (JSON): the plant and its observers")->required();
+  app.add_option("logs", a.logs, "fault-free log(s), CSV as --recorded reads them")->required();
+  app.add_option("--observer", observer_specs, "add an observer from a gains file: NAME=GAINS.json");
+  auto* rate = app.add_option("--false-rate", a.false_rate,
+                              "target false-alarm rate in (0, 1) (default: the configuration's first scenario rule)");
+  auto* factor = app.add_option("--max-factor", a.max_factor, "r_t = F x the largest evaluated residual instead");
+  rate->excludes(factor);
+  app.add_option("--confidence", a.confidence, "confidence that the true false rate is below the target")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-6, 0.999999));
+  app.add_option("--hold-out", a.hold_out,
+                 "fraction of each log (its end) held back to check the thresholds on; 0: no check")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.95));
+  app.add_option("--rms-window", a.rms_window, "calibrate the moving RMS of the residual over W samples")
+      ->check(CLI::Range(1, 100000000));
+  app.add_option("-o,--output", a.output, "the thresholds file to write")->capture_default_str();
+  app.add_option("--summary-json", a.summary_json, "also write the printed figures as JSON (- for stdout)");
+  add_log_options(app, a, false);
+  return parse_with(app, "sfd-calibrate", argc, argv, [&] {
+    a.observers = observer_pairs(observer_specs);
+    check_log_arguments(a);
+    if (a.false_rate && !(*a.false_rate > 0 && *a.false_rate < 1))
+      throw sfd::Error("--false-rate", "must lie in (0, 1), got " + std::to_string(*a.false_rate));
+    if (a.max_factor && !(*a.max_factor > 0))
+      throw sfd::Error("--max-factor", "must be > 0, got " + std::to_string(*a.max_factor));
+    if (a.output == "-" && a.summary_json == "-")
+      throw sfd::Error("--summary-json", "and --output cannot both be standard output");
+    std::vector<std::string> names;
+    for (const auto& [name, file] : a.observers) names.push_back(name);
+    check_distinct(names, "--observer");
+  });
+}
+
+ParseOutcome parse_monitor_arguments(int argc, const char* const* argv, MonitorArguments& a) {
+  CLI::App app{"Watch a live log: run every observer on CSV rows as they arrive (standard input, or a file it\n"
+               "follows), and write one JSON line per alarm event (started, confirmed, cleared) on standard output,\n"
+               "line by line. Memory does not grow with the run; SIGTERM or SIGINT ends it after the row in hand.",
+               "sfd-monitor"};
+  std::vector<std::string> observer_specs;
+  app.add_option("config", a.config, "system description (JSON): the plant and its observers")->required();
+  app.add_option("input", a.input, "the log: a CSV file, or - for standard input")->capture_default_str();
+  app.add_option("--observer", observer_specs, "add an observer from a gains file: NAME=GAINS.json");
+  auto* file = app.add_option("--thresholds", a.thresholds_file, "each observer's threshold from a file of sfd-calibrate");
+  auto* fixed = app.add_option("--threshold", a.threshold, "one alarm threshold for every observer");
+  file->excludes(fixed);
+  auto* scenario = app.add_option("-s,--scenario", a.scenario,
+                                  "without --thresholds or --threshold: the thresholds this scenario's rule sets on "
+                                  "simulated fault-free runs (default: the first scenario)");
+  auto* seed = app.add_option("--seed", a.seed, "with the scenario rule: the noise seed of its runs")
+                   ->check(CLI::NonNegativeNumber);
+  for (auto* o : {scenario, seed}) o->excludes(file)->excludes(fixed);
+  app.add_option("--rms-window", a.rms_window, "evaluate the moving RMS of the residual over W samples")
+      ->check(CLI::Range(1, 100000000));
+  app.add_flag("--follow", a.follow, "at the end of a regular file, wait for more rows (as tail -f) until SIGTERM");
+  app.add_option("--bad-rows", a.bad_rows,
+                 "a row that does not read: stop (exit 1) or skip it (counted, reported on stderr; the observers keep "
+                 "their state)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"stop", "skip"}));
+  app.add_option("--events", a.events, "write every event, or only confirmed ones and their clearing")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"all", "confirmed"}));
+  app.add_option("--consecutive", a.consecutive, "alarms in a row that confirm an alarm event")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--clear-after", a.clear_after, "quiet samples in a row that clear it (default: --consecutive)")
+      ->check(CLI::Range(1, 100000000));
+  add_log_options(app, a, false);
+  return parse_with(app, "sfd-monitor", argc, argv, [&] {
+    a.observers = observer_pairs(observer_specs);
+    check_log_arguments(a);
+    if (a.threshold && !(*a.threshold >= 0))
+      throw sfd::Error("--threshold", "must be finite and >= 0, got " + std::to_string(*a.threshold));
+    std::vector<std::string> names;
+    for (const auto& [name, file] : a.observers) names.push_back(name);
+    check_distinct(names, "--observer");
   });
 }
 

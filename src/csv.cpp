@@ -42,15 +42,52 @@ bool blank(char ch, char delimiter) { return (ch == ' ' || ch == '\t' || ch == '
 
 }  // namespace
 
-CsvReader::CsvReader(std::istream& in, std::string source) : in_(in), source_(std::move(source)) {
+DecimalMark decimal_mark(const std::string& text, const std::string& field) {
+  if (text == "auto") return DecimalMark::Auto;
+  if (text == "point") return DecimalMark::Point;
+  if (text == "comma") return DecimalMark::Comma;
+  detail::raise(field, "must be auto, point or comma, got '", excerpt(text), "'");
+}
+
+CsvReader::CsvReader(std::istream& in, std::string source, DecimalMark decimal)
+    : owned_(std::make_unique<StreamLines>(in, source)), lines_(*owned_), source_(std::move(source)), decimal_(decimal) {
+  read_header();
+}
+
+CsvReader::CsvReader(LineSource& lines, std::string source, DecimalMark decimal)
+    : lines_(lines), source_(std::move(source)), decimal_(decimal) {
+  read_header();
+}
+
+void CsvReader::read_header() {
   std::string line;
   if (!next_line(line)) detail::raise(source_, "no header row (the file is empty or only comments)");
+  if (line.compare(0, 3, "\xEF\xBB\xBF") == 0) line.erase(0, 3);  // a UTF-8 byte order mark
   delimiter_ = sniff_delimiter(line);
+  if (decimal_ == DecimalMark::Comma && delimiter_ == ',')
+    detail::raise(source_, "the header is split at ',', so ',' cannot be the decimal mark (--decimal comma)");
   split(line, header_);
 }
 
+double CsvReader::number(const std::vector<std::string>& cells, std::size_t j) {
+  const std::string& cell = cells[j];
+  double v = 0;
+  if (decimal_ == DecimalMark::Auto) {
+    const bool comma_only = delimiter_ != ',' && cell.find(',') != std::string::npos && !parse_csv_number(cell, v) &&
+                            parse_csv_number(cell, v, true);
+    decimal_ = comma_only ? DecimalMark::Comma : DecimalMark::Point;
+  }
+  const bool comma = decimal_ == DecimalMark::Comma;
+  if (parse_csv_number(cell, v, comma)) return v;
+  const bool other = parse_csv_number(cell, v, !comma);
+  detail::raise(where(), "column '", header_[j], "': not a finite number: '", excerpt(cell), "'",
+                other ? comma ? " (it reads with a decimal point: --decimal point)"
+                              : " (it reads with a decimal comma: --decimal comma)"
+                      : "");
+}
+
 bool CsvReader::next_line(std::string& line) {
-  while (std::getline(in_, line)) {
+  while (lines_.next_line(line)) {
     ++line_;
     const auto first = line.find_first_not_of(" \t\r");
     if (first == std::string::npos || line[first] == '#') continue;
@@ -128,8 +165,16 @@ std::string excerpt(const std::string& cell) {
   return cell.size() > 40 ? out + "..." : out;
 }
 
-bool parse_csv_number(const std::string& s, double& v) {
+bool parse_csv_number(const std::string& s, double& v, bool comma) {
   if (s.empty()) return false;
+  if (comma) {
+    if (s.find('.') != std::string::npos) return false;  // no thousands separators: "1.000,5" is not read
+    thread_local std::string pointed;
+    pointed = s;
+    for (char& ch : pointed)
+      if (ch == ',') ch = '.';
+    return parse_csv_number(pointed, v, false);
+  }
   const char* first = s.data() + (s[0] == '+');  // from_chars rejects a leading '+'
   const auto [end, ec] = std::from_chars(first, s.data() + s.size(), v);
   return ec == std::errc() && end == s.data() + s.size() && std::isfinite(v);
@@ -154,12 +199,7 @@ CsvTable read_csv(std::istream& in, const std::string& source) {
   t.columns.resize(t.header.size());
   std::vector<std::string> cells;
   while (reader.next(cells))
-    for (std::size_t j = 0; j < cells.size(); ++j) {
-      double v = 0;
-      if (!parse_csv_number(cells[j], v))
-        detail::raise(reader.where(), "column '", t.header[j], "': not a finite number: '", excerpt(cells[j]), "'");
-      t.columns[j].push_back(v);
-    }
+    for (std::size_t j = 0; j < cells.size(); ++j) t.columns[j].push_back(reader.number(cells, j));
   return t;
 }
 

@@ -89,17 +89,32 @@ Figure residual_figure(const ResidualPlot& plot) {
     // Keep ±r_t in sight: the range covers the residual up to 8 r_t.
     const double shown = std::max(std::min(panel.peak, 8 * o.threshold), 1.5 * o.threshold);
     if (shown > 0) p.y_range = {plot.signed_residual ? -1.05 * shown : 0.0, 1.05 * shown};
-    char title[200];
-    std::snprintf(title, sizeof title, "%s: missed %.1f %%, false %.1f %% (r_t = %.4g)%s", o.name.c_str(),
-                  100 * o.rates.missed_rate(), 100 * o.rates.false_rate(), o.threshold,
+    // A rate without samples to count is "-", never nan; without ground truth
+    // there are no missed or false alarms, only alarms.
+    auto rate = [](const char* what, double r) {
+      char b[48];
+      if (std::isnan(r)) std::snprintf(b, sizeof b, "%s -", what);
+      else std::snprintf(b, sizeof b, "%s %.1f %%", what, 100 * r);
+      return std::string(b);
+    };
+    std::string figures;
+    if (plot.ground_truth) {
+      figures = rate("missed", o.rates.missed_rate()) + ", " + rate("false", o.rates.false_rate());
+    } else {
+      const auto& e = o.alarm_events;
+      figures = rate("alarms", e.evaluated ? double(e.alarm_samples) / double(e.evaluated) : std::nan("")) + ", " +
+                std::to_string(e.confirmed_events) + " confirmed event(s)";
+    }
+    char title[300];
+    std::snprintf(title, sizeof title, "%s: %s (r_t = %.4g)%s", o.name.c_str(), figures.c_str(), o.threshold,
                   panel.peak > 1.05 * shown ? "; clipped at 8 r_t" : "");
     p.title = title;
     p.ylabel = kind + "  [units of y]";
     p.series.push_back(std::move(s));
     p.hlines = plot.signed_residual ? std::vector<double>{o.threshold, -o.threshold} : std::vector<double>{o.threshold};
     p.hline_label = plot.signed_residual ? "+/- threshold" : "threshold";
-    p.shadings = {settling, faults};
-    if (!plot.recovery.empty()) p.shadings.push_back(recovering);
+    for (const Shading* shading : std::initializer_list<const Shading*>{&settling, &faults, &recovering})  // a legend names only what is drawn
+      if (!shading->intervals.empty()) p.shadings.push_back(*shading);
     p.ticks = panel.alarms;
     p.ticks_label = "alarm";
     fig.panels.push_back(std::move(p));

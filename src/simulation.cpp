@@ -108,6 +108,13 @@ std::vector<std::string> residual_columns(const Config& c) {
   return out;
 }
 
+std::vector<std::string> alarm_columns(const Config& c) {
+  std::vector<std::string> out;
+  for (const auto& o : c.observers) out.push_back("alarm_" + o.name);
+  for (const auto& o : c.observers) out.push_back("confirmed_" + o.name);
+  return out;
+}
+
 MovingRms::MovingRms(int window) {
   if (window < 1) detail::raise("rms_window", "must be >= 1, got ", window);
   squares_.assign(std::size_t(window), 0.0);
@@ -304,6 +311,7 @@ StreamedRun simulate_to_file(const Config& c, const Scenario& sc, std::uint64_t 
   for (const auto& name : output_columns(c)) out.text(name);
   for (const auto& f : c.fault_names) out.text(f);
   for (const auto& r : residual_columns(c)) out.text(r);
+  for (const auto& a : alarm_columns(c)) out.text(a);
   if (with_disturbances)
     for (const auto& d : c.disturbances) out.text(d.name);
   out.end_row();
@@ -320,6 +328,7 @@ StreamedRun simulate_to_file(const Config& c, const Scenario& sc, std::uint64_t 
     for (Eigen::Index j = 0; j < plant.f().size(); ++j) out.number(plant.f()(j));
     for (std::size_t i = 0; i < c.observers.size(); ++i)
       for (Eigen::Index j = 0; j < p; ++j) out.number(evaluation.residual(i)(j));
+    write_alarm_cells(out, evaluation, c.observers.size());
     if (with_disturbances)
       for (Eigen::Index j = 0; j < plant.d().size(); ++j) out.number(plant.d()(j));
     out.end_row();

@@ -26,6 +26,11 @@ StreamingEvaluation::StreamingEvaluation(const Config& c, const StreamingEvaluat
   residuals_.assign(obs_.size(), VectorXd::Zero(c.plant.p()));
   rms_.assign(obs_.size(), MovingRms(o.rms_window));
   eval_.assign(obs_.size(), AlarmEvaluator(o.fault_channels, o.transient, o.consecutive, o.recovery));
+  tracker_.assign(obs_.size(), AlarmEventTracker(o.consecutive, o.clear_after ? o.clear_after : o.consecutive));
+  summary_.resize(obs_.size());
+  statistic_.assign(obs_.size(), 0.0);
+  alarm_.assign(obs_.size(), false);
+  change_.assign(obs_.size(), 0u);
   plotted_.resize(obs_.size());
   signed_plot_ = c.plant.p() == 1 && o.rms_window == 1;  // otherwise plot what is evaluated
 }
@@ -45,7 +50,29 @@ std::optional<std::size_t> StreamingEvaluation::add(double t, const VectorXd& u,
     const double evaluated = o_.rms_window > 1 ? rms_[i](norm) : norm;
     const bool alarm = evaluated > o_.thresholds[i];
     eval_[i].add(alarm, active);
-    plotted_[i].add(t, signed_plot_ ? residuals_[i](0) : evaluated, k_ >= o_.transient && alarm, k_ >= o_.transient);
+    const bool counted = k_ >= o_.transient;
+    statistic_[i] = evaluated;
+    alarm_[i] = counted && alarm;
+    if (counted) {
+      auto& tr = tracker_[i];
+      auto& sum = summary_[i];
+      change_[i] = tr.add(alarm, evaluated);
+      ++sum.evaluated;
+      sum.alarm_samples += alarm;
+      if (change_[i] & AlarmEventTracker::Started) ++sum.events;
+      if (change_[i] & AlarmEventTracker::Confirmed) {
+        ++sum.confirmed_events;
+        if (sum.confirmed.size() < AlarmEventSummary::listed)
+          sum.confirmed.push_back({o_.transient + tr.start(), o_.transient + tr.confirmed_at(), 0, false, 0});
+      }
+      if (!sum.confirmed.empty() && !sum.confirmed.back().cleared && tr.confirmed() &&
+          sum.confirmed.back().start == o_.transient + tr.start()) {
+        sum.confirmed.back().peak = tr.peak();
+        if (change_[i] & AlarmEventTracker::Cleared)
+          sum.confirmed.back().cleared = true, sum.confirmed.back().cleared_at = o_.transient + tr.cleared_at();
+      }
+    }
+    if (o_.plot) plotted_[i].add(t, signed_plot_ ? residuals_[i](0) : evaluated, counted && alarm, counted);
   }
   ++k_;
   return std::nullopt;
@@ -57,8 +84,14 @@ std::vector<ObserverEvaluation> StreamingEvaluation::evaluations() const {
     out[i].rates = eval_[i].rates();
     out[i].channel_missed = eval_[i].channel_missed();
     out[i].events = eval_[i].events();
+    out[i].alarm_events = summary_[i];
   }
   return out;
+}
+
+void write_alarm_cells(CsvRowWriter& out, const StreamingEvaluation& evaluation, std::size_t observers) {
+  for (std::size_t i = 0; i < observers; ++i) out.index(evaluation.alarm(i) ? 1 : 0);
+  for (std::size_t i = 0; i < observers; ++i) out.index(evaluation.confirmed_alarm(i) ? 1 : 0);
 }
 
 Figure StreamingEvaluation::figure(const std::string& title) const {
@@ -71,6 +104,7 @@ Figure StreamingEvaluation::figure(const std::string& title) const {
   if (o_.transient > 0 && k_ > 0) plot.transient = {first_t_, k_ >= o_.transient ? transient_end_t_ : last_t_};
   plot.signed_residual = signed_plot_;
   plot.rms = o_.rms_window > 1;
+  plot.ground_truth = o_.fault_channels > 0;
   const auto evaluated = evaluations();
   for (std::size_t i = 0; i < evaluated.size(); ++i) {
     ResidualPanel p;

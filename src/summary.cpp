@@ -70,6 +70,21 @@ json evaluation_record(const ObserverEvaluation& e, const std::vector<std::strin
           {"events", events}};
 }
 
+json alarm_events_record(const AlarmEventSummary& e) {
+  json listed = json::array();
+  for (const auto& ev : e.confirmed)
+    listed.push_back({{"start", ev.start},
+                      {"confirmed_at", ev.confirmed_at},
+                      {"cleared_at", index_or_null(ev.cleared, ev.cleared_at)},
+                      {"peak", ev.peak}});
+  return {{"evaluated", e.evaluated},
+          {"alarm_samples", e.alarm_samples},
+          {"events", e.events},
+          {"confirmed_events", e.confirmed_events},
+          {"confirmed", listed},
+          {"listed_at_most", AlarmEventSummary::listed}};
+}
+
 ObserverEvaluation evaluation_from_record(const json& j, const std::string& where) {
   ObserverEvaluation e;
   try {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "sfd_app/exit_code.hpp"
+#include "sfd_app/log_reader.hpp"
 
 namespace sfd::app {
 
@@ -26,7 +27,17 @@ struct ParseOutcome {
 /// file's bytes, so newlines become "\\n" and other control bytes (ESC…) '?'.
 std::string error_line(const char* tool, const std::string& what, const char* suffix = "");
 
-struct SimulateArguments {
+/// How a recorded log is read: the options --recorded, sfd-calibrate and
+/// sfd-monitor share (log_reader.hpp's LogColumns).
+struct LogArguments {
+  std::string time_column;
+  double time_tolerance = 0.01;
+  /// Empty: the columns a simulation writes (input_columns, output_columns).
+  std::vector<std::string> u_columns, y_columns, fault_columns;
+  std::string decimal = "auto";  ///< auto, point or comma
+};
+
+struct SimulateArguments : LogArguments {
   std::string config;
   std::vector<std::string> scenarios, disabled;
   std::vector<std::pair<std::string, std::string>> observers;  ///< --observer NAME=GAINS.json
@@ -34,11 +45,9 @@ struct SimulateArguments {
   std::string out_dir = "sfd-out";
   bool with_disturbances = false;
   std::size_t consecutive = 5;
-  std::string recorded, recorded_out, time_column;  ///< recorded_out empty: OUT_DIR/recorded.csv
-  double time_tolerance = 0.01;
-  /// Empty: the columns a simulation writes (input_columns, output_columns).
-  std::vector<std::string> u_columns, y_columns, fault_columns;
+  std::string recorded, recorded_out;  ///< recorded_out empty: OUT_DIR/recorded.csv
   std::optional<double> threshold;
+  std::string thresholds_file;  ///< --thresholds: a file of sfd-calibrate
   std::size_t monte_carlo_runs = 0;
   unsigned threads = 0;
   bool random_phases = false;
@@ -76,6 +85,35 @@ struct EmbedArguments {
 void check_disjoint_seeds(const std::vector<std::uint64_t>& train, const std::vector<std::uint64_t>& eval);
 
 ParseOutcome parse_simulate_arguments(int argc, const char* const* argv, SimulateArguments& out);
+
+struct CalibrateArguments : LogArguments {
+  std::string config, output = "thresholds.json", summary_json;
+  std::vector<std::string> logs;
+  std::vector<std::pair<std::string, std::string>> observers;  ///< --observer NAME=GAINS.json
+  std::optional<double> false_rate, max_factor;  ///< neither: the configuration's first scenario rule that calibrates
+  double confidence = 0.95, hold_out = 0.5;
+  std::optional<int> rms_window;
+};
+
+ParseOutcome parse_calibrate_arguments(int argc, const char* const* argv, CalibrateArguments& out);
+
+struct MonitorArguments : LogArguments {
+  std::string config, input = "-";
+  std::vector<std::pair<std::string, std::string>> observers;  ///< --observer NAME=GAINS.json
+  std::string thresholds_file, scenario;
+  std::optional<double> threshold;
+  std::optional<std::uint64_t> seed;
+  std::optional<int> rms_window;
+  bool follow = false;
+  std::string bad_rows = "stop";  ///< stop or skip
+  std::string events = "all";     ///< all or confirmed
+  std::size_t consecutive = 5, clear_after = 0;  ///< clear_after 0: consecutive
+};
+
+ParseOutcome parse_monitor_arguments(int argc, const char* const* argv, MonitorArguments& out);
+
+/// The log options as log_reader.hpp takes them. Throws sfd::Error for a bad --decimal.
+LogColumns log_columns(const LogArguments& a);
 ParseOutcome parse_design_arguments(int argc, const char* const* argv, DesignArguments& out);
 struct DiscretizeArguments {
   std::string input, output, summary_json;  ///< output empty: stdout

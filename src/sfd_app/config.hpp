@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json_fwd.hpp>
+#include <nlohmann/json.hpp>
 
 #include "sfd/any_nonlinearity.hpp"
 #include "sfd/band.hpp"
@@ -155,5 +155,33 @@ DynamicGains parse_gains_json(const std::string& text, double sample_time, const
 /// K1 … K4, the fingerprint of the plant they were designed for, and their error
 /// dynamics. sfd-design adds its design records beside them.
 nlohmann::json gains_record(const DynamicGains& gains, const Plant& plant, double sample_time);
+
+/// A thresholds file (sfd-calibrate): one r_t per observer for a statistic
+/// (‖r‖ after the transient, or its moving RMS), with the evidence behind it.
+/// What sfd-calibrate writes as evidence is a record, not read back.
+struct CalibratedThreshold {
+  std::string observer, gains_fingerprint;
+  double threshold = 0;
+  nlohmann::json evidence;  ///< the calibration's counts and bounds
+};
+
+struct ThresholdsFile {
+  std::string plant_fingerprint;
+  double sample_time = 0;
+  int rms_window = 1, transient = 0;
+  nlohmann::json rule, logs;  ///< records: the rule and confidence, the logs used
+  std::vector<CalibratedThreshold> observers;
+};
+
+nlohmann::json thresholds_json(const ThresholdsFile& file);
+
+/// Reads a thresholds file back (strict keys, as every file of sfd).
+ThresholdsFile parse_thresholds_json(const std::string& text, const std::string& where);
+
+/// r_t for each observer of `config`, in order, from the file at `path`.
+/// Throws sfd::Error unless the file was calibrated for this plant (fingerprint),
+/// sample time, statistic (rms_window) and transient, and holds every observer
+/// by name with the gains it was calibrated with.
+std::vector<double> thresholds_from_file(const Config& config, const std::filesystem::path& path);
 
 }  // namespace sfd::app

@@ -6,8 +6,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <iosfwd>
+#include <memory>
 #include <string>
 #include <vector>
+
+#include "sfd_app/line_source.hpp"
 
 namespace sfd::app {
 
@@ -21,17 +24,34 @@ struct CsvTable {
   std::size_t rows() const { return columns.empty() ? 0 : columns.front().size(); }
 };
 
+/// How a CSV writes its numbers' decimal mark. Auto: a point, unless the
+/// delimiter is ';' or tab and the first data row has a cell that reads as a
+/// number only with a comma for the point ("0,25"), as loggers set to a
+/// European locale write.
+enum class DecimalMark { Auto, Point, Comma };
+
+/// "auto", "point" or "comma"; throws sfd::Error naming `field` for anything else.
+DecimalMark decimal_mark(const std::string& text, const std::string& field);
+
 /// A delimited text table read row by row, in the dialects loggers write:
 /// the delimiter is the one of ',', ';' and tab that the header line uses most
 /// (outside quotes); a field may be quoted ("a,b", with "" for a quote); blank
-/// lines and lines starting with '#' are skipped; fields are trimmed of blanks.
+/// lines and lines starting with '#' are skipped; fields are trimmed of blanks;
+/// a UTF-8 byte order mark before the header is dropped.
 class CsvReader {
  public:
   /// Reads up to the header. Throws sfd::Error if there is none.
-  CsvReader(std::istream& in, std::string source);
+  CsvReader(LineSource& lines, std::string source, DecimalMark decimal = DecimalMark::Auto);
+  CsvReader(std::istream& in, std::string source, DecimalMark decimal = DecimalMark::Auto);
 
   const std::vector<std::string>& header() const { return header_; }
   char delimiter() const { return delimiter_; }
+
+  /// A cell of the row last read as a finite number, in the file's decimal mark
+  /// (Auto decides on the first cell it is asked for). Throws sfd::Error naming
+  /// the row and column, with a hint at --decimal where the other mark would read it.
+  double number(const std::vector<std::string>& cells, std::size_t column);
+  bool decimal_comma() const { return decimal_ == DecimalMark::Comma; }
 
   /// The next data row, as many cells as the header has; false at the end.
   /// Throws sfd::Error naming "SOURCE:LINE" for another cell count or an
@@ -45,11 +65,14 @@ class CsvReader {
   std::size_t column(const std::string& name, const std::string& field) const;
 
  private:
+  void read_header();
   bool next_line(std::string& line);
   void split(const std::string& line, std::vector<std::string>& cells) const;
 
-  std::istream& in_;
+  std::unique_ptr<LineSource> owned_;
+  LineSource& lines_;
   std::string source_;
+  DecimalMark decimal_;
   std::vector<std::string> header_;
   char delimiter_ = ',';
   std::size_t line_ = 0;
@@ -57,7 +80,8 @@ class CsvReader {
 
 /// Parses a cell as a finite number (shortest round-trip text, decimal or
 /// exponent form); false for anything else, NaN and infinities included.
-bool parse_csv_number(const std::string& cell, double& value);
+/// With `comma`, the decimal mark is ',' instead of '.'.
+bool parse_csv_number(const std::string& cell, double& value, bool comma = false);
 
 /// A cell as quoted in a message: at most 40 characters, control bytes as '?'.
 std::string excerpt(const std::string& cell);

@@ -16,4 +16,8 @@ std::string fingerprint(const std::string& text);
 /// never run on a plant they were not designed for without a word.
 std::string plant_fingerprint(const Plant& plant, double sample_time);
 
+/// Of an observer's gains K1 … K4, each entry to 17 significant digits: a
+/// threshold calibrated for one observer is refused for another.
+std::string gains_fingerprint(const DynamicGains& gains);
+
 }  // namespace sfd::app

@@ -67,6 +67,7 @@ struct ResidualPlot {
   std::vector<std::pair<double, double>> recovery;  ///< after each fault: samples the false-alarm rate leaves out
   bool signed_residual = true;  ///< r(k) of one output against ±r_t; else |r| or its RMS against r_t
   bool rms = false;             ///< the evaluated residual is a moving RMS
+  bool ground_truth = true;     ///< fault columns known (a simulation, a log with them): missed and false rates
   std::vector<ResidualPanel> panels;
 };
 

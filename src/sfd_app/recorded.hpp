@@ -11,22 +11,19 @@
 #include <vector>
 
 #include "sfd_app/config.hpp"
+#include "sfd_app/line_source.hpp"
+#include "sfd_app/log_reader.hpp"
 #include "sfd_app/output_file.hpp"
 #include "sfd_app/simulation.hpp"
 #include "sfd_app/svg.hpp"
 
 namespace sfd::app {
 
-struct RecordedOptions {
-  std::vector<std::string> u_columns{"u"};  ///< one per plant input, in order
-  std::vector<std::string> y_columns{"y"};  ///< one per plant output, in order
-  std::vector<std::string> fault_columns;  ///< optional ground truth, one channel each: non-zero means faulty
-  std::string time_column;                 ///< optional: checked to advance by sample_time
-  double time_tolerance = 0.01;            ///< a time step may differ from sample_time by this fraction of it
+struct RecordedOptions : LogColumns {
   std::vector<double> thresholds;          ///< per observer: alarm when ‖r(k)‖ (or its moving RMS) > threshold
   std::size_t transient = 0;
   int rms_window = 1;                      ///< evaluate the moving RMS of ‖r‖ over this many samples, as simulations do
-  std::size_t consecutive = 5;             ///< alarms in a row that confirm a detection
+  std::size_t consecutive = 5;             ///< alarms in a row that confirm a detection or an alarm event
   std::size_t recovery = 0;                ///< fault-free samples after a fault left out of the false-alarm rate
 };
 
@@ -37,10 +34,13 @@ struct RecordedSummary {
 };
 
 /// Runs every observer of `config` on the log `in` (`source` names it in
-/// messages) and writes k, [t,] r_<observer>… to `residuals` (not committed).
+/// messages) and writes k, [t,] r_<observer>…, alarm_<observer>…,
+/// confirmed_<observer>… to `residuals` (not committed).
 /// Throws sfd::Error naming source, line and column for a missing column (and
 /// listing those found), a non-numeric or non-finite cell, or a time step off
 /// sample_time by more than the tolerance.
+RecordedSummary run_recorded(const Config& config, LineSource& in, const std::string& source,
+                             OutputFile& residuals, const RecordedOptions& options);
 RecordedSummary run_recorded(const Config& config, std::istream& in, const std::string& source,
                              OutputFile& residuals, const RecordedOptions& options);
 

@@ -19,9 +19,26 @@
 namespace sfd::app {
 
 /// What the evaluation of one observer's residual gives (docs/method.md §5.1).
+/// One alarm event (alarm_events.hpp) as a report lists it; samples from 0.
+struct AlarmEventRecord {
+  std::size_t start = 0, confirmed_at = 0, cleared_at = 0;
+  bool cleared = false;  ///< false: still open at the end of the run
+  double peak = 0;       ///< the largest evaluated residual inside it
+};
+
+/// The alarms of a run without ground truth: how many samples after the
+/// transient were alarms, how many events started and were confirmed, and the
+/// first confirmed events (at most AlarmEventSummary::listed).
+struct AlarmEventSummary {
+  static constexpr std::size_t listed = 100;
+  std::size_t evaluated = 0, alarm_samples = 0, events = 0, confirmed_events = 0;
+  std::vector<AlarmEventRecord> confirmed;
+};
+
 struct ObserverEvaluation {
   std::string name;
   double threshold = 0;                ///< r_t used for this observer
+  AlarmEventSummary alarm_events;      ///< needs no fault columns
   AlarmRates rates;
   std::vector<double> channel_missed;  ///< missed rate per fault channel (NaN: never active)
   std::vector<FaultEvent> events;      ///< detection delays per fault event
@@ -102,6 +119,11 @@ double fitted_mu_l(const Config& config);
 
 /// The CSV column of each residual entry: r_<observer> (one output) or r_<observer>_<j>.
 std::vector<std::string> residual_columns(const Config& config);
+
+/// alarm_<observer> for every observer, then confirmed_<observer>: 1 where the
+/// evaluated residual is above r_t after the transient, and where that alarm
+/// belongs to a confirmed alarm event (alarm_events.hpp), else 0.
+std::vector<std::string> alarm_columns(const Config& config);
 
 /// The CSV columns of the inputs (their names) and of the outputs (y, or y1 … yp),
 /// as a simulation writes them: a recorded log's columns unless told otherwise.

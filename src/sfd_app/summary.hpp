@@ -34,6 +34,8 @@ std::string seed_ranges(const std::vector<std::uint64_t>& seeds);
 /// Counts, rates, per-fault missed rates and events of one observer; a rate
 /// with an empty denominator is null.
 nlohmann::json evaluation_record(const ObserverEvaluation& e, const std::vector<std::string>& fault_names);
+/// The alarm events of a run without ground truth (the first confirmed ones listed).
+nlohmann::json alarm_events_record(const AlarmEventSummary& e);
 /// The inverse of evaluation_record for what Monte Carlo statistics need
 /// (name, threshold, counts, events). Throws sfd::Error naming `where`.
 ObserverEvaluation evaluation_from_record(const nlohmann::json& j, const std::string& where);

@@ -1,0 +1,180 @@
+// sfd-monitor: watch a live log. Every observer runs on CSV rows as they
+// arrive; each alarm event (started, confirmed, cleared) is one JSON line on
+// standard output, flushed at once, so that a pipe or a broker client passes
+// it on. Memory does not grow with the run.
+
+#include <signal.h>
+
+#include <atomic>
+#include <charconv>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "sfd/alarm_events.hpp"
+#include "sfd/error.hpp"
+#include "sfd_app/arguments.hpp"
+#include "sfd_app/calibration.hpp"
+#include "sfd_app/config.hpp"
+#include "sfd_app/line_source.hpp"
+#include "sfd_app/log_reader.hpp"
+#include "sfd_app/streaming_evaluation.hpp"
+
+using sfd::app::ExitCode;
+using sfd::app::status;
+
+namespace {
+
+std::atomic<bool> stop_requested{false};
+std::atomic<int> stop_signal{0};
+
+extern "C" void request_stop(int sig) {
+  stop_signal = sig;
+  stop_requested = true;
+}
+
+/// SIGTERM, SIGINT and SIGHUP end the run after the row in hand; installed
+/// without SA_RESTART, so that a read waiting for the next row returns at once.
+/// SIGPIPE is ignored: a closed standard output is a write error, reported.
+void install_stop_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = request_stop;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;
+  for (int sig : {SIGTERM, SIGINT, SIGHUP}) sigaction(sig, &sa, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+}
+
+/// A number as JSON: the shortest text that reads back to it.
+std::string json_number(double v) {
+  if (!std::isfinite(v)) return "null";
+  char b[32];
+  const auto res = std::to_chars(b, b + sizeof b, v);
+  return std::string(b, res.ptr);
+}
+
+/// A time stamp to 12 significant digits: k·T without rounding's tail (5.1, not 5.1000000000000005).
+std::string json_time(double t) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.12g", t);
+  return b;
+}
+
+/// One JSON line on standard output, flushed; throws sfd::Error if it cannot be written.
+void emit(const std::string& line) {
+  if (std::fputs(line.c_str(), stdout) < 0 || std::fputc('\n', stdout) == EOF || std::fflush(stdout) != 0)
+    throw sfd::Error("standard output", std::string("cannot write the event (") + std::strerror(errno) + ")");
+}
+
+struct Watched {
+  std::string name, quoted;  // the name, and as a JSON string (names are plain: check_name)
+  double start_t = 0;
+  std::size_t start_k = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  sfd::app::MonitorArguments a;
+  const auto parsed = sfd::app::parse_monitor_arguments(argc, argv, a);
+  if (!parsed.run()) {
+    std::fputs(parsed.message.c_str(), parsed.exit_code == 0 ? stdout : stderr);
+    return parsed.exit_code;
+  }
+  install_stop_handlers();
+  std::size_t rows = 0, bad = 0;
+  try {
+    for (const auto& [name, file] : a.observers) sfd::app::check_not_input(file, a.config, "--observer");
+    auto config = sfd::app::load_config(a.config);
+    if (const auto note = sfd::app::mu_l_note(config); !note.empty())
+      std::fprintf(stderr, "sfd-monitor: note: %s\n", note.c_str());
+    if (a.rms_window) config.rms_window = *a.rms_window;
+    for (const auto& [name, file] : a.observers) sfd::app::add_observer_from_file(config, name, file);
+    const auto thresholds = sfd::app::log_thresholds(config, a.thresholds_file, a.threshold, a.scenario,
+                                                     a.seed.value_or(config.noise_seed));
+
+    sfd::app::StreamingEvaluationOptions eo;
+    eo.thresholds = thresholds.values;
+    eo.transient = std::size_t(config.transient);
+    eo.rms_window = config.rms_window;
+    eo.sample_time = config.sample_time;
+    eo.consecutive = a.consecutive;
+    eo.clear_after = a.clear_after;
+    eo.plot = false;
+    sfd::app::StreamingEvaluation evaluation(config, eo);
+    std::vector<Watched> watched;
+    for (const auto& o : config.observers) watched.push_back({o.name, "\"" + o.name + "\""});
+
+    sfd::app::FdLines lines(a.input, a.follow, &stop_requested);
+    std::fprintf(stderr, "sfd-monitor: watching %s with %zu observer(s); thresholds: %s; %s events\n",
+                 lines.source().c_str(), config.observers.size(), thresholds.source.c_str(),
+                 a.events == "all" ? "all" : "confirmed");
+    std::fflush(stderr);
+    std::unique_ptr<sfd::app::LogReader> log;
+    try {
+      log = std::make_unique<sfd::app::LogReader>(config, lines, lines.source(), sfd::app::log_columns(a));
+    } catch (const sfd::Error&) {
+      if (stop_requested) return status(ExitCode::Done);  // stopped before the header came
+      throw;
+    }
+    const bool all = a.events == "all";
+    constexpr std::size_t shown_bad = 20;
+    while (!stop_requested) {
+      try {
+        if (!log->next()) break;
+      } catch (const sfd::Error& e) {
+        if (a.bad_rows == "stop") throw;
+        if (++bad <= shown_bad)
+          std::fprintf(stderr, "sfd-monitor: skipped a row: %s%s\n", e.what(),
+                       bad == shown_bad ? " (further bad rows are counted, not shown)" : "");
+        continue;
+      }
+      if (const auto diverged = evaluation.add(log->t(), log->u(), log->y(), log->active()))
+        throw sfd::Error(log->where(), "observer '" + config.observers[*diverged].name + "': the residual is not finite");
+      const std::size_t k = rows++;
+      for (std::size_t i = 0; i < watched.size(); ++i) {
+        const unsigned change = evaluation.change(i);
+        if (change == sfd::AlarmEventTracker::None) continue;
+        auto& w = watched[i];
+        const auto& ev = evaluation.events(i);
+        const std::string head = "{\"observer\":" + w.quoted + ",\"k\":" + std::to_string(k) + ",\"t\":" +
+                                 json_time(log->t()) + ",\"statistic\":" + json_number(evaluation.statistic(i)) +
+                                 ",\"threshold\":" + json_number(evaluation.threshold(i));
+        if (change & sfd::AlarmEventTracker::Started) {
+          w.start_k = k, w.start_t = log->t();
+          if (all) emit(head + ",\"event\":\"started\"}");
+        }
+        const std::string since = ",\"start_k\":" + std::to_string(w.start_k) + ",\"start_t\":" + json_time(w.start_t);
+        if (change & sfd::AlarmEventTracker::Confirmed) emit(head + ",\"event\":\"confirmed\"" + since + "}");
+        if ((change & sfd::AlarmEventTracker::Cleared) && (all || ev.confirmed()))
+          emit(head + ",\"event\":\"cleared\"" + since + ",\"confirmed\":" + (ev.confirmed() ? "true" : "false") +
+               ",\"alarms\":" + std::to_string(ev.alarms()) + ",\"peak\":" + json_number(ev.peak()) + "}");
+      }
+    }
+    std::string open;
+    for (std::size_t i = 0; i < watched.size(); ++i)
+      if (evaluation.events(i).open())
+        open += (open.empty() ? "" : ", ") + watched[i].name + (evaluation.events(i).confirmed() ? " (confirmed)" : "");
+    const int sig = stop_signal.load();
+    std::fprintf(stderr, "sfd-monitor: %s after %zu row(s), %zu bad row(s) skipped; alarm events open at the end: %s\n",
+                 sig == SIGTERM ? "stopped by SIGTERM" : sig == SIGINT ? "stopped by SIGINT"
+                                                      : sig == SIGHUP  ? "stopped by SIGHUP"
+                                                                       : "end of the log",
+                 rows, bad, open.empty() ? "none" : open.c_str());
+    return status(ExitCode::Done);
+  } catch (const sfd::Error& e) {
+    std::fflush(stdout);
+    std::fputs(sfd::app::error_line("sfd-monitor", std::string(e.what()) + " (after " + std::to_string(rows) +
+                                                       " row(s), " + std::to_string(bad) + " skipped)")
+                   .c_str(),
+               stderr);
+    return status(ExitCode::BadInput);
+  } catch (const std::exception& e) {
+    std::fputs(sfd::app::error_line("sfd-monitor", e.what()).c_str(), stderr);
+    return status(ExitCode::Unexpected);
+  }
+}
