@@ -67,7 +67,6 @@ int main(int argc, char** argv) {
     for (const auto& input : {a.config, a.gains})
       if (!a.summary_json.empty() && !input.empty()) sfd::app::check_not_input(a.summary_json, input, "--summary-json");
     auto config = sfd::app::load_config(a.config);
-    if (const auto note = sfd::app::mu_l_note(config); !note.empty()) std::fprintf(stderr, "sfd-analyze: note: %s\n", note.c_str());
     const double T = config.sample_time;
     std::string name = a.observer;
     nlohmann::json record;
@@ -80,6 +79,7 @@ int main(int argc, char** argv) {
       const auto j = nlohmann::json::parse(text.str());  // loaded and checked above
       if (j.contains("design") && j["design"].is_object()) record = j["design"];
     }
+    if (const auto note = sfd::app::mu_l_note(config); !note.empty()) std::fprintf(stderr, "sfd-analyze: %s\n", note.c_str());
     const sfd::app::ObserverSpec* chosen = nullptr;
     for (const auto& o : config.observers)
       if (name.empty() || o.name == name) {

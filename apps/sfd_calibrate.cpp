@@ -63,10 +63,9 @@ int main(int argc, char** argv) {
     if (!a.summary_json.empty() && a.summary_json == a.output)
       throw sfd::Error("--summary-json", "is the thresholds file (--output): give another path");
     auto config = sfd::app::load_config(a.config);
-    if (const auto note = sfd::app::mu_l_note(config); !note.empty())
-      std::fprintf(stderr, "sfd-calibrate: note: %s\n", note.c_str());
     if (a.rms_window) config.rms_window = *a.rms_window;
     for (const auto& [name, file] : a.observers) sfd::app::add_observer_from_file(config, name, file);
+    if (const auto note = sfd::app::mu_l_note(config); !note.empty()) std::fprintf(stderr, "sfd-calibrate: %s\n", note.c_str());
 
     sfd::app::CalibrationOptions o;
     std::string rule_from;

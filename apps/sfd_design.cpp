@@ -164,7 +164,7 @@ void write_design(const sfd::app::Config& config, const sfd::app::DesignArgument
                   const std::string& stem, sfd::app::OutputSet& outputs, nlohmann::json& summary) {
   const double T = config.sample_time;
   const std::string method = detection.is_null() ? sfd::design::to_string(j.method) : "detection";
-  nlohmann::json file = sfd::app::gains_record(shown.gains, config.plant, T);
+  nlohmann::json file = sfd::app::gains_record(shown.gains, config);
   file["assigned_frequencies"] = j.frequencies;
   if (!detection.is_null()) file["detection"] = detection;
   file["design"] = sfd::app::design_record(shown, method, o, T);
@@ -222,7 +222,7 @@ int main(int argc, char** argv) {
     for (const auto& output : {a.output, a.header, a.summary_json})
       if (!output.empty()) sfd::app::check_not_input(output, a.config, "the output");
     const auto config = sfd::app::load_config(a.config);
-    if (const auto note = sfd::app::mu_l_note(config); !note.empty()) std::fprintf(stderr, "sfd-design: note: %s\n", note.c_str());
+    if (const auto note = sfd::app::mu_l_note(config); !note.empty()) std::fprintf(stderr, "sfd-design: %s\n", note.c_str());
     summary["config"] = a.config;
     auto o = sfd::app::design_options(config, a);
     std::string source;

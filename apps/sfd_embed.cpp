@@ -38,13 +38,13 @@ int main(int argc, char** argv) {
       for (const auto& output : {a.output, a.summary_json})
         if (!input.empty() && !output.empty()) sfd::app::check_not_input(output, input, "the output");
     auto config = sfd::app::load_config(config_path);
-    if (const auto note = sfd::app::mu_l_note(config); !note.empty()) std::fprintf(stderr, "sfd-embed: note: %s\n", note.c_str());
     std::string origin;
     if (!a.gains.empty()) {
       observer = sfd::app::name_from_file(a.gains);  // the observer is named after its gains file
       sfd::app::add_observer_from_file(config, observer, a.gains);
       origin = "From " + config_path + " with the gains of " + a.gains + ".";
     }
+    if (const auto note = sfd::app::mu_l_note(config); !note.empty()) std::fprintf(stderr, "sfd-embed: %s\n", note.c_str());
     const sfd::app::ObserverSpec* chosen = nullptr;
     for (const auto& o : config.observers)
       if (observer.empty() || o.name == observer) {

@@ -90,10 +90,9 @@ int main(int argc, char** argv) {
   try {
     for (const auto& [name, file] : a.observers) sfd::app::check_not_input(file, a.config, "--observer");
     auto config = sfd::app::load_config(a.config);
-    if (const auto note = sfd::app::mu_l_note(config); !note.empty())
-      std::fprintf(stderr, "sfd-monitor: note: %s\n", note.c_str());
     if (a.rms_window) config.rms_window = *a.rms_window;
     for (const auto& [name, file] : a.observers) sfd::app::add_observer_from_file(config, name, file);
+    if (const auto note = sfd::app::mu_l_note(config); !note.empty()) std::fprintf(stderr, "sfd-monitor: %s\n", note.c_str());
     const auto thresholds = sfd::app::log_thresholds(config, a.thresholds_file, a.threshold, a.scenario,
                                                      a.seed.value_or(config.noise_seed));
 

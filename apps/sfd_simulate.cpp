@@ -231,11 +231,11 @@ int main(int argc, char** argv) {
       if (!a.recorded.empty()) sfd::app::check_not_input(a.summary_json, a.recorded, "--summary-json");
     }
     sfd::app::Config config = sfd::app::load_config(a.config);
-    if (const auto note = sfd::app::mu_l_note(config); !note.empty()) std::fprintf(stderr, "sfd-simulate: note: %s\n", note.c_str());
     for (const auto& name : a.disabled) config.disable_disturbance(name);
     if (a.rms_window) config.rms_window = *a.rms_window;
     if (a.recovery) config.recovery = *a.recovery;
     for (const auto& [name, file] : a.observers) sfd::app::add_observer_from_file(config, name, file);
+    if (const auto note = sfd::app::mu_l_note(config); !note.empty()) std::fprintf(stderr, "sfd-simulate: %s\n", note.c_str());
     // An unstable observer still runs (its residual shows how it fails), but loudly.
     std::vector<std::string> warnings;
     for (const auto& o : config.observers) {

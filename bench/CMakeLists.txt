@@ -40,6 +40,13 @@ if(TARGET sfd::design)
     target_compile_definitions(two_output_detection PRIVATE SFD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endif()
 endif()
+# The field tools: calibration time, the monitor's rows/s, latency and memory (bench/field.py).
+if(TARGET sfd-monitor)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  add_test(NAME bench.field COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/field.py
+    $<TARGET_FILE_DIR:sfd-simulate> ${PROJECT_SOURCE_DIR}/examples/paper.json)
+  set_tests_properties(bench.field PROPERTIES LABELS bench)
+endif()
 # The Python package against the tools it wraps (bench/python.py).
 if(SFD_PYTHON AND TARGET sfd-simulate)
   add_test(NAME bench.python COMMAND ${SFD_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python.py

@@ -54,7 +54,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (const auto& w : words) argv.push_back(w.c_str());
   const int argc = int(argv.size());
 
-  switch (data[0] % 3) {
+  switch (data[0] % 5) {
     case 0: {
       sfd::app::SimulateArguments a;
       const auto p = sfd::app::parse_simulate_arguments(argc, argv.data(), a);
@@ -82,6 +82,30 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         require(a.free_zero_pairs >= 0 && a.free_zero_pairs <= 4);
         require(a.shift >= 0 && a.shift <= 1000000);
         require(!a.starts || *a.starts >= 1);
+      }
+      break;
+    }
+    case 2: {
+      sfd::app::CalibrateArguments a;
+      const auto p = sfd::app::parse_calibrate_arguments(argc, argv.data(), a);
+      check_message(p, "sfd-calibrate");
+      if (p.run()) {
+        require(!a.logs.empty() && !a.config.empty());
+        require(!(a.false_rate && a.max_factor));
+        require(!a.false_rate || (*a.false_rate > 0 && *a.false_rate < 1));
+        require(a.confidence > 0 && a.confidence < 1 && a.hold_out >= 0 && a.hold_out < 1);
+      }
+      break;
+    }
+    case 3: {
+      sfd::app::MonitorArguments a;
+      const auto p = sfd::app::parse_monitor_arguments(argc, argv.data(), a);
+      check_message(p, "sfd-monitor");
+      if (p.run()) {
+        require(a.bad_rows == "stop" || a.bad_rows == "skip");
+        require(a.events == "all" || a.events == "confirmed");
+        require(a.consecutive >= 1);
+        require(a.thresholds_file.empty() || !a.threshold);
       }
       break;
     }

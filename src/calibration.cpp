@@ -82,7 +82,7 @@ Calibration calibrate_on_logs(const Config& c, const std::vector<std::filesystem
         oc.rate_bound = oc.calibration.interval(o.confidence).high;
       }
     } catch (const Error& e) {
-      throw e.within("observer '" + oc.name + "'");
+      throw Error("observer '" + oc.name + "'", e.message());
     }
     if (!held_back[i].empty()) {
       oc.has_held_back = true;

@@ -1,6 +1,7 @@
 #include "sfd_app/config.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -521,13 +522,49 @@ std::string name_from_file(const std::filesystem::path& file) {
   return out.substr(0, 64);
 }
 
+namespace {
+
+/// The gains of a gains file for configuration `c`. A mu_l stored with them
+/// fixes the observer's model: a fitted mu_l of the configuration gives way to
+/// it; a mu_l the configuration states, or another gains file's, conflicts.
+DynamicGains gains_for(Config& c, const std::filesystem::path& file) {
+  const std::string where = file.string();
+  const std::string text = read_file(file);
+  const json j = parse(text, where);
+  if (const json* m = j.is_object() ? optional(j, "mu_l") : nullptr) {
+    const double stored = number(*m, join(where, "mu_l"));
+    if (stored != c.plant.mu_l) {
+      auto shortest = [](double v) {  // the text that reads back to v
+        char b[32];
+        return std::string(b, std::to_chars(b, b + sizeof b, v).ptr);
+      };
+      const std::string values = "mu_l = " + shortest(stored) + ", the configuration's is " + shortest(c.plant.mu_l);
+      if (!c.mu_l_from_gains.empty())
+        raise(join(where, "mu_l"), "the gains were designed with ", values, " from the gains file ", c.mu_l_from_gains,
+              ": the observers of one run share one model; design them for one mu_l");
+      if (!c.mu_l_fitted)
+        raise(join(where, "mu_l"), "the gains were designed with ", values,
+              " (given as plant.mu_l): set plant.mu_l to the gains' value, or \"fit\", or design again");
+      c.mu_l_fit = c.plant.mu_l;
+      c.plant.mu_l = stored;
+    }
+    if (c.mu_l_fitted && c.mu_l_from_gains.empty()) {
+      if (stored == c.plant.mu_l && c.mu_l_fit == 0) c.mu_l_fit = stored;
+      c.mu_l_from_gains = where;
+    }
+  }
+  return parse_gains_json(text, c.sample_time, where, plant_fingerprint(c.plant, c.sample_time));
+}
+
+}  // namespace
+
 void add_observer_from_file(Config& c, const std::string& name, const std::filesystem::path& file) {
   check_name(name, "observer");
   for (const auto& o : c.observers)
     if (o.name == name) raise("observer", "an observer named '", name, "' exists already");
   ObserverSpec o;
   o.name = name;
-  o.gains = parse_gains_json(read_file(file), c.sample_time, file.string(), plant_fingerprint(c.plant, c.sample_time));
+  o.gains = gains_for(c, file);
   check_gains(o.gains, file.string(), c.plant.n(), c.plant.p());
   c.observers.push_back(std::move(o));
 }
@@ -565,34 +602,50 @@ DynamicGains parse_gains_json(const std::string& text, double sample_time, const
   const json j = parse(text, where);
   // What sfd-design writes beside the gains is a record, not read back.
   only_keys(j, "", {"$schema", "description", "K1", "K1_frequencies", "K2", "K3", "K4", "L", "assigned_frequencies",
-                    "design", "detection", "error_dynamics", "plant_fingerprint"});
+                    "design", "detection", "error_dynamics", "plant_fingerprint", "mu_l", "mu_l_from"});
   if (const json* f = optional(j, "plant_fingerprint"); f && !plant_fingerprint.empty()) {
     if (!f->is_string()) raise(where + ": plant_fingerprint", "must be a string");
     if (f->get<std::string>() != plant_fingerprint)
       raise(where + ": plant_fingerprint", "the gains were designed for another plant (", excerpt(f->get<std::string>()),
-            "; this one is ", plant_fingerprint, ": its Al, B, C or sample_time differ). Design for this plant, or "
+            "; this one is ", plant_fingerprint, ": its Al, B, C, mu_l or sample_time differ). Design for this plant, or "
             "delete the key from the gains file to run them anyway");
   }
   return gains(j, where, sample_time);
 }
 
-nlohmann::json gains_record(const DynamicGains& gains, const Plant& plant, double sample_time) {
+nlohmann::json gains_record(const DynamicGains& gains, const Config& c) {
   nlohmann::json j;
   j["K1"] = rows(gains.K1);
   j["K2"] = rows(gains.K2);
   j["K3"] = rows(gains.K3);
   j["K4"] = rows(gains.K4);
-  j["plant_fingerprint"] = plant_fingerprint(plant, sample_time);
-  j["error_dynamics"] = error_dynamics_record(sfd::error_dynamics(sfd::nominal_model(plant), gains), sample_time);
+  j["mu_l"] = c.plant.mu_l;
+  if (!c.mu_l_from_gains.empty()) j["mu_l_from"] = "the gains file " + c.mu_l_from_gains;
+  else if (c.mu_l_fitted)
+    j["mu_l_from"] = "fitted on samples " + std::to_string(c.transient) + ".." + std::to_string(mu_l_fit_last(c)) +
+                     " of the fault-free run (noise seed " + std::to_string(c.noise_seed) + ")";
+  else j["mu_l_from"] = "plant.mu_l of the configuration";
+  j["plant_fingerprint"] = plant_fingerprint(c.plant, c.sample_time);
+  j["error_dynamics"] = error_dynamics_record(sfd::error_dynamics(sfd::nominal_model(c.plant), gains), c.sample_time);
   return j;
 }
 
 std::string mu_l_note(const Config& c) {
   if (!c.mu_l_fitted) return {};
-  char text[200];
-  std::snprintf(text, sizeof text,
-                "mu_l = %.6g (fitted: the least-squares slope of v on x over the fault-free run, samples %d..%d)",
-                c.plant.mu_l, c.transient, mu_l_fit_last(c));
+  char text[400];
+  if (!c.mu_l_from_gains.empty() && c.mu_l_fit != c.plant.mu_l)
+    std::snprintf(text, sizeof text,
+                  "warning: mu_l = %.10g, fixed by the gains file %s (the observer's model); this configuration "
+                  "would fit mu_l = %.10g (samples %d..%d)",
+                  c.plant.mu_l, c.mu_l_from_gains.c_str(), c.mu_l_fit, c.transient, mu_l_fit_last(c));
+  else if (!c.mu_l_from_gains.empty())
+    std::snprintf(text, sizeof text, "note: mu_l = %.10g, fixed by the gains file %s (the configuration's fit agrees)",
+                  c.plant.mu_l, c.mu_l_from_gains.c_str());
+  else
+    std::snprintf(text, sizeof text,
+                  "note: mu_l = %.10g (fitted: the least-squares slope of v on x over the fault-free run, samples "
+                  "%d..%d, noise seed %llu; --seed and --off do not fit again)",
+                  c.plant.mu_l, c.transient, mu_l_fit_last(c), static_cast<unsigned long long>(c.noise_seed));
   return text;
 }
 
@@ -689,7 +742,7 @@ Config parse_config(const std::string& json_text, const std::filesystem::path& p
         if (optional(oj[i], k)) raise(join(where, k), "give gains_file or the gains, not both");
       std::filesystem::path file = gf->get<std::string>();
       if (file.is_relative()) file = base / file;
-      o.gains = parse_gains_json(read_file(file), c.sample_time, file.string(), plant_fingerprint(c.plant, c.sample_time));
+      o.gains = gains_for(c, file);
     } else {
       o.gains = gains(oj[i], where, c.sample_time);
     }

@@ -62,7 +62,6 @@ CsvReader::CsvReader(LineSource& lines, std::string source, DecimalMark decimal)
 void CsvReader::read_header() {
   std::string line;
   if (!next_line(line)) detail::raise(source_, "no header row (the file is empty or only comments)");
-  if (line.compare(0, 3, "\xEF\xBB\xBF") == 0) line.erase(0, 3);  // a UTF-8 byte order mark
   delimiter_ = sniff_delimiter(line);
   if (decimal_ == DecimalMark::Comma && delimiter_ == ',')
     detail::raise(source_, "the header is split at ',', so ',' cannot be the decimal mark (--decimal comma)");
@@ -72,9 +71,8 @@ void CsvReader::read_header() {
 double CsvReader::number(const std::vector<std::string>& cells, std::size_t j) {
   const std::string& cell = cells[j];
   double v = 0;
-  if (decimal_ == DecimalMark::Auto) {
-    const bool comma_only = delimiter_ != ',' && cell.find(',') != std::string::npos && !parse_csv_number(cell, v) &&
-                            parse_csv_number(cell, v, true);
+  if (decimal_ == DecimalMark::Auto && cell.find(',') != std::string::npos) {  // the first cell that can tell
+    const bool comma_only = delimiter_ != ',' && !parse_csv_number(cell, v) && parse_csv_number(cell, v, true);
     decimal_ = comma_only ? DecimalMark::Comma : DecimalMark::Point;
   }
   const bool comma = decimal_ == DecimalMark::Comma;
@@ -89,6 +87,7 @@ double CsvReader::number(const std::vector<std::string>& cells, std::size_t j) {
 bool CsvReader::next_line(std::string& line) {
   while (lines_.next_line(line)) {
     ++line_;
+    if (line_ == 1 && line.compare(0, 3, "\xEF\xBB\xBF") == 0) line.erase(0, 3);  // a UTF-8 byte order mark
     const auto first = line.find_first_not_of(" \t\r");
     if (first == std::string::npos || line[first] == '#') continue;
     return true;

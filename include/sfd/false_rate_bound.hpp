@@ -112,6 +112,36 @@ inline double correlation_time(const std::vector<double>& s) {
   return std::max(1.0, tau);
 }
 
+/// τ of the exceedance indicator I(k) = [k is one of `at`] of a record of `N`
+/// samples (`at` sorted, distinct), the same estimate correlation_time() gives
+/// for the series I but from the exceedances alone: with X of them and p = X/N,
+///   Σ_k (I(k) − p)(I(k+t) − p) = pairs(t) − p (X_{<N−t} + X_{≥t}) + (N − t) p²,
+/// pairs(t) counting exceedances t apart; at lag 0 it is X (1 − p). The pairs
+/// are counted up to the window only, so the cost is that of the clusters.
+inline double indicator_correlation_time(const std::vector<std::size_t>& at, std::size_t N) {
+  const std::size_t X = at.size();
+  if (X == 0 || X == N || N < 2) return 1;
+  const double p = double(X) / double(N), c0 = double(X) * (1 - p);
+  std::vector<double> pairs;
+  double tau = 1;
+  std::size_t counted = 0;  // pairs are counted for lags 1 … counted
+  for (std::size_t t = 1; t < N; ++t) {
+    if (t > counted) {  // count the pairs of the next block of lags
+      const std::size_t upto = std::min(N - 1, std::max<std::size_t>(2 * counted, 64));
+      pairs.assign(upto + 1, 0.0);
+      for (std::size_t i = 0; i < X; ++i)
+        for (std::size_t j = i + 1; j < X && at[j] - at[i] <= upto; ++j) pairs[at[j] - at[i]] += 1;
+      counted = upto;
+    }
+    const auto below = std::size_t(std::lower_bound(at.begin(), at.end(), N - t) - at.begin());  // X_{<N−t}
+    const auto from = X - std::size_t(std::lower_bound(at.begin(), at.end(), t) - at.begin());   // X_{≥t}
+    const double c = pairs[t] - p * double(below + from) + double(N - t) * p * p;
+    tau += 2 * c / c0;
+    if (double(t) >= 5 * tau) break;
+  }
+  return std::max(1.0, tau);
+}
+
 /// The exceedances of `threshold` in a record: count, correlation time, rate
 /// and its interval.
 struct ExceedanceCount {
@@ -127,12 +157,11 @@ struct ExceedanceCount {
 inline ExceedanceCount exceedances(const std::vector<double>& statistic, double threshold) {
   ExceedanceCount e;
   e.samples = statistic.size();
-  std::vector<double> indicator(statistic.size());
-  for (std::size_t k = 0; k < statistic.size(); ++k) {
-    indicator[k] = statistic[k] > threshold ? 1.0 : 0.0;
-    e.count += statistic[k] > threshold;
-  }
-  e.correlation_time = e.count ? correlation_time(indicator) : 1;
+  std::vector<std::size_t> at;
+  for (std::size_t k = 0; k < statistic.size(); ++k)
+    if (statistic[k] > threshold) at.push_back(k);
+  e.count = at.size();
+  e.correlation_time = indicator_correlation_time(at, e.samples);
   return e;
 }
 
@@ -156,10 +185,13 @@ inline ConfidentThreshold calibrate_threshold(const std::vector<double>& statist
   if (statistic.empty()) detail::raise("threshold", "needs fault-free samples");
   for (double v : statistic)
     if (!std::isfinite(v)) detail::raise("threshold", "a fault-free residual sample is not finite");
-  std::vector<double> sorted = statistic;
-  std::sort(sorted.begin(), sorted.end(), std::greater<double>());
-  const std::size_t N = sorted.size();
+  const std::size_t N = statistic.size();
   const std::size_t most = std::min(N - 1, std::size_t(std::floor(rate * double(N))));
+  // Only the `most + 1` largest samples can be r_t: those, in descending order.
+  std::vector<double> sorted = statistic;
+  std::nth_element(sorted.begin(), sorted.begin() + std::ptrdiff_t(most), sorted.end(), std::greater<double>());
+  sorted.resize(most + 1);
+  std::sort(sorted.begin(), sorted.end(), std::greater<double>());
   double tau = exceedances(statistic, sorted[most]).correlation_time;
   std::size_t chosen = most + 1;  // none yet
   for (int pass = 0; pass < 6; ++pass) {

@@ -16,14 +16,15 @@ from .design import (DesignProgress, DesignResult, DetectionProgress, DetectionR
 from .models import (Backlash, DeadZone, ErrorDynamics, Gains, NominalModel, Plant, PrandtlIshlinskii, Saturation,
                      StateSpace, TanhSaturation, error_dynamics)
 from .simulation import (Config, EventStats, MonteCarloResult, ObserverRun, ObserverStats, PlantRun, SimulationRun,
-                         Stats, config_from_dict, load_config, load_gains, merge_monte_carlo, monte_carlo, save_gains, simulate,
+                         Stats, config_from_dict, load_config, load_gains, load_thresholds, merge_monte_carlo, monte_carlo,
+                         save_gains, simulate,
                          simulate_plant)
 
 __all__ = [
     "AlarmEvaluation", "AlarmRates", "Backlash", "BandExtremum", "Config", "DeadZone", "DesignProgress", "DesignResult",
     "PrandtlIshlinskii", "Saturation", "TanhSaturation",
     "DetectionProgress", "DetectionResult", "Identification", "TrainingRates", "design_for_detection",
-    "identify_frequencies", "load_gains", "save_gains",
+    "identify_frequencies", "load_gains", "load_thresholds", "save_gains",
     "ErrorDynamics", "EventStats", "FaultEvent", "Gains", "MonteCarloResult", "NominalModel", "ObserverRun",
     "ObserverStats", "PerformanceIndex", "Plant", "PlantRun", "SimulationRun", "StateSpace", "Stats", "alarm_rates",
     "config_from_dict", "design_limit", "design_observer", "dominant_frequencies", "error_dynamics", "hinf_f",

@@ -104,6 +104,16 @@ def load_gains(path: Union[str, os.PathLike], config: Config) -> Gains:
     return Gains(**_sfd.load_gains(config._c, os.fspath(path)))
 
 
+def load_thresholds(path: Union[str, os.PathLike], config: Config) -> Dict[str, float]:
+    """The thresholds sfd-calibrate set on a healthy machine's logs, as {observer: r_t}
+    for every observer of the configuration; ValueError if the file was calibrated for
+    another plant model, other gains, another statistic (rms_window) or transient, or
+    lacks one of the observers."""
+    if not isinstance(config, Config):
+        raise ValueError(f"config: expected sfd.Config, got {type(config).__name__}")
+    return dict(_sfd.load_thresholds(config._c, os.fspath(path)))
+
+
 def save_gains(path: Union[str, os.PathLike], gains: Gains, config: Config) -> None:
     """Writes gains designed for the configuration's plant as a gains file, the
     format sfd-simulate --observer NAME=FILE, sfd-embed and sfd-analyze read

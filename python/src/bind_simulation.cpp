@@ -270,12 +270,21 @@ nb::dict load_gains(const PyConfig& p, const std::string& path) {
                                             sfd::app::plant_fingerprint(p.c.plant, p.c.sample_time)));
 }
 
+/// A thresholds file of sfd-calibrate as {observer: r_t}, refused unless calibrated for
+/// this configuration's plant model, observers' gains, statistic and transient.
+nb::dict load_thresholds(const PyConfig& p, const std::string& path) {
+  const auto values = sfd::app::thresholds_from_file(p.c, path);
+  nb::dict out;
+  for (std::size_t i = 0; i < values.size(); ++i) out[p.c.observers[i].name.c_str()] = values[i];
+  return out;
+}
+
 /// Writes `gains` as a gains file for this configuration's plant (that sfd-simulate
 /// --observer, sfd-embed and sfd-analyze read), through a temporary file and a rename.
 void save_gains(const PyConfig& p, const nb::dict& gains, const std::string& path) {
   const DynamicGains g = gains_from(gains);
   g.validate(p.c.plant.n(), p.c.plant.p());
-  auto j = sfd::app::gains_record(g, p.c.plant, p.c.sample_time);
+  auto j = sfd::app::gains_record(g, p.c);
   j["description"] = "gains written by the Python package sfd";
   sfd::app::write_output(path, j.dump(2) + "\n");
 }
@@ -348,6 +357,7 @@ void bind_simulation(nb::module_& m) {
   m.def("simulate_plant", &simulate_plant);
   m.def("load_gains", &load_gains);
   m.def("save_gains", &save_gains);
+  m.def("load_thresholds", &load_thresholds);
   m.def("monte_carlo", &monte_carlo, nb::arg("config"), nb::arg("scenario"), nb::arg("seeds"), nb::arg("threads"),
         nb::arg("consecutive"), nb::arg("random_phases"), nb::arg("summary_path"), nb::arg("progress").none());
   m.def("merge_monte_carlo", &merge);

@@ -94,6 +94,10 @@ struct Config {
   int recovery = 0;    ///< fault-free samples after a fault that the false-alarm rate leaves out (the residual settling)
   Plant plant;
   bool mu_l_fitted = false;  ///< plant.mu_l is fitted_mu_l() of this configuration ("fit", or omitted with "nonlinearity")
+  /// A gains file that fixed plant.mu_l (its observer's model), and the value
+  /// the configuration's fit gave instead; empty when none did.
+  std::string mu_l_from_gains;
+  double mu_l_fit = 0;
   std::vector<NamedSignal> inputs;         ///< nu entries
   std::vector<NamedSignal> disturbances;   ///< q entries, columns of E and Dd
   std::vector<std::string> fault_names;    ///< nf entries, columns of Bf and Df
@@ -106,7 +110,9 @@ struct Config {
   void disable_disturbance(const std::string& name);
 };
 
-/// "mu_l = … (fitted: …)" when the configuration asked for "mu_l": "fit", else empty.
+/// "note: mu_l = … (fitted: …)" when the configuration fitted mu_l, or
+/// "warning: mu_l = … from the gains file …" when a gains file fixed another
+/// value than the fit; else empty. Tools print it after their observers are added.
 std::string mu_l_note(const Config& config);
 
 /// Reads and validates a configuration. Throws sfd::Error naming the field
@@ -154,7 +160,10 @@ DynamicGains parse_gains_json(const std::string& text, double sample_time, const
 /// The part of a gains file every writer gives (parse_gains_json reads it back):
 /// K1 … K4, the fingerprint of the plant they were designed for, and their error
 /// dynamics. sfd-design adds its design records beside them.
-nlohmann::json gains_record(const DynamicGains& gains, const Plant& plant, double sample_time);
+/// It also records mu_l at full precision and where it came from: the gains fix
+/// their observer's model, so a configuration that would fit another mu_l takes
+/// the stored one (with a warning) instead of refusing the gains.
+nlohmann::json gains_record(const DynamicGains& gains, const Config& config);
 
 /// A thresholds file (sfd-calibrate): one r_t per observer for a statistic
 /// (‖r‖ after the transient, or its moving RMS), with the evidence behind it.

@@ -24,10 +24,10 @@ struct CsvTable {
   std::size_t rows() const { return columns.empty() ? 0 : columns.front().size(); }
 };
 
-/// How a CSV writes its numbers' decimal mark. Auto: a point, unless the
-/// delimiter is ';' or tab and the first data row has a cell that reads as a
-/// number only with a comma for the point ("0,25"), as loggers set to a
-/// European locale write.
+/// How a CSV writes its numbers' decimal mark. Auto: decided by the first cell
+/// read that holds a comma: with ';' or tab between cells, a comma is the mark
+/// if that cell reads as a number only with it ("0,25"), as loggers set to a
+/// European locale write; else a point.
 enum class DecimalMark { Auto, Point, Comma };
 
 /// "auto", "point" or "comma"; throws sfd::Error naming `field` for anything else.
@@ -48,7 +48,7 @@ class CsvReader {
   char delimiter() const { return delimiter_; }
 
   /// A cell of the row last read as a finite number, in the file's decimal mark
-  /// (Auto decides on the first cell it is asked for). Throws sfd::Error naming
+  /// (Auto decides on the first cell with a comma). Throws sfd::Error naming
   /// the row and column, with a hint at --decimal where the other mark would read it.
   double number(const std::vector<std::string>& cells, std::size_t column);
   bool decimal_comma() const { return decimal_ == DecimalMark::Comma; }

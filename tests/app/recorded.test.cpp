@@ -58,7 +58,8 @@ TEST_CASE("recorded data: simulate mode on a simulation's own CSV, for every eva
     const auto streamed = sfd::app::simulate_to_file(c, sc, 4, consecutive, dir / "run.csv", false);
     const auto written = sfd::app::read_csv(dir / "run.csv");
     REQUIRE(written.header ==
-            std::vector<std::string>{"k", "t", "u", "y", "f_act", "f_sens", "r_paper", "r_conventional"});
+            std::vector<std::string>{"k", "t", "u", "y", "f_act", "f_sens", "r_paper", "r_conventional", "alarm_paper",
+                                     "alarm_conventional", "confirmed_paper", "confirmed_conventional"});
     for (Eigen::Index k = 0; k < Eigen::Index(c.samples); ++k) {
       const auto i = std::size_t(k);
       if (written.columns[1][i] != run.t[i] || written.columns[2][i] != run.u(k, 0) ||
@@ -75,9 +76,37 @@ TEST_CASE("recorded data: simulate mode on a simulation's own CSV, for every eva
     const auto sum = sfd::app::run_recorded(c, dir / "run.csv", dir / "res.csv", o);
     CHECK(sum.rows == std::size_t(c.samples));
     const auto res = sfd::app::read_csv(dir / "res.csv");
-    REQUIRE(res.header == std::vector<std::string>{"k", "t", "r_paper", "r_conventional"});
+    REQUIRE(res.header == std::vector<std::string>{"k", "t", "r_paper", "r_conventional", "alarm_paper",
+                                                   "alarm_conventional", "confirmed_paper", "confirmed_conventional"});
     for (std::size_t i = 0; i < run.observers.size(); ++i) {
       CAPTURE(i);
+      // The alarm columns of both files: the evaluated residual above r_t after the
+      // transient; confirmed where a run of `consecutive` alarms was seen and fewer
+      // than `consecutive` quiet samples in a row have followed it since.
+      const auto& o_run = run.observers[i];
+      for (const auto* table : {&written, &res}) {
+        const auto& alarm = table->columns[table->column_index("alarm_" + o_run.name, "test")];
+        const auto& confirmed = table->columns[table->column_index("confirmed_" + o_run.name, "test")];
+        std::size_t wrong = 0, in_a_row = 0, quiet = 0;
+        bool confirmed_now = false, open = false;
+        for (std::size_t k = 0; k < alarm.size(); ++k) {
+          const bool want = int(k) >= c.transient && o_run.r_norm[k] > o_run.threshold;
+          wrong += (alarm[k] != 0) != want;
+          if (int(k) < c.transient) {
+            wrong += confirmed[k] != 0;
+            continue;
+          }
+          if (want) {
+            open = true, quiet = 0;
+            if (++in_a_row >= consecutive) confirmed_now = true;
+          } else if (open) {
+            in_a_row = 0;
+            if (++quiet >= consecutive) open = false, confirmed_now = false;
+          }
+          wrong += (confirmed[k] != 0) != (open && confirmed_now);
+        }
+        CHECK(wrong == 0);
+      }
       const auto& col = res.columns[2 + i];
       double err = 0;
       for (std::size_t k = 0; k < col.size(); ++k) err = std::max(err, std::abs(col[k] - run.observers[i].r(Eigen::Index(k), 0)));
@@ -195,8 +224,46 @@ TEST_CASE("recorded data: logger dialects and jitter", "[app][recorded]") {
     CHECK(sum.observers[0].rates.faulty == 1);
     residuals.push_back(sfd::app::read_csv(dir / "out.csv").columns[2]);
   }
-  CHECK(residuals[1] == residuals[0]);
-  CHECK(residuals[2] == residuals[0]);
+  // Decimal commas beside ';' or tabs, found by themselves or asked for; a byte order mark.
+  const std::string comma = "\xEF\xBB\xBFt;u;y;fault\n0;1;2;0\n0,01;1;2,5;1\n0,02;1;2,25;0\n";
+  const std::string comma_tabs = "t\tu\ty\tfault\n0\t1\t2\t0\n0,01\t1\t2,5\t1\n0,02\t1\t2,25\t0\n";
+  for (const auto& text : {comma, comma_tabs}) {
+    std::ofstream(dir / "in.csv") << text;
+    for (auto mark : {sfd::app::DecimalMark::Auto, sfd::app::DecimalMark::Comma}) {
+      o.decimal = mark;
+      CHECK(sfd::app::run_recorded(c, dir / "in.csv", dir / "out.csv", o).rows == 3);
+      residuals.push_back(sfd::app::read_csv(dir / "out.csv").columns[2]);
+    }
+  }
+  for (std::size_t i = 1; i < residuals.size(); ++i) CHECK(residuals[i] == residuals[0]);
+  std::ofstream(dir / "in.csv") << comma;
+  o.decimal = sfd::app::DecimalMark::Point;
+  CHECK_THROWS_WITH(sfd::app::run_recorded(c, dir / "in.csv", dir / "out.csv", o),
+                    Catch::EndsWith("in.csv:3: column 'y': not a finite number: '2,5' (it reads with a decimal comma: "
+                                    "--decimal comma)"));
+  o.decimal = sfd::app::DecimalMark::Comma;
+  std::ofstream(dir / "in.csv") << plain;
+  CHECK_THROWS_WITH(sfd::app::run_recorded(c, dir / "in.csv", dir / "out.csv", o),
+                    Catch::Contains("so ',' cannot be the decimal mark"));
+  std::ofstream(dir / "in.csv") << "t;u;y;fault\n0;1;2;0\n0.01;1;2.5;1\n";  // points with ';': Auto reads them
+  o.decimal = sfd::app::DecimalMark::Auto;
+  CHECK(sfd::app::run_recorded(c, dir / "in.csv", dir / "out.csv", o).rows == 2);
+  o.decimal = sfd::app::DecimalMark::Comma;
+  CHECK_THROWS_WITH(sfd::app::run_recorded(c, dir / "in.csv", dir / "out.csv", o),
+                    Catch::EndsWith("(it reads with a decimal point: --decimal point)"));
+  o.decimal = sfd::app::DecimalMark::Auto;
+  // A line without end is refused at the bound, not read whole.
+  {
+    std::ofstream f(dir / "in.csv");
+    f << "t,u,y,fault\n0,1,2,0\n";
+    f << std::string(sfd::app::default_max_line + 10, '1');
+  }
+  CHECK_THROWS_WITH(sfd::app::run_recorded(c, dir / "in.csv", dir / "out.csv", o),
+                    Catch::Contains("in.csv:3: the line is longer than 1048576 bytes"));
+  std::istringstream endless("t,u,y,fault\n" + std::string(sfd::app::default_max_line + 10, '2'));
+  sfd::app::OutputFile sink(dir / "sink.csv");
+  CHECK_THROWS_WITH(sfd::app::run_recorded(c, endless, "a stream", sink, o),
+                    Catch::Contains("a stream:2: the line is longer than"));
   // Float32 time stamps jitter by far less than 1 % of T; a looser tolerance admits more.
   std::ofstream(dir / "in.csv") << "t,u,y,fault\n1000,1,2,0\n1000.0100098,1,2,0\n1000.0199585,1,2,0\n";
   CHECK(sfd::app::run_recorded(c, dir / "in.csv", dir / "out.csv", o).rows == 3);
