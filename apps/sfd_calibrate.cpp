@@ -107,6 +107,11 @@ int main(int argc, char** argv) {
                   oc.calibration.effective_samples(), pct(oc.rate_bound).c_str(), held.c_str());
       if (sfd::app::held_back_contradicts(oc, o)) refused.push_back(oc.name);
     }
+    for (const auto& oc : cal.observers)  // what the clusters mean for confirming an alarm
+      if (oc.calibration.correlation_time >= 5)
+        std::printf("note: '%s' exceeds r_t in clusters of about %.0f samples: an alarm event confirmed by fewer "
+                    "alarms in a row (--consecutive, 5 by default) confirms false clusters too\n",
+                    oc.name.c_str(), oc.calibration.correlation_time);
     if (!refused.empty()) {
       std::string names;
       for (const auto& n : refused) names += (names.empty() ? "'" : ", '") + n + "'";

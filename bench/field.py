@@ -60,33 +60,43 @@ for _ in range(3):
 print(f"monitor on a pipe, 10^6 rows: median {sorted(rates)[1] / 1e6:.2f} M rows/s "
       f"(min {min(rates) / 1e6:.2f}, max {max(rates) / 1e6:.2f})")
 
-# Latency at 1 kHz.
+# Latency at 1 kHz. The writer sleeps between rows (so the reader thread gets the
+# interpreter at once) and the reader takes the lines straight off the pipe: what is
+# measured is the pipe, the monitor and Python's wake-up, an upper bound on the monitor's.
 m = subprocess.Popen(base + ["--threshold", "0.5", "--consecutive", "1", "--clear-after", "1"], stdin=subprocess.PIPE,
                      stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, bufsize=0)
 written, latencies = {}, []
 
 
 def reader():
-    for line in m.stdout:
+    fd, pending = m.stdout.fileno(), b""
+    while True:
+        chunk = os.read(fd, 65536)
         t = time.perf_counter()
-        e = json.loads(line)
-        if e["event"] == "started" and e["k"] in written:
-            latencies.append(t - written[e["k"]])
+        if not chunk:
+            return
+        pending += chunk
+        *lines, pending = pending.split(b"\n")
+        for line in lines:
+            e = json.loads(line)
+            if e["event"] == "started" and e["k"] in written:
+                latencies.append(t - written.pop(e["k"]))
 
 
 th = threading.Thread(target=reader)
 th.start()
-m.stdin.write(b"u,y\n")
+os.write(m.stdin.fileno(), b"u,y\n")
 n, period = 20000, 0.001
 start = time.perf_counter()
 for k in range(n):
     spike = k > config["transient"] and k % 50 == 0
     row = f"0,{5.0 if spike else 0.0}\n".encode()
-    while time.perf_counter() < start + k * period:
-        pass
+    wait = start + k * period - time.perf_counter()
+    if wait > 0:
+        time.sleep(wait)
     if spike:
         written[k] = time.perf_counter()
-    m.stdin.write(row)
+    os.write(m.stdin.fileno(), row)
 m.stdin.close()
 m.wait()
 th.join()

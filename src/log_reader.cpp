@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "sfd/error.hpp"
 #include "sfd_app/simulation.hpp"
@@ -46,12 +47,22 @@ bool LogReader::next() {
     const double step = t_ - t_prev_, from = t_prev_;
     t_prev_ = t_;  // the next step is measured from this row, whether or not it passes
     if (!(std::abs(step - T) <= columns_.time_tolerance * T)) {
-      char msg[320];
+      // Float32 time stamps lose resolution as t grows: off by a few of their steps
+      // is the stamp's rounding, not a lost sample, and the message says so.
+      const float f = float(t_);
+      const double ulp = double(std::nextafter(f, std::numeric_limits<float>::infinity())) - double(f);
+      char hint[200] = "";
+      if (std::abs(step - T) <= 4 * ulp)
+        std::snprintf(hint, sizeof hint,
+                      "; float32 time stamps have a resolution of %.3g s at t = %.6g s, so this is their rounding: "
+                      "--time-tolerance %.2g admits it",
+                      ulp, t_, std::min(0.5, std::ceil(100 * 4 * ulp / T) / 100));
+      char msg[520];
       std::snprintf(msg, sizeof msg,
                     "column '%s': time step %.9g s (from %.12g to %.12g), the configuration's sample_time is "
-                    "%.9g s: off by %.3g %%, more than the tolerance of %.3g %% (--time-tolerance)",
+                    "%.9g s: off by %.3g %%, more than the tolerance of %.3g %% (--time-tolerance)%s",
                     columns_.time_column.c_str(), step, from, t_, T, 100 * std::abs(step - T) / T,
-                    100 * columns_.time_tolerance);
+                    100 * columns_.time_tolerance, hint);
       detail::raise(reader_.where(), msg);
     }
   }

@@ -65,7 +65,9 @@ TEST_CASE("simulation: seeds are reproducible, and a recorded CSV disturbance re
   sfd::app::simulate_to_file(c, c.scenarios[0], 5, 5, dir / "run.csv", /*with_disturbances=*/true);
   CHECK_FALSE(std::filesystem::exists(dir / "run.csv.partial"));
   const auto table = sfd::app::read_csv(dir / "run.csv");
-  const std::vector<std::string> header{"k", "t", "u", "y", "f_act", "f_sens", "r_paper", "r_conventional", "d1", "d2", "d3"};
+  const std::vector<std::string> header{"k", "t", "u", "y", "f_act", "f_sens", "r_paper", "r_conventional",
+                                        "alarm_paper", "alarm_conventional", "confirmed_paper", "confirmed_conventional",
+                                        "d1", "d2", "d3"};
   CHECK(table.header == header);
   std::ifstream in(paper_json);
   std::string text((std::istreambuf_iterator<char>(in)), {});
