@@ -775,46 +775,49 @@ json thresholds_json(const ThresholdsFile& f) {
 ThresholdsFile parse_thresholds_json(const std::string& text, const std::string& where) {
   const json j = parse(text, where);
   if (!j.is_object()) raise(where, "the top level must be a JSON object (a thresholds file of sfd-calibrate)");
-  only_keys(j, where, {"$schema", "description", "sfd_thresholds", "plant_fingerprint", "sample_time", "rms_window",
-                       "transient", "rule", "logs", "observers"});
-  if (integer(require(j, where, "sfd_thresholds"), join(where, "sfd_thresholds"), 1, 1) != 1)
-    raise(join(where, "sfd_thresholds"), "must be 1");
-  ThresholdsFile f;
-  f.plant_fingerprint = text_field(j, where, "plant_fingerprint");
-  f.sample_time = number(j, where, "sample_time");
-  f.rms_window = int(integer(require(j, where, "rms_window"), join(where, "rms_window"), 1, 100000000));
-  f.transient = int(integer(require(j, where, "transient"), join(where, "transient"), 0, 100000000));
-  if (const json* r = optional(j, "rule")) f.rule = *r;
-  if (const json* l = optional(j, "logs")) f.logs = *l;
-  const json& oj = require(j, where, "observers");
-  if (!oj.is_array() || oj.empty()) raise(join(where, "observers"), "must be a non-empty array");
-  for (std::size_t i = 0; i < oj.size(); ++i) {
-    const std::string w = index(join(where, "observers"), i);
-    only_keys(oj[i], w, {"name", "gains_fingerprint", "threshold", "evidence"});
-    CalibratedThreshold t;
-    t.observer = name(oj[i], w, "name");
-    t.gains_fingerprint = text_field(oj[i], w, "gains_fingerprint");
-    t.threshold = number(oj[i], w, "threshold");
-    if (t.threshold < 0) raise(join(w, "threshold"), "must be >= 0, got ", t.threshold);
-    if (const json* e = optional(oj[i], "evidence")) t.evidence = *e;
-    f.observers.push_back(std::move(t));
+  try {  // fields are named under the file: "FILE: observers[0].threshold: ..."
+    only_keys(j, "", {"$schema", "description", "sfd_thresholds", "plant_fingerprint", "sample_time", "rms_window",
+                      "transient", "rule", "logs", "observers"});
+    integer(require(j, "", "sfd_thresholds"), "sfd_thresholds", 1, 1);
+    ThresholdsFile f;
+    f.plant_fingerprint = text_field(j, "", "plant_fingerprint");
+    f.sample_time = number(j, "", "sample_time");
+    f.rms_window = int(integer(require(j, "", "rms_window"), "rms_window", 1, 100000000));
+    f.transient = int(integer(require(j, "", "transient"), "transient", 0, 100000000));
+    if (const json* r = optional(j, "rule")) f.rule = *r;
+    if (const json* l = optional(j, "logs")) f.logs = *l;
+    const json& oj = require(j, "", "observers");
+    if (!oj.is_array() || oj.empty()) raise("observers", "must be a non-empty array");
+    for (std::size_t i = 0; i < oj.size(); ++i) {
+      const std::string w = index("observers", i);
+      only_keys(oj[i], w, {"name", "gains_fingerprint", "threshold", "evidence"});
+      CalibratedThreshold t;
+      t.observer = name(oj[i], w, "name");
+      t.gains_fingerprint = text_field(oj[i], w, "gains_fingerprint");
+      t.threshold = number(oj[i], w, "threshold");
+      if (t.threshold < 0) raise(join(w, "threshold"), "must be >= 0, got ", t.threshold);
+      if (const json* e = optional(oj[i], "evidence")) t.evidence = *e;
+      f.observers.push_back(std::move(t));
+    }
+    return f;
+  } catch (const Error& e) {
+    throw Error(where + ": " + e.field(), e.message());
   }
-  return f;
 }
 
 std::vector<double> thresholds_from_file(const Config& c, const std::filesystem::path& path) {
   const std::string where = path.string();
   const ThresholdsFile f = parse_thresholds_json(read_file(path), where);
   if (f.plant_fingerprint != plant_fingerprint(c.plant, c.sample_time))
-    raise(join(where, "plant_fingerprint"), "the thresholds were calibrated for another plant model (", f.plant_fingerprint,
+    raise((where + ": plant_fingerprint"), "the thresholds were calibrated for another plant model (", f.plant_fingerprint,
           "; this one is ", plant_fingerprint(c.plant, c.sample_time), ": its Al, B, C, mu_l or sample_time differ)");
   if (f.sample_time != c.sample_time)
-    raise(join(where, "sample_time"), "is ", f.sample_time, ", the configuration's is ", c.sample_time);
+    raise((where + ": sample_time"), "is ", f.sample_time, ", the configuration's is ", c.sample_time);
   if (f.rms_window != c.rms_window)
-    raise(join(where, "rms_window"), "the thresholds are for the moving RMS over ", f.rms_window,
+    raise((where + ": rms_window"), "the thresholds are for the moving RMS over ", f.rms_window,
           " sample(s), this run evaluates ", c.rms_window, " (the configuration's rms_window, or --rms-window)");
   if (f.transient != c.transient)
-    raise(join(where, "transient"), "the thresholds were calibrated after a transient of ", f.transient,
+    raise((where + ": transient"), "the thresholds were calibrated after a transient of ", f.transient,
           " samples, the configuration's is ", c.transient);
   std::vector<double> out;
   for (const auto& o : c.observers) {
@@ -823,11 +826,11 @@ std::vector<double> thresholds_from_file(const Config& c, const std::filesystem:
     if (it == f.observers.end()) {
       std::string known;
       for (const auto& t : f.observers) known += (known.empty() ? "" : ", ") + t.observer;
-      raise(join(where, "observers"), "no threshold for observer '", o.name, "' (the file has: ", known,
+      raise((where + ": observers"), "no threshold for observer '", o.name, "' (the file has: ", known,
             "): calibrate it with sfd-calibrate");
     }
     if (it->gains_fingerprint != gains_fingerprint(o.gains))
-      raise(join(where, "observers." + o.name), "calibrated for other gains (", it->gains_fingerprint, "; these are ",
+      raise((where + ": observers." + o.name), "calibrated for other gains (", it->gains_fingerprint, "; these are ",
             gains_fingerprint(o.gains), "): calibrate again for these gains");
     out.push_back(it->threshold);
   }

@@ -11,14 +11,19 @@ import sfd
 from conftest import PAPER, tool
 
 
-def test_thresholds_of_sfd_calibrate(tmp_path, paper):
+def healthy_log(folder, samples):
+    """A fault-free run of the paper's plant, written by sfd-simulate, as a log to calibrate on."""
     c = json.loads(PAPER.read_text())
-    c["samples"] = 8000
+    c["samples"] = samples
     c["scenarios"].append({"name": "healthy", "threshold": 0.025, "faults": {}})
-    cfg = tmp_path / "plant.json"
+    cfg = folder / "plant.json"
     cfg.write_text(json.dumps(c))
-    tool("sfd-simulate", cfg, "-s", "healthy", "--seed", "3", "-o", tmp_path)
-    log = tmp_path / "healthy.csv"
+    tool("sfd-simulate", cfg, "-s", "healthy", "--seed", "3", "-o", folder)
+    return folder / "healthy.csv"
+
+
+def test_thresholds_of_sfd_calibrate(tmp_path, paper):
+    log = healthy_log(tmp_path, 8000)
     tool("sfd-calibrate", PAPER, log, "--false-rate", "0.02", "--confidence", "0.9", "-o", tmp_path / "t.json")
     got = sfd.load_thresholds(tmp_path / "t.json", paper)
     record = json.loads((tmp_path / "t.json").read_text())
@@ -36,13 +41,7 @@ def test_thresholds_of_sfd_calibrate(tmp_path, paper):
 
 
 def test_thresholds_refused_for_another_setup(tmp_path, paper):
-    c = json.loads(PAPER.read_text())
-    c["samples"] = 6000
-    c["scenarios"].append({"name": "healthy", "threshold": 0.025, "faults": {}})
-    cfg = tmp_path / "plant.json"
-    cfg.write_text(json.dumps(c))
-    tool("sfd-simulate", cfg, "-s", "healthy", "-o", tmp_path)
-    tool("sfd-calibrate", PAPER, tmp_path / "healthy.csv", "--false-rate", "0.05", "-o", tmp_path / "t.json")
+    tool("sfd-calibrate", PAPER, healthy_log(tmp_path, 6000), "--false-rate", "0.05", "-o", tmp_path / "t.json")
     other = json.loads(PAPER.read_text())
     other["rms_window"] = 10
     with pytest.raises(ValueError, match="rms_window"):

@@ -89,7 +89,7 @@ TEST_CASE("calibration on a fault-free log: the rule's r_t on each observer's ow
   CHECK_THROWS_WITH(sfd::app::thresholds_from_file(other, path), Catch::Contains("another plant model"));
   std::ofstream(path) << R"({"sfd_thresholds": 1, "plant_fingerprint": "x", "sample_time": 0.01, "rms_window": 1,
     "transient": 0, "observers": [{"name": "a", "gains_fingerprint": "y", "treshold": 1}]})";
-  CHECK_THROWS_WITH(sfd::app::thresholds_from_file(c, path), Catch::Contains("treshold: unknown key; did you mean 'threshold'?"));
+  CHECK_THROWS_WITH(sfd::app::thresholds_from_file(c, path), Catch::Contains(".json: observers[0].treshold: unknown key; did you mean 'threshold'?"));
 }
 
 TEST_CASE("calibration: a held-back part with a fault contradicts the threshold", "[app][calibration]") {
