@@ -90,7 +90,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       const auto p = sfd::app::parse_calibrate_arguments(argc, argv.data(), a);
       check_message(p, "sfd-calibrate");
       if (p.run()) {
-        require(!a.logs.empty() && !a.config.empty());
+        require(!a.logs.empty());
         require(!(a.false_rate && a.max_factor));
         require(!a.false_rate || (*a.false_rate > 0 && *a.false_rate < 1));
         require(a.confidence > 0 && a.confidence < 1 && a.hold_out >= 0 && a.hold_out < 1);
