@@ -15,17 +15,17 @@ namespace {
 /// Ground truth (--fault-columns) only where a log may have it: not for
 /// calibration (fault-free logs) nor a live monitor.
 void add_log_options(CLI::App& app, LogArguments& a, bool ground_truth) {
-  app.add_option("--time-tolerance", a.time_tolerance,
-                 "with --time-column: a step may differ from sample_time by this fraction of it")
-      ->capture_default_str()
-      ->check(CLI::Range(1e-12, 0.999999));
+  auto* tolerance = app.add_option("--time-tolerance", a.time_tolerance,
+                                   "with --time-column: a step may differ from sample_time by this fraction of it")
+                        ->capture_default_str()
+                        ->check(CLI::Range(1e-12, 0.999999));
   app.add_option("--u-columns", a.u_columns,
                  "input column(s) of the recorded CSV (default: the configuration's input names, as sfd-simulate writes them)");
   app.add_option("--y-columns", a.y_columns,
                  "output column(s) of the recorded CSV (default: y, or y1 y2 ... for several outputs, as sfd-simulate writes them)");
   if (ground_truth)
     app.add_option("--fault-columns", a.fault_columns, "ground-truth fault column(s): non-zero = faulty");
-  app.add_option("--time-column", a.time_column, "time column, checked to advance by sample_time");
+  tolerance->needs(app.add_option("--time-column", a.time_column, "time column, checked to advance by sample_time"));
   app.add_option("--decimal", a.decimal,
                  "the CSV's decimal mark: point, comma (\"0,25\", with ';' or tab between cells) or auto (comma only "
                  "where the cells read no other way)")
