@@ -40,8 +40,15 @@ if(TARGET sfd::design)
     target_compile_definitions(two_output_detection PRIVATE SFD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endif()
 endif()
-# The field tools: calibration time, the monitor's rows/s, latency and memory (bench/field.py).
+# The field tools: calibration time, the monitor's rows/s and memory (bench/field.py), and
+# its latency at 1 kHz measured in C (bench/monitor_latency.cpp; exit 3 above 100 us at p99).
 if(TARGET sfd-monitor)
+  add_executable(monitor_latency EXCLUDE_FROM_ALL monitor_latency.cpp)
+  target_link_libraries(monitor_latency PRIVATE sfd_warnings)
+  add_dependencies(benchmarks monitor_latency)
+  add_test(NAME bench.monitor_latency COMMAND monitor_latency $<TARGET_FILE:sfd-monitor>
+    ${PROJECT_SOURCE_DIR}/examples/paper.json)
+  set_tests_properties(bench.monitor_latency PROPERTIES LABELS bench)
   find_package(Python3 REQUIRED COMPONENTS Interpreter)
   add_test(NAME bench.field COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/field.py
     $<TARGET_FILE_DIR:sfd-simulate> ${PROJECT_SOURCE_DIR}/examples/paper.json)
