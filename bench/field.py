@@ -2,9 +2,10 @@
 
   - sfd-calibrate on one fault-free log of 10^6 rows (target: <= 1 s);
   - sfd-monitor reading a pipe as fast as it can (target: >= 10^6 rows/s);
-  - sfd-monitor's latency at 1 kHz: rows written one at a time, each 50th a
-    spike that starts an alarm event; the time from writing that row to reading
-    its "started" line (target: p99 <= 100 us);
+  - sfd-monitor's latency at 1 kHz from Python: rows written one at a time, each
+    50th a spike that starts an alarm event; the time from writing that row to
+    reading its "started" line, Python's wake-up included (bench/monitor_latency.cpp
+    measures it without an interpreter; target: p99 <= 100 us);
   - sfd-monitor's resident memory after 10^6 rows and after ROWS rows of the
     same data piped again and again (target: flat; ROWS 10^7 by default, 10^8
     with --long).
@@ -134,5 +135,5 @@ elapsed = time.perf_counter() - t0
 print(f"monitor RSS over {long_rows:.0e} rows ({elapsed:.0f} s): first {samples[0] / 1024:.1f} MiB, "
       f"largest {max(samples) / 1024:.1f} MiB, last {samples[-1] / 1024:.1f} MiB")
 print(err.strip().splitlines()[-1])
-ok = sorted(times)[1] <= 1.0 and sorted(rates)[1] >= 1e6 and p99 <= 100e-6 and max(samples) <= samples[0] * 1.1 + 512
-print("targets met" if ok else "a target missed (see above)")
+ok = sorted(times)[1] <= 1.0 and sorted(rates)[1] >= 1e6 and max(samples) <= samples[0] * 1.1 + 512
+print("targets met (time, rows/s, memory; latency: bench.monitor_latency)" if ok else "a target missed (see above)")

@@ -2,7 +2,9 @@
 // written one at a time on a 1 ms schedule, every 100th a spike that starts an
 // alarm event; the time from writing that row to reading the "started" line it
 // causes. One thread, no interpreter: what is measured is two pipes and the monitor.
-//   monitor_latency SFD_MONITOR CONFIG [ROWS]
+// With /bin/cat in place of the monitor it measures the two pipes alone (the rows
+// come back as they went), the floor this machine sets.
+//   monitor_latency SFD_MONITOR CONFIG [ROWS]     monitor_latency /bin/cat - [ROWS]
 #include <poll.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -39,6 +41,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   const long rows = argc > 3 ? std::atol(argv[3]) : 30000;
+  const bool relay = std::string(argv[2]) == "-";  // the pipes alone: rows come back unchanged
   int in[2], out[2];
   if (pipe(in) != 0 || pipe(out) != 0) return 1;
   const pid_t child = fork();
@@ -47,6 +50,7 @@ int main(int argc, char** argv) {
     dup2(out[1], 1);
     close(in[1]);
     close(out[0]);
+    if (relay) execl(argv[1], argv[1], static_cast<char*>(nullptr));
     execl(argv[1], argv[1], argv[2], "--threshold", "0.5", "--consecutive", "1", "--clear-after", "1",
           static_cast<char*>(nullptr));
     _exit(127);
@@ -79,7 +83,9 @@ int main(int argc, char** argv) {
       pending.append(buf, std::size_t(got));
       for (std::size_t nl; (nl = pending.find('\n')) != std::string::npos; pending.erase(0, nl + 1)) {
         const std::string line = pending.substr(0, nl);
-        if (!found && line.find(want) != std::string::npos && line.find("\"started\"") != std::string::npos) {
+        const bool seen = relay ? line == "0,5" : line.find(want) != std::string::npos &&
+                                                      line.find("\"started\"") != std::string::npos;
+        if (!found && seen) {
           latencies.push_back(t1 - t0);
           found = true;
         }
@@ -98,8 +104,8 @@ int main(int argc, char** argv) {
   }
   std::sort(latencies.begin(), latencies.end());
   auto at = [&](double q) { return 1e6 * latencies[std::size_t(q * double(latencies.size() - 1))]; };
-  std::printf("monitor latency at 1 kHz, %zu alarm starts (%ld spikes without one): p50 %.0f us, p99 %.0f us, "
+  std::printf("%s latency at 1 kHz, %zu alarm starts (%ld spikes without one): p50 %.0f us, p99 %.0f us, "
               "max %.0f us\n",
-              latencies.size(), missed, at(0.5), at(0.99), 1e6 * latencies.back());
+              relay ? "two pipes alone (cat)" : "monitor", latencies.size(), missed, at(0.5), at(0.99), 1e6 * latencies.back());
   return at(0.99) <= 100 ? 0 : 3;
 }
