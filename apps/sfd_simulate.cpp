@@ -269,8 +269,9 @@ int main(int argc, char** argv) {
       if (scenarios.size() > 1)
         throw sfd::Error("--scenario", "--recorded takes the thresholds of one scenario, " +
                                            std::to_string(scenarios.size()) + " given");
-      if (!scenarios.empty() && (a.threshold || !a.thresholds_file.empty()))
-        throw sfd::Error("--scenario", "gives the thresholds of its rule; --threshold or --thresholds gives them instead");
+      if ((!scenarios.empty() || a.seed) && (a.threshold || !a.thresholds_file.empty()))
+        throw sfd::Error(a.seed ? "--seed" : "--scenario", "sets the thresholds by the scenario's rule; --threshold or "
+                                                           "--thresholds gives them instead");
       const auto thresholds = sfd::app::log_thresholds(config, a.thresholds_file, a.threshold,
                                                        scenarios.empty() ? "" : scenarios.front(),
                                                        a.seed.value_or(config.noise_seed));

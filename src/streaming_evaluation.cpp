@@ -7,6 +7,28 @@
 
 namespace sfd::app {
 
+namespace {
+
+// One counted sample into an observer's alarm-event summary. The tracker counts
+// from the transient (`offset`), the summary from the run's first sample.
+void summarise(AlarmEventSummary& sum, const AlarmEventTracker& tr, unsigned change, bool alarm, std::size_t offset) {
+  ++sum.evaluated;
+  sum.alarm_samples += alarm;
+  sum.events += (change & AlarmEventTracker::Started) != 0;
+  if (change & AlarmEventTracker::Confirmed) {
+    ++sum.confirmed_events;
+    if (sum.confirmed.size() < AlarmEventSummary::listed)
+      sum.confirmed.push_back({offset + tr.start(), offset + tr.confirmed_at(), 0, false, 0});
+  }
+  // The last listed event is the tracker's, until it clears.
+  if (sum.confirmed.empty() || sum.confirmed.back().cleared || sum.confirmed.back().start != offset + tr.start()) return;
+  sum.confirmed.back().peak = tr.peak();
+  if (change & AlarmEventTracker::Cleared)
+    sum.confirmed.back().cleared = true, sum.confirmed.back().cleared_at = offset + tr.cleared_at();
+}
+
+}  // namespace
+
 StreamingEvaluation::StreamingEvaluation(const Config& c, const StreamingEvaluationOptions& o) : o_(o) {
   if (o.thresholds.size() != c.observers.size())
     detail::raise("threshold", o.thresholds.size(), " threshold(s) for ", c.observers.size(), " observer(s)");
@@ -53,25 +75,8 @@ std::optional<std::size_t> StreamingEvaluation::add(double t, const VectorXd& u,
     const bool counted = k_ >= o_.transient;
     statistic_[i] = evaluated;
     alarm_[i] = counted && alarm;
-    if (counted) {
-      auto& tr = tracker_[i];
-      auto& sum = summary_[i];
-      change_[i] = tr.add(alarm, evaluated);
-      ++sum.evaluated;
-      sum.alarm_samples += alarm;
-      if (change_[i] & AlarmEventTracker::Started) ++sum.events;
-      if (change_[i] & AlarmEventTracker::Confirmed) {
-        ++sum.confirmed_events;
-        if (sum.confirmed.size() < AlarmEventSummary::listed)
-          sum.confirmed.push_back({o_.transient + tr.start(), o_.transient + tr.confirmed_at(), 0, false, 0});
-      }
-      if (!sum.confirmed.empty() && !sum.confirmed.back().cleared && tr.confirmed() &&
-          sum.confirmed.back().start == o_.transient + tr.start()) {
-        sum.confirmed.back().peak = tr.peak();
-        if (change_[i] & AlarmEventTracker::Cleared)
-          sum.confirmed.back().cleared = true, sum.confirmed.back().cleared_at = o_.transient + tr.cleared_at();
-      }
-    }
+    change_[i] = counted ? tracker_[i].add(alarm, evaluated) : 0u;
+    if (counted) summarise(summary_[i], tracker_[i], change_[i], alarm, o_.transient);
     if (o_.plot) plotted_[i].add(t, signed_plot_ ? residuals_[i](0) : evaluated, counted && alarm, counted);
   }
   ++k_;

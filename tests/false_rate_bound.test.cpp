@@ -1,11 +1,44 @@
 #include "sfd/false_rate_bound.hpp"
 
 #include <cmath>
+#include <complex>
 #include <random>
+
+#include <unsupported/Eigen/FFT>
 
 #include <catch2/catch.hpp>
 
 namespace {
+
+// The slow obvious truth for the indicator's τ: the autocorrelation of the whole
+// series by FFT, summed with the same window.
+// The integrated correlation time τ = 1 + 2 Σ_{t=1}^{M} ρ(t) of a series
+// (autocorrelations by FFT), with Sokal's window: the first M ≥ 5 τ(M).
+// At least 1 (a constant series, or negative correlations, count as independent).
+double correlation_time(const std::vector<double>& s) {
+  const std::size_t N = s.size();
+  if (N < 2) return 1;
+  double mean = 0;
+  for (double v : s) mean += v;
+  mean /= double(N);
+  std::size_t L = 1;
+  while (L < 2 * N) L *= 2;  // zero padding: no wrap-around
+  std::vector<std::complex<double>> c(L, 0.0), X, acov;
+  for (std::size_t k = 0; k < N; ++k) c[k] = s[k] - mean;
+  Eigen::FFT<double> fft;
+  fft.fwd(X, c);
+  for (auto& x : X) x = std::norm(x);
+  fft.inv(acov, X);
+  const double c0 = acov[0].real();
+  if (!(c0 > 0)) return 1;
+  double tau = 1;
+  for (std::size_t t = 1; t < N; ++t) {
+    tau += 2 * acov[t].real() / c0;
+    if (double(t) >= 5 * tau) break;
+  }
+  return std::max(1.0, tau);
+}
+
 
 // P(X >= k) for X ~ Binomial(n, p), summed term by term: the slow obvious truth.
 double binomial_tail(int n, int k, double p) {
@@ -81,11 +114,11 @@ TEST_CASE("correlation time of AR(1) records is (1 + rho) / (1 - rho)", "[false_
     std::vector<double> x(200000);
     double v = 0;
     for (auto& s : x) s = v = rho * v + e(rng);
-    const double tau = sfd::correlation_time(x), exact = (1 + rho) / (1 - rho);
+    const double tau = correlation_time(x), exact = (1 + rho) / (1 - rho);
     INFO("rho = " << rho << ", tau = " << tau);
     CHECK(std::abs(tau - exact) <= 0.1 * exact + 0.05);
   }
-  CHECK(sfd::correlation_time(std::vector<double>(100, 3.0)) == 1);
+  CHECK(correlation_time(std::vector<double>(100, 3.0)) == 1);
 }
 
 TEST_CASE("calibrated thresholds keep the true false rate below the target at the stated confidence",
@@ -148,7 +181,7 @@ TEST_CASE("the exceedances' correlation time from their positions equals the FFT
       if (x[k] > level) at.push_back(k);
     }
     INFO("trial " << trial);
-    CHECK(sfd::indicator_correlation_time(at, x.size()) == Approx(sfd::correlation_time(indicator)).epsilon(1e-9));
+    CHECK(sfd::indicator_correlation_time(at, x.size()) == Approx(correlation_time(indicator)).epsilon(1e-9));
     CHECK(sfd::exceedances(x, level).correlation_time == sfd::indicator_correlation_time(at, x.size()));
   }
   CHECK(sfd::indicator_correlation_time({}, 10) == 1);

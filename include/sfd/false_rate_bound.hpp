@@ -13,11 +13,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <complex>
 #include <cstddef>
 #include <vector>
-
-#include <unsupported/Eigen/FFT>
 
 #include "error.hpp"
 
@@ -85,36 +82,9 @@ inline RateInterval rate_interval(double count, double trials, double confidence
   return r;
 }
 
-/// The integrated correlation time τ = 1 + 2 Σ_{t=1}^{M} ρ(t) of a series
-/// (autocorrelations by FFT), with Sokal's window: the first M ≥ 5 τ(M).
-/// At least 1 (a constant series, or negative correlations, count as independent).
-inline double correlation_time(const std::vector<double>& s) {
-  const std::size_t N = s.size();
-  if (N < 2) return 1;
-  double mean = 0;
-  for (double v : s) mean += v;
-  mean /= double(N);
-  std::size_t L = 1;
-  while (L < 2 * N) L *= 2;  // zero padding: no wrap-around
-  std::vector<std::complex<double>> c(L, 0.0), X, acov;
-  for (std::size_t k = 0; k < N; ++k) c[k] = s[k] - mean;
-  Eigen::FFT<double> fft;
-  fft.fwd(X, c);
-  for (auto& x : X) x = std::norm(x);
-  fft.inv(acov, X);
-  const double c0 = acov[0].real();
-  if (!(c0 > 0)) return 1;
-  double tau = 1;
-  for (std::size_t t = 1; t < N; ++t) {
-    tau += 2 * acov[t].real() / c0;
-    if (double(t) >= 5 * tau) break;
-  }
-  return std::max(1.0, tau);
-}
-
 /// τ of the exceedance indicator I(k) = [k is one of `at`] of a record of `N`
-/// samples (`at` sorted, distinct), the same estimate correlation_time() gives
-/// for the series I but from the exceedances alone: with X of them and p = X/N,
+/// samples (`at` sorted, distinct): τ = 1 + 2 Σ_{t=1}^{M} ρ(t) with Sokal's window
+/// (the first M ≥ 5 τ(M)), at least 1, from the exceedances alone: with X of them and p = X/N,
 ///   Σ_k (I(k) − p)(I(k+t) − p) = pairs(t) − p (X_{<N−t} + X_{≥t}) + (N − t) p²,
 /// pairs(t) counting exceedances t apart; at lag 0 it is X (1 − p). The pairs
 /// are counted up to the window only, so the cost is that of the clusters.

@@ -268,3 +268,6 @@ cli_test(unwritable_output TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--freq
   EXIT 1 STDERR "^sfd-design: error: config.json/g.json: cannot create directory config.json: ")
 cli_test(help TOOL sfd-embed ARGS "--help" EXIT 0 STDOUT "Usage: sfd-embed")
 cli_test(missing_file TOOL sfd-embed ARGS "absent.json" EXIT 1 STDERR "^sfd-embed: error: absent.json: cannot open file\n$")
+# Recorded mode: a seed or scenario for the rule's thresholds is refused beside thresholds given.
+cli_test(recorded_seed_with_threshold CONFIG ${PAPER} ARGS "%CONFIG%|--recorded|none.csv|--threshold|0.02|--seed|3"
+  EXIT 1 STDERR "error: --seed: sets the thresholds by the scenario's rule; --threshold or --thresholds gives them instead\n$")
