@@ -1,6 +1,8 @@
 #include "sfd_app/design_report.hpp"
 
+#include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "sfd_app/records.hpp"
 #include "sfd_app/summary.hpp"
@@ -37,14 +39,18 @@ nlohmann::json ratio_record(const sfd::design::DesignReport& r) {
   return r.no_bound.empty() ? nlohmann::json(r.ratio) : nlohmann::json();
 }
 
-/// "12.34%", or "-" for a rate without samples (no faulty sample in the record, say).
-std::string percent_or_dash(double rate, double samples) {
-  if (samples <= 0) return "-";
+/// "12.34%" of a rate in percent, or "-" where it has no samples to count (NaN).
+std::string rate_or_dash(double percent) {
+  if (std::isnan(percent)) return "-";
   char text[32];
-  std::snprintf(text, sizeof text, "%.2f%%", 100 * rate);
+  std::snprintf(text, sizeof text, "%.2f%%", percent);
   return text;
 }
 
+/// The same for a rate in [0, 1] of a record with `samples` samples (no faulty sample in it, say).
+std::string percent_or_dash(double rate, double samples) {
+  return rate_or_dash(samples > 0 ? 100 * rate : std::numeric_limits<double>::quiet_NaN());
+}
 
 /// A table: a row per observer (and per published reference), the mean missed
 /// and false rates of every scenario, their sum, and the mean delay to the first
@@ -77,7 +83,9 @@ void print_table(const char* title, const std::vector<ScenarioEvaluation>& ev, s
   }
   for (std::size_t i = 0; i < ev.front().observers.size(); ++i) {
     std::printf("  %-16s", ev.front().observers[i].name.c_str());
-    for (const auto& e : ev) std::printf(" %7.2f%% %7.2f%%", e.observers[i].missed.mean, e.observers[i].false_alarms.mean);
+    for (const auto& e : ev)
+      std::printf(" %8s %8s", rate_or_dash(e.observers[i].missed.mean).c_str(),
+                  rate_or_dash(e.observers[i].false_alarms.mean).c_str());
     std::printf(" %8.2f ", rate_sum(ev, i));
     for (const auto& e : ev) {
       const auto& o = e.observers[i];
@@ -107,7 +115,9 @@ nlohmann::json table_record(const std::vector<ScenarioEvaluation>& ev) {
 
 double rate_sum(const std::vector<ScenarioEvaluation>& ev, std::size_t i) {
   double sum = 0;
-  for (const auto& e : ev) sum += e.observers[i].missed.mean + e.observers[i].false_alarms.mean;
+  for (const auto& e : ev)
+    for (double rate : {e.observers[i].missed.mean, e.observers[i].false_alarms.mean})
+      if (!std::isnan(rate)) sum += rate;  // a rate without samples counts nothing
   return sum;
 }
 

@@ -14,21 +14,40 @@ namespace sfd::app {
 
 namespace {
 
+/// Harmonics up to this order of a sine input are told apart from disturbances.
+constexpr int input_harmonics = 9;
+
+/// A warning for every peak within a spectral bin of k·ω of a sine input (k ≤
+/// input_harmonics): the input itself, or a harmonic that the nonlinearity
+/// makes of the test motion (hysteresis and backlash give odd ones). A zero
+/// there hides the plant's own response, not a disturbance.
 std::vector<std::string> input_frequency_warnings(const Config& c, const Identification& seen) {
   std::vector<std::string> out;
   const double bin = seen.spectrum.omega.size() > 1 ? seen.spectrum.omega[1] - seen.spectrum.omega[0] : 0.0;
   for (const auto& p : seen.peaks)
-    for (const auto& in : c.inputs)
-      if (in.signal.kind == Signal::Kind::Sine && std::abs(p.omega - in.signal.frequency) <= bin) {
-        char line[400];
+    for (const auto& in : c.inputs) {
+      if (in.signal.kind != Signal::Kind::Sine || !(in.signal.frequency > 0)) continue;
+      const int k = int(std::lround(p.omega / in.signal.frequency));
+      if (k < 1 || k > input_harmonics || std::abs(p.omega - k * in.signal.frequency) > bin) continue;
+      char line[600];
+      if (k == 1)
         std::snprintf(line, sizeof line,
                       "the identified frequency %.4f rad/s is the frequency of input '%s' (%g rad/s, within a "
                       "spectral bin of %.4f rad/s): the zero there hides the nonlinearity's response to this test input. "
                       "That suits a command that is this sine in operation too; for any other, give "
                       "design.frequencies (or --frequencies) with the disturbance frequencies alone",
                       p.omega, in.name.c_str(), in.signal.frequency, bin);
-        out.push_back(line);
-      }
+      else
+        std::snprintf(line, sizeof line,
+                      "the identified frequency %.4f rad/s is harmonic %d of input '%s' (%d x %g rad/s, within a "
+                      "spectral bin of %.4f rad/s): it may be the nonlinearity's image of the test motion (hysteresis "
+                      "and backlash make odd harmonics) rather than a disturbance, and a zero there would hide the "
+                      "plant's response and leave a disturbance unassigned. If it is no disturbance, give "
+                      "design.frequencies (or --frequencies) with the disturbance frequencies alone",
+                      p.omega, k, in.name.c_str(), k, in.signal.frequency, bin);
+      out.push_back(line);
+      break;  // one reason per peak
+    }
   return out;
 }
 

@@ -13,6 +13,23 @@ MatrixXd random_stable(std::mt19937_64& rng, Eigen::Index n, double radius) {
   return rho > 0 ? MatrixXd(A * (radius / rho)) : A;
 }
 
+MatrixXd with_circle_poles(std::mt19937_64& rng, Eigen::Index n, int kind, double T) {
+  const Uniform u{0.0, 1.0};
+  MatrixXd J = MatrixXd::Zero(n, n);
+  Eigen::Index k = 0;
+  if (kind == 0) J(k, k) = 1, k += 1;
+  if (kind == 1) J(0, 0) = J(1, 1) = 1, J(0, 1) = T, k += 2;
+  if (kind == 2) J(k, k) = -1, k += 1;
+  if (kind == 3) {
+    const double th = 0.2 + 2.5 * u(rng);
+    J(0, 0) = J(1, 1) = std::cos(th), J(0, 1) = std::sin(th), J(1, 0) = -std::sin(th), k += 2;
+  }
+  J.bottomRightCorner(n - k, n - k) = random_stable(rng, n - k, 0.3 + 0.6 * u(rng));
+  J.topRightCorner(k, n - k) = random_matrix(rng, k, n - k, 0.3);
+  const MatrixXd V = MatrixXd::Identity(n, n) + 0.4 * random_matrix(rng, n, n);
+  return V * J * V.inverse();
+}
+
 SandwichPlant<double, DynamicDims> random_plant(std::mt19937_64& rng, Eigen::Index n1, Eigen::Index n2,
                                                 Eigen::Index nu, Eigen::Index p, Eigen::Index q, Eigen::Index nf) {
   const sfd::test::Uniform u{0.0, 1.0};

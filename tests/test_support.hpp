@@ -47,6 +47,11 @@ inline MatrixXd random_matrix(std::mt19937_64& rng, Eigen::Index r, Eigen::Index
 /// A random stable square matrix with spectral radius `radius`.
 MatrixXd random_stable(std::mt19937_64& rng, Eigen::Index n, double radius);
 
+/// A random n×n matrix with poles on the unit circle (kind 0: z = 1, 1: z = 1
+/// twice in a Jordan block, a double integrator, 2: z = −1, 3: a pair e^{±jθ})
+/// beside stable ones, hidden by a random similarity. `T` is the Jordan block's step.
+MatrixXd with_circle_poles(std::mt19937_64& rng, Eigen::Index n, int kind, double T = 0.001);
+
 /// A random plant of the given sizes with stable blocks and a random backlash.
 SandwichPlant<double, DynamicDims> random_plant(std::mt19937_64& rng, Eigen::Index n1, Eigen::Index n2,
                                                 Eigen::Index nu, Eigen::Index p, Eigen::Index q, Eigen::Index nf);

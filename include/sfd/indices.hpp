@@ -14,6 +14,7 @@
 
 #include "band.hpp"
 #include "band_extremum.hpp"
+#include "circle_poles.hpp"
 #include "error_dynamics.hpp"
 #include "frequency_response.hpp"
 #include "level_set.hpp"
@@ -207,21 +208,23 @@ PerformanceIndex performance_index(const NominalModel<double, Dims>& model, cons
 }
 
 /// J* of docs/method.md §4.4: max over the fault band of ‖Gyd*‖_F / ‖Gyf‖_F, the plant's
-/// own transfers, certified by a level set where it is finite. It bounds J
-/// only where bound_missing() says nothing. +∞ (status Infinite) where Gyf vanishes.
+/// own transfers, certified by a level set where it is finite. At a pole of
+/// the plant on the unit circle (an integrator at ω = 0) the ratio is its limit
+/// there (circle_poles.hpp). It bounds J only where bound_missing() says
+/// nothing. +∞ (status Infinite) where Gyf vanishes.
 template <typename Dims>
 BandExtremum design_limit(const NominalModel<double, Dims>& model, const FrequencyBand& fault_band, double sample_time) {
   fault_band.validate(sample_time, "fault_band");
-  const StateSpace<double> yd = plant_disturbance_channel(model, sample_time), yf = plant_fault_channel(model, sample_time);
-  FrequencyResponse gd(yd), gf(yf);
+  const PlantChannels ch = plant_channels(model, sample_time);
+  FrequencyResponse gd(ch.yd), gf(ch.yf);
   auto ratio = [&](double w) {
     const double num = gd.frobenius_norm(w), den = gf.frobenius_norm(w);
     return den > 0 ? num / den : std::numeric_limits<double>::infinity();
   };
-  BandExtremum r = band_extremum(ratio, fault_band, +1, Poles(model.Al).frequencies(sample_time),
+  BandExtremum r = band_extremum(ratio, fault_band, +1, Poles(ch.yd.A).frequencies(sample_time),
                                  detail::uniform_points(fault_band, sample_time));
   if (r.status == ExtremumStatus::Converged)
-    certify_extremum(r, ratio, LevelSets::ratio(yd, yf), fault_band, +1, sample_time);
+    certify_extremum(r, ratio, LevelSets::ratio(ch.yd, ch.yf), fault_band, +1, sample_time);
   return r;
 }
 

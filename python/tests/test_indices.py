@@ -57,3 +57,28 @@ def test_control_systems_are_accepted_and_continuous_ones_refused(paper):
         sfd.hinf_f(control.ss(sys.A, sys.B, sys.C, sys.D))
     with pytest.raises(ValueError, match="band"):
         sfd.hinf_f(sys, (0.0, 2 * np.pi / paper.dt))
+
+
+def test_limit_of_a_plant_with_an_integrator_is_the_ratio_next_to_its_pole(paper):
+    # A free angle: the first state keeps its value (a pole at z = 1, which both
+    # plant channels see). J* at 0 is then the ratio's limit, not inf/inf.
+    import dataclasses
+    M = paper.nominal_model()
+    Al = M.Al.copy()
+    Al[0, :] = 0.0
+    Al[0, 0] = 1.0
+    M1 = dataclasses.replace(M, Al=Al)
+    assert np.min(np.abs(np.linalg.eigvals(Al) - 1.0)) < 1e-12
+    limit = sfd.design_limit(M1, paper.dt, (0.0, 1.0))
+    assert np.isfinite(limit.value) and limit.value > 0
+    assert limit.status == "converged" and limit.certified
+    # python-control's responses, off the pole (where they are finite) and close to it
+    w = np.concatenate([np.linspace(1e-3, 1.0, 20001), [1e-4, 1e-5]])
+    z = np.exp(1j * w * paper.dt)
+
+    def norms(channel):
+        G = channel.to_control()(z)  # (outputs, inputs, len(w))
+        return np.sqrt(np.sum(np.abs(G) ** 2, axis=(0, 1)))
+
+    ratio = norms(M1.disturbance_channel(paper.dt)) / norms(M1.fault_channel(paper.dt))
+    assert limit.value >= ratio.max() * (1 - 1e-9) and limit.value <= ratio.max() * (1 + 1e-4)

@@ -114,18 +114,24 @@ class DetectionSearch {
         DynamicGains g;
         if (seeded < 0) {
           g = o_.start_gains[s];
-        } else {
+        }
+        for (auto& z : p.notches)  // the bounded map cannot reach r = 1: start just inside
+          z.block.radius = std::min(z.block.radius, z.r_hi - start_notch_pull * (z.r_hi - z.r_lo));
+        if (seeded >= 0) {
+          // Placed for the notches where the search starts them: placed for K1 on
+          // the circle and then moved, Ã's poles would move too, past ρmax.
           const auto poles = detail::poles_from_parameters(
               detail::start_parameters(plant_poles, zeros, o_.rho_max, seeded, o_.seed), states_of(assigned), o_.rho_max);
-          const auto r = detail::realise_for_outputs(model_, K1_assigned, K3, poles, seeded, o_.seed);
+          const auto r =
+              detail::realise_for_outputs(model_, notch_K1(p.notches, T_), K3, poles, o_.rho_max, seeded, o_.seed);
           if (r.placement.status != PlacementStatus::Placed) {
-            p.message = "no stabilising start: pole placement for one combination of the outputs: " + r.placement.message;
+            p.message = "start " + std::to_string(s + 1) +
+                        ": no stabilising start: pole placement for one combination of the outputs: " +
+                        r.placement.message;
             return;
           }
           g = r.gains;
         }
-        for (auto& z : p.notches)  // the bounded map cannot reach r = 1: start just inside
-          z.block.radius = std::min(z.block.radius, z.r_hi - start_notch_pull * (z.r_hi - z.r_lo));
         p.x = gain_variables(g, p.notches);
       } else {
         p.x = seeded < 0 ? detail::parameters_from_poles(
@@ -227,7 +233,7 @@ class DetectionSearch {
     const Eigen::Index count = states_of(z);
     const std::vector<double> px(x.begin(), x.begin() + std::ptrdiff_t(count));
     const auto r = detail::realise(model_, notch_K1(apply(x, z), T_), K3,
-                                   detail::poles_from_parameters(px, count, o_.rho_max));
+                                   detail::poles_from_parameters(px, count, o_.rho_max), o_.rho_max);
     if (r.placement.status != PlacementStatus::Placed) return std::nullopt;
     return r.gains;
   }
@@ -476,6 +482,11 @@ class DetectionSearch {
       p.evaluations += stage.evaluations;
       p.status = stage.status;
       p.message = stage.message;
+      if (stage.status == DesignStatus::Infeasible) {  // name the constraint and a remedy
+        const double rho = Poles(output_kernel(model_.Al, model_.C, unpack(prob.x0, p.notches)).Phi).spectral_radius;
+        p.message = sfd::detail::text("the start's residual poles have radius ", rho, " > rho_max = ", o_.rho_max,
+                                      "; give a larger --rho-max or fewer --frequencies");
+      }
       if (stage.feasible) p.x = stage.x;
       if (stopped()) break;
     }

@@ -23,21 +23,17 @@ namespace sfd::design {
 
 namespace {
 
-/// A start's realised gains, and the poles asked of the placement (pole space).
-struct Candidate {
-  DynamicGains gains;
-  Eigen::VectorXcd requested;
-};
-
 /// The J design's starts: one search each, in the pole space or the gain
 /// space, from seeded starting poles; the best certified J is kept.
 class JSearch {
  public:
+  /// `extra_start`: pole parameters of one more start after the seeded ones (none if empty).
   JSearch(const DynamicModel& model, double T, const FrequencyBand& dband, const DesignOptions& o, const MatrixXd& K1,
-          double Jstar)
+          double Jstar, std::vector<double> extra_start, int evaluations_before)
       : model_(model), T_(T), dband_(dband), o_(o), K1_(K1), K3_(choose_K3(model, K1, o.seed)), Jstar_(Jstar),
-        n_(model.Al.rows()), m_(K1.rows()), p_(model.C.rows()), count_(n_ + m_) {
-    progress_ = {0, o.starts, 0, std::numeric_limits<double>::infinity(), 0};
+        n_(model.Al.rows()), m_(K1.rows()), p_(model.C.rows()), count_(n_ + m_), extra_start_(std::move(extra_start)) {
+    progress_ = {0, o.starts + (extra_start_.empty() ? 0 : 1), evaluations_before,
+                 std::numeric_limits<double>::infinity(), 0};
     if (p_ == 1) psi_ = std::make_unique<PoleSpaceIndex>(model, K1, dband, o.fault_band, T);
   }
 
@@ -45,10 +41,11 @@ class JSearch {
   bool run(DesignResult& res) {
     bool have = false;
     const Eigen::VectorXcd plant_poles = Poles(model_.Al).values, zeros = Poles(K1_).values;
-    for (int s = 0; s < o_.starts; ++s) {
+    for (int s = 0; s < progress_.starts; ++s) {
       if (stopped()) break;  // keep what the finished starts found
       progress_.start = s + 1;
-      const auto start = detail::start_parameters(plant_poles, zeros, o_.rho_max, s, o_.seed);
+      const auto start =
+          s < o_.starts ? detail::start_parameters(plant_poles, zeros, o_.rho_max, s, o_.seed) : extra_start_;
       auto candidate = res.method == DesignMethod::PoleSpace ? pole_space(start)
                        : res.method == DesignMethod::GainSpace ? gain_space(start, s)
                                                                : gain_gradient(start, s);
@@ -56,7 +53,7 @@ class JSearch {
       const auto idx = certified_index(*candidate, s);
       if (idx && idx->J < best_J_) {
         best_J_ = idx->J;
-        res.gains = candidate->gains;
+        res.gains = *candidate;
         res.best_start = s + 1;
         res.status = last_status_;
         if (!last_message_.empty()) res.message = last_message_;
@@ -101,7 +98,7 @@ class JSearch {
 
   /// Gains for the poles that parameters x describe; on failure records why.
   std::optional<DynamicGains> place(const std::vector<double>& x, const char* what) {
-    const auto r = detail::realise(model_, K1_, K3_, detail::poles_from_parameters(x, count_, o_.rho_max));
+    const auto r = detail::realise(model_, K1_, K3_, detail::poles_from_parameters(x, count_, o_.rho_max), o_.rho_max);
     if (r.placement.status == PlacementStatus::Placed) return r.gains;
     last_status_ = DesignStatus::Failed;
     last_message_ = what + r.placement.message;
@@ -109,7 +106,7 @@ class JSearch {
   }
 
   /// The poles searched, J from the residual filter; the gains by placement.
-  std::optional<Candidate> pole_space(const std::vector<double>& start) {
+  std::optional<DynamicGains> pole_space(const std::vector<double>& start) {
     SearchProblem prob = problem();
     prob.x0 = start;
     detail::add_pole_slots(prob, count_, o_.rho_max, 0.1, 0.2);
@@ -134,7 +131,7 @@ class JSearch {
     last_message_ = out.message;
     const auto realised = place(out.x, "pole placement: ");
     if (!realised) return std::nullopt;
-    return Candidate{*realised, detail::poles_from_parameters(out.x, count_, o_.rho_max)};
+    return realised;
   }
 
   /// Start s of the gain-space searches: the gains that place the seeded starting poles.
@@ -148,7 +145,7 @@ class JSearch {
       if (!r0) return std::nullopt;
       g0 = *r0;
     } else {
-      const auto r = detail::realise_for_outputs(model_, K1_, K3_, detail::poles_from_parameters(start, count_, o_.rho_max),
+      const auto r = detail::realise_for_outputs(model_, K1_, K3_, detail::poles_from_parameters(start, count_, o_.rho_max), o_.rho_max,
                                                  s, o_.seed);
       if (r.placement.status != PlacementStatus::Placed) {
         last_status_ = DesignStatus::Failed;
@@ -166,7 +163,7 @@ class JSearch {
   DynamicGains unpack(const std::vector<double>& x) const { return detail::gains_at(x.data(), K1_, n_, p_); }
 
   /// The gain-space gradient search from start s: nonsmooth BFGS on log J.
-  std::optional<Candidate> gain_gradient(const std::vector<double>& start, int s) {
+  std::optional<DynamicGains> gain_gradient(const std::vector<double>& start, int s) {
     const auto x0 = gain_start(start, s);
     if (!x0) return std::nullopt;
     SearchProblem prob = problem();
@@ -188,12 +185,12 @@ class JSearch {
     last_status_ = out.status;
     last_message_ = out.status == DesignStatus::Converged ? std::string() : out.message;
     if (!out.feasible) return std::nullopt;
-    return Candidate{unpack(out.x), {}};
+    return unpack(out.x);
   }
 
   /// The paper's search: COBYLA over the entries of K2, K3, K4 from gain_start(),
   /// under ρ(Ã) ≤ ρmax.
-  std::optional<Candidate> gain_space(const std::vector<double>& start, int s) {
+  std::optional<DynamicGains> gain_space(const std::vector<double>& start, int s) {
     const auto x0 = gain_start(start, s);
     if (!x0) return std::nullopt;
     SearchProblem prob = problem();
@@ -216,27 +213,16 @@ class JSearch {
     last_status_ = out.status;
     last_message_ = out.message;
     if (!out.feasible) return std::nullopt;
-    return Candidate{unpack(out.x), {}};
+    return unpack(out.x);
   }
 
   /// The candidate's certified index, or none (with the reason recorded) when
   /// its ρ(Ã) exceeds ρmax or its J is not finite.
-  std::optional<PerformanceIndex> certified_index(Candidate& c, int s) {
-    auto e = error_dynamics(model_, c.gains);
-    Poles poles(e.A);  // once per candidate: for ρ and for the index's grid
-    double rho = poles.spectral_radius;
-    if (rho > o_.rho_max * (1 + 1e-9) && c.requested.size() > 0) {
-      // Placement of poles pressed against ρmax can land a little outside: ask
-      // once more for the poles pulled in by that excess (and a margin).
-      const auto again = detail::realise(model_, K1_, K3_, c.requested * (o_.rho_max / rho) * (1 - 1e-6));
-      if (again.placement.status == PlacementStatus::Placed) {
-        const auto e2 = error_dynamics(model_, again.gains);
-        Poles poles2(e2.A);
-        if (poles2.spectral_radius <= o_.rho_max * (1 + 1e-9))
-          c.gains = again.gains, e = e2, rho = poles2.spectral_radius, poles = poles2;
-      }
-    }
-    if (rho > o_.rho_max * (1 + 1e-9)) {  // say why, or the result would only say "infeasible"
+  std::optional<PerformanceIndex> certified_index(const DynamicGains& gains, int s) {
+    const auto e = error_dynamics(model_, gains);
+    const Poles poles(e.A);  // once per candidate: for ρ and for the index's grid
+    const double rho = poles.spectral_radius;
+    if (rho > o_.rho_max) {  // say why, or the result would only say "infeasible"
       last_status_ = DesignStatus::Failed;
       last_message_ = sfd::detail::text("start ", s + 1, ": the realised gains put rho(A~) at ", rho,
                                         ", above rho_max = ", o_.rho_max, " (pole placement lost accuracy)");
@@ -259,6 +245,7 @@ class JSearch {
   const MatrixXd K1_, K3_;
   const double Jstar_;
   const Eigen::Index n_, m_, p_, count_;
+  const std::vector<double> extra_start_;
   const std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
   std::unique_ptr<PoleSpaceIndex> psi_;
   DesignProgress progress_;
@@ -286,16 +273,48 @@ DesignResult design_observer(const DynamicModel& model, double sample_time, Desi
     res.message = "pole-space design needs one output; used the gain-space gradient design";
   res.limit = design_limit(model, options.fault_band, T);
 
-  JSearch search(model, T, dband, options, K1, res.limit.value);
-  const bool found = search.run(res);
+  // Monotone in the margin: the design at the next lower rung of rho_ladder is
+  // feasible here too, so it is one more start, and kept where nothing beats it.
+  double rung = 0;
+  for (double r : rho_ladder)
+    if (r < options.rho_max) rung = r;
+  std::optional<DesignResult> tighter;  // (it started from the rung below it, and so on)
+  if (rung > 0) {
+    DesignOptions t = options;
+    t.rho_max = rung;
+    tighter = design_observer(model, T, t);
+  }
+  const bool have_tighter = tighter && tighter->gains.K4.size() > 0;
+  JSearch search(model, T, dband, options, K1, res.limit.value,
+                 have_tighter ? detail::parameters_from_poles(tighter->poles, options.rho_max) : std::vector<double>{},
+                 tighter ? tighter->evaluations : 0);  // progress counts on from the tighter designs
+  const bool stopped_before = options.stop && options.stop->load();
+  const bool found = !stopped_before && search.run(res);
+  if (!found && tighter) res.evaluations = tighter->evaluations;
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const bool stopped = search.stopped();
-  if (!found) return res;
-  certify(res, model, dband, options.fault_band, T, options.rho_max, res.limit);
-  if (stopped) {
+  const bool stopped = stopped_before || search.stopped();
+  if (found) certify(res, model, dband, options.fault_band, T, options.rho_max, res.limit);
+  // (better beyond the certificates' accuracy: a tie keeps this margin's own design)
+  if (have_tighter && (!found || tighter->index.J < res.index.J * (1 - 1e-9))) {
+    const int evaluations = res.evaluations;
+    const std::string note = res.message;
+    res.gains = tighter->gains;
+    res.status = tighter->status;
+    res.best_start = tighter->best_start;
+    res.message = sfd::detail::text("the design at rho_max = ", rung, " is kept: no start at ", options.rho_max,
+                                    " improved on it", note.empty() ? "" : "; " + note);
+    certify(res, model, dband, options.fault_band, T, options.rho_max, res.limit);
+    res.evaluations = evaluations;
+  } else if (!found) {
+    return res;
+  }
+  if (stopped_before) {
     res.status = DesignStatus::ForcedStop;
-    res.message = "stopped during start " + std::to_string(search.current_start()) + " of " +
-                  std::to_string(options.starts) + "; the best design found so far is kept";
+    res.message = tighter->message;  // where in the tighter designs it stopped
+  } else if (stopped) {
+    res.status = DesignStatus::ForcedStop;
+    res.message = sfd::detail::text("stopped during start ", search.current_start(), " of ", options.starts,
+                                    " at rho_max = ", options.rho_max, "; the best design found so far is kept");
   }
   return res;
 }

@@ -141,19 +141,38 @@ inline void add_pole_slots(SearchProblem& prob, Eigen::Index count, double rho_m
   }
 }
 
-/// Realises gains for requested poles; nudges coincident poles apart if needed.
+/// Realises gains for requested poles inside ρmax; nudges coincident poles
+/// apart if needed. Poles pressed against ρmax can land a hair outside after
+/// placement: they are asked for again pulled in by that excess, so a Placed
+/// result has ρ(Ã) ≤ ρmax exactly (else it is Inaccurate, with the reason).
 inline RealisedGains realise(const DynamicModel& model, const MatrixXd& K1, const MatrixXd& K3,
-                      Eigen::VectorXcd poles) {
-  RealisedGains g = gains_from_poles(model, K1, K3, poles);
-  for (double nudge : {1e-6, 1e-4, 1e-3}) {
-    if (g.placement.status != PlacementStatus::Inaccurate) break;
-    Eigen::VectorXcd moved = poles;
-    for (Eigen::Index i = 0; i < poles.size(); ++i) {
-      // Pull each pole in by its own small factor; conjugates move together.
-      const Eigen::Index slot = poles(i).imag() < 0 ? i - 1 : i;
-      moved(i) = poles(i) * (1 - nudge * double(slot + 1));
+                             Eigen::VectorXcd poles, double rho_max) {
+  const auto place = [&](const Eigen::VectorXcd& request) {
+    RealisedGains g = gains_from_poles(model, K1, K3, request);
+    for (double nudge : {1e-6, 1e-4, 1e-3}) {
+      if (g.placement.status != PlacementStatus::Inaccurate) break;
+      Eigen::VectorXcd moved = request;
+      for (Eigen::Index i = 0; i < request.size(); ++i) {
+        // Pull each pole in by its own small factor; conjugates move together.
+        const Eigen::Index slot = request(i).imag() < 0 ? i - 1 : i;
+        moved(i) = request(i) * (1 - nudge * double(slot + 1));
+      }
+      g = gains_from_poles(model, K1, K3, moved);
     }
-    g = gains_from_poles(model, K1, K3, moved);
+    return g;
+  };
+  RealisedGains g = place(poles);
+  for (int attempt = 0; attempt < 4 && g.placement.status == PlacementStatus::Placed; ++attempt) {
+    const double rho = spectral_radius(error_dynamics(model, g.gains).A);
+    if (rho <= rho_max) return g;
+    if (attempt == 3) {
+      g.placement.status = PlacementStatus::Inaccurate;
+      g.placement.message = sfd::detail::text("the realised gains put rho(A~) at ", rho, ", above rho_max = ", rho_max,
+                                              " (pole placement lost accuracy)");
+      return g;
+    }
+    poles *= (rho_max / rho) * (1 - 1e-7 * std::pow(10.0, attempt));
+    g = place(poles);
   }
   return g;
 }
@@ -162,9 +181,10 @@ inline RealisedGains realise(const DynamicModel& model, const MatrixXd& K1, cons
 /// y' = cᵀy of the outputs (c all-equal at start 0, seeded at the others), then
 /// K2 = K2' cᵀ and K4 = K4' cᵀ, which give Ã the same poles. One output: realise().
 inline RealisedGains realise_for_outputs(const DynamicModel& model, const MatrixXd& K1, const MatrixXd& K3,
-                                         const Eigen::VectorXcd& poles, int start, std::uint64_t seed) {
+                                         const Eigen::VectorXcd& poles, double rho_max, int start,
+                                         std::uint64_t seed) {
   const Eigen::Index p = model.C.rows();
-  if (p == 1) return realise(model, K1, K3, poles);
+  if (p == 1) return realise(model, K1, K3, poles, rho_max);
   Eigen::VectorXd c = Eigen::VectorXd::Ones(p);
   if (start > 0) {
     std::mt19937_64 rng(seed * 1000003u + std::uint64_t(start));
@@ -175,7 +195,7 @@ inline RealisedGains realise_for_outputs(const DynamicModel& model, const Matrix
   one.C = c.transpose() * model.C;
   one.Dd = c.transpose() * model.Dd;
   one.Df = c.transpose() * model.Df;
-  RealisedGains r = realise(one, K1, K3, poles);
+  RealisedGains r = realise(one, K1, K3, poles, rho_max);  // Ã's poles are one-output's: ρ holds
   if (r.placement.status == PlacementStatus::Placed) {
     r.gains.K2 = r.gains.K2 * c.transpose();
     r.gains.K4 = r.gains.K4 * c.transpose();

@@ -56,7 +56,8 @@ struct DesignEvaluation {
 };
 DesignEvaluation evaluate_observers(const Config& c, const std::vector<std::uint64_t>& seeds, int shift);
 
-/// Missed + false of observer i, summed over the scenarios (unrounded means) [percent].
+/// Missed + false of observer i, summed over the scenarios (unrounded means) [percent];
+/// a rate no run had samples for (missed in a fault-free scenario) counts nothing.
 double rate_sum(const std::vector<ScenarioEvaluation>& ev, std::size_t i);
 
 /// Both tables, and how the last observer's sum compares with the first's.

@@ -177,3 +177,28 @@ TEST_CASE("design setup: the two-output detection design refuses COBYLA and wron
   CHECK_THROWS_WITH(sfd::design::design_for_detection(model, c.sample_time, training.records, o),
                     Catch::Contains("start_gains[0]: rho(A~) exceeds rho_max"));
 }
+
+TEST_CASE("design setup: peaks at harmonics of a sine input are named as such, every one and only those",
+          "[design_setup][identification]") {
+  // The stage's hysteresis turns its 2 rad/s test motion into odd harmonics.
+  const auto c = sfd::app::load_config(std::filesystem::path(SFD_SOURCE_DIR) / "examples" / "hysteresis.json");
+  const auto seen = sfd::app::identify(c, "conventional", 8, {0, 0.5});
+  REQUIRE(seen.peaks.size() == 8);
+  const double bin = seen.spectrum.omega[1] - seen.spectrum.omega[0];
+  const double input = c.inputs.front().signal.frequency;
+  int harmonics = 0;
+  for (const auto& p : seen.peaks) {
+    int k = 0;  // the order, found by trying each
+    for (int j = 1; j <= 9 && k == 0; ++j)
+      if (std::abs(p.omega - j * input) <= bin) k = j;
+    char text[64];
+    if (k > 1) std::snprintf(text, sizeof text, "%.4f rad/s is harmonic %d of input 'u'", p.omega, k);
+    else std::snprintf(text, sizeof text, "%.4f rad/s is %s", p.omega, k == 1 ? "the frequency of input 'u'" : "harmonic");
+    CAPTURE(p.omega, k);
+    CHECK(mentions(seen.warnings, text) == (k > 0));
+    harmonics += k > 1;
+  }
+  CHECK(harmonics > 0);
+  // The disturbances themselves (30 and 12 rad/s) are no harmonic of 2 rad/s below 9 x.
+  CHECK_FALSE(mentions(seen.warnings, "30.0"));
+}

@@ -236,7 +236,7 @@ foreach(kind j detection terminate)
     set(delay 8)  # past the J design and the training runs, also on a loaded machine
   else()
     set(args "-o|g.json|--frequencies|20|6|--starts|100000|-q")
-    set(expect "stopped during start [0-9]+ of 100000; the best design found so far is kept")
+    set(expect "stopped during start [0-9]+ of 100000 at rho_max = 0\\.99; the best design found so far is kept")
   endif()
   if(kind STREQUAL "terminate")
     set(signal TERM)

@@ -170,7 +170,8 @@ TEST_CASE("design: a stop flag ends the design cleanly with the best so far", "[
   };
   const auto r = sfd::design::design_observer(model, 0.01, o);
   CHECK(r.status == DesignStatus::ForcedStop);
-  CHECK(r.message == "stopped during start 1 of 2; the best design found so far is kept");
+  // The first design to run is the one at the lowest margin of rho_ladder (0.99).
+  CHECK(r.message == "stopped during start 1 of 2 at rho_max = 0.99; the best design found so far is kept");
   CHECK(r.evaluations <= 60);
   CHECK(calls >= 50);
   CHECK(r.spectral_radius <= 0.999);  // what it kept is feasible

@@ -9,7 +9,8 @@
 ///  - the gain-space gradient search: nonsmooth BFGS on log J over K2, K3, K4, with
 ///    ∇ log J from the extremal frequencies (index_gradient.hpp), ρ(Ã) ≤ ρmax kept by
 ///    rejecting any step beyond it (docs/method.md §4.6). Any number of outputs.
-/// Several seeded starts; the best feasible design is kept; reproducible.
+/// Several seeded starts, and the design at the next tighter margin of
+/// rho_ladder; the best feasible design is kept; reproducible.
 /// Compiled once, over run-time sizes, in the sfd::design library.
 
 #include <atomic>
@@ -30,6 +31,11 @@ enum class DesignMethod { PoleSpace, GainSpace, GainGradient };
 inline const char* to_string(DesignMethod m) {
   return m == DesignMethod::PoleSpace ? "pole" : m == DesignMethod::GainSpace ? "gain" : "gain-gradient";
 }
+
+/// A design at ρmax also starts from the design at the largest of these below
+/// it (itself designed so), and keeps that one where no start improves on it:
+/// over these margins J never gets worse as ρmax grows.
+inline constexpr double rho_ladder[] = {0.99, 0.995, 0.998, 0.999, 0.9995, 0.9998, 0.9999};
 
 struct DesignProgress {
   int start = 0, starts = 0;   ///< current start (1-based) and how many
