@@ -78,13 +78,18 @@ void show_detection_progress(sfd::app::Progress& progress, const sfd::design::De
   progress.update(line, (p.phase + within) / (1 + pairs));
 }
 
-/// Why --eval-seeds may not be used: one of them also draws training phases.
-void check_phase_seeds(const sfd::app::DesignArguments& a) {
-  if (a.train_phases > 1)
+/// Why --eval-seeds may not be used: one of them also draws training phases
+/// (the unseen table draws its phases from the evaluation seeds).
+void check_phase_seeds(const sfd::app::DesignArguments& a, std::size_t scenarios) {
+  auto refuse = [&](std::uint64_t first, std::uint64_t count, const char* option) {
     for (auto s : a.eval_seeds)
-      if (s >= first_phase_seed && s < first_phase_seed + std::uint64_t(a.train_phases - 1))
-        throw sfd::Error("--eval-seeds", "seed " + std::to_string(s) + " also draws training phases (--train-phases "
-                                             "uses seeds " + std::to_string(first_phase_seed) + " on)");
+      if (s >= first && s < first + count)
+        throw sfd::Error("--eval-seeds", "seed " + std::to_string(s) + " also draws training phases (" + option +
+                                             " uses seeds " + std::to_string(first) + " to " +
+                                             std::to_string(first + count - 1) + ")");
+  };
+  refuse(first_phase_seed, std::uint64_t(a.train_phases - 1), "--train-phases");
+  refuse(sfd::app::first_onset_seed, std::uint64_t(a.train_onsets) * scenarios, "--train-onsets");
 }
 
 /// Residual CSVs and plots of every scenario at one seed, beside the gains file.
@@ -118,8 +123,9 @@ bool detection_stage(const sfd::app::Config& config, const sfd::app::DesignArgum
                      const sfd::design::DesignResult& j, const sfd::design::DesignOptions& o,
                      sfd::design::DesignReport& shown, nlohmann::json& record, nlohmann::json& summary,
                      sfd::app::OutputSet& outputs, const std::string& stem) {
-  check_phase_seeds(a);
-  const auto training = sfd::app::training_set(config, a.train_noise == "expected", a.train_seeds, a.train_phases);
+  check_phase_seeds(a, config.scenarios.size());
+  const auto training = sfd::app::training_set(config, a.train_noise == "expected", a.train_seeds, a.train_phases,
+                                               a.train_onsets);
   if (!training.expectation_refused.empty()) {
     std::printf("note: %s, so training uses noise seeds %s instead of the expectation over output noise\n",
                 training.expectation_refused.c_str(), sfd::app::seed_ranges(a.train_seeds).c_str());
@@ -147,7 +153,7 @@ bool detection_stage(const sfd::app::Config& config, const sfd::app::DesignArgum
   sfd::app::Config eval = config;
   eval.observers.push_back({"J-optimal", j.gains});
   eval.observers.push_back({"detection", det.gains});
-  const auto ev = sfd::app::evaluate_observers(eval, a.eval_seeds, a.shift);
+  const auto ev = sfd::app::evaluate_observers(eval, a.eval_seeds, a.shift, a.onset_sets);
   sfd::app::print_evaluation(ev, training.expected_over ? "no seed" : sfd::app::seed_ranges(training.seeds));
   write_residual_plots(eval, stem, a.eval_seeds.front(), outputs, summary);
   shown = det;

@@ -20,6 +20,7 @@
 #include "sfd_app/csv.hpp"
 #include "sfd_app/output_file.hpp"
 #include "sfd_app/monte_carlo.hpp"
+#include "sfd_app/onsets.hpp"
 #include "sfd_app/recorded.hpp"
 #include "sfd_app/plots.hpp"
 #include "sfd_app/progress.hpp"
@@ -132,21 +133,25 @@ void print_run(const sfd::app::Config& c, const sfd::app::StreamedRun& run, cons
 }
 
 /// The Monte Carlo table of one scenario under its heading line.
+/// "mean [min, max] p95" of a statistic.
+std::string stats_text(const sfd::app::Stats& s) {
+  char b[96];
+  std::snprintf(b, sizeof b, "%.2f [%.2f, %.2f] %.2f", s.mean, s.min, s.max, s.p95);
+  return b;
+}
+
 void print_monte_carlo(const std::string& heading, const std::vector<sfd::app::ObserverStats>& st, std::size_t consecutive,
                        std::size_t runs) {
   std::printf("%s\n", heading.c_str());
   std::printf("  %-16s %-34s %-34s\n", "observer", "missed %: mean [min, max] p95", "false %: mean [min, max] p95");
-  auto fmt = [](const sfd::app::Stats& s) {
-    char b[64];
-    std::snprintf(b, sizeof b, "%.2f [%.2f, %.2f] %.2f", s.mean, s.min, s.max, s.p95);
-    return std::string(b);
-  };
+  const auto& fmt = stats_text;
   for (const auto& s : st) {
     std::printf("  %-16s %-34s %-34s\n", s.name.c_str(), fmt(s.missed).c_str(), fmt(s.false_alarms).c_str());
     for (std::size_t e = 0; e < s.events.size(); ++e)
-      std::printf("    %-14s delay %s, %zu in a row %s (samples; no alarm in %zu, not confirmed in %zu of %zu runs)\n",
+      std::printf("    %-14s delay %s, %zu in a row %s (samples; no alarm in %zu, not confirmed in %zu, masked "
+                  "in %zu of %zu runs)\n",
                   s.events[e].c_str(), fmt(s.delay[e]).c_str(), consecutive, fmt(s.confirmed[e]).c_str(),
-                  s.undetected[e], s.unconfirmed[e], runs);
+                  s.undetected[e], s.unconfirmed[e], s.masked[e], runs);
   }
 }
 
@@ -178,6 +183,43 @@ void run_monte_carlo(const sfd::app::Config& c, const sfd::app::Scenario& sc, st
                 static_cast<unsigned long long>(first), static_cast<unsigned long long>(first + runs - 1),
                 random_phases ? ", random disturbance phases" : "", secs);
   print_monte_carlo(heading + recovery_text(c), st, consecutive, runs);
+}
+
+/// --monte-carlo with --random-onsets: every scenario in `sets` onset sets
+/// (monte_carlo.hpp's random_onsets); the statistics over the sets, and their record.
+nlohmann::json run_random_onsets(const sfd::app::Config& c, const std::vector<std::string>& scenarios,
+                                 std::uint64_t first, std::size_t runs, int sets, unsigned threads,
+                                 std::size_t consecutive) {
+  sfd::app::MonteCarloOptions o;
+  for (std::size_t i = 0; i < runs; ++i) o.seeds.push_back(first + i);
+  if (first + (runs - 1) < first) throw sfd::Error("--seed", "the run seeds would pass 2^64 - 1");
+  o.threads = threads;
+  o.consecutive = consecutive;
+  std::vector<sfd::app::RandomOnsetEvaluation> table;
+  for (const auto& name : scenarios) {
+    const auto& sc = c.scenario(name);
+    const auto t0 = std::chrono::steady_clock::now();
+    std::optional<sfd::app::Progress> progress(std::in_place, "sfd-simulate", false);
+    o.progress = [&](std::size_t done, std::size_t total) {
+      progress->update("random onsets, scenario " + sc.name + ": " + std::to_string(done) + "/" +
+                           std::to_string(total) + " runs", double(done) / double(total));
+    };
+    table.push_back({sc, sfd::app::random_onsets(c, sc, sets, o)});
+    progress.reset();
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const auto range = sfd::app::onset_shifts(sc, c);
+    std::printf("scenario %s at %d random onset sets (shifts %s) x seeds %llu..%llu, drawn disturbance phases, %.2f s%s\n",
+                sc.name.c_str(), sets,
+                range.empty() ? "none: no fault" : (std::to_string(range.low) + ".." + std::to_string(range.high)).c_str(),
+                static_cast<unsigned long long>(first), static_cast<unsigned long long>(first + runs - 1), secs,
+                recovery_text(c).c_str());
+    std::printf("  %-16s %-34s %s\n", "observer", "missed %: mean [min, max] p95", "false %: mean [min, max] p95");
+    for (const auto& ob : table.back().observers)
+      std::printf("  %-16s %-34s %s\n", ob.name.c_str(), stats_text(ob.missed_stats).c_str(),
+                  stats_text(ob.false_stats).c_str());
+  }
+  std::printf("statistics over the onset sets of each set's mean over the seeds\n");
+  return sfd::app::random_onsets_record(table);
 }
 
 /// --merge: the statistics of Monte Carlo summaries taken together.
@@ -340,6 +382,19 @@ int main(int argc, char** argv) {
     if (scenarios.empty())
       for (const auto& s : config.scenarios) scenarios.push_back(s.name);
     const std::uint64_t used_seed = a.seed.value_or(config.noise_seed);
+    if (a.monte_carlo_runs > 0 && a.random_onsets > 0) {
+      auto j = sfd::app::summary_head("sfd-simulate");
+      j["mode"] = "random_onsets";
+      j["config"] = a.config;
+      j["onset_sets"] = a.random_onsets;
+      j["first_seed"] = used_seed;
+      j["runs"] = a.monte_carlo_runs;
+      j["warnings"] = warnings;
+      j["scenarios"] = run_random_onsets(config, scenarios, used_seed, a.monte_carlo_runs, a.random_onsets, a.threads,
+                                         consecutive);
+      if (!a.summary_json.empty()) sfd::app::write_output(a.summary_json, j.dump(2) + "\n");
+      return status(ExitCode::Done);
+    }
     if (a.monte_carlo_runs > 0) {
       std::vector<std::filesystem::path> inputs{a.config};
       std::string options = "rms_window " + std::to_string(config.rms_window) + "\nrecovery " +

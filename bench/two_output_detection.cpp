@@ -20,7 +20,7 @@ void BM_TwoOutputDetection(benchmark::State& state) {
   for (auto _ : state) {
     const auto jo = sfd::app::design_options(c, a);
     const auto j = sfd::design::design_observer(model, c.sample_time, jo);
-    const auto training = sfd::app::training_set(c, false, a.train_seeds, a.train_phases);
+    const auto training = sfd::app::training_set(c, false, a.train_seeds, a.train_phases, a.train_onsets);
     auto o = sfd::app::detection_options(jo, j.frequencies, a);
     o.start_gains = {j.gains};
     const auto det = sfd::design::design_for_detection(model, c.sample_time, training.records, o);

@@ -136,6 +136,12 @@ ParseOutcome parse_simulate_arguments(int argc, const char* const* argv, Simulat
   app.add_option("--threads", a.threads, "threads for --monte-carlo (default: all cores)")
       ->check(CLI::Range(0u, 4096u));
   app.add_flag("--random-phases", a.random_phases, "with --monte-carlo: draw each sine disturbance's phase per run");
+  app.add_option("--random-onsets", a.random_onsets,
+                 "with --monte-carlo: run the N seeds in K onset sets, each with every scenario's whole fault pattern "
+                 "at an onset drawn from its range and drawn disturbance phases (seeds 3001, ...), and print the "
+                 "statistics over the sets")
+      ->check(CLI::Range(1, 1000))
+      ->excludes(app.get_option("--random-phases"));
   app.add_option("--recovery", a.recovery,
                  "leave the R fault-free samples after each fault out of the false-alarm rate (overrides the file's "
                  "recovery; default 0: every one counts)")
@@ -153,7 +159,7 @@ ParseOutcome parse_simulate_arguments(int argc, const char* const* argv, Simulat
   for (const char* recorded_only : {"--recorded-out", "--time-tolerance", "--u-columns", "--y-columns",
                                     "--fault-columns", "--time-column", "--threshold", "--thresholds", "--decimal"})
     app.get_option(recorded_only)->needs(app.get_option("--recorded"));
-  for (const char* monte_carlo_only : {"--threads", "--random-phases"})
+  for (const char* monte_carlo_only : {"--threads", "--random-phases", "--random-onsets"})
     app.get_option(monte_carlo_only)->needs(app.get_option("--monte-carlo"));
   app.get_option("--monte-carlo")->excludes(app.get_option("--recorded"));
   app.get_option("--write-disturbances")->excludes(app.get_option("--recorded"));
@@ -166,7 +172,8 @@ ParseOutcome parse_simulate_arguments(int argc, const char* const* argv, Simulat
                                  "--time-tolerance", "--u-columns",
                                  "--y-columns", "--fault-columns", "--time-column", "--threshold", "--thresholds",
                                  "--decimal", "--monte-carlo",
-                                 "--threads", "--random-phases", "--rms-window", "--write-disturbances"})
+                                 "--threads", "--random-phases", "--random-onsets", "--rms-window",
+                                 "--write-disturbances"})
     check->excludes(app.get_option(run_option));
   app.callback([&] {
     if (a.merge.empty() && config->count() == 0) throw CLI::RequiredError("config");
@@ -325,6 +332,17 @@ ParseOutcome parse_design_arguments(int argc, const char* const* argv, DesignArg
                  "drawn from seeds 1001, 1002, ... (never the evaluation seeds)")
       ->capture_default_str()
       ->check(CLI::Range(1, 100)));
+  detection_only.push_back(app.add_option("--train-onsets", a.train_onsets,
+                 "detection: also train on each scenario with its whole fault pattern moved to this many onsets "
+                 "spread over its range (the scenario's \"onsets\", default after the transient), each under drawn "
+                 "disturbance phases (seeds 2001, 2002, ...); 0: the file's onsets only")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100)));
+  detection_only.push_back(app.add_option("--onset-sets", a.onset_sets,
+                 "detection: evaluate on this many random onset sets (every scenario's faults at a drawn onset, "
+                 "drawn phases) x the evaluation seeds; 0: no random-onset table")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000)));
   detection_only.push_back(app.add_option("--shift", a.shift, "detection: fault onsets moved by this many samples in the unseen scenario")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000000)));

@@ -17,6 +17,7 @@
 #include "sfd/zero_assignment.hpp"
 #include "sfd_app/csv.hpp"
 #include "sfd_app/fingerprint.hpp"
+#include "sfd_app/onsets.hpp"
 #include "sfd_app/records.hpp"
 #include "sfd_app/simulation.hpp"
 
@@ -391,7 +392,7 @@ FaultSegment segment(const json& j, const std::string& where, int samples) {
 }
 
 Scenario scenario(const json& j, const std::string& where, const std::vector<std::string>& fault_names, int samples) {
-  only_keys(j, where, {"name", "description", "threshold", "faults", "reference"});
+  only_keys(j, where, {"name", "description", "threshold", "faults", "reference", "onsets"});
   Scenario s;
   s.name = name(j, where, "name");
   if (const json* refs = optional(j, "reference")) {
@@ -434,6 +435,13 @@ Scenario scenario(const json& j, const std::string& where, const std::vector<std
     if (c == fault_names.size()) raise(fw, "no fault named '", it.key(), "' in \"faults\"");
     if (!it.value().is_array()) raise(fw, "must be an array of segments");
     for (std::size_t i = 0; i < it.value().size(); ++i) s.faults[c].push_back(segment(it.value()[i], index(fw, i), samples));
+  }
+  if (const json* o = optional(j, "onsets")) {
+    const std::string ow = join(where, "onsets");
+    if (!o->is_array() || o->size() != 2) raise(ow, "must be [first, last]: the samples the fault pattern's first onset can come at");
+    s.onsets = std::array<int, 2>{int(integer((*o)[0], index(ow, 0), 0, samples - 1)),
+                                  int(integer((*o)[1], index(ow, 1), 0, samples - 1))};
+    if ((*s.onsets)[0] > (*s.onsets)[1]) raise(ow, "first ", (*s.onsets)[0], " is after last ", (*s.onsets)[1]);
   }
   return s;
 }
@@ -725,6 +733,11 @@ Config parse_config(const std::string& json_text, const std::filesystem::path& p
     c.scenarios.push_back(scenario(sj[i], index("scenarios", i), c.fault_names, c.samples));
     if (!names.insert(c.scenarios.back().name).second)
       raise(join(index("scenarios", i), "name"), "duplicate name '", c.scenarios.back().name, "'");
+    const Scenario& sc = c.scenarios.back();
+    if (sc.onsets && onset_shifts(sc, c).empty())
+      raise(join(index("scenarios", i), "onsets"), "no onset in [", (*sc.onsets)[0], ", ", (*sc.onsets)[1],
+            "] keeps the whole fault pattern inside the run of ", c.samples, " samples",
+            std::all_of(sc.faults.begin(), sc.faults.end(), [](const auto& f) { return f.empty(); }) ? " (the scenario has no fault)" : "");
   }
 
   const json& oj = require(root, "", "observers");

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "sfd_app/onsets.hpp"
 #include "sfd_app/records.hpp"
 #include "sfd_app/summary.hpp"
 
@@ -64,7 +65,7 @@ void print_table(const char* title, const std::vector<ScenarioEvaluation>& ev, s
   for (std::size_t s = 0; s < ev.size(); ++s) std::printf(" %8s %8s", "missed", "false");
   std::printf(" %8s ", "sum");
   for (const auto& e : ev)
-    for (const auto& name : e.observers.front().events) std::printf(" %11s", name.c_str());
+    for (const auto& name : e.observers.front().events) std::printf(" %16s", name.c_str());
   std::printf("\n");
   // Published figures, when every scenario gives one under the same label.
   for (const auto& ref : ev.front().scenario.references) {
@@ -90,11 +91,16 @@ void print_table(const char* title, const std::vector<ScenarioEvaluation>& ev, s
     for (const auto& e : ev) {
       const auto& o = e.observers[i];
       for (std::size_t k = 0; k < o.events.size(); ++k) {
-        char d[32];
-        if (o.unconfirmed[k] == seed_count) std::snprintf(d, sizeof d, "never");
-        else if (o.unconfirmed[k] > 0) std::snprintf(d, sizeof d, "%.1f (%zu -)", o.confirmed[k].mean, o.unconfirmed[k]);
+        char d[96];
+        const std::size_t unconfirmed = o.unconfirmed[k], masked = o.masked[k];
+        if (masked == seed_count) std::snprintf(d, sizeof d, "masked");
+        else if (unconfirmed + masked == seed_count) std::snprintf(d, sizeof d, "never");
+        else if (unconfirmed > 0 && masked > 0)
+          std::snprintf(d, sizeof d, "%.1f (%zu -, %zu masked)", o.confirmed[k].mean, unconfirmed, masked);
+        else if (masked > 0) std::snprintf(d, sizeof d, "%.1f (%zu masked)", o.confirmed[k].mean, masked);
+        else if (unconfirmed > 0) std::snprintf(d, sizeof d, "%.1f (%zu -)", o.confirmed[k].mean, unconfirmed);
         else std::snprintf(d, sizeof d, "%.1f", o.confirmed[k].mean);
-        std::printf(" %11s", d);
+        std::printf(" %16s", d);
       }
     }
     std::printf("\n");
@@ -234,13 +240,20 @@ nlohmann::json detection_gains_record(const sfd::design::DetectionResult& r, con
           {"notch_radii", r.notch_radii}};
 }
 
-DesignEvaluation evaluate_observers(const Config& c, const std::vector<std::uint64_t>& seeds, int shift) {
+DesignEvaluation evaluate_observers(const Config& c, const std::vector<std::uint64_t>& seeds, int shift,
+                                    int onset_sets) {
   DesignEvaluation ev;
   ev.seeds = seeds;
   ev.shift = shift;
+  ev.onset_sets = onset_sets;
   MonteCarloOptions mo;
   mo.seeds = seeds;
-  for (const auto& sc : c.scenarios) ev.seen.push_back({sc, monte_carlo(c, sc, mo)});
+  for (const auto& sc : c.scenarios) {
+    ev.seen.push_back({sc, monte_carlo(c, sc, mo)});
+    for (const auto& one : single_faults(sc, c.fault_names)) ev.single.push_back({one, monte_carlo(c, one, mo)});
+  }
+  if (onset_sets > 0)
+    for (const auto& sc : c.scenarios) ev.random.push_back({sc, random_onsets(c, sc, onset_sets, mo)});
   mo.random_phases = true;
   for (const auto& sc : c.scenarios) {
     const Scenario moved = shifted(sc, shift, c.samples);
@@ -249,25 +262,76 @@ DesignEvaluation evaluate_observers(const Config& c, const std::vector<std::uint
   return ev;
 }
 
+std::vector<double> random_onset_sums(const std::vector<RandomOnsetEvaluation>& ev, std::size_t i) {
+  std::vector<double> sums(ev.empty() ? 0 : ev.front().observers[i].missed.size(), 0.0);
+  for (const auto& e : ev)
+    for (std::size_t set = 0; set < sums.size(); ++set)
+      for (double rate : {e.observers[i].missed[set], e.observers[i].false_alarms[set]})
+        if (!std::isnan(rate)) sums[set] += rate;  // a rate without samples counts nothing
+  return sums;
+}
+
+namespace {
+
+void print_random_onsets(const DesignEvaluation& ev) {
+  if (ev.random.empty()) return;
+  char title[64];
+  std::snprintf(title, sizeof title, "random onsets (%d sets)", ev.onset_sets);
+  std::printf("  %-24s", title);
+  for (const auto& e : ev.random) std::printf(" %17s", e.scenario.name.c_str());
+  std::printf("   sum over the sets\n  %-24s", "observer");
+  for (std::size_t s = 0; s < ev.random.size(); ++s) std::printf(" %8s %8s", "missed", "false");
+  std::printf(" %8s %7s %7s %7s\n", "mean", "min", "max", "p95");
+  for (std::size_t i = 0; i < ev.random.front().observers.size(); ++i) {
+    std::printf("  %-24s", ev.random.front().observers[i].name.c_str());
+    for (const auto& e : ev.random)
+      std::printf(" %8s %8s", rate_or_dash(e.observers[i].missed_stats.mean).c_str(),
+                  rate_or_dash(e.observers[i].false_stats.mean).c_str());
+    const Stats sum = stats(random_onset_sums(ev.random, i));
+    std::printf(" %8.2f %7.2f %7.2f %7.2f\n", sum.mean, sum.min, sum.max, sum.p95);
+  }
+}
+
+}  // namespace
+
 void print_evaluation(const DesignEvaluation& ev, const std::string& training) {
   std::printf("evaluation: mean over seeds %s (training used %s); a delay is the mean over the runs that "
-              "confirmed the event, (n -) counts those that did not\n",
+              "confirmed the event, (n -) counts those that did not, (n masked) those whose alarm was already "
+              "on at the onset\n",
               seed_ranges(ev.seeds).c_str(), training.c_str());
   print_table("seen scenarios", ev.seen, ev.seeds.size());
+  print_table("one fault alone", ev.single, ev.seeds.size());
   print_table("unseen", ev.unseen, ev.seeds.size());
-  std::printf("  unseen: the scenarios with fault onsets moved by %d samples and other disturbance phases", ev.shift);
+  std::printf("  unseen: the scenarios with fault onsets moved by %d samples and other disturbance phases\n", ev.shift);
+  print_random_onsets(ev);
+  if (!ev.random.empty())
+    std::printf("  random onsets: in each set every scenario's fault pattern at an onset drawn from its range, and "
+                "drawn disturbance phases (seeds %llu on), x the seeds above\n",
+                static_cast<unsigned long long>(first_random_onset_seed));
   if (!ev.seen.empty()) {
     const std::size_t last = ev.seen.front().observers.size() - 1;
-    if (rate_sum(ev.seen, 0) > 0 && rate_sum(ev.unseen, 0) > 0)
-      std::printf("; the detection design's sum is %.1f %% of %s's (unseen %.1f %%)",
+    if (rate_sum(ev.seen, 0) > 0 && rate_sum(ev.unseen, 0) > 0) {
+      std::printf("  the detection design's sum is %.1f %% of %s's (unseen %.1f %%",
                   100 * rate_sum(ev.seen, last) / rate_sum(ev.seen, 0), ev.seen.front().observers.front().name.c_str(),
                   100 * rate_sum(ev.unseen, last) / rate_sum(ev.unseen, 0));
+      if (!ev.random.empty()) {
+        const double first = stats(random_onset_sums(ev.random, 0)).mean;
+        if (first > 0)
+          std::printf(", random onsets %.1f %%", 100 * stats(random_onset_sums(ev.random, last)).mean / first);
+      }
+      std::printf(")\n");
+    }
   }
-  std::printf("\n");
 }
 
 nlohmann::json evaluation_summary(const DesignEvaluation& ev) {
-  return {{"seeds", ev.seeds}, {"shift", ev.shift}, {"seen", table_record(ev.seen)}, {"unseen", table_record(ev.unseen)}};
+  return {{"seeds", ev.seeds},
+          {"shift", ev.shift},
+          {"seen", table_record(ev.seen)},
+          {"single_faults", table_record(ev.single)},
+          {"unseen", table_record(ev.unseen)},
+          {"onset_sets", ev.onset_sets},
+          {"random_onsets", random_onsets_record(ev.random)}};
 }
 
 nlohmann::json design_record(const sfd::design::DesignReport& shown, const std::string& method,

@@ -7,6 +7,7 @@
 #include "sfd/error.hpp"
 #include "sfd/evaluation.hpp"
 #include "sfd/observer.hpp"
+#include "sfd_app/onsets.hpp"
 #include "sfd_app/simulation.hpp"
 #include "sfd_app/summary.hpp"
 
@@ -147,44 +148,70 @@ std::optional<std::vector<double>> output_noise_only(Config& c, std::string* why
 }
 
 std::vector<sfd::DetectionRecord> training_records(const Config& c, const std::vector<std::uint64_t>& seeds,
-                                                           const std::optional<std::vector<double>>& expected_over,
-                                                           int phases) {
+                                                   const std::optional<std::vector<double>>& expected_over,
+                                                   int phases, int onsets) {
   std::vector<sfd::DetectionRecord> records;
   const std::vector<std::uint64_t> runs = expected_over ? std::vector<std::uint64_t>{c.noise_seed} : seeds;
+  // One training variant: a scenario (perhaps moved) under a set of disturbance phases.
+  struct Variant {
+    Scenario scenario;
+    std::optional<std::uint64_t> phase_seed;  // none: the file's phases
+    std::string label;
+    double weight = 1;
+  };
+  std::vector<Variant> variants;
   for (int phase = 0; phase < phases; ++phase)
     for (const auto& sc : c.scenarios) {
-      Config plant_only = c;
-      plant_only.observers.clear();
-      if (phase > 0) draw_disturbance_phases(plant_only, first_phase_seed + std::uint64_t(phase - 1));
-      const std::string phase_label = phase > 0 ? " phases " + std::to_string(first_phase_seed + phase - 1) : "";
-      if (sc.rule.kind == ThresholdRule::Kind::PeakFactor)
-        throw sfd::Error("scenarios." + sc.name + ".threshold",
-                         "the detection objective needs a fixed threshold r_t or a false_rate in every scenario");
-      auto record = [&](const Scenario& s, std::uint64_t seed) {
-        const auto run = simulate(plant_only, s, seed);
-        sfd::DetectionRecord r;
-        r.u = run.u;
-        r.y = run.y;
-        r.faulty = sfd::sample_classes(run.fault_active, std::size_t(c.recovery));  // the evaluation's rule
-        r.threshold = sc.threshold;
-        r.transient = c.transient;
-        r.label = (expected_over ? sc.name : sc.name + " seed " + std::to_string(seed)) + phase_label;
-        if (expected_over) r.output_noise = *expected_over;
-        return r;
-      };
-      Scenario plain = sc;
-      plain.rule = {};  // a fixed rule: the simulation runs no calibration of its own
-      Scenario fault_free = plain;
-      for (auto& f : fault_free.faults) f.clear();
-      for (auto seed : runs) {
-        auto r = record(plain, seed);
-        if (sc.rule.kind == ThresholdRule::Kind::FalseRate) {
-          r.false_rate = sc.rule.value;
-          r.calibration.push_back(record(fault_free, seed));
-        }
-        records.push_back(std::move(r));
-      }
+      if (phase == 0) variants.push_back({sc, std::nullopt, sc.name});
+      else
+        variants.push_back({sc, first_phase_seed + std::uint64_t(phase - 1),
+                            sc.name + " phases " + std::to_string(first_phase_seed + phase - 1)});
     }
+  for (std::size_t i = 0; i < c.scenarios.size(); ++i) {
+    const Scenario& sc = c.scenarios[i];
+    const std::uint64_t first = first_onset_seed + i * std::uint64_t(std::max(onsets, 0));
+    const auto shifts = spread_shifts(onset_shifts(sc, c), onsets, first);
+    for (std::size_t k = 0; k < shifts.size(); ++k) {
+      Scenario moved = shifted(sc, shifts[k], c.samples);
+      // The drawn onsets together weigh as much as the file's own (its phase sets).
+      variants.push_back({moved, first + k, moved.name + " phases " + std::to_string(first + k),
+                          double(phases) / double(shifts.size())});
+    }
+  }
+  for (const auto& v : variants) {
+    const Scenario& sc = v.scenario;
+    Config plant_only = c;
+    plant_only.observers.clear();
+    if (v.phase_seed) draw_disturbance_phases(plant_only, *v.phase_seed);
+    if (sc.rule.kind == ThresholdRule::Kind::PeakFactor)
+      throw sfd::Error("scenarios." + sc.name + ".threshold",
+                       "the detection objective needs a fixed threshold r_t or a false_rate in every scenario");
+    auto record = [&](const Scenario& s, std::uint64_t seed) {
+      const auto run = simulate(plant_only, s, seed);
+      sfd::DetectionRecord r;
+      r.u = run.u;
+      r.y = run.y;
+      r.faulty = sfd::sample_classes(run.fault_active, std::size_t(c.recovery));  // the evaluation's rule
+      r.threshold = sc.threshold;
+      r.transient = c.transient;
+      r.label = expected_over ? v.label : v.label + " seed " + std::to_string(seed);
+      r.weight = v.weight;
+      if (expected_over) r.output_noise = *expected_over;
+      return r;
+    };
+    Scenario plain = sc;
+    plain.rule = {};  // a fixed rule: the simulation runs no calibration of its own
+    Scenario fault_free = plain;
+    for (auto& f : fault_free.faults) f.clear();
+    for (auto seed : runs) {
+      auto r = record(plain, seed);
+      if (sc.rule.kind == ThresholdRule::Kind::FalseRate) {
+        r.false_rate = sc.rule.value;
+        r.calibration.push_back(record(fault_free, seed));
+      }
+      records.push_back(std::move(r));
+    }
+  }
   return records;
 }
 
@@ -220,19 +247,24 @@ sfd::design::DetectionOptions detection_options(const sfd::design::DesignOptions
   return o;
 }
 
-Training training_set(const Config& c, bool expected, const std::vector<std::uint64_t>& seeds, int phases) {
+Training training_set(const Config& c, bool expected, const std::vector<std::uint64_t>& seeds, int phases,
+                      int onsets) {
   if (phases < 1) throw sfd::Error("train_phases", "must be >= 1, got " + std::to_string(phases));
+  if (onsets < 0) throw sfd::Error("train_onsets", "must be >= 0, got " + std::to_string(onsets));
   Training t;
   Config noise_free = c;  // for expected training: output noise at its mean
   if (expected) t.expected_over = output_noise_only(noise_free, &t.expectation_refused);
   if (!t.expected_over) t.seeds = seeds;
-  t.records = training_records(t.expected_over ? noise_free : c, t.seeds, t.expected_over, phases);
+  t.records = training_records(t.expected_over ? noise_free : c, t.seeds, t.expected_over, phases, onsets);
   const auto counted = [](std::size_t n, const char* one, const char* many) {
     return std::to_string(n) + " " + (n == 1 ? one : many);
   };
   t.description = counted(t.records.size(), "training run (", "training runs (") +
                   counted(c.scenarios.size(), "scenario x ", "scenarios x ") +
-                  (phases > 1 ? std::to_string(phases) + " phase sets x " : std::string());
+                  (phases > 1 && onsets > 0 ? "(" + std::to_string(phases) + " phase sets + " + std::to_string(onsets) + " drawn onsets) x "
+                   : phases > 1            ? std::to_string(phases) + " phase sets x "
+                   : onsets > 0            ? "(the file's onsets + " + std::to_string(onsets) + " drawn) x "
+                                           : std::string());
   if (t.expected_over && t.expected_over->empty()) {
     t.description += "no seed: no random disturbance)";
   } else if (t.expected_over) {
@@ -247,22 +279,6 @@ Training training_set(const Config& c, bool expected, const std::vector<std::uin
     t.description += "seeds " + seed_ranges(t.seeds) + ")";
   }
   return t;
-}
-
-Scenario shifted(const Scenario& sc, int shift, int samples) {
-  Scenario out = sc;
-  out.name = sc.name + "+" + std::to_string(shift);
-  out.references.clear();
-  for (auto& channel : out.faults) {
-    std::vector<FaultSegment> kept;
-    for (auto seg : channel) {
-      seg.from += shift;
-      seg.to = std::min(seg.to + shift, samples - 1);
-      if (seg.from < samples) kept.push_back(seg);
-    }
-    channel = kept;
-  }
-  return out;
 }
 
 }  // namespace sfd::app

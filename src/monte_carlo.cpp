@@ -10,6 +10,7 @@
 
 #include "sfd/error.hpp"
 #include "sfd/parallel_for.hpp"
+#include "sfd_app/onsets.hpp"
 
 namespace sfd::app {
 
@@ -55,6 +56,7 @@ void MonteCarloSummary::add(const RunRecord& run) {
       p.confirmed.resize(p.events.size());
       p.undetected.assign(p.events.size(), 0);
       p.unconfirmed.assign(p.events.size(), 0);
+      p.masked.assign(p.events.size(), 0);
       observers_.push_back(std::move(p));
     }
   }
@@ -76,6 +78,10 @@ void MonteCarloSummary::add(const RunRecord& run) {
       if (ev.channel != p.events[e].first || ev.onset != p.events[e].second)
         throw sfd::Error(seed, "has a fault event at sample " + std::to_string(ev.onset) +
                                    " where the first run has one at " + std::to_string(p.events[e].second));
+      if (ev.masked) {  // neither detected nor missed: no delay to count
+        ++p.masked[e];
+        continue;
+      }
       if (ev.detected) p.delay[e].add(double(ev.delay()));
       else ++p.undetected[e];
       if (ev.confirmed) p.confirmed[e].add(double(ev.confirmed_delay()));
@@ -101,6 +107,7 @@ std::vector<ObserverStats> MonteCarloSummary::stats() const {
     }
     s.undetected = p.undetected;
     s.unconfirmed = p.unconfirmed;
+    s.masked = p.masked;
     out.push_back(std::move(s));
   }
   return out;
@@ -160,6 +167,34 @@ std::vector<ObserverStats> monte_carlo(const Config& config, const Scenario& sc,
   parallel_for(runs, threads, run, poll);
   if (o.progress) o.progress(done, runs);
   return summary.stats();
+}
+
+std::vector<OnsetStats> random_onsets(const Config& config, const Scenario& sc, int sets, const MonteCarloOptions& o) {
+  if (sets < 1) detail::raise("onset_sets", "must be >= 1, got ", sets);
+  const ShiftRange range = onset_shifts(sc, config);
+  std::vector<OnsetStats> out;
+  MonteCarloOptions each = o;
+  each.random_phases = false;
+  each.progress = nullptr;
+  for (int i = 0; i < sets; ++i) {
+    const std::uint64_t seed = first_random_onset_seed + std::uint64_t(i);
+    Config c = config;
+    draw_disturbance_phases(c, seed);
+    const Scenario moved = range.empty() ? sc : shifted(sc, drawn_shift(range, seed), config.samples);
+    const auto st = monte_carlo(c, moved, each);
+    if (out.empty())
+      for (const auto& ob : st) out.push_back({ob.name, {}, {}, {}, {}});
+    for (std::size_t j = 0; j < st.size(); ++j) {
+      out[j].missed.push_back(st[j].missed.mean);
+      out[j].false_alarms.push_back(st[j].false_alarms.mean);
+    }
+    if (o.progress) o.progress(std::size_t(i + 1) * o.seeds.size(), std::size_t(sets) * o.seeds.size());
+  }
+  for (auto& ob : out) {
+    ob.missed_stats = stats(ob.missed);
+    ob.false_stats = stats(ob.false_alarms);
+  }
+  return out;
 }
 
 }  // namespace sfd::app

@@ -56,7 +56,8 @@ json evaluation_record(const ObserverEvaluation& e, const std::vector<std::strin
                       {"onset", ev.onset},
                       {"end", ev.end},
                       {"first_alarm", index_or_null(ev.detected, ev.first_alarm)},
-                      {"confirmed_alarm", index_or_null(ev.confirmed, ev.confirmed_alarm)}});
+                      {"confirmed_alarm", index_or_null(ev.confirmed, ev.confirmed_alarm)},
+                      {"masked", ev.masked}});
   return {{"name", e.name},
           {"threshold", e.threshold},
           {"rho", e.spectral_radius},
@@ -105,6 +106,8 @@ ObserverEvaluation evaluation_from_record(const json& j, const std::string& wher
       const json& confirmed = r.at("confirmed_alarm");
       if ((ev.detected = !first.is_null())) ev.first_alarm = first.get<std::size_t>();
       if ((ev.confirmed = !confirmed.is_null())) ev.confirmed_alarm = confirmed.get<std::size_t>();
+      ev.masked = r.contains("masked") && r.at("masked").get<bool>();  // records before masking had none
+      if (ev.masked && (ev.detected || ev.confirmed)) throw sfd::Error(where, "a masked event with an alarm of its own");
       if ((ev.detected && ev.first_alarm < ev.onset) || (ev.confirmed && ev.confirmed_alarm < ev.onset))
         throw sfd::Error(where, "an alarm before its fault's onset");
       e.events.push_back(ev);
@@ -137,11 +140,25 @@ json observer_stats_record(const ObserverStats& s) {
                       {"delay", stats_record(s.delay[e])},
                       {"confirmed_delay", stats_record(s.confirmed[e])},
                       {"runs_without_alarm", s.undetected[e]},
-                      {"runs_without_confirmation", s.unconfirmed[e]}});
+                      {"runs_without_confirmation", s.unconfirmed[e]},
+                      {"runs_masked", s.masked[e]}});
   return {{"name", s.name},
           {"missed_percent", stats_record(s.missed)},
           {"false_percent", stats_record(s.false_alarms)},
           {"events", events}};
+}
+
+nlohmann::json random_onsets_record(const std::vector<RandomOnsetEvaluation>& ev) {
+  nlohmann::json t = nlohmann::json::array();
+  for (const auto& e : ev) {
+    nlohmann::json obs = nlohmann::json::array();
+    for (const auto& ob : e.observers)
+      obs.push_back({{"name", ob.name},
+                     {"missed_percent", stats_record(ob.missed_stats)},
+                     {"false_percent", stats_record(ob.false_stats)}});
+    t.push_back({{"scenario", e.scenario.name}, {"observers", obs}});
+  }
+  return t;
 }
 
 MonteCarloSummaryWriter::MonteCarloSummaryWriter(const std::filesystem::path& path, json head) : out_(path) {

@@ -46,7 +46,17 @@ std::vector<sfd::FaultEvent> events_by_scanning(const std::vector<bool>& alarm,
       while (k < N && active[j][k]) ++k;
       e.end = k - 1;
       if (e.onset < transient) continue;
-      for (std::size_t i = e.onset; i <= e.end; ++i)
+      // An alarm on since before the onset says nothing: the search starts at its first quiet sample.
+      std::size_t from = e.onset;
+      if (e.onset > 0 && alarm[e.onset - 1]) {
+        while (from <= e.end && alarm[from]) ++from;
+        if (from > e.end) {
+          e.masked = true;
+          events.push_back(e);
+          continue;
+        }
+      }
+      for (std::size_t i = from; i <= e.end; ++i)
         if (alarm[i]) {
           e.detected = true;
           e.first_alarm = i;
@@ -54,7 +64,7 @@ std::vector<sfd::FaultEvent> events_by_scanning(const std::vector<bool>& alarm,
         }
       // The first run of `consecutive` alarms from the onset on; the search
       // gives up at the first quiet sample at or after the end.
-      for (std::size_t start = e.onset; start < N; ++start) {
+      for (std::size_t start = from; start < N; ++start) {
         std::size_t run = 0;
         while (start + run < N && alarm[start + run] && run < consecutive) ++run;
         if (run == consecutive) {
@@ -158,6 +168,28 @@ TEST_CASE("evaluation: a recovery window leaves the samples after a fault out of
   CHECK(r.rates().false_alarms == 1);  // the alarm at 7
 }
 
+TEST_CASE("evaluation: an alarm already on at the onset masks the event, not detects it", "[evaluation]") {
+  //                               k: 01234567890123456789
+  const auto alarm = bits(/*     */ "00011111110111100111");
+  const std::vector<std::vector<bool>> active{
+      bits(/* channel 0 */ "00011110000000000000"),   // onset 3: nothing before it, a true detection
+      bits(/* channel 1 */ "00000011100000000000"),   // onset 6, end 8: the alarm of 3..9 runs through it
+      bits(/* channel 2 */ "00000000011110000000"),   // onset 9: on at 8, quiet at 10, again from 11
+      bits(/* channel 3 */ "00000000000000000110")};  // onset 17: 16 was quiet
+  const auto ev = evaluate(alarm, active, 0, 3).events();
+  REQUIRE(ev.size() == 4);
+  CHECK_FALSE(ev[0].masked);
+  CHECK(ev[0].delay() == 0);
+  CHECK(ev[1].masked);  // never "detected with delay 0"
+  CHECK_FALSE(ev[1].detected);
+  CHECK_FALSE(ev[1].confirmed);
+  CHECK_FALSE(ev[2].masked);  // the alarm went quiet at 10 inside the event: searched from there
+  CHECK(ev[2].first_alarm == 11);
+  CHECK(ev[2].confirmed_alarm == 11);
+  CHECK_FALSE(ev[3].masked);
+  CHECK(ev[3].delay() == 0);
+}
+
 TEST_CASE("evaluation: one sample at a time equals scanning the whole record, 3000 random records",
           "[evaluation]") {
   std::mt19937_64 rng(7);
@@ -185,6 +217,7 @@ TEST_CASE("evaluation: one sample at a time equals scanning the whole record, 30
       CHECK(got[i].channel == want[i].channel);
       CHECK(got[i].onset == want[i].onset);
       CHECK(got[i].end == want[i].end);
+      CHECK(got[i].masked == want[i].masked);
       CHECK(got[i].detected == want[i].detected);
       if (want[i].detected) CHECK(got[i].first_alarm == want[i].first_alarm);
       CHECK(got[i].confirmed == want[i].confirmed);

@@ -54,6 +54,9 @@ struct DetectionRecord {
   /// for the stationary residual: the noise before k = 0 counts as if it were there.
   /// One output only: for several, the noise stays in `y` (seeded runs).
   std::vector<double> output_noise;
+  /// The record's share of the objective relative to the others' (> 0): a
+  /// record's rates count weight / (sum of the weights).
+  double weight = 1;
   std::string label;
 };
 
@@ -384,6 +387,7 @@ inline void check_record(const DetectionRecord& rec, Eigen::Index inputs, Eigen:
   for (std::size_t k = 0; k < rec.faulty.size(); ++k)
     if (rec.faulty[k] > 2) raise(where + ".faulty[" + std::to_string(k) + "]", "must be 0, 1 or 2, got ", int(rec.faulty[k]));
   if (rec.transient < 0 || rec.transient >= K) raise(where + ".transient", "must lie in [0, ", K, "), got ", rec.transient);
+  if (!(rec.weight > 0) || !std::isfinite(rec.weight)) raise(where + ".weight", "must be finite and > 0, got ", rec.weight);
   for (double a : rec.output_noise)
     if (!(a >= 0) || !std::isfinite(a)) raise(where + ".output_noise", "must be finite and >= 0, got ", a);
   if (outputs > 1 && !rec.output_noise.empty())
@@ -452,6 +456,7 @@ class DetectionObjective {
     double faulty = 0, fault_free = 0;
     for (std::size_t i = 0; i < records.size(); ++i) {
       detail::check_record(records[i], model.B.cols(), model.C.rows(), where + "[" + std::to_string(i) + "]");
+      total_weight_ += records[i].weight;
       prepared_.push_back(detail::prepare_record(model, records[i], prediction_ ? &*prediction_ : nullptr));
       faulty += prepared_.back().faulty;
       fault_free += prepared_.back().fault_free;
@@ -543,7 +548,6 @@ class DetectionObjective {
     std::vector<VectorXd> cal_r, cal_lambda;
     std::vector<double> fault_free;
     double total = 0;
-    const double per_record = 100 / double(prepared_.size());
     for (std::size_t i = 0; i < prepared_.size(); ++i) {
       const auto& p = prepared_[i];
       const DetectionRecord& rec = *p.record;
@@ -566,7 +570,7 @@ class DetectionObjective {
       }
       double d_rt = 0;  // ∂objective/∂r_t
       const double width = soft * rt;
-      weigh_alarms(p, per_record, r.size(), [&](Eigen::Index k) {
+      weigh_alarms(p, share(rec), r.size(), [&](Eigen::Index k) {
         return noisy ? detail::expected_alarm<true>(n, r(k), rt) : detail::soft_alarm<true>(r(k), rt, width);
       }, total, lambda, d_rt);
       if (rec.false_rate) {
@@ -603,7 +607,6 @@ class DetectionObjective {
     grad.reset(k);
     thread_local detail::OutputGradientScratch s;
     double total = 0;
-    const double per_record = 100 / double(prepared_.size());
     for (const auto& p : prepared_) {
       const DetectionRecord& rec = *p.record;
       const MatrixXd& Y = p.Yt;
@@ -637,7 +640,7 @@ class DetectionObjective {
       }
       double d_rt = 0;  // ∂objective/∂r_t
       const double width = soft * rt;
-      weigh_alarms(p, per_record, s.norm.size(),
+      weigh_alarms(p, share(rec), s.norm.size(),
                    [&](Eigen::Index i) { return detail::soft_alarm<true>(s.norm(i), rt, width); }, total, s.by_norm, d_rt);
       s.Lambda.setZero(s.R.rows(), s.R.cols());
       for (Eigen::Index i = 0; i < s.norm.size(); ++i)
@@ -701,14 +704,17 @@ class DetectionObjective {
     for (const auto& p : prepared_) {
       const RecordRates r = detail::score_record(source, p, soft, scratch);
       if (per_record) per_record->push_back(r);
-      total += missed_weight_ * r.missed + false_weight_ * r.false_alarms;
+      total += share(*p.record) * (missed_weight_ * r.missed + false_weight_ * r.false_alarms);
     }
-    return 100 * total / double(prepared_.size());
+    return total;
   }
+
+  /// A record's share of the objective in percentage points.
+  double share(const DetectionRecord& rec) const { return 100 * rec.weight / total_weight_; }
 
   MatrixXd Al_, C_;
   std::optional<PredictionError> prediction_;  // one output
-  double missed_weight_, false_weight_;
+  double missed_weight_, false_weight_, total_weight_ = 0;
   std::vector<detail::PreparedRecord> prepared_;
 };
 

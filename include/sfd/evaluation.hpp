@@ -27,6 +27,12 @@ struct FaultEvent {
   std::size_t first_alarm = 0;      ///< valid when detected
   bool confirmed = false;           ///< c consecutive alarms starting within [onset, end]
   std::size_t confirmed_alarm = 0;  ///< first sample of those c alarms, valid when confirmed
+  /// The alarm was already on at the sample before the onset (a previous
+  /// fault's tail, a false alarm in progress) and stayed on through the whole
+  /// event: it tells nothing about this fault, so the event is neither detected
+  /// nor missed. An alarm that was on at the onset and went quiet inside the
+  /// event is searched for from then on.
+  bool masked = false;
   std::size_t delay() const { return first_alarm - onset; }
   std::size_t confirmed_delay() const { return confirmed_alarm - onset; }
 };
@@ -73,6 +79,7 @@ class AlarmEvaluator {
         Pending e;
         e.event.channel = j;
         e.event.onset = k_;
+        e.event.masked = e.masking = previous_alarm_;
         pending_.push_back(e);
       }
       was_active_[j] = active[j];
@@ -98,6 +105,7 @@ class AlarmEvaluator {
       settled = settled || (p.done && p.closed);
     }
     if (settled) settle();
+    previous_alarm_ = alarm;
     ++k_;
   }
 
@@ -135,6 +143,7 @@ class AlarmEvaluator {
     bool closed = false;      // the channel went back to zero: event.end is known
     bool quiet_at_k = false;  // no alarm at the latest sample (that could be the end)
     bool done = false;        // nothing later can change the event
+    bool masking = false;     // the alarm that was on at the onset has not gone quiet yet
   };
 
   // The channel went to zero at k: its open event ended at k − 1.
@@ -163,6 +172,14 @@ class AlarmEvaluator {
   void step(Pending& p, bool alarm) {
     if (p.done) return;
     const bool inside = !p.closed;  // an open event contains k_
+    if (p.masking) {
+      if (alarm && inside) return;  // still the alarm from before the onset
+      p.masking = p.event.masked = !inside;  // quiet inside the event: searched from here; else masked throughout
+      if (!inside) {
+        p.done = true;
+        return;
+      }
+    }
     if (alarm) {
       p.quiet_at_k = false;
       if (!p.event.detected && inside) p.event.detected = true, p.event.first_alarm = k_;
@@ -179,7 +196,7 @@ class AlarmEvaluator {
   }
 
   std::size_t transient_, consecutive_, recovery_, k_ = 0;
-  bool seen_fault_ = false;
+  bool seen_fault_ = false, previous_alarm_ = false;
   std::size_t last_faulty_ = 0;  // the latest sample with any fault active, valid when seen_fault_
   AlarmRates rates_;
   std::vector<std::size_t> faulty_, missed_;

@@ -131,7 +131,10 @@ class AlarmRates:
 class FaultEvent:
     """One stretch of a fault channel being non-zero (samples onset..end), and
     when it was detected (first alarm) and confirmed (``consecutive`` alarms in
-    a row starting inside it); delays in samples, None where it was not."""
+    a row starting inside it); delays in samples, None where it was not.
+    ``masked``: the alarm was already on before the onset (a previous fault's
+    tail, a false alarm in progress) and stayed on through the event, which is
+    then neither detected nor missed."""
 
     channel: int
     onset: int
@@ -140,6 +143,7 @@ class FaultEvent:
     first_alarm: Optional[int]
     confirmed: bool
     confirmed_alarm: Optional[int]
+    masked: bool
 
     @property
     def delay(self) -> Optional[int]:

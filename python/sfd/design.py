@@ -139,13 +139,16 @@ class DetectionProgress:
 @dataclass(frozen=True)
 class TrainingRates:
     """A training record's rates at the design (fractions; NaN where the record
-    has no samples of that class), and the threshold they were counted at."""
+    has no samples of that class), the threshold they were counted at, and the
+    record's weight in the objective (the copies at drawn onsets together weigh
+    as much as the scenarios' own runs)."""
 
     label: str
     missed: float
     false_alarms: float
     threshold: float
     target_false_rate: Optional[float]
+    weight: float
 
 
 @dataclass(frozen=True)
@@ -180,7 +183,8 @@ def design_for_detection(config: Any, frequencies: Optional[Sequence[float]] = N
                          starts: Optional[int] = None, seed: Optional[int] = None,
                          max_evaluations: Optional[int] = None, free_zero_pairs: int = 2,
                          train_noise: Optional[str] = None, train_seeds: Optional[Sequence[int]] = None,
-                         train_phases: int = 1, search: str = "gradient", missed_weight: float = 1.0,
+                         train_phases: int = 1, train_onsets: int = 4, search: str = "gradient",
+                         missed_weight: float = 1.0,
                          false_weight: float = 1.0,
                          progress: Optional[Callable[[DetectionProgress], Any]] = None) -> DetectionResult:
     """The design for the fewest missed and false alarms at the scenarios'
@@ -193,7 +197,8 @@ def design_for_detection(config: Any, frequencies: Optional[Sequence[float]] = N
     expectation over output noise (where all random disturbances only reach
     y; else seeds), "seeds" (the default with them): one run per seed of
     ``train_seeds`` (default 101 … 106), as sfd-design's --train-noise. ``train_phases`` > 1 also trains on other
-    disturbance phases (seeds 1001, 1002, …). ``search`` "gradient" or "cobyla",
+    disturbance phases (seeds 1001, 1002, …); ``train_onsets`` copies of each scenario with its faults moved to
+    onsets spread over its range, under drawn phases (seeds 2001, …), as --train-onsets. ``search`` "gradient" or "cobyla",
     as sfd-design's --detection-search. ``missed_weight`` and ``false_weight``
     weigh the two rates in the objective (--missed-weight, --false-weight).
     Ctrl-C keeps the best design so far."""
@@ -225,14 +230,15 @@ def design_for_detection(config: Any, frequencies: Optional[Sequence[float]] = N
         count(d["starts"] if starts is None else starts, "starts", 1), count(d["seed"] if seed is None else seed, "seed"),
         count(d["max_evaluations"] if max_evaluations is None else max_evaluations, "max_evaluations", 1),
         count(free_zero_pairs, "free_zero_pairs"), train_noise, seeds, count(train_phases, "train_phases", 1),
-        search, scalar(missed_weight, "missed_weight"), scalar(false_weight, "false_weight"), callback)
+        count(train_onsets, "train_onsets"), search, scalar(missed_weight, "missed_weight"), scalar(false_weight, "false_weight"), callback)
     index = None
     if r["index"] is not None:
         i = r["index"]
         index = PerformanceIndex(BandExtremum(**i["hinf"]), BandExtremum(**i["hminus"]), i["J"], r["no_bound"])
     nan = float("nan")
     training = [TrainingRates(t["label"], t["missed"] if t["faulty"] > 0 else nan,
-                              t["false_alarms"] if t["fault_free"] > 0 else nan, t["threshold"], t["target_false_rate"])
+                              t["false_alarms"] if t["fault_free"] > 0 else nan, t["threshold"], t["target_false_rate"],
+                              t["weight"])
                 for t in r["training"]]
     return DetectionResult(
         status=r["status"], message=r["message"], gains=None if r["gains"] is None else Gains(**r["gains"]),

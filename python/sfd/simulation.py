@@ -248,6 +248,7 @@ class EventStats:
     confirmed: Stats      #: samples to the confirmed alarm
     undetected: int       #: runs without an alarm during the event
     unconfirmed: int
+    masked: int           #: runs whose alarm was on from before the onset through the event (neither detected nor missed)
 
 
 @dataclass(frozen=True)
@@ -262,7 +263,7 @@ def _observer_stats(items: list) -> List[ObserverStats]:
     out = []
     for o in items:
         events = [EventStats(e["event"], Stats(**e["delay"]), Stats(**e["confirmed"]), e["undetected"],
-                             e["unconfirmed"]) for e in o["events"]]
+                             e["unconfirmed"], e["masked"]) for e in o["events"]]
         out.append(ObserverStats(o["name"], Stats(**o["missed"]), Stats(**o["false_alarms"]), events))
     return out
 

@@ -134,7 +134,7 @@ nb::dict design_for_detection(const PyConfig& p, const std::vector<double>& freq
                               const nb::object& disturbance_band, double fault_low, double fault_high, double rho_max,
                               int starts, std::uint64_t seed, int max_evaluations, int free_zero_pairs,
                               const std::string& train_noise, const std::vector<std::uint64_t>& train_seeds,
-                              int train_phases, const std::string& search, double missed_weight, double false_weight,
+                              int train_phases, int train_onsets, const std::string& search, double missed_weight, double false_weight,
                               const nb::object& progress) {
   if (train_noise != "expected" && train_noise != "seeds")
     throw sfd::Error("train_noise", "'" + train_noise + "' is neither 'expected' nor 'seeds'");
@@ -174,7 +174,7 @@ nb::dict design_for_detection(const PyConfig& p, const std::vector<double>& freq
     const auto model = sfd::nominal_model(p.c.plant);
     const auto j = sfd::design::design_observer(model, p.c.sample_time, j_options);
     if (j.gains.K4.size() > 0) o.start_gains = {j.gains};
-    training = sfd::app::training_set(p.c, train_noise == "expected", train_seeds, train_phases);
+    training = sfd::app::training_set(p.c, train_noise == "expected", train_seeds, train_phases, train_onsets);
     return sfd::design::design_for_detection(model, p.c.sample_time, training.records, o);
   };
   bool interrupted = false;
@@ -201,6 +201,7 @@ nb::dict design_for_detection(const PyConfig& p, const std::vector<double>& freq
     x["threshold"] = t.threshold;
     x["faulty"] = t.faulty;
     x["fault_free"] = t.fault_free;
+    x["weight"] = records[i].weight;
     x["target_false_rate"] = records[i].false_rate ? nb::object(nb::float_(*records[i].false_rate)) : nb::none();
     runs.append(x);
   }
@@ -217,7 +218,7 @@ void bind_design(nb::module_& m) {
   m.def("design_for_detection", &design_for_detection, nb::arg("config"), nb::arg("frequencies"),
         nb::arg("disturbance_band").none(), nb::arg("fault_low"), nb::arg("fault_high"), nb::arg("rho_max"),
         nb::arg("starts"), nb::arg("seed"), nb::arg("max_evaluations"), nb::arg("free_zero_pairs"),
-        nb::arg("train_noise"), nb::arg("train_seeds"), nb::arg("train_phases"), nb::arg("search"),
+        nb::arg("train_noise"), nb::arg("train_seeds"), nb::arg("train_phases"), nb::arg("train_onsets"), nb::arg("search"),
         nb::arg("missed_weight"), nb::arg("false_weight"), nb::arg("progress").none());
   m.def("design_observer", &design_observer, nb::arg("model"), nb::arg("dt"), nb::arg("frequencies"),
         nb::arg("disturbance_band").none(), nb::arg("fault_low"), nb::arg("fault_high"), nb::arg("rho_max"),

@@ -158,6 +158,7 @@ nb::list observer_stats(const std::vector<sfd::app::ObserverStats>& all) {
       ev["confirmed"] = stats(s.confirmed[e]);
       ev["undetected"] = s.undetected[e];
       ev["unconfirmed"] = s.unconfirmed[e];
+      ev["masked"] = s.masked[e];
       events.append(ev);
     }
     d["events"] = events;

@@ -177,6 +177,7 @@ inline nb::dict to_dict(const sfd::FaultEvent& e) {
   d["first_alarm"] = e.detected ? nb::object(nb::int_(e.first_alarm)) : nb::none();
   d["confirmed"] = e.confirmed;
   d["confirmed_alarm"] = e.confirmed ? nb::object(nb::int_(e.confirmed_alarm)) : nb::none();
+  d["masked"] = e.masked;
   return d;
 }
 

@@ -118,7 +118,10 @@ def test_same_detection_design_as_sfd_design(paper, tmp_path, noise):
     for K in ("K1", "K2", "K3", "K4"):
         np.testing.assert_array_equal(getattr(r.gains, K), np.array(cli[K], dtype=float))
     assert (r.output_noise is None) == (noise == "seeds")
-    assert len(r.training) == (2 if noise == "expected" else 4)
+    # each scenario at its own onsets and at 4 drawn ones (per seed), the drawn together weighing as its own
+    assert len(r.training) == (2 if noise == "expected" else 4) * 5
+    assert [t.weight for t in r.training] == [1.0] * (2 if noise == "expected" else 4) + [0.25] * (8 if noise == "expected" else 16)
+    assert r.training[2 if noise == "expected" else 4].label.startswith("type1-120 phases 2001")
     assert seen and isinstance(seen[-1], sfd.DetectionProgress)
     # the training rates are the rates of its gains on the training runs (one seeded record, counted)
     if noise == "seeds":
@@ -175,8 +178,9 @@ def test_detection_weights_reach_the_objective(paper):
     ignored would leave it the unweighted sum."""
     r = sfd.design_for_detection(paper, [20.0, 6.0], starts=1, max_evaluations=60, free_zero_pairs=0,
                                  missed_weight=0.5, false_weight=3.0)
-    weighted = 100 * np.mean([0.5 * t.missed + 3.0 * t.false_alarms for t in r.training])
-    plain = 100 * np.mean([t.missed + t.false_alarms for t in r.training])
+    w = np.array([t.weight for t in r.training]) / sum(t.weight for t in r.training)
+    weighted = 100 * np.dot(w, [0.5 * t.missed + 3.0 * t.false_alarms for t in r.training])
+    plain = 100 * np.dot(w, [t.missed + t.false_alarms for t in r.training])
     assert r.objective == pytest.approx(weighted, rel=1e-12)
     assert abs(weighted - plain) > 1e-3
     with pytest.raises(ValueError, match="weights: must be >= 0 and not both 0"):

@@ -51,6 +51,7 @@ struct SimulateArguments : LogArguments {
   std::size_t monte_carlo_runs = 0;
   unsigned threads = 0;
   bool random_phases = false;
+  int random_onsets = 0;  ///< --monte-carlo at this many random onset sets (0: the file's onsets)
   std::optional<int> rms_window, recovery;
   bool check = false;  ///< load and check the files only
   std::string summary_json;         ///< empty: none; "-": stdout
@@ -71,6 +72,8 @@ struct DesignArguments {
   double missed_weight = 1, false_weight = 1;  ///< detection: the objective's weights
   std::string detection_search = "gradient";  ///< detection: "gradient" or "cobyla"
   int train_phases = 1;  ///< detection: training runs per scenario, the first with the file's disturbance phases
+  int train_onsets = 4;  ///< detection: copies of each scenario at drawn fault onsets, besides its own
+  int onset_sets = 20;   ///< detection: onset sets of the random-onset evaluation (0: none)
   std::string frequency_axis = "log", magnitude = "abs";  ///< how the frequency plots are drawn
   std::string summary_json;  ///< empty: none; "-": stdout
 };

@@ -3,8 +3,10 @@
 /// The JSON description of a system and its scenarios, as read by the apps.
 /// Schema: README.md, "Configuration file"; example: examples/paper.json.
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -63,6 +65,9 @@ struct Scenario {
   ThresholdRule rule;
   double threshold = 0;                            ///< fixed rule: alarm when ‖r(k)‖ > threshold
   std::vector<std::vector<FaultSegment>> faults;   ///< per fault channel, in Config::fault_names order
+  /// Where the fault pattern's first onset can come [samples, both included]:
+  /// the range random onsets are drawn from (onsets.hpp). Unset: anywhere after the transient.
+  std::optional<std::array<int, 2>> onsets;
 };
 
 struct ObserverSpec {

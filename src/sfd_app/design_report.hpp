@@ -46,21 +46,29 @@ struct ScenarioEvaluation {
   std::vector<ObserverStats> observers;  ///< in the configuration's observer order
 };
 
-/// Every observer of `c` on its scenarios at `seeds` ("seen"), and on the same
+/// Every observer of `c` on its scenarios at `seeds` ("seen"); on the same
 /// scenarios with fault onsets moved by `shift` samples and other disturbance
-/// phases ("unseen").
+/// phases ("unseen"); at `onset_sets` random onset sets (monte_carlo.hpp's
+/// random_onsets; none for 0); and, for scenarios of several faults, one fault
+/// at a time at the seen onsets ("single"), so that one fault's residual tail
+/// cannot credit another's alarm.
 struct DesignEvaluation {
-  std::vector<ScenarioEvaluation> seen, unseen;
+  std::vector<ScenarioEvaluation> seen, unseen, single;
+  std::vector<RandomOnsetEvaluation> random;
   std::vector<std::uint64_t> seeds;
-  int shift = 0;
+  int shift = 0, onset_sets = 0;
 };
-DesignEvaluation evaluate_observers(const Config& c, const std::vector<std::uint64_t>& seeds, int shift);
+DesignEvaluation evaluate_observers(const Config& c, const std::vector<std::uint64_t>& seeds, int shift,
+                                    int onset_sets);
+
+/// Observer i's missed + false, summed over the scenarios, in each onset set [percent].
+std::vector<double> random_onset_sums(const std::vector<RandomOnsetEvaluation>& ev, std::size_t i);
 
 /// Missed + false of observer i, summed over the scenarios (unrounded means) [percent];
 /// a rate no run had samples for (missed in a fault-free scenario) counts nothing.
 double rate_sum(const std::vector<ScenarioEvaluation>& ev, std::size_t i);
 
-/// Both tables, and how the last observer's sum compares with the first's.
+/// The tables, and how the last observer's sum compares with the first's.
 /// `training` names what training used.
 void print_evaluation(const DesignEvaluation& ev, const std::string& training);
 

@@ -57,6 +57,8 @@ std::optional<std::vector<double>> output_noise_only(Config& c, std::string* why
 
 /// Training with other disturbance phases draws them from seeds 1001, 1002, …
 inline constexpr std::uint64_t first_phase_seed = 1001;
+/// Training at drawn fault onsets draws each copy's phases from seeds 2001, 2002, …
+inline constexpr std::uint64_t first_onset_seed = 2001;
 
 /// Training records: every scenario of the file, once per seed, or once without
 /// its output noise, which the rates then average over (`expected_over`, from
@@ -64,11 +66,14 @@ inline constexpr std::uint64_t first_phase_seed = 1001;
 /// scenario with a target false rate gets a fault-free run of the same seed (or
 /// noise) to set r_t on, as sfd-simulate sets it from fault-free runs. With
 /// `phases` > 1 every scenario is also trained with other sine-disturbance
-/// phases, so that a design cannot rely on one phase relation between them.
+/// phases, so that a design cannot rely on one phase relation between them;
+/// with `onsets` > 0 also with its whole fault pattern moved to that many
+/// onsets spread over its range (onsets.hpp), each under its own drawn phases,
+/// so that it cannot rely on when the faults come.
 /// Throws sfd::Error for a scenario whose threshold is a peak factor.
 std::vector<sfd::DetectionRecord> training_records(const Config& c, const std::vector<std::uint64_t>& seeds,
-                                                           const std::optional<std::vector<double>>& expected_over,
-                                                           int phases);
+                                                   const std::optional<std::vector<double>>& expected_over,
+                                                   int phases, int onsets);
 
 /// The detection design's training set as sfd-design and Python build it.
 struct Training {
@@ -85,9 +90,7 @@ struct Training {
 
 /// Training records of every scenario (training_records), expected over the
 /// output noise when `expected` and the noise allows it, else over `seeds`.
-Training training_set(const Config& c, bool expected, const std::vector<std::uint64_t>& seeds, int phases);
-
-/// The scenario with every fault segment moved by `shift` samples (cut at the end).
-Scenario shifted(const Scenario& sc, int shift, int samples);
+Training training_set(const Config& c, bool expected, const std::vector<std::uint64_t>& seeds, int phases,
+                      int onsets);
 
 }  // namespace sfd::app

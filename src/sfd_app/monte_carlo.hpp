@@ -53,6 +53,7 @@ struct ObserverStats {
   std::vector<Stats> delay, confirmed;   ///< samples, over the runs that detected the event
   std::vector<std::size_t> undetected;   ///< runs without any alarm in the event / without confirmation
   std::vector<std::size_t> unconfirmed;
+  std::vector<std::size_t> masked;       ///< runs whose alarm was on from before the onset through the event
 };
 
 /// The statistics of a set of runs, built one record at a time.
@@ -71,7 +72,7 @@ class MonteCarloSummary {
     ValueCounts missed, false_alarms;
     std::vector<std::pair<std::size_t, std::size_t>> events;  // (channel, onset)
     std::vector<ValueCounts> delay, confirmed;
-    std::vector<std::size_t> undetected, unconfirmed;
+    std::vector<std::size_t> undetected, unconfirmed, masked;
   };
   std::vector<std::string> fault_names_;
   std::vector<PerObserver> observers_;
@@ -92,5 +93,30 @@ struct MonteCarloOptions {
 
 /// Runs `scenario` once per seed and summarises every observer.
 std::vector<ObserverStats> monte_carlo(const Config& config, const Scenario& scenario, const MonteCarloOptions& options);
+
+/// Random onset sets draw their disturbance phases and onsets from seeds 3001, 3002, …
+inline constexpr std::uint64_t first_random_onset_seed = 3001;
+
+/// An observer's rates at random fault onsets: each onset set's mean over the
+/// seeds, and their statistics over the sets [percent].
+struct OnsetStats {
+  std::string name;
+  std::vector<double> missed, false_alarms;  ///< per onset set (NaN: no sample to count)
+  Stats missed_stats, false_stats;
+};
+
+/// A scenario at random fault onsets: every observer's rates over the onset sets.
+struct RandomOnsetEvaluation {
+  Scenario scenario;
+  std::vector<OnsetStats> observers;  ///< in the configuration's observer order
+};
+
+/// The scenario run at every seed of `options` in `sets` onset sets: in set i
+/// its whole fault pattern at an onset drawn from its range (onsets.hpp) and
+/// every sine disturbance at a drawn phase, both from seed
+/// first_random_onset_seed + i. A scenario without faults runs with drawn
+/// phases only. `options.random_phases` is not used (the set draws them).
+std::vector<OnsetStats> random_onsets(const Config& config, const Scenario& scenario, int sets,
+                                      const MonteCarloOptions& options);
 
 }  // namespace sfd::app

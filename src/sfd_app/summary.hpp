@@ -46,6 +46,8 @@ nlohmann::json references_record(const std::vector<ReferenceRates>& references);
 /// {"mean", "min", "max", "p95", "count"}; NaN as null.
 nlohmann::json stats_record(const Stats& s);
 nlohmann::json observer_stats_record(const ObserverStats& s);
+/// A random-onset table (monte_carlo.hpp's random_onsets), per scenario and observer.
+nlohmann::json random_onsets_record(const std::vector<RandomOnsetEvaluation>& table);
 
 /// What a set of Monte Carlo runs depends on besides its seeds; runs merge only
 /// when these agree.

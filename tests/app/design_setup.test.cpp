@@ -93,7 +93,7 @@ TEST_CASE("design setup: the two-output detection design beats the J design's ra
   auto noise_free = c;
   CHECK_FALSE(sfd::app::output_noise_only(noise_free, &why));
   CHECK(why.find("several outputs") != std::string::npos);
-  const auto training = sfd::app::training_set(c, true, {101}, 1);
+  const auto training = sfd::app::training_set(c, true, {101}, 1, 0);
   CHECK(training.expectation_refused == why);  // expected training asked for, seeds used
   REQUIRE(training.records.size() == 2);
   CHECK(training.records[0].y.cols() == 2);
@@ -146,7 +146,7 @@ TEST_CASE("design setup: the two-output detection design beats the J design's ra
   // Unseen: other noise seeds, and the faults moved with other disturbance phases.
   auto eval = c;
   eval.observers = {{"J", j.gains}, {"detection", det.gains}};
-  const auto ev = sfd::app::evaluate_observers(eval, {1, 2, 3, 4, 5}, 150);
+  const auto ev = sfd::app::evaluate_observers(eval, {1, 2, 3, 4, 5}, 150, 0);
   CAPTURE(sfd::app::rate_sum(ev.seen, 0), sfd::app::rate_sum(ev.seen, 1), sfd::app::rate_sum(ev.unseen, 0), sfd::app::rate_sum(ev.unseen, 1));
   CHECK(sfd::app::rate_sum(ev.seen, 1) < 0.8 * sfd::app::rate_sum(ev.seen, 0));
   CHECK(sfd::app::rate_sum(ev.unseen, 1) < 0.8 * sfd::app::rate_sum(ev.unseen, 0));
@@ -154,7 +154,7 @@ TEST_CASE("design setup: the two-output detection design beats the J design's ra
 
 TEST_CASE("design setup: the two-output detection design refuses COBYLA and wrong start gains", "[design_setup][multi_output]") {
   const auto c = sfd::app::load_config(std::filesystem::path(SFD_SOURCE_DIR) / "examples" / "two_encoder_drive.json");
-  const auto training = sfd::app::training_set(c, false, {101}, 1);
+  const auto training = sfd::app::training_set(c, false, {101}, 1, 0);
   const auto model = sfd::nominal_model(c.plant);
   sfd::design::DetectionOptions o;
   o.frequencies = c.design.frequencies;

@@ -160,11 +160,11 @@ cli_test(design_header TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--frequenc
 # The detection objective: trained on some seeds, evaluated on others, shifted scenario too.
 cli_test(detection TOOL sfd-design CONFIG ${PAPER}
   ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--max-evaluations|60|--train-seeds|101|--eval-seeds|1|2|-q"
-  EXIT 0 STDOUT "detection objective: 2 training runs \\(2 scenarios x seeds 101\\).*evaluation: mean over seeds 1..2 \\(training used 101\\).*seen scenarios +type1 +type2 .*observer +missed +false +missed +false +sum +f_act@400 +f_sens@1200 +f_act@201 +f_sens@1001\n +paper \\(printed\\) +13.75% +9.74% +17.00% +9.83% +50.32\n +paper .*J-optimal .*detection .*unseen +type1\\+150 +type2\\+150 .*f_act@351.*unseen: the scenarios with fault onsets moved by 150 samples.*residuals \\(seed 1\\): gains.type1.svg, gains.type2.svg")
+  EXIT 0 STDOUT "detection objective: 10 training runs \\(2 scenarios x \\(the file's onsets \\+ 4 drawn\\) x seeds 101\\).* type1-120 phases 2001 seed 101 .*evaluation: mean over seeds 1..2 \\(training used 101\\).*seen scenarios +type1 +type2 .*observer +missed +false +missed +false +sum +f_act@400 +f_sens@1200 +f_act@201 +f_sens@1001\n +paper \\(printed\\) +13.75% +9.74% +17.00% +9.83% +50.32\n +paper .*J-optimal .*detection .*one fault alone +type1/f_act +type1/f_sens +type2/f_act +type2/f_sens .*unseen +type1\\+150 +type2\\+150 .*f_act@351.*unseen: the scenarios with fault onsets moved by 150 samples.*random onsets \\(20 sets\\) +type1 +type2 +sum over the sets\n +observer +missed +false +missed +false +mean +min +max +p95\n +paper .*detection +[0-9.]+% .*random onsets: in each set.*residuals \\(seed 1\\): gains.type1.svg, gains.type2.svg")
 # Without --train-seeds the training is the expectation over the output noise d3, and no seed.
 cli_test(detection_expected TOOL sfd-design CONFIG ${PAPER}
-  ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--max-evaluations|40|--free-zero-pairs|0|--eval-seeds|1|2|-q"
-  EXIT 0 STDOUT "detection objective: 2 training runs \\(2 scenarios x no seed: rates expected over the output noise, half-width 0.01\\).*training: missed \\+ false.* type1 .*evaluation: mean over seeds 1..2 \\(training used no seed\\).*\n +detection +[0-9.]+% +[0-9.]+% +[0-9.]+% +[0-9.]+% +[0-9.]+ .*the detection design's sum is [0-9.]+ % of paper's \\(unseen [0-9.]+ %\\)")
+  ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--max-evaluations|40|--free-zero-pairs|0|--eval-seeds|1|2|--train-onsets|0|-q"
+  EXIT 0 STDOUT "detection objective: 2 training runs \\(2 scenarios x no seed: rates expected over the output noise, half-width 0.01\\).*training: missed \\+ false.* type1 .*evaluation: mean over seeds 1..2 \\(training used no seed\\).*\n +detection +[0-9.]+% +[0-9.]+% +[0-9.]+% +[0-9.]+% +[0-9.]+ .*the detection design's sum is [0-9.]+ % of paper's \\(unseen [0-9.]+ %, random onsets [0-9.]+ %\\)")
 # Detection options without the detection objective would be ignored: they are errors.
 cli_test(detection_option_without_detection TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--free-zero-pairs|1|-q"
   EXIT 1 STDERR "--free-zero-pairs: applies to --objective detection only")
@@ -175,14 +175,14 @@ cli_test(detection_weights_both_zero TOOL sfd-design CONFIG ${PAPER}
   ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--missed-weight|0|--false-weight|0|-q"
   EXIT 1 STDERR "weights: must be >= 0 and not both 0")
 cli_test(detection_deterministic TOOL sfd-design CONFIG ${PAPER} FROM "\"type\": \"uniform\", \"low\": -0.01, \"high\": 0.01" TO "\"type\": \"off\""
-  ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--max-evaluations|40|--free-zero-pairs|0|--eval-seeds|1|-q"
+  ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--max-evaluations|40|--free-zero-pairs|0|--eval-seeds|1|--train-onsets|0|-q"
   EXIT 0 STDOUT "detection objective: 2 training runs \\(2 scenarios x no seed: no random disturbance\\), the J design and 1 seeded start")
 cli_test(detection_expected_with_seeds TOOL sfd-design CONFIG ${PAPER}
   ARGS "%CONFIG%|--objective|detection|--train-noise|expected|--train-seeds|7" EXIT 1
   STDERR "^sfd-design: error: --train-seeds: needs --train-noise seeds \\(expected training uses no seed\\)\n$")
 # Noise that drives the plant (d1 made random) passes the backlash: no closed form, so seeds again.
 cli_test(detection_process_noise TOOL sfd-design CONFIG ${PAPER} FROM "{\"type\": \"sine\", \"amplitude\": 1.0, \"frequency\": 20.0}" TO "{\"type\": \"uniform\", \"low\": -1, \"high\": 1}"
-  ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--max-evaluations|20|--free-zero-pairs|0|--eval-seeds|1|-q"
+  ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--max-evaluations|20|--free-zero-pairs|0|--eval-seeds|1|--train-onsets|0|-q"
   EXIT 0 STDOUT "note: a random disturbance drives the plant, so training uses noise seeds 101..106 instead of the expectation over output noise.*12 training runs \\(2 scenarios x seeds 101..106\\)")
 cli_test(detection_process_noise_shared_seed TOOL sfd-design CONFIG ${PAPER} FROM "{\"type\": \"sine\", \"amplitude\": 1.0, \"frequency\": 20.0}" TO "{\"type\": \"uniform\", \"low\": -1, \"high\": 1}"
   ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--eval-seeds|101|-q" EXIT 1
@@ -200,8 +200,22 @@ cli_test(detection_false_rate TOOL sfd-design CONFIG ${PAPER} FROM "\"threshold\
 
 # Training on other disturbance phases too; their seeds never meet the evaluation seeds.
 cli_test(detection_train_phases TOOL sfd-design CONFIG ${PAPER}
-  ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--max-evaluations|20|--free-zero-pairs|0|--train-phases|2|--eval-seeds|1|-q"
+  ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--max-evaluations|20|--free-zero-pairs|0|--train-phases|2|--eval-seeds|1|--train-onsets|0|-q"
   EXIT 0 STDOUT "detection objective: 4 training runs \\(2 scenarios x 2 phase sets x no seed.*type1 phases 1001 ")
+cli_test(detection_train_onsets_shared_seed TOOL sfd-design CONFIG ${PAPER}
+  ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--eval-seeds|2008|-q" EXIT 1
+  STDERR "^sfd-design: error: --eval-seeds: seed 2008 also draws training phases \\(--train-onsets uses seeds 2001 to 2008\\)")
+cli_test(train_onsets_without_detection TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--train-onsets|2|-q"
+  EXIT 1 STDERR "--train-onsets: applies to --objective detection only")
+# Monte Carlo at random onsets: the statistics over the onset sets, and their JSON.
+cli_test(random_onsets CONFIG ${PAPER} ARGS "%CONFIG%|--monte-carlo|3|--random-onsets|4|--scenario|type1|--summary-json|mc.json"
+  EXIT 0 STDOUT "^scenario type1 at 4 random onset sets \\(shifts -200..599\\) x seeds 1..3, drawn disturbance phases, [0-9.]+ s
+ +observer +missed %: mean \\[min, max\\] p95 +false %: mean \\[min, max\\] p95
+ +paper +[0-9.]+ \\[[0-9.]+, [0-9.]+\\] [0-9.]+ +[0-9.]+ \\[[0-9.]+, [0-9.]+\\] [0-9.]+
+ +conventional .*statistics over the onset sets of each set's mean over the seeds
+$")
+cli_test(random_onsets_needs_monte_carlo CONFIG ${PAPER} ARGS "%CONFIG%|--random-onsets|4" EXIT 2 STDERR "--random-onsets requires --monte-carlo")
+cli_test(random_onsets_and_phases CONFIG ${PAPER} ARGS "%CONFIG%|--monte-carlo|2|--random-onsets|4|--random-phases" EXIT 2 STDERR "excludes")
 cli_test(detection_train_phases_shared_seed TOOL sfd-design CONFIG ${PAPER}
   ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--train-phases|3|--eval-seeds|1002|-q" EXIT 1
   STDERR "^sfd-design: error: --eval-seeds: seed 1002 also draws training phases")
