@@ -79,8 +79,8 @@ void show_detection_progress(sfd::app::Progress& progress, const sfd::design::De
 }
 
 /// Why --eval-seeds may not be used: one of them also draws training phases
-/// (the unseen table draws its phases from the evaluation seeds).
-void check_phase_seeds(const sfd::app::DesignArguments& a, std::size_t scenarios) {
+/// (the unseen table draws its phases from the evaluation seeds). `onsets`: per scenario.
+void check_phase_seeds(const sfd::app::DesignArguments& a, std::size_t scenarios, int onsets) {
   auto refuse = [&](std::uint64_t first, std::uint64_t count, const char* option) {
     for (auto s : a.eval_seeds)
       if (s >= first && s < first + count)
@@ -89,7 +89,7 @@ void check_phase_seeds(const sfd::app::DesignArguments& a, std::size_t scenarios
                                              std::to_string(first + count - 1) + ")");
   };
   refuse(first_phase_seed, std::uint64_t(a.train_phases - 1), "--train-phases");
-  refuse(sfd::app::first_onset_seed, std::uint64_t(a.train_onsets) * scenarios, "--train-onsets");
+  refuse(sfd::app::first_onset_seed, std::uint64_t(onsets) * scenarios, "--train-onsets");
 }
 
 /// Residual CSVs and plots of every scenario at one seed, beside the gains file.
@@ -123,7 +123,8 @@ bool detection_stage(const sfd::app::Config& config, const sfd::app::DesignArgum
                      const sfd::design::DesignResult& j, const sfd::design::DesignOptions& o,
                      sfd::design::DesignReport& shown, nlohmann::json& record, nlohmann::json& summary,
                      sfd::app::OutputSet& outputs, const std::string& stem) {
-  check_phase_seeds(a, config.scenarios.size());
+  // The onsets' phase seeds are checked before training for the most the default could draw.
+  check_phase_seeds(a, config.scenarios.size(), a.train_onsets.value_or(sfd::app::default_expected_onsets));
   const auto training = sfd::app::training_set(config, a.train_noise == "expected", a.train_seeds, a.train_phases,
                                                a.train_onsets);
   if (!training.expectation_refused.empty()) {

@@ -40,6 +40,19 @@ std::string percent(double rate) {
   return b;
 }
 
+/// Where false alarms are a fault's residual still settling: each observer's
+/// longest tail and the false alarms inside the tails, when there are any.
+void print_tails(std::FILE* out, const std::vector<sfd::app::ObserverEvaluation>& observers, std::size_t consecutive) {
+  std::size_t longest = 0;
+  for (const auto& o : observers)
+    if (o.tail_false_alarms > 0) longest = std::max(longest, o.longest_tail);
+  if (longest == 0) return;
+  std::fprintf(out, "  tails: fault-free samples after a fault until %zu quiet in a row, and the false alarms in them:", consecutive);
+  for (const auto& o : observers)
+    std::fprintf(out, " %s %zu (%zu of %zu);", o.name.c_str(), o.longest_tail, o.tail_false_alarms, o.rates.false_alarms);
+  std::fprintf(out, " a recovery window of %zu (\"recovery\" or --recovery) leaves them out\n", longest);
+}
+
 /// The evaluation table: one row per observer (threshold, rates, ρ(Ã), delays
 /// of every fault event), the references, missed per fault, the outputs.
 void print_evaluation(std::FILE* out, const std::string& heading,
@@ -87,6 +100,7 @@ void print_evaluation(std::FILE* out, const std::string& heading,
     }
     std::fprintf(out, "\n");
   }
+  print_tails(out, observers, consecutive);
   std::fprintf(out, "  %s\n", outputs.c_str());
 }
 

@@ -107,6 +107,32 @@ void print_table(const char* title, const std::vector<ScenarioEvaluation>& ev, s
   }
 }
 
+/// Where false alarms are fault residuals still settling: per observer the
+/// mean longest tail over the runs and scenarios' and the share of its false
+/// alarms inside tails, when any are.
+void print_tails(const std::vector<ScenarioEvaluation>& ev, std::size_t consecutive) {
+  if (ev.empty()) return;
+  double longest = 0;
+  for (const auto& e : ev)
+    for (const auto& o : e.observers)
+      if (o.tail_false_alarms > 0) longest = std::max(longest, o.tail.max);
+  if (longest == 0) return;
+  std::printf("  tails (fault-free samples after a fault until %zu quiet in a row: mean of the longest, share of the "
+              "false alarms in them):", consecutive);
+  for (std::size_t i = 0; i < ev.front().observers.size(); ++i) {
+    double tail = 0;
+    std::size_t in_tails = 0, all = 0;
+    for (const auto& e : ev) {
+      tail = std::max(tail, e.observers[i].tail.mean);
+      in_tails += e.observers[i].tail_false_alarms;
+      all += e.observers[i].false_alarm_count;
+    }
+    std::printf(" %s %.0f (%.0f %%);", ev.front().observers[i].name.c_str(), tail,
+                all > 0 ? 100.0 * double(in_tails) / double(all) : 0.0);
+  }
+  std::printf(" a recovery window of %.0f leaves the longest out\n", longest);
+}
+
 nlohmann::json table_record(const std::vector<ScenarioEvaluation>& ev) {
   nlohmann::json t = nlohmann::json::array();
   for (const auto& e : ev) {
@@ -300,6 +326,7 @@ void print_evaluation(const DesignEvaluation& ev, const std::string& training) {
               "on at the onset\n",
               seed_ranges(ev.seeds).c_str(), training.c_str());
   print_table("seen scenarios", ev.seen, ev.seeds.size());
+  print_tails(ev.seen, MonteCarloOptions{}.consecutive);
   print_table("one fault alone", ev.single, ev.seeds.size());
   print_table("unseen", ev.unseen, ev.seeds.size());
   std::printf("  unseen: the scenarios with fault onsets moved by %d samples and other disturbance phases\n", ev.shift);

@@ -158,14 +158,15 @@ std::vector<sfd::DetectionRecord> training_records(const Config& c, const std::v
     std::optional<std::uint64_t> phase_seed;  // none: the file's phases
     std::string label;
     double weight = 1;
+    std::optional<std::uint64_t> seed;  // a drawn onset runs at one of the seeds only
   };
   std::vector<Variant> variants;
   for (int phase = 0; phase < phases; ++phase)
     for (const auto& sc : c.scenarios) {
-      if (phase == 0) variants.push_back({sc, std::nullopt, sc.name});
+      if (phase == 0) variants.push_back({sc, std::nullopt, sc.name, 1, std::nullopt});
       else
         variants.push_back({sc, first_phase_seed + std::uint64_t(phase - 1),
-                            sc.name + " phases " + std::to_string(first_phase_seed + phase - 1)});
+                            sc.name + " phases " + std::to_string(first_phase_seed + phase - 1), 1, std::nullopt});
     }
   for (std::size_t i = 0; i < c.scenarios.size(); ++i) {
     const Scenario& sc = c.scenarios[i];
@@ -173,9 +174,10 @@ std::vector<sfd::DetectionRecord> training_records(const Config& c, const std::v
     const auto shifts = spread_shifts(onset_shifts(sc, c), onsets, first);
     for (std::size_t k = 0; k < shifts.size(); ++k) {
       Scenario moved = shifted(sc, shifts[k], c.samples);
-      // The drawn onsets together weigh as much as the file's own (its phase sets).
+      // The drawn onsets together weigh as much as the file's own runs (phase sets x
+      // seeds); each runs at one seed in turn: noise and onset vary together.
       variants.push_back({moved, first + k, moved.name + " phases " + std::to_string(first + k),
-                          double(phases) / double(shifts.size())});
+                          double(phases) * double(runs.size()) / double(shifts.size()), runs[k % runs.size()]});
     }
   }
   for (const auto& v : variants) {
@@ -203,7 +205,7 @@ std::vector<sfd::DetectionRecord> training_records(const Config& c, const std::v
     plain.rule = {};  // a fixed rule: the simulation runs no calibration of its own
     Scenario fault_free = plain;
     for (auto& f : fault_free.faults) f.clear();
-    for (auto seed : runs) {
+    for (auto seed : v.seed ? std::vector<std::uint64_t>{*v.seed} : runs) {
       auto r = record(plain, seed);
       if (sc.rule.kind == ThresholdRule::Kind::FalseRate) {
         r.false_rate = sc.rule.value;
@@ -248,25 +250,23 @@ sfd::design::DetectionOptions detection_options(const sfd::design::DesignOptions
 }
 
 Training training_set(const Config& c, bool expected, const std::vector<std::uint64_t>& seeds, int phases,
-                      int onsets) {
+                      std::optional<int> asked_onsets) {
   if (phases < 1) throw sfd::Error("train_phases", "must be >= 1, got " + std::to_string(phases));
-  if (onsets < 0) throw sfd::Error("train_onsets", "must be >= 0, got " + std::to_string(onsets));
+  if (asked_onsets && *asked_onsets < 0) throw sfd::Error("train_onsets", "must be >= 0, got " + std::to_string(*asked_onsets));
   Training t;
   Config noise_free = c;  // for expected training: output noise at its mean
   if (expected) t.expected_over = output_noise_only(noise_free, &t.expectation_refused);
   if (!t.expected_over) t.seeds = seeds;
+  const int onsets = t.onsets = asked_onsets.value_or(t.expected_over ? default_expected_onsets : 0);
   t.records = training_records(t.expected_over ? noise_free : c, t.seeds, t.expected_over, phases, onsets);
   const auto counted = [](std::size_t n, const char* one, const char* many) {
     return std::to_string(n) + " " + (n == 1 ? one : many);
   };
   t.description = counted(t.records.size(), "training run (", "training runs (") +
                   counted(c.scenarios.size(), "scenario x ", "scenarios x ") +
-                  (phases > 1 && onsets > 0 ? "(" + std::to_string(phases) + " phase sets + " + std::to_string(onsets) + " drawn onsets) x "
-                   : phases > 1            ? std::to_string(phases) + " phase sets x "
-                   : onsets > 0            ? "(the file's onsets + " + std::to_string(onsets) + " drawn) x "
-                                           : std::string());
+                  (phases > 1 ? std::to_string(phases) + " phase sets x " : std::string());
   if (t.expected_over && t.expected_over->empty()) {
-    t.description += "no seed: no random disturbance)";
+    t.description += "no seed: no random disturbance";
   } else if (t.expected_over) {
     t.description += "no seed: rates expected over the output noise, half-width";
     for (std::size_t i = 0; i < t.expected_over->size(); ++i) {
@@ -274,10 +274,13 @@ Training training_set(const Config& c, bool expected, const std::vector<std::uin
       std::snprintf(w, sizeof w, "%s %.4g", i ? "," : "", (*t.expected_over)[i]);
       t.description += w;
     }
-    t.description += ")";
   } else {
-    t.description += "seeds " + seed_ranges(t.seeds) + ")";
+    t.description += "seeds " + seed_ranges(t.seeds);
   }
+  if (onsets > 0)
+    t.description += "; each scenario also at " + counted(std::size_t(onsets), "drawn onset", "drawn onsets") +
+                     (t.expected_over ? "" : ", one seed each");
+  t.description += ")";
   return t;
 }
 

@@ -71,6 +71,9 @@ void MonteCarloSummary::add(const RunRecord& run) {
     if (ob.events.size() != p.events.size())
       throw sfd::Error(seed, "observer '" + ob.name + "' has " + std::to_string(ob.events.size()) +
                                  " fault event(s), the first run " + std::to_string(p.events.size()));
+    p.tail.add(double(ob.longest_tail));
+    p.tail_false_alarms += ob.tail_false_alarms;
+    p.false_alarms_counted += ob.rates.false_alarms;
     p.missed.add(100 * ob.rates.missed_rate());
     p.false_alarms.add(100 * ob.rates.false_rate());
     for (std::size_t e = 0; e < p.events.size(); ++e) {
@@ -108,6 +111,9 @@ std::vector<ObserverStats> MonteCarloSummary::stats() const {
     s.undetected = p.undetected;
     s.unconfirmed = p.unconfirmed;
     s.masked = p.masked;
+    s.tail = p.tail.stats();
+    s.tail_false_alarms = p.tail_false_alarms;
+    s.false_alarm_count = p.false_alarms_counted;
     out.push_back(std::move(s));
   }
   return out;

@@ -225,6 +225,8 @@ SimulationRun simulate(const Config& c, const Scenario& sc, std::uint64_t seed, 
     o.rates = eval[i].rates();
     o.channel_missed = eval[i].channel_missed();
     o.events = eval[i].events();
+    o.longest_tail = eval[i].longest_tail();
+    o.tail_false_alarms = eval[i].tail_false_alarms();
   }
   return run;
 }

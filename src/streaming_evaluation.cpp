@@ -89,6 +89,8 @@ std::vector<ObserverEvaluation> StreamingEvaluation::evaluations() const {
     out[i].rates = eval_[i].rates();
     out[i].channel_missed = eval_[i].channel_missed();
     out[i].events = eval_[i].events();
+    out[i].longest_tail = eval_[i].longest_tail();
+    out[i].tail_false_alarms = eval_[i].tail_false_alarms();
     out[i].alarm_events = summary_[i];
   }
   return out;

@@ -68,6 +68,8 @@ json evaluation_record(const ObserverEvaluation& e, const std::vector<std::strin
           {"missed_rate", number_or_null(e.rates.missed_rate())},
           {"false_rate", number_or_null(e.rates.false_rate())},
           {"missed_rate_per_fault", channels},
+          {"longest_tail", e.longest_tail},
+          {"tail_false_alarms", e.tail_false_alarms},
           {"events", events}};
 }
 
@@ -97,6 +99,11 @@ ObserverEvaluation evaluation_from_record(const json& j, const std::string& wher
     e.rates.false_alarms = j.at("false_alarms").get<std::size_t>();
     if (e.rates.missed > e.rates.faulty || e.rates.false_alarms > e.rates.fault_free)
       throw sfd::Error(where, "more missed or false alarms than samples");
+    if (j.contains("longest_tail")) {  // records before tails were counted have none
+      e.longest_tail = j.at("longest_tail").get<std::size_t>();
+      e.tail_false_alarms = j.at("tail_false_alarms").get<std::size_t>();
+      if (e.tail_false_alarms > e.rates.false_alarms) throw sfd::Error(where, "more false alarms in tails than in all");
+    }
     for (const auto& r : j.at("events")) {
       FaultEvent ev;
       ev.channel = r.at("channel").get<std::size_t>();
@@ -145,6 +152,9 @@ json observer_stats_record(const ObserverStats& s) {
   return {{"name", s.name},
           {"missed_percent", stats_record(s.missed)},
           {"false_percent", stats_record(s.false_alarms)},
+          {"longest_tail", stats_record(s.tail)},
+          {"tail_false_alarms", s.tail_false_alarms},
+          {"false_alarms", s.false_alarm_count},
           {"events", events}};
 }
 

@@ -190,6 +190,35 @@ TEST_CASE("evaluation: an alarm already on at the onset masks the event, not det
   CHECK(ev[3].delay() == 0);
 }
 
+TEST_CASE("evaluation: a fault's tail is counted until the alarm is quiet, and its false alarms", "[evaluation]") {
+  //                               k: 0123456789012345
+  const auto alarm = bits(/*     */ "0001111101100110");
+  const auto active = bits(/*    */ "0001110000000000");  // ends at 5: the tail starts at 6
+  // consecutive 2: alarms 6, 7, quiet 8, alarm 9, 10, quiet 11, 12: the residual settled at 11
+  sfd::AlarmEvaluator e(1, 0, 2);
+  sfd::AlarmEvaluator with_recovery(1, 0, 2, 1);  // sample 6 is not a false alarm then
+  for (std::size_t k = 0; k < alarm.size(); ++k) {
+    e.add(alarm[k], {active[k]});
+    with_recovery.add(alarm[k], {active[k]});
+  }
+  CHECK(e.longest_tail() == 5);         // samples 6..10
+  CHECK(e.tail_false_alarms() == 4);    // 6, 7, 9, 10 (13, 14 are after the tail)
+  CHECK(e.rates().false_alarms == 6);
+  CHECK(with_recovery.longest_tail() == 5);
+  CHECK(with_recovery.tail_false_alarms() == 3);
+  // A tail the record's end cuts counts up to its last alarm.
+  sfd::AlarmEvaluator cut(1, 0, 3);
+  const auto a2 = bits("011110110"), f2 = bits("011000000");
+  for (std::size_t k = 0; k < a2.size(); ++k) cut.add(a2[k], {f2[k]});
+  CHECK(cut.longest_tail() == 5);  // samples 3..7, then one quiet sample and the end
+  // And one the next fault cuts: alarms 3..6 run into the fault at 8 (quiet at 7).
+  sfd::AlarmEvaluator next(1, 0, 3);
+  const auto a3 = bits("0111111011"), f3 = bits("0110000011");
+  for (std::size_t k = 0; k < a3.size(); ++k) next.add(a3[k], {f3[k]});
+  CHECK(next.longest_tail() == 4);
+  CHECK(next.tail_false_alarms() == 4);
+}
+
 TEST_CASE("evaluation: one sample at a time equals scanning the whole record, 3000 random records",
           "[evaluation]") {
   std::mt19937_64 rng(7);

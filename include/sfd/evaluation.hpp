@@ -89,7 +89,13 @@ class AlarmEvaluator {
       }
     }
     const bool recovering = !any && seen_fault_ && k_ - last_faulty_ <= recovery_;
+    if (!any && seen_fault_ && last_faulty_ + 1 == k_) in_tail_ = true, tail_start_ = k_, tail_quiet_ = 0;
+    if (any && in_tail_) {  // the next fault cut the tail: it lasted up to here
+      longest_tail_ = std::max(longest_tail_, k_ - tail_quiet_ - tail_start_);
+      in_tail_ = false;
+    }
     if (any) seen_fault_ = true, last_faulty_ = k_;
+    const bool counted_false = k_ >= transient_ && !any && !recovering && alarm;
     if (k_ >= transient_) {
       if (any) {
         ++rates_.faulty;
@@ -97,6 +103,15 @@ class AlarmEvaluator {
       } else if (!recovering) {
         ++rates_.fault_free;
         rates_.false_alarms += alarm;
+      }
+    }
+    if (in_tail_) {  // the residual settling after a fault: until `consecutive` quiet samples in a row
+      if (alarm) {
+        tail_quiet_ = 0;
+        tail_false_alarms_ += counted_false;
+      } else if (++tail_quiet_ == consecutive_) {
+        longest_tail_ = std::max(longest_tail_, k_ + 1 - consecutive_ - tail_start_);
+        in_tail_ = false;
       }
     }
     bool settled = false;
@@ -111,6 +126,16 @@ class AlarmEvaluator {
 
   std::size_t samples() const { return k_; }
   const AlarmRates& rates() const { return rates_; }
+
+  /// The longest tail: fault-free samples after a fault ends before the alarm
+  /// is quiet for `consecutive` samples in a row (a tail the next fault or the
+  /// record's end cuts counts up to its last alarm). The recovery window that would leave the residual's
+  /// settling out of the false alarms.
+  std::size_t longest_tail() const {
+    return in_tail_ ? std::max(longest_tail_, k_ - tail_quiet_ - tail_start_) : longest_tail_;
+  }
+  /// The false alarms counted inside those tails (of rates().false_alarms).
+  std::size_t tail_false_alarms() const { return tail_false_alarms_; }
 
   /// Missed rate per channel: faulty samples without alarm over faulty samples;
   /// NaN for a channel that was never active after the transient.
@@ -196,7 +221,8 @@ class AlarmEvaluator {
   }
 
   std::size_t transient_, consecutive_, recovery_, k_ = 0;
-  bool seen_fault_ = false, previous_alarm_ = false;
+  bool seen_fault_ = false, previous_alarm_ = false, in_tail_ = false;
+  std::size_t tail_start_ = 0, tail_quiet_ = 0, longest_tail_ = 0, tail_false_alarms_ = 0;
   std::size_t last_faulty_ = 0;  // the latest sample with any fault active, valid when seen_fault_
   AlarmRates rates_;
   std::vector<std::size_t> faulty_, missed_;

@@ -15,10 +15,9 @@ from .design import (DesignProgress, DesignResult, DetectionProgress, DetectionR
                      design_for_detection, design_observer, dominant_frequencies, identify_frequencies)
 from .models import (Backlash, DeadZone, ErrorDynamics, Gains, NominalModel, Plant, PrandtlIshlinskii, Saturation,
                      StateSpace, TanhSaturation, error_dynamics)
-from .simulation import (Config, EventStats, MonteCarloResult, ObserverRun, ObserverStats, PlantRun, SimulationRun,
-                         Stats, config_from_dict, load_config, load_gains, load_thresholds, merge_monte_carlo, monte_carlo,
-                         save_gains, simulate,
-                         simulate_plant)
+from .simulation import (Config, EventStats, MonteCarloResult, ObserverRun, ObserverStats, OnsetStats, PlantRun,
+                         SimulationRun, Stats, config_from_dict, load_config, load_gains, load_thresholds,
+                         merge_monte_carlo, monte_carlo, random_onsets, save_gains, simulate, simulate_plant)
 
 __all__ = [
     "AlarmEvaluation", "AlarmRates", "Backlash", "BandExtremum", "Config", "DeadZone", "DesignProgress", "DesignResult",
@@ -26,8 +25,8 @@ __all__ = [
     "DetectionProgress", "DetectionResult", "Identification", "TrainingRates", "design_for_detection",
     "identify_frequencies", "load_gains", "load_thresholds", "save_gains",
     "ErrorDynamics", "EventStats", "FaultEvent", "Gains", "MonteCarloResult", "NominalModel", "ObserverRun",
-    "ObserverStats", "PerformanceIndex", "Plant", "PlantRun", "SimulationRun", "StateSpace", "Stats", "alarm_rates",
+    "ObserverStats", "OnsetStats", "PerformanceIndex", "Plant", "PlantRun", "SimulationRun", "StateSpace", "Stats", "alarm_rates",
     "config_from_dict", "design_limit", "design_observer", "dominant_frequencies", "error_dynamics", "hinf_f",
     "hminus_f", "load_config", "merge_monte_carlo", "monte_carlo", "performance_index", "residual_norm",
-    "residuals", "simulate", "simulate_plant", "threshold",
+    "random_onsets", "residuals", "simulate", "simulate_plant", "threshold",
 ]

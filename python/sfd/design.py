@@ -183,7 +183,7 @@ def design_for_detection(config: Any, frequencies: Optional[Sequence[float]] = N
                          starts: Optional[int] = None, seed: Optional[int] = None,
                          max_evaluations: Optional[int] = None, free_zero_pairs: int = 2,
                          train_noise: Optional[str] = None, train_seeds: Optional[Sequence[int]] = None,
-                         train_phases: int = 1, train_onsets: int = 4, search: str = "gradient",
+                         train_phases: int = 1, train_onsets: Optional[int] = None, search: str = "gradient",
                          missed_weight: float = 1.0,
                          false_weight: float = 1.0,
                          progress: Optional[Callable[[DetectionProgress], Any]] = None) -> DetectionResult:
@@ -198,7 +198,8 @@ def design_for_detection(config: Any, frequencies: Optional[Sequence[float]] = N
     y; else seeds), "seeds" (the default with them): one run per seed of
     ``train_seeds`` (default 101 … 106), as sfd-design's --train-noise. ``train_phases`` > 1 also trains on other
     disturbance phases (seeds 1001, 1002, …); ``train_onsets`` copies of each scenario with its faults moved to
-    onsets spread over its range, under drawn phases (seeds 2001, …), as --train-onsets. ``search`` "gradient" or "cobyla",
+    onsets spread over its range, under drawn phases (seeds 2001, …), as --train-onsets (None: 4 with expected
+    training, 0 with seeds). ``search`` "gradient" or "cobyla",
     as sfd-design's --detection-search. ``missed_weight`` and ``false_weight``
     weigh the two rates in the objective (--missed-weight, --false-weight).
     Ctrl-C keeps the best design so far."""
@@ -230,7 +231,7 @@ def design_for_detection(config: Any, frequencies: Optional[Sequence[float]] = N
         count(d["starts"] if starts is None else starts, "starts", 1), count(d["seed"] if seed is None else seed, "seed"),
         count(d["max_evaluations"] if max_evaluations is None else max_evaluations, "max_evaluations", 1),
         count(free_zero_pairs, "free_zero_pairs"), train_noise, seeds, count(train_phases, "train_phases", 1),
-        count(train_onsets, "train_onsets"), search, scalar(missed_weight, "missed_weight"), scalar(false_weight, "false_weight"), callback)
+        None if train_onsets is None else count(train_onsets, "train_onsets"), search, scalar(missed_weight, "missed_weight"), scalar(false_weight, "false_weight"), callback)
     index = None
     if r["index"] is not None:
         i = r["index"]

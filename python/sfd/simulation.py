@@ -321,6 +321,42 @@ def monte_carlo(config: Config, scenario: Optional[str] = None, seeds: Iterable[
     return MonteCarloResult(name, seeds, _observer_stats(stats), text)
 
 
+@dataclass(frozen=True)
+class OnsetStats:
+    """An observer's rates at random fault onsets [%]: each onset set's mean over
+    the seeds (NaN where a set had no sample of the class), and their statistics
+    over the sets."""
+
+    name: str
+    missed: List[float]
+    false_alarms: List[float]
+    missed_stats: Stats
+    false_stats: Stats
+
+
+def random_onsets(config: Config, scenario: Optional[str] = None, sets: int = 20,
+                  seeds: Iterable[int] = range(1, 21), threads: int = 0, consecutive: int = 5,
+                  progress: Optional[ProgressCallback] = None) -> List[OnsetStats]:
+    """The scenario at ``sets`` random onset sets, each run at every seed: in set
+    i the scenario's whole fault pattern at an onset drawn from its range (its
+    "onsets", default after the transient) and every sine disturbance at a drawn
+    phase, both from seed 3001 + i (as ``sfd-simulate --monte-carlo N
+    --random-onsets K`` and the "random onsets" table of sfd-design). Ctrl-C stops
+    the runs (KeyboardInterrupt)."""
+    if not isinstance(config, Config):
+        raise ValueError(f"config: expected sfd.Config, got {type(config).__name__}")
+    seeds = [count(s, "seeds[]") for s in seeds]
+    if not seeds:
+        raise ValueError("seeds: needs at least one seed")
+    if len(set(seeds)) != len(seeds):
+        raise ValueError("seeds: a seed appears twice; each run counts once")
+    name = _scenario(config, scenario)
+    table = _sfd.random_onsets(config._c, name, count(sets, "sets", 1), seeds, count(threads, "threads"),
+                               count(consecutive, "consecutive", 1), progress)
+    return [OnsetStats(o["name"], list(o["missed"]), list(o["false_alarms"]), Stats(**o["missed_stats"]),
+                       Stats(**o["false_stats"])) for o in table]
+
+
 def merge_monte_carlo(parts: Sequence[Union[MonteCarloResult, str, os.PathLike]]) -> List[MonteCarloResult]:
     """Folds shards (results of monte_carlo, or summary files of
     ``sfd-simulate --monte-carlo N --summary-json``) into the figures of one run

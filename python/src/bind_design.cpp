@@ -6,6 +6,7 @@
 #include <optional>
 
 #include <nanobind/stl/complex.h>
+#include <nanobind/stl/optional.h>
 #include <nanobind/stl/pair.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/vector.h>
@@ -134,7 +135,7 @@ nb::dict design_for_detection(const PyConfig& p, const std::vector<double>& freq
                               const nb::object& disturbance_band, double fault_low, double fault_high, double rho_max,
                               int starts, std::uint64_t seed, int max_evaluations, int free_zero_pairs,
                               const std::string& train_noise, const std::vector<std::uint64_t>& train_seeds,
-                              int train_phases, int train_onsets, const std::string& search, double missed_weight, double false_weight,
+                              int train_phases, std::optional<int> train_onsets, const std::string& search, double missed_weight, double false_weight,
                               const nb::object& progress) {
   if (train_noise != "expected" && train_noise != "seeds")
     throw sfd::Error("train_noise", "'" + train_noise + "' is neither 'expected' nor 'seeds'");
@@ -218,7 +219,7 @@ void bind_design(nb::module_& m) {
   m.def("design_for_detection", &design_for_detection, nb::arg("config"), nb::arg("frequencies"),
         nb::arg("disturbance_band").none(), nb::arg("fault_low"), nb::arg("fault_high"), nb::arg("rho_max"),
         nb::arg("starts"), nb::arg("seed"), nb::arg("max_evaluations"), nb::arg("free_zero_pairs"),
-        nb::arg("train_noise"), nb::arg("train_seeds"), nb::arg("train_phases"), nb::arg("train_onsets"), nb::arg("search"),
+        nb::arg("train_noise"), nb::arg("train_seeds"), nb::arg("train_phases"), nb::arg("train_onsets").none(), nb::arg("search"),
         nb::arg("missed_weight"), nb::arg("false_weight"), nb::arg("progress").none());
   m.def("design_observer", &design_observer, nb::arg("model"), nb::arg("dt"), nb::arg("frequencies"),
         nb::arg("disturbance_band").none(), nb::arg("fault_low"), nb::arg("fault_high"), nb::arg("rho_max"),

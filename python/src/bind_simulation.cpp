@@ -197,6 +197,36 @@ nb::list monte_carlo(const PyConfig& p, const std::string& scenario, const std::
   return observer_stats(st);
 }
 
+/// The scenario at `sets` random onset sets over `seeds` (monte_carlo.hpp's
+/// random_onsets): per observer its rates in each set and their statistics.
+nb::list random_onsets(const PyConfig& p, const std::string& scenario, int sets, const std::vector<std::uint64_t>& seeds,
+                       unsigned threads, std::size_t consecutive, const nb::object& progress) {
+  const auto& sc = p.c.scenario(scenario);
+  std::atomic<bool> stop{false};
+  std::atomic<std::size_t> done{0}, total{seeds.size() * std::size_t(std::max(sets, 0))};
+  sfd::app::MonteCarloOptions o;
+  o.seeds = seeds;
+  o.threads = threads;
+  o.consecutive = consecutive;
+  o.stop = &stop;
+  o.progress = [&](std::size_t d, std::size_t) { done = d; };
+  std::function<std::vector<sfd::app::OnsetStats>()> work = [&] { return sfd::app::random_onsets(p.c, sc, sets, o); };
+  std::function<void()> tick;
+  if (!progress.is_none()) tick = [&] { progress(done.load(), total.load()); };
+  const auto table = run_interruptible(work, stop, tick, false);
+  nb::list out;
+  for (const auto& ob : table) {
+    nb::dict d;
+    d["name"] = ob.name;
+    d["missed"] = ob.missed;
+    d["false_alarms"] = ob.false_alarms;
+    d["missed_stats"] = stats(ob.missed_stats);
+    d["false_stats"] = stats(ob.false_stats);
+    out.append(d);
+  }
+  return out;
+}
+
 nb::list merge(const std::vector<std::string>& paths) {
   std::vector<std::filesystem::path> files(paths.begin(), paths.end());
   std::vector<sfd::app::MergedScenario> merged;
@@ -362,6 +392,8 @@ void bind_simulation(nb::module_& m) {
   m.def("monte_carlo", &monte_carlo, nb::arg("config"), nb::arg("scenario"), nb::arg("seeds"), nb::arg("threads"),
         nb::arg("consecutive"), nb::arg("random_phases"), nb::arg("summary_path"), nb::arg("progress").none());
   m.def("merge_monte_carlo", &merge);
+  m.def("random_onsets", &random_onsets, nb::arg("config"), nb::arg("scenario"), nb::arg("sets"), nb::arg("seeds"),
+        nb::arg("threads"), nb::arg("consecutive"), nb::arg("progress").none());
 }
 
 }  // namespace sfd::python

@@ -63,3 +63,20 @@ def test_progress_reaches_the_total(paper):
     sfd.monte_carlo(paper, "type1", seeds=range(1, 41), progress=lambda done, total: seen.append((done, total)))
     assert seen and seen[-1] == (40, 40)
     assert all(t == 40 for _, t in seen) and [d for d, _ in seen] == sorted(d for d, _ in seen)
+
+
+def test_random_onsets_equal_sfd_simulate(paper, tmp_path):
+    """The random-onset statistics from Python are sfd-simulate's, and each set's
+    rate is the mean of plain simulations of the moved scenario."""
+    table = sfd.random_onsets(paper, "type2", sets=3, seeds=[1, 2], threads=2)
+    tool("sfd-simulate", PAPER, "--monte-carlo", 2, "--random-onsets", 3, "--scenario", "type2",
+         "--summary-json", tmp_path / "r.json")
+    cli = json.loads((tmp_path / "r.json").read_text())["scenarios"][0]["observers"]
+    for ours, theirs in zip(table, cli):
+        assert ours.name == theirs["name"]
+        assert ours.missed_stats.mean == pytest.approx(theirs["missed_percent"]["mean"], rel=1e-15)
+        assert ours.false_stats.max == pytest.approx(theirs["false_percent"]["max"], rel=1e-15)
+        assert len(ours.missed) == 3
+        assert min(ours.missed) == ours.missed_stats.min and max(ours.false_alarms) == ours.false_stats.max
+    with pytest.raises(ValueError, match="sets: must be >= 1"):
+        sfd.random_onsets(paper, "type2", sets=0)

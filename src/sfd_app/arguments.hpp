@@ -72,7 +72,7 @@ struct DesignArguments {
   double missed_weight = 1, false_weight = 1;  ///< detection: the objective's weights
   std::string detection_search = "gradient";  ///< detection: "gradient" or "cobyla"
   int train_phases = 1;  ///< detection: training runs per scenario, the first with the file's disturbance phases
-  int train_onsets = 4;  ///< detection: copies of each scenario at drawn fault onsets, besides its own
+  std::optional<int> train_onsets;  ///< detection: copies of each scenario at drawn onsets (unset: training_set's default)
   int onset_sets = 20;   ///< detection: onset sets of the random-onset evaluation (0: none)
   std::string frequency_axis = "log", magnitude = "abs";  ///< how the frequency plots are drawn
   std::string summary_json;  ///< empty: none; "-": stdout

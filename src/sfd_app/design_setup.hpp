@@ -68,8 +68,10 @@ inline constexpr std::uint64_t first_onset_seed = 2001;
 /// `phases` > 1 every scenario is also trained with other sine-disturbance
 /// phases, so that a design cannot rely on one phase relation between them;
 /// with `onsets` > 0 also with its whole fault pattern moved to that many
-/// onsets spread over its range (onsets.hpp), each under its own drawn phases,
-/// so that it cannot rely on when the faults come.
+/// onsets spread over its range (onsets.hpp), each under its own drawn phases
+/// and at one of the seeds in turn (noise and onset vary together; together
+/// they weigh as much as the scenario's own runs), so that it cannot rely on
+/// when the faults come.
 /// Throws sfd::Error for a scenario whose threshold is a peak factor.
 std::vector<sfd::DetectionRecord> training_records(const Config& c, const std::vector<std::uint64_t>& seeds,
                                                    const std::optional<std::vector<double>>& expected_over,
@@ -86,11 +88,19 @@ struct Training {
   /// for (output_noise_only); empty when it was not refused.
   std::string expectation_refused;
   std::string description;  ///< "12 training runs (2 scenarios x seeds 101-106)", for reports
+  int onsets = 0;           ///< drawn onsets per scenario (training_records)
 };
 
+/// Drawn onsets per scenario where none are asked for: with training expected
+/// over the output noise they cost one noise-free run each and generalise
+/// (docs/method.md §6.2); seeded training would need a seed set per copy, and on
+/// the two-encoder drive one seed per copy did not help, so it keeps the file's onsets.
+inline constexpr int default_expected_onsets = 4;
+
 /// Training records of every scenario (training_records), expected over the
-/// output noise when `expected` and the noise allows it, else over `seeds`.
+/// output noise when `expected` and the noise allows it, else over `seeds`;
+/// `onsets` unset: default_expected_onsets for expected training, 0 for seeded.
 Training training_set(const Config& c, bool expected, const std::vector<std::uint64_t>& seeds, int phases,
-                      int onsets);
+                      std::optional<int> onsets);
 
 }  // namespace sfd::app

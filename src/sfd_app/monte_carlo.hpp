@@ -54,6 +54,8 @@ struct ObserverStats {
   std::vector<std::size_t> undetected;   ///< runs without any alarm in the event / without confirmation
   std::vector<std::size_t> unconfirmed;
   std::vector<std::size_t> masked;       ///< runs whose alarm was on from before the onset through the event
+  Stats tail;                            ///< longest tail per run (ObserverEvaluation::longest_tail) [samples]
+  std::size_t tail_false_alarms = 0, false_alarm_count = 0;  ///< false alarms inside tails, and in all, over the runs
 };
 
 /// The statistics of a set of runs, built one record at a time.
@@ -73,6 +75,8 @@ class MonteCarloSummary {
     std::vector<std::pair<std::size_t, std::size_t>> events;  // (channel, onset)
     std::vector<ValueCounts> delay, confirmed;
     std::vector<std::size_t> undetected, unconfirmed, masked;
+    ValueCounts tail;
+    std::size_t tail_false_alarms = 0, false_alarms_counted = 0;
   };
   std::vector<std::string> fault_names_;
   std::vector<PerObserver> observers_;

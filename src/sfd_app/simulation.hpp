@@ -43,6 +43,8 @@ struct ObserverEvaluation {
   std::vector<double> channel_missed;  ///< missed rate per fault channel (NaN: never active)
   std::vector<FaultEvent> events;      ///< detection delays per fault event
   double spectral_radius = 0;          ///< ρ(Ã) of this observer on the plant's base model
+  std::size_t longest_tail = 0;        ///< AlarmEvaluator::longest_tail: the recovery window its residual needs
+  std::size_t tail_false_alarms = 0;   ///< false alarms inside those tails
 };
 
 struct ObserverRun : ObserverEvaluation {

@@ -160,11 +160,11 @@ cli_test(design_header TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--frequenc
 # The detection objective: trained on some seeds, evaluated on others, shifted scenario too.
 cli_test(detection TOOL sfd-design CONFIG ${PAPER}
   ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--max-evaluations|60|--train-seeds|101|--eval-seeds|1|2|-q"
-  EXIT 0 STDOUT "detection objective: 10 training runs \\(2 scenarios x \\(the file's onsets \\+ 4 drawn\\) x seeds 101\\).* type1-120 phases 2001 seed 101 .*evaluation: mean over seeds 1..2 \\(training used 101\\).*seen scenarios +type1 +type2 .*observer +missed +false +missed +false +sum +f_act@400 +f_sens@1200 +f_act@201 +f_sens@1001\n +paper \\(printed\\) +13.75% +9.74% +17.00% +9.83% +50.32\n +paper .*J-optimal .*detection .*one fault alone +type1/f_act +type1/f_sens +type2/f_act +type2/f_sens .*unseen +type1\\+150 +type2\\+150 .*f_act@351.*unseen: the scenarios with fault onsets moved by 150 samples.*random onsets \\(20 sets\\) +type1 +type2 +sum over the sets\n +observer +missed +false +missed +false +mean +min +max +p95\n +paper .*detection +[0-9.]+% .*random onsets: in each set.*residuals \\(seed 1\\): gains.type1.svg, gains.type2.svg")
+  EXIT 0 STDOUT "detection objective: 2 training runs \\(2 scenarios x seeds 101\\).*evaluation: mean over seeds 1..2 \\(training used 101\\).*seen scenarios +type1 +type2 .*observer +missed +false +missed +false +sum +f_act@400 +f_sens@1200 +f_act@201 +f_sens@1001\n +paper \\(printed\\) +13.75% +9.74% +17.00% +9.83% +50.32\n +paper .*J-optimal .*detection .*one fault alone +type1/f_act +type1/f_sens +type2/f_act +type2/f_sens .*unseen +type1\\+150 +type2\\+150 .*f_act@351.*unseen: the scenarios with fault onsets moved by 150 samples.*random onsets \\(20 sets\\) +type1 +type2 +sum over the sets\n +observer +missed +false +missed +false +mean +min +max +p95\n +paper .*detection +[0-9.]+% .*random onsets: in each set.*residuals \\(seed 1\\): gains.type1.svg, gains.type2.svg")
 # Without --train-seeds the training is the expectation over the output noise d3, and no seed.
 cli_test(detection_expected TOOL sfd-design CONFIG ${PAPER}
-  ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--max-evaluations|40|--free-zero-pairs|0|--eval-seeds|1|2|--train-onsets|0|-q"
-  EXIT 0 STDOUT "detection objective: 2 training runs \\(2 scenarios x no seed: rates expected over the output noise, half-width 0.01\\).*training: missed \\+ false.* type1 .*evaluation: mean over seeds 1..2 \\(training used no seed\\).*\n +detection +[0-9.]+% +[0-9.]+% +[0-9.]+% +[0-9.]+% +[0-9.]+ .*the detection design's sum is [0-9.]+ % of paper's \\(unseen [0-9.]+ %, random onsets [0-9.]+ %\\)")
+  ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--max-evaluations|40|--free-zero-pairs|0|--eval-seeds|1|2|-q"
+  EXIT 0 STDOUT "detection objective: 10 training runs \\(2 scenarios x no seed: rates expected over the output noise, half-width 0.01; each scenario also at 4 drawn onsets\\).*training: missed \\+ false.* type1 .*evaluation: mean over seeds 1..2 \\(training used no seed\\).*\n +detection +[0-9.]+% +[0-9.]+% +[0-9.]+% +[0-9.]+% +[0-9.]+ .*the detection design's sum is [0-9.]+ % of paper's \\(unseen [0-9.]+ %, random onsets [0-9.]+ %\\)")
 # Detection options without the detection objective would be ignored: they are errors.
 cli_test(detection_option_without_detection TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--free-zero-pairs|1|-q"
   EXIT 1 STDERR "--free-zero-pairs: applies to --objective detection only")
@@ -205,6 +205,10 @@ cli_test(detection_train_phases TOOL sfd-design CONFIG ${PAPER}
 cli_test(detection_train_onsets_shared_seed TOOL sfd-design CONFIG ${PAPER}
   ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--eval-seeds|2008|-q" EXIT 1
   STDERR "^sfd-design: error: --eval-seeds: seed 2008 also draws training phases \\(--train-onsets uses seeds 2001 to 2008\\)")
+# Seeded training draws no onsets unless asked; asked, each copy runs at one seed in turn.
+cli_test(detection_seeded_onsets TOOL sfd-design CONFIG ${PAPER}
+  ARGS "%CONFIG%|--frequencies|20|6|--objective|detection|--starts|1|--max-evaluations|20|--free-zero-pairs|0|--train-seeds|101|102|--train-onsets|2|--eval-seeds|1|--onset-sets|2|-q"
+  EXIT 0 STDOUT "detection objective: 8 training runs \\(2 scenarios x seeds 101..102; each scenario also at 2 drawn onsets, one seed each\\).* type1[-+][0-9]+ phases 2001 seed 101 [0-9.]+%/[0-9.]+%, type1[-+][0-9]+ phases 2002 seed 102 .*random onsets \\(2 sets\\)")
 cli_test(train_onsets_without_detection TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--train-onsets|2|-q"
   EXIT 1 STDERR "--train-onsets: applies to --objective detection only")
 # Monte Carlo at random onsets: the statistics over the onset sets, and their JSON.
