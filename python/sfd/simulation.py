@@ -295,13 +295,8 @@ class MonteCarloResult:
 ProgressCallback = Callable[[int, int], Any]
 
 
-def monte_carlo(config: Config, scenario: Optional[str] = None, seeds: Iterable[int] = range(1, 101),
-                threads: int = 0, consecutive: int = 5, random_phases: bool = False,
-                progress: Optional[ProgressCallback] = None) -> MonteCarloResult:
-    """Runs a scenario once per seed on ``threads`` cores (0: all) in C++, with
-    the GIL released; progress(done, total) is called about ten times a second;
-    Ctrl-C stops the runs (KeyboardInterrupt). ``random_phases`` also draws every
-    sine disturbance's phase per run."""
+def _run_seeds(config: Any, seeds: Iterable[int]) -> List[int]:
+    """The seeds of a set of runs, checked: a Config, at least one seed, none twice."""
     if not isinstance(config, Config):
         raise ValueError(f"config: expected sfd.Config, got {type(config).__name__}")
     seeds = [count(s, "seeds[]") for s in seeds]
@@ -309,6 +304,17 @@ def monte_carlo(config: Config, scenario: Optional[str] = None, seeds: Iterable[
         raise ValueError("seeds: needs at least one seed")
     if len(set(seeds)) != len(seeds):
         raise ValueError("seeds: a seed appears twice; each run counts once")
+    return seeds
+
+
+def monte_carlo(config: Config, scenario: Optional[str] = None, seeds: Iterable[int] = range(1, 101),
+                threads: int = 0, consecutive: int = 5, random_phases: bool = False,
+                progress: Optional[ProgressCallback] = None) -> MonteCarloResult:
+    """Runs a scenario once per seed on ``threads`` cores (0: all) in C++, with
+    the GIL released; progress(done, total) is called about ten times a second;
+    Ctrl-C stops the runs (KeyboardInterrupt). ``random_phases`` also draws every
+    sine disturbance's phase per run."""
+    seeds = _run_seeds(config, seeds)
     if not isinstance(random_phases, bool):
         raise ValueError("random_phases: expected True or False")
     name = _scenario(config, scenario)
@@ -343,13 +349,7 @@ def random_onsets(config: Config, scenario: Optional[str] = None, sets: int = 20
     phase, both from seed 3001 + i (as ``sfd-simulate --monte-carlo N
     --random-onsets K`` and the "random onsets" table of sfd-design). Ctrl-C stops
     the runs (KeyboardInterrupt)."""
-    if not isinstance(config, Config):
-        raise ValueError(f"config: expected sfd.Config, got {type(config).__name__}")
-    seeds = [count(s, "seeds[]") for s in seeds]
-    if not seeds:
-        raise ValueError("seeds: needs at least one seed")
-    if len(set(seeds)) != len(seeds):
-        raise ValueError("seeds: a seed appears twice; each run counts once")
+    seeds = _run_seeds(config, seeds)
     name = _scenario(config, scenario)
     table = _sfd.random_onsets(config._c, name, count(sets, "sets", 1), seeds, count(threads, "threads"),
                                count(consecutive, "consecutive", 1), progress)
