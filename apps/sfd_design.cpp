@@ -123,10 +123,9 @@ bool detection_stage(const sfd::app::Config& config, const sfd::app::DesignArgum
                      const sfd::design::DesignResult& j, const sfd::design::DesignOptions& o,
                      sfd::design::DesignReport& shown, nlohmann::json& record, nlohmann::json& summary,
                      sfd::app::OutputSet& outputs, const std::string& stem) {
-  // The onsets' phase seeds are checked before training for the most the default could draw.
-  check_phase_seeds(a, config.scenarios.size(), a.train_onsets.value_or(sfd::app::default_expected_onsets));
   const auto training = sfd::app::training_set(config, a.train_noise == "expected", a.train_seeds, a.train_phases,
                                                a.train_onsets);
+  check_phase_seeds(a, config.scenarios.size(), training.onsets);  // the onsets training resolved to
   if (!training.expectation_refused.empty()) {
     std::printf("note: %s, so training uses noise seeds %s instead of the expectation over output noise\n",
                 training.expectation_refused.c_str(), sfd::app::seed_ranges(a.train_seeds).c_str());
