@@ -4,9 +4,9 @@
 // it on. Memory does not grow with the run.
 
 #include <signal.h>
+#include <unistd.h>
 
 #include <atomic>
-#include <charconv>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -20,6 +20,7 @@
 #include "sfd_app/arguments.hpp"
 #include "sfd_app/calibration.hpp"
 #include "sfd_app/config.hpp"
+#include "sfd_app/event_text.hpp"
 #include "sfd_app/line_source.hpp"
 #include "sfd_app/log_reader.hpp"
 #include "sfd_app/streaming_evaluation.hpp"
@@ -49,29 +50,20 @@ void install_stop_handlers() {
   signal(SIGPIPE, SIG_IGN);
 }
 
-/// A number as JSON: the shortest text that reads back to it.
-std::string json_number(double v) {
-  if (!std::isfinite(v)) return "null";
-  char b[32];
-  const auto res = std::to_chars(b, b + sizeof b, v);
-  return std::string(b, res.ptr);
-}
-
-/// A time stamp to 12 significant digits: k·T without rounding's tail (5.1, not 5.1000000000000005).
-std::string json_time(double t) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.12g", t);
-  return b;
-}
-
-/// One JSON line on standard output, flushed; throws sfd::Error if it cannot be written.
-void emit(const std::string& line) {
-  if (std::fputs(line.c_str(), stdout) < 0 || std::fputc('\n', stdout) == EOF || std::fflush(stdout) != 0)
-    throw sfd::Error("standard output", std::string("cannot write the event (") + std::strerror(errno) + ")");
+/// One JSON line on standard output in one write, so that a pipe passes it on
+/// at once; throws sfd::Error if it cannot be written.
+void emit(std::string& line) {
+  line += '\n';
+  for (std::size_t done = 0; done < line.size();) {
+    const ssize_t n = ::write(STDOUT_FILENO, line.data() + done, line.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) throw sfd::Error("standard output", std::string("cannot write the event (") + std::strerror(errno) + ")");
+    done += std::size_t(n);
+  }
 }
 
 struct Watched {
-  std::string name, quoted;  // the name, and as a JSON string (names are plain: check_name)
+  std::string head, threshold;  // `{"observer":"NAME","k":` and `,"threshold":T` (names are plain: check_name)
   double start_t = 0;
   std::size_t start_k = 0;
 };
@@ -106,7 +98,12 @@ int main(int argc, char** argv) {
     eo.plot = false;
     sfd::app::StreamingEvaluation evaluation(config, eo);
     std::vector<Watched> watched;
-    for (const auto& o : config.observers) watched.push_back({o.name, "\"" + o.name + "\""});
+    for (std::size_t i = 0; i < config.observers.size(); ++i) {
+      Watched w{"{\"observer\":\"" + config.observers[i].name + "\",\"k\":", ",\"threshold\":"};
+      sfd::app::append_shortest(w.threshold, thresholds.values[i]);
+      watched.push_back(std::move(w));
+    }
+    std::string line;  // the event being written; its capacity is kept from row to row
 
     sfd::app::FdLines lines(a.input, a.follow, &stop_requested);
     std::fprintf(stderr, "sfd-monitor: watching %s with %zu observer(s); thresholds: %s; %s events\n",
@@ -140,24 +137,53 @@ int main(int argc, char** argv) {
         if (change == sfd::AlarmEventTracker::None) continue;
         auto& w = watched[i];
         const auto& ev = evaluation.events(i);
-        const std::string head = "{\"observer\":" + w.quoted + ",\"k\":" + std::to_string(k) + ",\"t\":" +
-                                 json_time(log->t()) + ",\"statistic\":" + json_number(evaluation.statistic(i)) +
-                                 ",\"threshold\":" + json_number(evaluation.threshold(i));
+        auto start = [&] {  // the fields every event line begins with
+          line.assign(w.head);
+          sfd::app::append_integer(line, k);
+          line += ",\"t\":";
+          sfd::app::append_12g(line, log->t());
+          line += ",\"statistic\":";
+          sfd::app::append_shortest(line, evaluation.statistic(i));
+          line += w.threshold;
+        };
+        auto since = [&] {
+          line += ",\"start_k\":";
+          sfd::app::append_integer(line, w.start_k);
+          line += ",\"start_t\":";
+          sfd::app::append_12g(line, w.start_t);
+        };
         if (change & sfd::AlarmEventTracker::Started) {
           w.start_k = k, w.start_t = log->t();
-          if (all) emit(head + ",\"event\":\"started\"}");
+          if (all) {
+            start();
+            line += ",\"event\":\"started\"}";
+            emit(line);
+          }
         }
-        const std::string since = ",\"start_k\":" + std::to_string(w.start_k) + ",\"start_t\":" + json_time(w.start_t);
-        if (change & sfd::AlarmEventTracker::Confirmed) emit(head + ",\"event\":\"confirmed\"" + since + "}");
-        if ((change & sfd::AlarmEventTracker::Cleared) && (all || ev.confirmed()))
-          emit(head + ",\"event\":\"cleared\"" + since + ",\"confirmed\":" + (ev.confirmed() ? "true" : "false") +
-               ",\"alarms\":" + std::to_string(ev.alarms()) + ",\"peak\":" + json_number(ev.peak()) + "}");
+        if (change & sfd::AlarmEventTracker::Confirmed) {
+          start();
+          line += ",\"event\":\"confirmed\"";
+          since();
+          line += '}';
+          emit(line);
+        }
+        if ((change & sfd::AlarmEventTracker::Cleared) && (all || ev.confirmed())) {
+          start();
+          line += ",\"event\":\"cleared\"";
+          since();
+          line += ev.confirmed() ? ",\"confirmed\":true,\"alarms\":" : ",\"confirmed\":false,\"alarms\":";
+          sfd::app::append_integer(line, ev.alarms());
+          line += ",\"peak\":";
+          sfd::app::append_shortest(line, ev.peak());
+          line += '}';
+          emit(line);
+        }
       }
     }
     std::string open;
     for (std::size_t i = 0; i < watched.size(); ++i)
       if (evaluation.events(i).open())
-        open += (open.empty() ? "" : ", ") + watched[i].name + (evaluation.events(i).confirmed() ? " (confirmed)" : "");
+        open += (open.empty() ? "" : ", ") + config.observers[i].name + (evaluation.events(i).confirmed() ? " (confirmed)" : "");
     const int sig = stop_signal.load();
     std::fprintf(stderr, "sfd-monitor: %s after %zu row(s), %zu bad row(s) skipped; alarm events open at the end: %s\n",
                  sig == SIGTERM ? "stopped by SIGTERM" : sig == SIGINT ? "stopped by SIGINT"

@@ -2,7 +2,7 @@
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 2 REQUIRED)
 
-add_library(sfd_app STATIC arguments.cpp calibration.cpp config.cpp csv.cpp design_report.cpp design_setup.cpp embedded_header.cpp fingerprint.cpp line_source.cpp log_reader.cpp monte_carlo.cpp onsets.cpp output_file.cpp plots.cpp progress.cpp recorded.cpp records.cpp simulation.cpp streaming_evaluation.cpp summary.cpp svg.cpp)
+add_library(sfd_app STATIC arguments.cpp calibration.cpp config.cpp csv.cpp design_report.cpp event_text.cpp design_setup.cpp embedded_header.cpp fingerprint.cpp line_source.cpp log_reader.cpp monte_carlo.cpp onsets.cpp output_file.cpp plots.cpp progress.cpp recorded.cpp records.cpp simulation.cpp streaming_evaluation.cpp summary.cpp svg.cpp)
 find_package(Threads REQUIRED)
 target_link_libraries(sfd_app PRIVATE Threads::Threads)
 add_library(sfd::app ALIAS sfd_app)

@@ -2,6 +2,8 @@
 
 #include <atomic>
 #include <csignal>
+#include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <system_error>
@@ -41,8 +43,11 @@ void release(int slot) {
   if (slot >= 0) used[slot] = false;
 }
 
+// Every signal whose default action ends the process: each removes the temporaries first.
+constexpr int ending_signals[] = {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE, SIGUSR1, SIGUSR2, SIGALRM, SIGXCPU, SIGXFSZ};
+
 extern "C" void on_signal(int sig) {
-  if (user_handler && user_handler(sig)) return;
+  if ((sig == SIGINT || sig == SIGTERM) && user_handler && user_handler(sig)) return;
   for (int i = 0; i < slots; ++i)
     if (used[i]) ::unlink(paths[i]);  // async-signal-safe
   std::signal(sig, SIG_DFL);
@@ -166,10 +171,35 @@ void check_not_input(const std::filesystem::path& output, const std::filesystem:
                   "': writing it would destroy the data being read");
 }
 
+namespace {
+
+// At exit: standard output is an output like any file, so data or a report
+// that did not reach it (a full disk, a closed pipe) is an error, not exit 0.
+extern "C" void check_stdout_at_exit() {
+  for (std::FILE* f : {data_stdout, stdout}) {
+    if (!f) continue;
+    errno = 0;
+    if (std::fflush(f) != 0 || std::ferror(f)) {
+      const char* why = errno ? std::strerror(errno) : "a write failed";
+      std::fprintf(stderr, "%s: error: standard output: cannot write (%s): the output is incomplete\n",
+                   program_invocation_short_name, why);
+      std::_Exit(1);
+    }
+  }
+}
+
+}  // namespace
+
 void install_cleanup_handlers(bool (*handler)(int)) {
   user_handler = handler;
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  for (int sig : ending_signals) {
+    struct sigaction old {};
+    // A signal ignored by the parent (nohup's SIGHUP, a shell's SIGPIPE) stays ignored.
+    if (sigaction(sig, nullptr, &old) == 0 && old.sa_handler == SIG_IGN && sig != SIGINT && sig != SIGTERM) continue;
+    std::signal(sig, on_signal);
+  }
+  static const bool registered = std::atexit(check_stdout_at_exit) == 0;
+  (void)registered;
 }
 
 }  // namespace sfd::app

@@ -8,7 +8,8 @@
 ///  - anything else is written to a unique temporary file beside the target
 ///    (mkstemp), flushed to disk (fsync) and renamed over it only when complete.
 ///    The temporary file is removed if writing fails, if the OutputFile is
-///    dropped uncommitted, and on SIGINT or SIGTERM (see install_cleanup_handlers).
+///    dropped uncommitted, and on every signal that ends the process (see
+///    install_cleanup_handlers).
 
 #include <cstdio>
 #include <filesystem>
@@ -70,10 +71,13 @@ void keep_stdout_for_data();
 /// would destroy); `what` names the output option in the message.
 void check_not_input(const std::filesystem::path& output, const std::filesystem::path& input, const std::string& what);
 
-/// SIGINT and SIGTERM remove every temporary file in progress, then end the
-/// process with the signal's usual status (130, 143). Call once from main();
-/// `on_signal`, if given, runs first (e.g. to ask long work to stop instead:
-/// return true to keep running).
+/// Every signal whose default action ends the process (INT, TERM, HUP, QUIT,
+/// PIPE, USR1, USR2, ALRM, XCPU, XFSZ; one the parent ignores stays ignored)
+/// removes every temporary file in progress, then ends the process as the
+/// signal would (status 128 + its number). Call once from main(); `on_signal`,
+/// if given, runs first for SIGINT and SIGTERM (e.g. to ask long work to stop
+/// instead: return true to keep running). Also checks at exit that standard
+/// output took everything written to it: if not, says so and exits 1.
 void install_cleanup_handlers(bool (*on_signal)(int) = nullptr);
 
 }  // namespace sfd::app
