@@ -22,6 +22,7 @@
 #include "sfd_app/design_setup.hpp"
 #include "sfd_app/embedded_header.hpp"
 #include "sfd_app/exit_code.hpp"
+#include "sfd_app/onsets.hpp"
 #include "sfd_app/output_file.hpp"
 #include "sfd_app/plots.hpp"
 #include "sfd_app/progress.hpp"
@@ -228,6 +229,7 @@ int main(int argc, char** argv) {
     for (const auto& output : {a.output, a.header, a.summary_json})
       if (!output.empty()) sfd::app::check_not_input(output, a.config, "the output");
     const auto config = sfd::app::load_config(a.config);
+    if (a.objective == "detection") sfd::app::check_shift(config, a.shift, "--shift");  // before any design runs
     if (const auto note = sfd::app::mu_l_note(config); !note.empty()) std::fprintf(stderr, "sfd-design: %s\n", note.c_str());
     summary["config"] = a.config;
     auto o = sfd::app::design_options(config, a);

@@ -179,7 +179,7 @@ void run_monte_carlo(const sfd::app::Config& c, const sfd::app::Scenario& sc, st
   o.random_phases = random_phases;
   o.consecutive = consecutive;
   if (summary) {
-    summary->begin_scenario({sc.name, c.fault_names, setup_fingerprint, consecutive, random_phases});
+    summary->begin_scenario({sc.name, c.fault_names, setup_fingerprint, consecutive, random_phases, std::size_t(c.samples)});
     o.on_run = [&](const sfd::app::RunRecord& r) { summary->add_run(r); };
   }
   const auto t0 = std::chrono::steady_clock::now();

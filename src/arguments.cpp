@@ -1,6 +1,9 @@
 #include "sfd_app/arguments.hpp"
 
 #include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <sstream>
 
 #include <CLI/CLI.hpp>
 
@@ -46,11 +49,41 @@ std::vector<std::pair<std::string, std::string>> observer_pairs(const std::vecto
 }
 
 /// Throws sfd::Error naming `option` if a value repeats.
-void check_distinct(const std::vector<std::string>& values, const char* option) {
+template <typename T>
+void check_distinct(const std::vector<T>& values, const char* option) {
   for (std::size_t i = 0; i < values.size(); ++i)
     for (std::size_t j = i + 1; j < values.size(); ++j)
-      if (values[i] == values[j]) throw sfd::Error(option, "'" + values[i] + "' is given twice");
+      if (values[i] == values[j]) {
+        std::ostringstream v;
+        v << values[i];
+        throw sfd::Error(option, "'" + v.str() + "' is given twice");
+      }
 }
+
+/// A noise or start seed: a whole number in [0, 2^64 - 1], refused (not clamped) beyond.
+const CLI::Validator seed_value(
+    [](const std::string& text) -> std::string {
+      std::uint64_t v = 0;
+      const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+      if (text.empty() || ec != std::errc() || end != text.data() + text.size())
+        return "a seed is a whole number in [0, 18446744073709551615], got '" + text + "'";
+      return "";
+    },
+    "SEED");
+
+/// A number that is finite (CLI11's ranges let NaN through: no comparison fails for it).
+const CLI::Validator finite_value(
+    [](const std::string& text) -> std::string {
+      double v = 0;
+      try {
+        std::size_t used = 0;
+        v = std::stod(text, &used);
+      } catch (const std::exception&) {
+        return "";  // not a number at all: the conversion's own message follows
+      }
+      return std::isfinite(v) ? "" : "must be a finite number, got '" + text + "'";
+    },
+    "");
 
 void check_log_arguments(const LogArguments& a) {
   check_distinct(a.u_columns, "--u-columns");
@@ -115,7 +148,7 @@ ParseOutcome parse_simulate_arguments(int argc, const char* const* argv, Simulat
   std::vector<std::string> observer_specs;
   auto* config = app.add_option("config", a.config, "system + scenario description (JSON)");
   app.add_option("-s,--scenario", a.scenarios, "scenario(s) to run (default: all in the file)");
-  app.add_option("--seed", a.seed, "noise seed (overrides noise_seed in the file)")->check(CLI::NonNegativeNumber);
+  app.add_option("--seed", a.seed, "noise seed (overrides noise_seed in the file)")->check(seed_value);
   app.add_option("-o,--out-dir", a.out_dir, "folder for the residual CSVs, one per scenario")->capture_default_str();
   app.add_option("--off", a.disabled, "switch off the disturbance(s) with this name");
   app.add_option("--observer", observer_specs, "add an observer from a gains file: NAME=GAINS.json");
@@ -246,7 +279,7 @@ ParseOutcome parse_monitor_arguments(int argc, const char* const* argv, MonitorA
                                   "without --thresholds or --threshold: the thresholds this scenario's rule sets on "
                                   "simulated fault-free runs (default: the first scenario)");
   auto* seed = app.add_option("--seed", a.seed, "with the scenario rule: the noise seed of its runs")
-                   ->check(CLI::NonNegativeNumber);
+                   ->check(seed_value);
   for (auto* o : {scenario, seed}) o->excludes(file)->excludes(fixed);
   app.add_option("--rms-window", a.rms_window, "evaluate the moving RMS of the residual over W samples")
       ->check(CLI::Range(1, 100000000));
@@ -283,6 +316,28 @@ void check_disjoint_seeds(const std::vector<std::uint64_t>& train, const std::ve
                                            " is also a training seed: training and evaluation never share seeds");
 }
 
+void check_detection_limits(int starts, int free_zero_pairs, int train_phases, std::optional<int> train_onsets,
+                            double missed_weight, double false_weight, bool command_line_names) {
+  auto name = [&](const char* field) {
+    std::string n = field;
+    if (command_line_names) {
+      std::replace(n.begin(), n.end(), '_', '-');
+      n = "--" + n;
+    }
+    return n;
+  };
+  auto within = [&](const char* field, double v, double lo, double hi) {
+    if (!(v >= lo && v <= hi))
+      detail::raise(name(field), "must lie in [", lo, ", ", hi, "], got ", v);
+  };
+  within("starts", starts, 1, DesignLimits::starts);
+  within("free_zero_pairs", free_zero_pairs, 0, DesignLimits::free_zero_pairs);
+  within("train_phases", train_phases, 1, DesignLimits::train_phases);
+  if (train_onsets) within("train_onsets", *train_onsets, 0, DesignLimits::train_onsets);
+  within("missed_weight", missed_weight, 0, DesignLimits::weight);
+  within("false_weight", false_weight, 0, DesignLimits::weight);
+}
+
 ParseOutcome parse_design_arguments(int argc, const char* const* argv, DesignArguments& a) {
   CLI::App app{"Design the gains of a robust fault-detection observer (Zhou & Tan 2015) for the system in CONFIG.",
                "sfd-design"};
@@ -294,12 +349,12 @@ ParseOutcome parse_design_arguments(int argc, const char* const* argv, DesignArg
                  "pole (default for one output), gain (the paper's COBYLA over K2, K3, K4) or gain-gradient "
                  "(nonsmooth BFGS over K2, K3, K4 with exact gradients; any number of outputs)")
       ->check(CLI::IsMember({"pole", "gain", "gain-gradient"}));
-  app.add_option("--starts", a.starts, "number of seeded starts")->check(CLI::Range(1, 1000000));
+  app.add_option("--starts", a.starts, "number of seeded starts")->check(CLI::Range(1, DesignLimits::starts));
   app.add_option("--rho-max", a.rho_max, "stability margin: rho(A~) <= rho_max, in (0, 1)");
   app.add_option("--fault-band", a.fault_band, "fault band LOW HIGH [rad/s]")->expected(2);
   app.add_option("--disturbance-band", a.disturbance_band, "disturbance band LOW HIGH [rad/s]")->expected(2);
   app.add_option("--frequencies", a.frequencies, "frequencies to assign [rad/s] (skip identification)");
-  app.add_option("--peaks", a.peaks, "number of frequencies to identify")->check(CLI::Range(1, 1000));
+  app.add_option("--peaks", a.peaks, "number of frequencies to identify")->check(CLI::Range(1, DesignLimits::peaks));
   app.add_option("--max-evaluations", a.max_evaluations, "evaluation budget per start");
   app.add_option("--header", a.header, "also write the design as a C++ header of float arrays for firmware (as sfd-embed)");
   app.add_option("--objective", a.objective,
@@ -315,10 +370,10 @@ ParseOutcome parse_design_arguments(int argc, const char* const* argv, DesignArg
   auto* train_seeds =
       app.add_option("--train-seeds", a.train_seeds, "detection: noise seeds of the training runs")
           ->capture_default_str()
-          ->check(CLI::NonNegativeNumber);
+          ->check(seed_value);
   detection_only.push_back(train_seeds);
   detection_only.push_back(app.add_option("--eval-seeds", a.eval_seeds, "detection: noise seeds of the evaluation runs (disjoint from training)")
-      ->check(CLI::NonNegativeNumber));
+      ->check(seed_value));
   detection_only.push_back(app.add_option("--detection-search", a.detection_search,
                  "detection: gradient (L-BFGS on the exact gradient, then a short COBYLA polish; COBYLA where a "
                  "counted target false rate has no gradient) or cobyla (annealed COBYLA stages, slower)")
@@ -326,35 +381,35 @@ ParseOutcome parse_design_arguments(int argc, const char* const* argv, DesignArg
       ->check(CLI::IsMember({"gradient", "cobyla"})));
   detection_only.push_back(app.add_option("--free-zero-pairs", a.free_zero_pairs, "detection: extra free zero pairs to try, one at a time")
       ->capture_default_str()
-      ->check(CLI::Range(0, 4)));
+      ->check(CLI::Range(0, DesignLimits::free_zero_pairs)));
   detection_only.push_back(app.add_option("--train-phases", a.train_phases,
                  "detection: train on each scenario with this many disturbance-phase sets: the file's, then phases "
                  "drawn from seeds 1001, 1002, ... (never the evaluation seeds)")
       ->capture_default_str()
-      ->check(CLI::Range(1, 100)));
+      ->check(CLI::Range(1, DesignLimits::train_phases)));
   detection_only.push_back(app.add_option("--train-onsets", a.train_onsets,
                  "detection: also train on each scenario with its whole fault pattern moved to this many onsets "
                  "spread over its range (the scenario's \"onsets\", default after the transient), each under drawn "
                  "disturbance phases (seeds 2001, 2002, ...); 0: the file's onsets only. Default: 4 where training "
                  "is expected over the output noise, 0 with seeded training (docs/method.md 6.2)")
-      ->check(CLI::Range(0, 100)));
+      ->check(CLI::Range(0, DesignLimits::train_onsets)));
   detection_only.push_back(app.add_option("--onset-sets", a.onset_sets,
                  "detection: evaluate on this many random onset sets (every scenario's faults at a drawn onset, "
                  "drawn phases) x the evaluation seeds; 0: no random-onset table")
       ->capture_default_str()
-      ->check(CLI::Range(0, 1000)));
+      ->check(CLI::Range(0, DesignLimits::onset_sets)));
   detection_only.push_back(app.add_option("--shift", a.shift, "detection: fault onsets moved by this many samples in the unseen scenario")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000000)));
   detection_only.push_back(app.add_option("--missed-weight", a.missed_weight,
                                           "detection: weight of the missed-alarm rate in the objective")
                                ->capture_default_str()
-                               ->check(CLI::Range(0.0, 1e6)));
+                               ->check(finite_value & CLI::Range(0.0, DesignLimits::weight)));
   detection_only.push_back(app.add_option("--false-weight", a.false_weight,
                                           "detection: weight of the false-alarm rate in the objective (fewer false "
                                           "alarms at the cost of missed ones when above --missed-weight)")
                                ->capture_default_str()
-                               ->check(CLI::Range(0.0, 1e6)));
+                               ->check(finite_value & CLI::Range(0.0, DesignLimits::weight)));
   app.add_option("--frequency-axis", a.frequency_axis, "plots: log or linear frequency axis")
       ->check(CLI::IsMember({"log", "linear"}))
       ->capture_default_str();
@@ -364,7 +419,7 @@ ParseOutcome parse_design_arguments(int argc, const char* const* argv, DesignArg
   app.add_flag("-q,--quiet", a.quiet, "no progress on stderr");
   app.add_option("--summary-json", a.summary_json,
                  "also write the printed figures as JSON (- for stdout; the report then goes to stderr)");
-  app.add_option("--seed", a.seed, "seed of the starts")->check(CLI::NonNegativeNumber);
+  app.add_option("--seed", a.seed, "seed of the starts")->check(seed_value);
   return parse_with(app, "sfd-design", argc, argv, [&] {
     if (a.summary_json == "-" && a.output == "-")
       throw sfd::Error("--summary-json", "and --output cannot both be standard output");
@@ -376,6 +431,9 @@ ParseOutcome parse_design_arguments(int argc, const char* const* argv, DesignArg
       throw sfd::Error("--train-seeds", "needs --train-noise seeds (expected training uses no seed)");
     // Expected training uses no seed; sfd-design checks again if it has to fall back to seeds.
     if (a.train_noise == "seeds") check_disjoint_seeds(a.train_seeds, a.eval_seeds);
+    check_distinct(a.train_seeds, "--train-seeds");
+    check_distinct(a.eval_seeds, "--eval-seeds");
+    check_distinct(a.frequencies, "--frequencies");
   });
 }
 

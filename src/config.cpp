@@ -464,12 +464,25 @@ json parse(const std::string& text, const std::string& where) {
   }
 }
 
+/// A configuration, gains or thresholds file, read whole up to a bound: a
+/// file that never ends (a device, a FIFO fed forever) is refused, not read
+/// until memory runs out. Signals' CSV files are read apart, row by row.
+constexpr std::size_t max_file_bytes = std::size_t(64) << 20;
+
 std::string read_file(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) raise(path.string(), "cannot open file");
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) raise(path.string(), "is a folder, not a file");
+  std::string text;
+  char chunk[65536];
+  while (in.read(chunk, sizeof chunk) || in.gcount() > 0) {
+    text.append(chunk, std::size_t(in.gcount()));
+    if (text.size() > max_file_bytes)
+      raise(path.string(), "is larger than ", max_file_bytes >> 20, " MiB: not a configuration, gains or thresholds file");
+  }
+  if (in.bad()) raise(path.string(), "cannot read file");
+  return text;
 }
 
 DesignSection design_section(const json& j, double T) {

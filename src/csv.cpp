@@ -17,9 +17,14 @@ namespace sfd::app {
 namespace {
 
 /// 'a', 'b', 'c': the columns of a header, for a message.
+/// The header's names for an error message: at most the first 20, each cut
+/// to 40 characters with control bytes shown as '?' (a header of 10^6 columns,
+/// or of binary, must not become a megabyte-long line on a terminal).
 std::string quoted_list(const std::vector<std::string>& header) {
+  constexpr std::size_t shown = 20;
   std::string found;
-  for (const auto& h : header) found += (found.empty() ? "'" : ", '") + h + "'";
+  for (std::size_t j = 0; j < header.size() && j < shown; ++j) found += (found.empty() ? "'" : ", '") + excerpt(header[j]) + "'";
+  if (header.size() > shown) found += " and " + std::to_string(header.size() - shown) + " more";
   return found;
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <climits>
 
+#include "sfd/error.hpp"
 #include "sfd/noise.hpp"
 
 namespace sfd::app {
@@ -31,6 +32,19 @@ Scenario shifted(const Scenario& sc, int shift, int samples) {
     channel = kept;
   }
   return out;
+}
+
+void check_shift(const Config& c, int shift, const char* option) {
+  int latest = -1;  // the latest onset of any fault segment
+  const Scenario* at = nullptr;
+  for (const auto& sc : c.scenarios)
+    for (const auto& channel : sc.faults)
+      for (const auto& seg : channel)
+        if (seg.from > latest) latest = seg.from, at = &sc;
+  if (at && latest + shift > c.samples - 1)
+    detail::raise(option, "moves the fault of scenario '", at->name, "' starting at sample ", latest, " to ",
+                  latest + shift, ", after the run's last sample ", c.samples - 1,
+                  ": the largest shift that keeps every fault onset inside the run is ", c.samples - 1 - latest);
 }
 
 std::vector<int> spread_shifts(const ShiftRange& range, int count, std::uint64_t seed) {

@@ -7,6 +7,7 @@
 #include <iterator>
 
 #include "sfd/error.hpp"
+#include "sfd_app/config.hpp"
 #include "sfd_app/fingerprint.hpp"
 
 namespace sfd::app {
@@ -88,31 +89,53 @@ json alarm_events_record(const AlarmEventSummary& e) {
           {"listed_at_most", AlarmEventSummary::listed}};
 }
 
-ObserverEvaluation evaluation_from_record(const json& j, const std::string& where) {
+namespace {
+
+/// A count or a sample index of a record: a whole number >= 0 (JSON's -1 is
+/// no std::size_t, and must not wrap to 2^64 - 1) and, where `below` is given, < below.
+std::size_t whole_number(const json& j, const char* key, const std::string& where, std::size_t below = 0) {
+  const json& v = j.at(key);
+  if (!v.is_number_unsigned())
+    throw sfd::Error(where, std::string(key) + ": must be a whole number >= 0, got " + v.dump());
+  const auto n = v.get<std::size_t>();
+  if (below > 0 && n >= below)
+    throw sfd::Error(where, std::string(key) + ": " + std::to_string(n) + " lies outside the run of " +
+                                std::to_string(below) + " samples");
+  return n;
+}
+
+}  // namespace
+
+ObserverEvaluation evaluation_from_record(const json& j, const std::string& where, std::size_t samples) {
   ObserverEvaluation e;
   try {
     e.name = j.at("name").get<std::string>();
+    check_name(e.name, where + ": observer name");
     e.threshold = j.at("threshold").get<double>();
-    e.rates.faulty = j.at("faulty").get<std::size_t>();
-    e.rates.missed = j.at("missed").get<std::size_t>();
-    e.rates.fault_free = j.at("fault_free").get<std::size_t>();
-    e.rates.false_alarms = j.at("false_alarms").get<std::size_t>();
+    if (!(e.threshold >= 0)) throw sfd::Error(where, "threshold: must be >= 0, got " + j.at("threshold").dump());
+    e.rates.faulty = whole_number(j, "faulty", where);
+    e.rates.missed = whole_number(j, "missed", where);
+    e.rates.fault_free = whole_number(j, "fault_free", where);
+    e.rates.false_alarms = whole_number(j, "false_alarms", where);
     if (e.rates.missed > e.rates.faulty || e.rates.false_alarms > e.rates.fault_free)
       throw sfd::Error(where, "more missed or false alarms than samples");
+    if (samples > 0 && e.rates.faulty + e.rates.fault_free > samples)
+      throw sfd::Error(where, "more evaluated samples than the run's " + std::to_string(samples));
     if (j.contains("longest_tail")) {  // records before tails were counted have none
-      e.longest_tail = j.at("longest_tail").get<std::size_t>();
-      e.tail_false_alarms = j.at("tail_false_alarms").get<std::size_t>();
+      e.longest_tail = whole_number(j, "longest_tail", where, samples + (samples > 0));
+      e.tail_false_alarms = whole_number(j, "tail_false_alarms", where);
       if (e.tail_false_alarms > e.rates.false_alarms) throw sfd::Error(where, "more false alarms in tails than in all");
     }
     for (const auto& r : j.at("events")) {
       FaultEvent ev;
-      ev.channel = r.at("channel").get<std::size_t>();
-      ev.onset = r.at("onset").get<std::size_t>();
-      ev.end = r.at("end").get<std::size_t>();
+      ev.channel = whole_number(r, "channel", where);
+      ev.onset = whole_number(r, "onset", where, samples);
+      ev.end = whole_number(r, "end", where, samples);
+      if (ev.end < ev.onset) throw sfd::Error(where, "a fault event that ends before its onset");
       const json& first = r.at("first_alarm");
       const json& confirmed = r.at("confirmed_alarm");
-      if ((ev.detected = !first.is_null())) ev.first_alarm = first.get<std::size_t>();
-      if ((ev.confirmed = !confirmed.is_null())) ev.confirmed_alarm = confirmed.get<std::size_t>();
+      if ((ev.detected = !first.is_null())) ev.first_alarm = whole_number(r, "first_alarm", where, samples);
+      if ((ev.confirmed = !confirmed.is_null())) ev.confirmed_alarm = whole_number(r, "confirmed_alarm", where, samples);
       ev.masked = r.contains("masked") && r.at("masked").get<bool>();  // records before masking had none
       if (ev.masked && (ev.detected || ev.confirmed)) throw sfd::Error(where, "a masked event with an alarm of its own");
       if ((ev.detected && ev.first_alarm < ev.onset) || (ev.confirmed && ev.confirmed_alarm < ev.onset))
@@ -189,7 +212,8 @@ void MonteCarloSummaryWriter::begin_scenario(const MonteCarloSetup& s) {
                      {"fault_names", s.fault_names},
                      {"setup_fingerprint", s.setup_fingerprint},
                      {"consecutive", s.consecutive},
-                     {"random_phases", s.random_phases}};
+                     {"random_phases", s.random_phases},
+                     {"samples", s.samples}};
   std::string text = head.dump();
   text.pop_back();
   put(std::string(first_scenario_ ? "\n" : ",\n") + text + ",\n\"runs\": [");
@@ -221,6 +245,8 @@ std::vector<MergedScenario> merge_monte_carlo(const std::vector<std::filesystem:
   for (std::size_t f = 0; f < files.size(); ++f) {
     const auto& file = files[f];
     const std::string where = file.string();
+    std::error_code ec;
+    if (std::filesystem::is_directory(file, ec)) throw sfd::Error(where, "is a folder: give the summary files in it");
     std::ifstream in(file, std::ios::binary);
     if (!in) throw sfd::Error(where, "cannot open file");
     // The callback folds each run as soon as it is parsed and drops it.
@@ -238,10 +264,14 @@ std::vector<MergedScenario> merge_monte_carlo(const std::vector<std::filesystem:
         setup.setup_fingerprint = setup_fields.at("setup_fingerprint").get<std::string>();
         setup.consecutive = setup_fields.at("consecutive").get<std::size_t>();
         setup.random_phases = setup_fields.at("random_phases").get<bool>();
+        if (setup_fields.contains("samples")) setup.samples = whole_number(setup_fields, "samples", where);
       } catch (const json::exception& x) {
         throw sfd::Error(where, "scenario " + std::to_string(scenario_count) +
                                     ": not a Monte Carlo summary of sfd-simulate (" + x.what() + ")");
       }
+      // Names become terminal text and file names: the configuration's rules hold for them here too.
+      check_name(setup.scenario, where + ": scenario " + std::to_string(scenario_count) + ": name");
+      for (const auto& name : setup.fault_names) check_name(name, where + ": scenario " + setup.scenario + ": fault name");
       for (std::size_t i = 0; i < merged.size(); ++i)
         if (merged[i].setup.scenario == setup.scenario) target = i;
       if (target == none) {
@@ -254,7 +284,7 @@ std::vector<MergedScenario> merge_monte_carlo(const std::vector<std::filesystem:
       auto& m = merged[target];
       const auto& s = m.setup;
       if (s.setup_fingerprint != setup.setup_fingerprint || s.fault_names != setup.fault_names ||
-          s.consecutive != setup.consecutive || s.random_phases != setup.random_phases)
+          s.consecutive != setup.consecutive || s.random_phases != setup.random_phases || s.samples != setup.samples)
         throw sfd::Error(where, "scenario " + setup.scenario + " was run with another setup than in " +
                                     m.files.front() + " (configuration, gains, --off, --rms-window, "
                                     "--consecutive or --random-phases differ): such runs do not merge");
@@ -278,12 +308,20 @@ std::vector<MergedScenario> merge_monte_carlo(const std::vector<std::filesystem:
           setup_ready();
           RunRecord run;
           try {
+            if (!parsed.at("seed").is_number_unsigned())
+              throw sfd::Error(where, "scenario " + setup.scenario + ": seed: must be a whole number >= 0, got " +
+                                          parsed.at("seed").dump());
             run.seed = parsed.at("seed").get<std::uint64_t>();
             std::size_t i = 0;
-            for (const auto& o : parsed.at("observers"))
-              run.observers.push_back(evaluation_from_record(
-                  o, where + ": scenario " + setup.scenario + ", seed " + std::to_string(run.seed) + ", observer " +
-                         std::to_string(i++)));
+            for (const auto& o : parsed.at("observers")) {
+              const std::string at = where + ": scenario " + setup.scenario + ", seed " + std::to_string(run.seed) +
+                                     ", observer " + std::to_string(i++);
+              run.observers.push_back(evaluation_from_record(o, at, setup.samples));
+              for (const auto& ev : run.observers.back().events)
+                if (ev.channel >= setup.fault_names.size())
+                  throw sfd::Error(at, "a fault event on channel " + std::to_string(ev.channel) + " of " +
+                                           std::to_string(setup.fault_names.size()));
+            }
           } catch (const json::exception& x) {
             throw sfd::Error(where, "scenario " + setup.scenario + ": a run that is no run record (" + x.what() + ")");
           }

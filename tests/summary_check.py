@@ -105,6 +105,36 @@ def monte_carlo(bin_dir, config, work):
     check("not a Monte Carlo summary" in p.stderr, "a configuration refused: " + p.stderr)
     p = run([sim, config, "--merge", work / "a.json"], expect=2)
     check("excludes" in p.stderr, "--merge with a configuration: " + p.stderr)
+    p = run([sim, "--merge", work], expect=1)
+    check("is a folder" in p.stderr, "a folder refused: " + p.stderr)
+    # Shards that no run could have written: each edit of a.json is refused, naming it.
+    shard = json.loads((work / "a.json").read_text())
+    check(shard["scenarios"][0]["samples"] == json.loads(pathlib.Path(config).read_text())["samples"],
+          "a shard records its run's length")
+
+    def edited(edit):
+        s = json.loads((work / "a.json").read_text())
+        edit(s["scenarios"][0], s["scenarios"][0]["runs"][0]["observers"][0])
+        (work / "hostile.json").write_text(json.dumps(s))
+        return run([sim, "--merge", work / "hostile.json", work / "b.json"], expect=1).stderr
+
+    def first_event(o):
+        return next(e for e in o["events"])
+
+    hostile = {
+        "a negative count": (lambda sc, o: o.update(missed=-1), "missed: must be a whole number >= 0"),
+        "a fractional count": (lambda sc, o: o.update(false_alarms=2.5), "false_alarms: must be a whole number"),
+        "an alarm after the run": (lambda sc, o: first_event(o).update(first_alarm=10**15), "outside the run"),
+        "an onset after the run": (lambda sc, o: first_event(o).update(onset=sc["samples"]), "outside the run"),
+        "a channel without a fault": (lambda sc, o: first_event(o).update(channel=7), "on channel 7 of 2"),
+        "more samples than the run": (lambda sc, o: o.update(fault_free=sc["samples"]), "more evaluated samples"),
+        "an escape sequence in a scenario name": (lambda sc, o: sc.update(scenario="type1\x1b[2J"), "name"),
+        "an escape sequence in an observer name": (lambda sc, o: o.update(name="paper\x1b[31m"), "name"),
+        "a negative seed": (lambda sc, o: sc["runs"][0].update(seed=-3), "seed: must be a whole number"),
+    }
+    for what, (edit, message) in hostile.items():
+        err = edited(edit)
+        check(message in err and "\x1b" not in err, f"{what}: {err!r}")
 
 
 def simulate_and_recorded(bin_dir, config, work):

@@ -186,7 +186,8 @@ nb::list monte_carlo(const PyConfig& p, const std::string& scenario, const std::
   auto head = sfd::app::summary_head("sfd-python");
   head["config"] = p.c.source.string();
   sfd::app::MonteCarloSummaryWriter writer(summary_path, head);
-  writer.begin_scenario({sc.name, p.c.fault_names, p.setup_fingerprint(), consecutive, random_phases});
+  writer.begin_scenario({sc.name, p.c.fault_names, p.setup_fingerprint(), consecutive, random_phases,
+                       std::size_t(p.c.samples)});
   o.on_run = [&](const sfd::app::RunRecord& r) { writer.add_run(r); };
   std::function<std::vector<sfd::app::ObserverStats>()> work = [&] { return sfd::app::monte_carlo(p.c, sc, o); };
   std::function<void()> tick;

@@ -109,3 +109,11 @@ def test_random_garbage_never_crashes():
                 call()
             except ValueError:
                 pass
+
+
+@pytest.mark.parametrize("field,value", [("train_phases", 10**6), ("free_zero_pairs", 10**6), ("train_onsets", 101),
+                                         ("starts", 0), ("missed_weight", math.nan), ("false_weight", -1.0)])
+def test_detection_limits_are_the_command_lines(paper, field, value):
+    # Refused before any work (10**6 phase sets would allocate until MemoryError), with the CLI's limits.
+    with pytest.raises(ValueError, match=field):
+        sfd.design_for_detection(paper, [20.0, 6.0], **{field: value})

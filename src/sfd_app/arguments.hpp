@@ -58,6 +58,19 @@ struct SimulateArguments : LogArguments {
   std::vector<std::string> merge;   ///< Monte Carlo summaries to merge (no config then)
 };
 
+/// The limits of the design's counts, one set for the command line and Python:
+/// each bounds the work and memory a value asks for.
+struct DesignLimits {
+  static constexpr int starts = 1000000, free_zero_pairs = 4, train_phases = 100, train_onsets = 100,
+                       onset_sets = 1000, peaks = 1000;
+  static constexpr double weight = 1e6;  ///< missed_weight, false_weight
+};
+
+/// Throws sfd::Error naming the field (as `names` spells it: "--train-phases"
+/// or "train_phases") if a count or weight of the detection design lies outside DesignLimits.
+void check_detection_limits(int starts, int free_zero_pairs, int train_phases, std::optional<int> train_onsets,
+                            double missed_weight, double false_weight, bool command_line_names);
+
 struct DesignArguments {
   std::string config, output = "gains.json", method, header;
   std::optional<int> starts, max_evaluations, peaks;

@@ -27,6 +27,12 @@ ShiftRange onset_shifts(const Scenario& sc, const Config& c);
 /// end of the run), named "name+shift".
 Scenario shifted(const Scenario& sc, int shift, int samples);
 
+/// Throws sfd::Error (naming `option`) if moving every scenario's faults by
+/// `shift` samples would start one after the run's last sample, so that a
+/// table of moved faults would count none; the message gives the largest
+/// shift that keeps every onset inside.
+void check_shift(const Config& c, int shift, const char* option);
+
 /// `count` shifts spread over the range: one drawn (from `seed`) in each of
 /// `count` equal strata, so that every part of the range is trained on.
 /// Empty when the range is.

@@ -37,8 +37,11 @@ nlohmann::json evaluation_record(const ObserverEvaluation& e, const std::vector<
 /// The alarm events of a run without ground truth (the first confirmed ones listed).
 nlohmann::json alarm_events_record(const AlarmEventSummary& e);
 /// The inverse of evaluation_record for what Monte Carlo statistics need
-/// (name, threshold, counts, events). Throws sfd::Error naming `where`.
-ObserverEvaluation evaluation_from_record(const nlohmann::json& j, const std::string& where);
+/// (name, threshold, counts, events). Throws sfd::Error naming `where` for a
+/// record that could not be the tools': a count that is no whole number >= 0,
+/// more missed or false alarms than samples, a sample index outside a run of
+/// `samples` (0: not known, not checked), a name outside the configuration's rules.
+ObserverEvaluation evaluation_from_record(const nlohmann::json& j, const std::string& where, std::size_t samples = 0);
 
 /// A scenario's published reference rates: [{"label", "missed_percent", "false_percent"}].
 nlohmann::json references_record(const std::vector<ReferenceRates>& references);
@@ -57,6 +60,7 @@ struct MonteCarloSetup {
   std::string setup_fingerprint;  ///< of the configuration, gains files and options that change a run
   std::size_t consecutive = 5;
   bool random_phases = false;
+  std::size_t samples = 0;  ///< the run's length; 0 in shards written before it was recorded
 };
 
 /// A Monte Carlo summary written as it runs: begin_scenario, then every run,

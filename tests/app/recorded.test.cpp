@@ -313,3 +313,21 @@ TEST_CASE("recorded data: streams from a stream, writes through what is not a re
   CHECK(std::filesystem::is_fifo(dir / "fifo"));
   CHECK(sfd::app::read_csv(dir / "from_fifo.csv").rows() == 2);
 }
+
+TEST_CASE("a missing column of a wide or binary header gives a short, printable message", "[recorded]") {
+  std::string header;
+  for (int j = 0; j < 100000; ++j) header += (j ? "," : "") + std::string("c") + std::to_string(j);
+  header[1] = '\x1b';  // an escape byte in the first name
+  std::istringstream in(header + "\n1\n");
+  sfd::app::CsvReader reader(in, "wide.csv");
+  try {
+    reader.column("y", "--y-columns");
+    FAIL("a missing column was found");
+  } catch (const sfd::Error& e) {
+    const std::string what = e.what();
+    CHECK(what.size() < 2000);
+    CHECK(what.find("and 99980 more") != std::string::npos);
+    CHECK(what.find('\x1b') == std::string::npos);
+    CHECK(what.find("no column named 'y'") != std::string::npos);
+  }
+}

@@ -289,3 +289,16 @@ cli_test(missing_file TOOL sfd-embed ARGS "absent.json" EXIT 1 STDERR "^sfd-embe
 # Recorded mode: a seed or scenario for the rule's thresholds is refused beside thresholds given.
 cli_test(recorded_seed_with_threshold CONFIG ${PAPER} ARGS "%CONFIG%|--recorded|none.csv|--threshold|0.02|--seed|3"
   EXIT 1 STDERR "error: --seed: sets the thresholds by the scenario's rule; --threshold or --thresholds gives them instead\n$")
+# Out-of-range and repeated values are refused before any work, never clamped.
+cli_test(seed_beyond_64_bits CONFIG ${PAPER} ARGS "%CONFIG%|--seed|18446744073709551616" EXIT 2
+  STDERR "--seed: a seed is a whole number in \\[0, 18446744073709551615\\], got '18446744073709551616'")
+cli_test(seed_negative CONFIG ${PAPER} ARGS "%CONFIG%|--seed|-1" EXIT 2 STDERR "a seed is a whole number")
+cli_test(eval_seeds_repeated TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--objective|detection|--eval-seeds|3|3"
+  EXIT 1 STDERR "error: --eval-seeds: '3' is given twice\n$")
+cli_test(missed_weight_nan TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--objective|detection|--missed-weight|nan"
+  EXIT 2 STDERR "--missed-weight: must be a finite number, got 'nan'")
+cli_test(shift_beyond_run TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--objective|detection|--shift|1000000"
+  EXIT 1 STDERR "error: --shift: moves the fault of scenario 'type2' starting at sample 1400 to 1001400, after the run's last sample 1999: the largest shift that keeps every fault onset inside the run is 599\n$")
+# A configuration that never ends is refused at a bound, not read until memory runs out; a folder is no file.
+cli_test(config_never_ends ARGS "/dev/zero" EXIT 1 STDERR "error: /dev/zero: is larger than 64 MiB: not a configuration, gains or thresholds file\n$")
+cli_test(config_is_a_folder ARGS "." EXIT 1 STDERR "is a folder, not a file\n$")
