@@ -181,6 +181,7 @@ void write_design(const sfd::app::Config& config, const sfd::app::DesignArgument
   summary["outputs"]["gains"] = a.output;
   if (!a.header.empty()) {
     sfd::app::EmbeddedHeaderOptions h;
+    h.output_scales = config.output_scales;
     h.origin = "Designed by sfd-design from " + a.config + " (" +
                (detection.is_null() ? method + "-space" : std::string("detection objective")) +
                (shown.no_bound.empty() ? ", J/J* = " + std::to_string(shown.ratio) : std::string(", no bound J*")) + ").";

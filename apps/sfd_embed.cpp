@@ -57,6 +57,7 @@ int main(int argc, char** argv) {
     options.name_space = a.name_space;
     options.single_precision = !a.use_double;
     options.origin = origin;
+    options.output_scales = config.output_scales;
     const std::string text = sfd::app::embedded_observer_header(config.plant, config.sample_time, chosen->gains, options);
     sfd::app::write_output(a.output, text);
     std::printf("%s: observer '%s' (n = %lld, m = %lld), %s arrays in namespace %s\n", a.output.c_str(),

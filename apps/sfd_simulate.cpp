@@ -147,8 +147,10 @@ void print_run(const sfd::app::Config& c, const sfd::app::StreamedRun& run, cons
 }
 
 /// The Monte Carlo table of one scenario under its heading line.
-/// "mean [min, max] p95" of a statistic.
+/// "mean [min, max] p95" of a statistic; "- (in no run)" where no run gave a value
+/// (a delay to a confirmation no run reached, a rate without samples): never "nan".
 std::string stats_text(const sfd::app::Stats& s) {
+  if (s.count == 0 || !std::isfinite(s.mean)) return "- (in no run)";
   char b[96];
   std::snprintf(b, sizeof b, "%.2f [%.2f, %.2f] %.2f", s.mean, s.min, s.max, s.p95);
   return b;

@@ -574,10 +574,31 @@ DynamicGains gains_for(Config& c, const std::filesystem::path& file) {
       c.mu_l_from_gains = where;
     }
   }
-  return parse_gains_json(text, c.sample_time, where, plant_fingerprint(c.plant, c.sample_time));
+  auto g = parse_gains_json(text, c.sample_time, where, plant_fingerprint(c.plant, c.sample_time));
+  if (g.K4.rows() == c.plant.n() && g.K4.cols() == c.plant.p()) g = gains_in_model_units(g, c.output_scales);
+  return g;  // (sizes that do not fit are refused by the caller, naming the file)
 }
 
 }  // namespace
+
+void to_model_units(const Config& c, Eigen::VectorXd& y) { y.array() /= c.output_scales.array(); }
+void to_sensor_units(const Config& c, Eigen::VectorXd& y) { y.array() *= c.output_scales.array(); }
+
+DynamicGains gains_in_model_units(DynamicGains g, const Eigen::VectorXd& output_scales) {
+  for (Eigen::Index i = 0; i < output_scales.size(); ++i) {
+    if (g.K2.cols() == output_scales.size()) g.K2.col(i) *= output_scales(i);  // none without z (m = 0)
+    g.K4.col(i) *= output_scales(i);
+  }
+  return g;
+}
+
+DynamicGains gains_in_sensor_units(DynamicGains g, const Eigen::VectorXd& output_scales) {
+  for (Eigen::Index i = 0; i < output_scales.size(); ++i) {
+    if (g.K2.cols() == output_scales.size()) g.K2.col(i) /= output_scales(i);  // none without z (m = 0)
+    g.K4.col(i) /= output_scales(i);
+  }
+  return g;
+}
 
 void add_observer_from_file(Config& c, const std::string& name, const std::filesystem::path& file) {
   check_name(name, "observer");
@@ -623,12 +644,12 @@ DynamicGains parse_gains_json(const std::string& text, double sample_time, const
   const json j = parse(text, where);
   // What sfd-design writes beside the gains is a record, not read back.
   only_keys(j, "", {"$schema", "description", "K1", "K1_frequencies", "K2", "K3", "K4", "L", "assigned_frequencies",
-                    "design", "detection", "error_dynamics", "plant_fingerprint", "mu_l", "mu_l_from"});
+                    "design", "detection", "error_dynamics", "plant_fingerprint", "mu_l", "mu_l_from", "output_scales"});
   if (const json* f = optional(j, "plant_fingerprint"); f && !plant_fingerprint.empty()) {
     if (!f->is_string()) raise(where + ": plant_fingerprint", "must be a string");
     if (f->get<std::string>() != plant_fingerprint)
       raise(where + ": plant_fingerprint", "the gains were designed for another plant (", excerpt(f->get<std::string>()),
-            "; this one is ", plant_fingerprint, ": its Al, B, C, mu_l or sample_time differ). Design for this plant, or "
+            "; this one is ", plant_fingerprint, ": its Al, B, C, output_scales, mu_l or sample_time differ). Design for this plant, or "
             "delete the key from the gains file to run them anyway");
   }
   return gains(j, where, sample_time);
@@ -636,10 +657,12 @@ DynamicGains parse_gains_json(const std::string& text, double sample_time, const
 
 nlohmann::json gains_record(const DynamicGains& gains, const Config& c) {
   nlohmann::json j;
-  j["K1"] = rows(gains.K1);
-  j["K2"] = rows(gains.K2);
-  j["K3"] = rows(gains.K3);
-  j["K4"] = rows(gains.K4);
+  const auto in_sensor_units = gains_in_sensor_units(gains, c.output_scales);  // what a gains file holds
+  j["K1"] = rows(in_sensor_units.K1);
+  j["K2"] = rows(in_sensor_units.K2);
+  j["K3"] = rows(in_sensor_units.K3);
+  j["K4"] = rows(in_sensor_units.K4);
+  if (!(c.output_scales.array() == 1).all()) j["output_scales"] = std::vector<double>(c.output_scales.data(), c.output_scales.data() + c.output_scales.size());
   j["mu_l"] = c.plant.mu_l;
   if (!c.mu_l_from_gains.empty()) j["mu_l_from"] = "the gains file " + c.mu_l_from_gains;
   else if (c.mu_l_fitted)
@@ -676,7 +699,7 @@ Config parse_config(const std::string& json_text, const std::filesystem::path& p
   const json root = parse(json_text, path.string());
   if (!root.is_object()) raise(path.string(), "the top level must be a JSON object");
   only_keys(root, "", {"$schema", "description", "sample_time", "samples", "transient", "noise_seed", "rms_window", "recovery", "plant", "inputs",
-                       "disturbances", "faults", "scenarios", "observers", "design"});
+                       "disturbances", "faults", "scenarios", "observers", "design", "output_scales"});
   Config c;
   c.source = path;
   const std::filesystem::path base = path.parent_path();
@@ -718,6 +741,22 @@ Config parse_config(const std::string& json_text, const std::filesystem::path& p
   c.plant.Dd = matrix_or_zero(pj, "plant", "Dd", p, q);
   c.plant.Bf = matrix_or_zero(pj, "plant", "Bf", n, nf);
   c.plant.Df = matrix_or_zero(pj, "plant", "Df", p, nf);
+  c.output_scales = Eigen::VectorXd::Ones(p);
+  if (const json* s = optional(root, "output_scales")) {
+    if (!s->is_array() || Eigen::Index(s->size()) != p)
+      raise("output_scales", "must be an array of ", p, " number(s), one per output (row of plant.C2)");
+    for (Eigen::Index i = 0; i < p; ++i) {
+      const double sigma = number((*s)[std::size_t(i)], index("output_scales", std::size_t(i)));
+      if (!(sigma > 0)) raise(index("output_scales", std::size_t(i)), "must be > 0, got ", sigma);
+      c.output_scales(i) = sigma;
+    }
+    // The model's output i is y_i / σ_i: its rows of C2, Dd and Df divided.
+    for (Eigen::Index i = 0; i < p; ++i) {
+      c.plant.C2.row(i) /= c.output_scales(i);
+      c.plant.Dd.row(i) /= c.output_scales(i);
+      c.plant.Df.row(i) /= c.output_scales(i);
+    }
+  }
 
   // Shapes, with the reason each is expected, before the library's own check.
   expect_shape(c.plant.A11, "plant.A11", n1, n1, "square");
@@ -771,6 +810,8 @@ Config parse_config(const std::string& json_text, const std::filesystem::path& p
       o.gains = gains_for(c, file);
     } else {
       o.gains = gains(oj[i], where, c.sample_time);
+      check_gains(o.gains, where, n, p);
+      o.gains = gains_in_model_units(o.gains, c.output_scales);
     }
     check_gains(o.gains, where, n, p);
     c.observers.push_back(std::move(o));
@@ -836,7 +877,7 @@ std::vector<double> thresholds_from_file(const Config& c, const std::filesystem:
   const ThresholdsFile f = parse_thresholds_json(read_file(path), where);
   if (f.plant_fingerprint != plant_fingerprint(c.plant, c.sample_time))
     raise((where + ": plant_fingerprint"), "the thresholds were calibrated for another plant model (", f.plant_fingerprint,
-          "; this one is ", plant_fingerprint(c.plant, c.sample_time), ": its Al, B, C, mu_l or sample_time differ)");
+          "; this one is ", plant_fingerprint(c.plant, c.sample_time), ": its Al, B, C, output_scales, mu_l or sample_time differ)");
   if (f.sample_time != c.sample_time)
     raise((where + ": sample_time"), "is ", f.sample_time, ", the configuration's is ", c.sample_time);
   if (f.rms_window != c.rms_window)

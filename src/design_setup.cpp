@@ -76,6 +76,34 @@ std::vector<std::string> weak_peak_warnings(const Identification& seen, const Fr
   return out;
 }
 
+/// For several outputs in the model's units: a warning when their fault-free
+/// residuals differ in size by more than 10x, since ‖r‖ then hears the larger
+/// alone (a drift of the quiet sensor goes unseen).
+std::string unequal_outputs_warning(const Config& c, const std::vector<std::vector<double>>& residual,
+                                    const std::string& observer) {
+  if (residual.size() < 2) return {};
+  std::vector<double> rms;
+  for (const auto& r : residual) {
+    double sum = 0;
+    for (double x : r) sum += x * x;
+    rms.push_back(r.empty() ? 0 : std::sqrt(sum / double(r.size())));
+  }
+  const auto lo = std::min_element(rms.begin(), rms.end()), hi = std::max_element(rms.begin(), rms.end());
+  if (!(*hi > 10 * *lo)) return {};
+  const auto i = std::size_t(hi - rms.begin()), j = std::size_t(lo - rms.begin());
+  const auto names = output_columns(c);
+  char line[600];
+  std::snprintf(line, sizeof line,
+                "the fault-free residual of '%s' is %.3g times larger on output '%s' (RMS %.3g) than on '%s' "
+                "(%.3g)%s: the norm ||r|| and its alarms hear '%s' alone, and a fault that only '%s' sees goes "
+                "unnoticed. Give \"output_scales\" (each output's size in its units, e.g. its noise level) so that "
+                "every sensor counts (docs/method.md 5.4)",
+                observer.c_str(), *hi / *lo, names[i].c_str(), *hi, names[j].c_str(), *lo,
+                (c.output_scales.array() == 1).all() ? "" : " in the units of output_scales", names[i].c_str(),
+                names[j].c_str());
+  return line;
+}
+
 }  // namespace
 
 Identification identify(const Config& c, const std::string& observer, int peaks, const FrequencyBand& fault_band,
@@ -122,6 +150,7 @@ Identification identify(const Config& c, const std::string& observer, int peaks,
   for (const auto& p : seen.peaks) seen.frequencies.push_back(p.omega);
   seen.warnings = input_frequency_warnings(c, seen);
   for (auto& w : weak_peak_warnings(seen, fault_band)) seen.warnings.push_back(std::move(w));
+  if (auto w = unequal_outputs_warning(c, residual, chosen->name); !w.empty()) seen.warnings.push_back(std::move(w));
   return seen;
 }
 

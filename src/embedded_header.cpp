@@ -88,6 +88,8 @@ std::string embedded_observer_header(const Plant& plant, double sample_time, con
         "// The dynamic robust observer of Zhou & Tan (2015) (docs/method.md §2), row-major arrays:\n"
         "//   r(k) = y(k) - C xh(k);  z(k+1) = K1 z + K2 r;  xh(k+1) = Al xh + B u + K3 z + K4 r\n"
         "// Al, B, C: the base-zone model (the nonlinearity replaced by its gain mu_l).\n";
+  if (options.output_scales.size() > 0 && !(options.output_scales.array() == 1).all())
+    os << "// y: each measured output divided by output_scale (below).\n";
   char rho_text[40];
   std::snprintf(rho_text, sizeof rho_text, "%.6f", rho);
   os << "// rho(A~) = " << rho_text << " (double precision, on the plant's nominal model).\n"
@@ -108,6 +110,13 @@ std::string embedded_observer_header(const Plant& plant, double sample_time, con
   write_array(os, "K2", gains.K2, "m", "p", s);
   write_array(os, "K3", gains.K3, "n", "m", s);
   write_array(os, "K4", gains.K4, "n", "p", s);
+  if (options.output_scales.size() > 0 && !(options.output_scales.array() == 1).all()) {
+    if (options.output_scales.size() != model.C.rows())
+      detail::raise("output_scales", options.output_scales.size(), " scale(s) for ", model.C.rows(), " output(s)");
+    os << "// The model's outputs are the measured ones divided by these (the configuration's\n"
+          "// output_scales): give step() y[i] / output_scale[i]; r is then in those units.\n";
+    write_array(os, "output_scale", options.output_scales.transpose(), "1", "p", s);
+  }
   os << "\n}  // namespace " << options.name_space << "\n";
   if (!strictly_stable(rho))
     detail::raise("observer", "rho(A~) = ", rho, " on this plant: the observer's error diverges, so it is not "

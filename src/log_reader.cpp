@@ -40,6 +40,7 @@ bool LogReader::next() {
   if (!reader_.next(cells_)) return false;
   for (std::size_t i = 0; i < ui_.size(); ++i) u_(Eigen::Index(i)) = reader_.number(cells_, ui_[i]);
   for (std::size_t i = 0; i < yi_.size(); ++i) y_(Eigen::Index(i)) = reader_.number(cells_, yi_[i]);
+  to_model_units(config_, y_);  // a log holds what the sensors measured
   for (std::size_t j = 0; j < fi_.size(); ++j) active_[j] = reader_.number(cells_, fi_[j]) != 0.0;
   const double T = config_.sample_time;
   t_ = timed_ ? reader_.number(cells_, ti_) : double(rows_) * T;

@@ -9,6 +9,8 @@
 #include <system_error>
 
 #include <fcntl.h>
+#include <pthread.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -74,15 +76,22 @@ OutputFile::OutputFile(const std::filesystem::path& path) : target_(path) {
   if (path.has_parent_path() && (std::filesystem::create_directories(folder, ec), ec))
     detail::raise(path.string(), "cannot create directory ", folder.string(), ": ", ec.message());
   std::string pattern = (folder / ("." + path.filename().string() + ".XXXXXX")).string();
+  // No signal between creating the temporary file and registering it for removal.
+  sigset_t ending, before;
+  sigemptyset(&ending);
+  for (int sig : ending_signals) sigaddset(&ending, sig);
+  pthread_sigmask(SIG_BLOCK, &ending, &before);
   const int fd = ::mkstemp(pattern.data());
-  if (fd < 0) detail::raise(path.string(), "cannot write in ", folder.string(), ": ", std::strerror(errno));
+  const int made = errno;
+  if (fd >= 0) slot_ = claim(pattern);
+  pthread_sigmask(SIG_SETMASK, &before, nullptr);
+  if (fd < 0) detail::raise(path.string(), "cannot write in ", folder.string(), ": ", std::strerror(made));
   ::fchmod(fd, 0666 & ~[] {
     const mode_t m = ::umask(0);
     ::umask(m);
     return m;
   }());  // the permissions a plain fopen would give
   temporary_ = pattern;
-  slot_ = claim(pattern);
   f_ = ::fdopen(fd, "w");
   if (!f_) {
     ::close(fd);

@@ -115,22 +115,25 @@ std::vector<std::string> alarm_columns(const Config& c) {
   return out;
 }
 
-MovingRms::MovingRms(int window) {
+MovingRms::MovingRms(int window) : window_(std::size_t(window)) {
   if (window < 1) detail::raise("rms_window", "must be >= 1, got ", window);
-  squares_.assign(std::size_t(window), 0.0);
 }
 
 double MovingRms::operator()(double x) {
-  sum_ += x * x;
-  sum_ -= squares_[next_];
-  squares_[next_] = x * x;
-  next_ = (next_ + 1) % squares_.size();
-  count_ = std::min(count_ + 1, squares_.size());
-  if (++steps_ % 4096 == 0) {
-    sum_ = 0;
-    for (double q : squares_) sum_ += q;
+  const double q = x * x;
+  sum_ += q;
+  if (squares_.size() < window_) {
+    squares_.push_back(q);
+  } else {
+    sum_ -= squares_[next_];
+    squares_[next_] = q;
+    next_ = (next_ + 1) % window_;
   }
-  return std::sqrt(std::max(0.0, sum_) / double(count_));
+  if (++steps_ % 4096 == 0) {  // the running sum re-added, so rounding does not accumulate
+    sum_ = 0;
+    for (double s : squares_) sum_ += s;
+  }
+  return std::sqrt(std::max(0.0, sum_) / double(squares_.size()));
 }
 
 std::vector<double> moving_rms(const std::vector<double>& x, int window) {
@@ -326,7 +329,7 @@ StreamedRun simulate_to_file(const Config& c, const Scenario& sc, std::uint64_t 
     out.index(std::size_t(plant.k()));
     out.number(t);
     for (Eigen::Index j = 0; j < plant.u().size(); ++j) out.number(plant.u()(j));
-    for (Eigen::Index j = 0; j < p; ++j) out.number(plant.y()(j));
+    for (Eigen::Index j = 0; j < p; ++j) out.number(plant.y()(j) * c.output_scales(j));  // as a sensor measures it
     for (Eigen::Index j = 0; j < plant.f().size(); ++j) out.number(plant.f()(j));
     for (std::size_t i = 0; i < c.observers.size(); ++i)
       for (Eigen::Index j = 0; j < p; ++j) out.number(evaluation.residual(i)(j));

@@ -43,6 +43,10 @@ class Config:
     transient = property(lambda self: self._c.transient, doc="Samples left out of every rate.")
     noise_seed = property(lambda self: self._c.noise_seed)
     rms_window = property(lambda self: self._c.rms_window, doc="The evaluated residual: moving RMS of ‖r‖ over this many samples.")
+    output_scales = property(lambda self: list(self._c.output_scales),
+                             doc="σ_i of the file's output_scales (all 1 unless given): the plant, model and gains "
+                                 "of the configuration are in the model's units y_i / σ_i, so divide measured y by "
+                                 "them before sfd.residuals; simulate() and the tools give y as measured.")
     recovery = property(lambda self: self._c.recovery, doc="Fault-free samples after a fault left out of the false-alarm rate.")
     fault_names = property(lambda self: list(self._c.fault_names))
     input_names = property(lambda self: list(self._c.input_names))
@@ -98,7 +102,8 @@ def _name(x: Any, what: str) -> str:
 
 def load_gains(path: Union[str, os.PathLike], config: Config) -> Gains:
     """A gains file as sfd-design writes it; ValueError if it was designed for
-    another plant than the configuration's (its Al, B, C or dt differ)."""
+    another plant than the configuration's (its Al, B, C, output_scales or dt differ). Returned in the
+    model's units (see Config.output_scales), as Config.gains gives them."""
     if not isinstance(config, Config):
         raise ValueError(f"config: expected sfd.Config, got {type(config).__name__}")
     return Gains(**_sfd.load_gains(config._c, os.fspath(path)))

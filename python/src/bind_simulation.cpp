@@ -116,7 +116,7 @@ nb::dict simulate(const PyConfig& p, const std::string& scenario, std::uint64_t 
   d["seed"] = run.seed;
   d["t"] = series(run.t);
   d["u"] = channels_by_samples(run.u);
-  d["y"] = channels_by_samples(run.y);
+  d["y"] = channels_by_samples(run.y * p.c.output_scales.asDiagonal());  // as the sensors measure it
   d["d"] = channels_by_samples(run.d);
   d["f"] = channels_by_samples(run.f);
   d["d_star"] = channels_by_samples(run.d_star);
@@ -298,8 +298,11 @@ nb::dict simulate_plant(const nb::dict& plant, const SignalView& u, const Signal
 
 /// A gains file (sfd-design's format), refused unless designed for this configuration's plant.
 nb::dict load_gains(const PyConfig& p, const std::string& path) {
-  return to_dict(sfd::app::parse_gains_json(read_text(path), p.c.sample_time, path,
-                                            sfd::app::plant_fingerprint(p.c.plant, p.c.sample_time)));
+  auto g = sfd::app::parse_gains_json(read_text(path), p.c.sample_time, path,
+                                      sfd::app::plant_fingerprint(p.c.plant, p.c.sample_time));
+  if (g.K1.rows() == 0) g = DynamicGains::conventional(g.K4);  // m = 0: K2 0 x p, K3 n x 0, as Gains wants them
+  g.validate(p.c.plant.n(), p.c.plant.p());
+  return to_dict(sfd::app::gains_in_model_units(g, p.c.output_scales));  // files hold the sensors' units
 }
 
 /// A thresholds file of sfd-calibrate as {observer: r_t}, refused unless calibrated for
@@ -337,6 +340,8 @@ void bind_simulation(nb::module_& m) {
       .def_prop_ro("transient", [](const PyConfig& p) { return p.c.transient; })
       .def_prop_ro("noise_seed", [](const PyConfig& p) { return p.c.noise_seed; })
       .def_prop_ro("rms_window", [](const PyConfig& p) { return p.c.rms_window; })
+      .def_prop_ro("output_scales",
+                   [](const PyConfig& p) { return std::vector<double>(p.c.output_scales.data(), p.c.output_scales.data() + p.c.output_scales.size()); })
       .def_prop_ro("recovery", [](const PyConfig& p) { return p.c.recovery; })
       .def_prop_ro("plant", [](const PyConfig& p) { return to_dict(p.c.plant); })
       .def_prop_ro("input_names", [](const PyConfig& p) { return names(p.c.inputs); })

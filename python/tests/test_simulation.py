@@ -208,3 +208,39 @@ def test_simulate_plant_is_the_plant_written_out():
             r = sfd.residuals(P, g, u, run.y)
             replay = control.forced_response(e.to_control(), U=np.vstack([run.d_star, f])).outputs
             assert np.max(np.abs(np.atleast_2d(replay) - r)) <= 1e-9 * max(1.0, np.max(np.abs(r)))
+
+
+def test_output_scales_change_only_the_residuals_units(tmp_path):
+    """Two sensors of different units (an encoder in rad, a tachometer in rad/s): with
+    output_scales the observers see y_i / σ_i, y stays as measured, r becomes S r."""
+    motor = {
+        "sample_time": 0.002, "samples": 1500, "transient": 100, "noise_seed": 3,
+        "plant": {"A11": [[0.9]], "B11": [0.1], "C1": [1], "A22": [[0.995, 0.0], [0.002, 1.0]], "B22": [0.02, 0.0],
+                  "C2": [[0, 1], [1, 0]], "nonlinearity": {"type": "dead_zone", "right": 0.05, "left": 0.05},
+                  "E": [[0, 0], [0.02, 0], [0, 0]], "Dd": [[0, 1], [0, 0]]},
+        "inputs": [{"name": "torque", "signal": {"type": "sine", "amplitude": 2.0, "frequency": 3.0}}],
+        "disturbances": [{"name": "load", "signal": {"type": "sine", "amplitude": 1.0, "frequency": 11.0}},
+                         {"name": "enc_noise", "signal": {"type": "uniform", "low": -0.0005, "high": 0.0005}}],
+        "scenarios": [{"name": "healthy", "threshold": 0.05, "faults": {}}],
+        "observers": [{"name": "luenberger", "L": [[0, 0], [0, 0.3], [0.3, 0]]}],
+    }
+    plain_path, scaled_path = tmp_path / "plain.json", tmp_path / "scaled.json"
+    plain_path.write_text(json.dumps(motor))
+    scaled_path.write_text(json.dumps({**motor, "output_scales": [0.0005, 0.02]}))
+    plain, scaled = sfd.load_config(plain_path), sfd.load_config(scaled_path)
+    assert plain.output_scales == [1.0, 1.0] and scaled.output_scales == [0.0005, 0.02]
+    a, b = sfd.simulate(plain), sfd.simulate(scaled)
+    np.testing.assert_allclose(b.y, a.y, rtol=1e-13, atol=1e-18)  # as measured, in both
+    s = np.array(scaled.output_scales)[:, None]
+    r_plain, r_scaled = a.observers["luenberger"].r, b.observers["luenberger"].r
+    np.testing.assert_allclose(r_scaled, r_plain / s, rtol=1e-9, atol=1e-12 * np.abs(r_plain / s).max())
+    # The configuration's model and gains are in the model's units: measured y divided by the scales.
+    # (Another recursion, on y divided here: the free angle adds up rounding to ~1e-11.)
+    r = sfd.residuals(scaled.nominal_model(), scaled.gains("luenberger"), b.u, b.y / s)
+    np.testing.assert_allclose(r, r_scaled, rtol=1e-9, atol=1e-10 * np.abs(r_scaled).max())
+    # A gains file keeps the sensors' units, and reads back to the same gains.
+    sfd.save_gains(tmp_path / "g.json", scaled.gains("luenberger"), scaled)
+    stored = json.loads((tmp_path / "g.json").read_text())
+    np.testing.assert_allclose(stored["K4"], [[0, 0], [0, 0.3], [0.3, 0]], rtol=1e-15)
+    back = sfd.load_gains(tmp_path / "g.json", scaled)
+    np.testing.assert_allclose(back.K4, scaled.gains("luenberger").K4, rtol=1e-15)

@@ -97,7 +97,11 @@ struct Config {
   std::uint64_t noise_seed = 0;
   int rms_window = 1;  ///< residual evaluation: RMS of ‖r‖ over this many samples (1: ‖r(k)‖ itself)
   int recovery = 0;    ///< fault-free samples after a fault that the false-alarm rate leaves out (the residual settling)
-  Plant plant;
+  Plant plant;  ///< its outputs in the model's units: y_i / output_scales(i) (C2, Dd, Df rows divided)
+  /// σ_i, the size of output i in its sensor's units (e.g. its noise level): the
+  /// observers see y_i / σ_i, so ‖r‖ weighs every sensor alike. p entries, all 1
+  /// unless the file's "output_scales" says otherwise (docs/method.md §5.4).
+  Eigen::VectorXd output_scales;
   bool mu_l_fitted = false;  ///< plant.mu_l is fitted_mu_l() of this configuration ("fit", or omitted with "nonlinearity")
   /// A gains file that fixed plant.mu_l (its observer's model), and the value
   /// the configuration's fit gave instead; empty when none did.
@@ -114,6 +118,16 @@ struct Config {
   /// Switches a disturbance off by name; throws sfd::Error if there is none.
   void disable_disturbance(const std::string& name);
 };
+
+/// Measured outputs into the model's units (y_i / σ_i), and back: the only
+/// places where data cross between a sensor's units and the model's.
+void to_model_units(const Config& c, Eigen::VectorXd& y);
+void to_sensor_units(const Config& c, Eigen::VectorXd& y);
+/// Gains between the model's units and a sensor's: K2 and K4 act on r, whose
+/// entry i is in units of σ_i in the model, so their column i scales by σ_i.
+/// Gains files and a configuration's own gains are in the sensors' units.
+DynamicGains gains_in_model_units(DynamicGains g, const Eigen::VectorXd& output_scales);
+DynamicGains gains_in_sensor_units(DynamicGains g, const Eigen::VectorXd& output_scales);
 
 /// "note: mu_l = … (fitted: …)" when the configuration fitted mu_l, or
 /// "warning: mu_l = … from the gains file …" when a gains file fixed another

@@ -13,6 +13,9 @@ struct EmbeddedHeaderOptions {
   std::string name_space = "sfd_observer";  ///< C++ namespace of the arrays
   bool single_precision = true;             ///< float (default) or double arrays
   std::string origin;                       ///< one line saying where the gains came from
+  /// The configuration's output_scales: written as `output_scale` (the firmware
+  /// divides each measured output by it) unless all are 1.
+  Eigen::VectorXd output_scales;
 };
 
 /// A C++ literal that reads back exactly: float (rounded once, 9 digits, "f") or

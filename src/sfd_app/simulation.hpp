@@ -58,7 +58,7 @@ struct SimulationRun {
   double threshold = 0;
   std::uint64_t seed = 0;
   std::vector<double> k, t;
-  MatrixXd u, y, d, f;           ///< samples x (nu, p, q, nf)
+  MatrixXd u, y, d, f;           ///< samples x (nu, p, q, nf); y in the model's units (Config::output_scales)
   MatrixXd d_star;               ///< samples x (n + 1 + q): the generalised disturbance
   std::vector<bool> fault_active;
   std::vector<ObserverRun> observers;
@@ -142,8 +142,10 @@ class MovingRms {
   double operator()(double x);
 
  private:
-  std::vector<double> squares_;  // ring buffer of the last `window` squares
-  std::size_t next_ = 0, count_ = 0, steps_ = 0;
+  // The last `window` squares, a ring once full; it grows with the samples seen,
+  // so a window longer than the run costs the run's length, not the window's.
+  std::vector<double> squares_;
+  std::size_t window_ = 1, next_ = 0, steps_ = 0;
   double sum_ = 0;
 };
 

@@ -60,6 +60,11 @@ TEST_CASE("moving RMS: against the obvious sum over the window", "[app][rms]") {
   }
   CHECK(sfd::app::moving_rms({3.0, 4.0}, 1) == std::vector<double>{3.0, 4.0});
   CHECK_THROWS_WITH(sfd::app::moving_rms({1.0}, 0), "rms_window: must be >= 1, got 0");
+  // A window longer than the run is the RMS so far, and costs the run's length:
+  // 2^31 - 1 samples of window held up front would be 17 GB.
+  const auto whole = sfd::app::moving_rms({3.0, 4.0, 12.0}, std::numeric_limits<int>::max());
+  CHECK(whole[1] == Approx(std::sqrt(12.5)).epsilon(1e-15));
+  CHECK(whole[2] == Approx(std::sqrt(169.0 / 3)).epsilon(1e-15));
 }
 
 TEST_CASE("monte carlo: value counts give the statistics of the sorted sample", "[app][monte_carlo]") {

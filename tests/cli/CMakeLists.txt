@@ -302,3 +302,6 @@ cli_test(shift_beyond_run TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--objec
 # A configuration that never ends is refused at a bound, not read until memory runs out; a folder is no file.
 cli_test(config_never_ends ARGS "/dev/zero" EXIT 1 STDERR "error: /dev/zero: is larger than 64 MiB: not a configuration, gains or thresholds file\n$")
 cli_test(config_is_a_folder ARGS "." EXIT 1 STDERR "is a folder, not a file\n$")
+# A statistic no run has (no fault confirmed within the run) is "-" with the reason, never nan.
+cli_test(monte_carlo_no_confirmation CONFIG ${PAPER} ARGS "%CONFIG%|--monte-carlo|3|--consecutive|3000|-s|type1" EXIT 0
+  STDOUT "3000 in a row - \\(in no run\\)")
