@@ -109,7 +109,7 @@ Figure residual_figure(const ResidualPlot& plot) {
     std::snprintf(title, sizeof title, "%s: %s (r_t = %.4g)%s", o.name.c_str(), figures.c_str(), o.threshold,
                   panel.peak > 1.05 * shown ? "; clipped at 8 r_t" : "");
     p.title = title;
-    p.ylabel = kind + "  [units of y]";
+    p.ylabel = kind + "  [" + plot.units + "]";
     p.series.push_back(std::move(s));
     p.hlines = plot.signed_residual ? std::vector<double>{o.threshold, -o.threshold} : std::vector<double>{o.threshold};
     p.hline_label = plot.signed_residual ? "+/- threshold" : "threshold";

@@ -55,6 +55,7 @@ StreamingEvaluation::StreamingEvaluation(const Config& c, const StreamingEvaluat
   change_.assign(obs_.size(), 0u);
   plotted_.resize(obs_.size());
   signed_plot_ = c.plant.p() == 1 && o.rms_window == 1;  // otherwise plot what is evaluated
+  scaled_outputs_ = !(c.output_scales.array() == 1).all();
 }
 
 std::optional<std::size_t> StreamingEvaluation::add(double t, const VectorXd& u, const VectorXd& y,
@@ -112,6 +113,7 @@ Figure StreamingEvaluation::figure(const std::string& title) const {
   plot.signed_residual = signed_plot_;
   plot.rms = o_.rms_window > 1;
   plot.ground_truth = o_.fault_channels > 0;
+  if (scaled_outputs_) plot.units = "units of output_scales";
   const auto evaluated = evaluations();
   for (std::size_t i = 0; i < evaluated.size(); ++i) {
     ResidualPanel p;

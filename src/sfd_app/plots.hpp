@@ -68,6 +68,7 @@ struct ResidualPlot {
   bool signed_residual = true;  ///< r(k) of one output against ±r_t; else |r| or its RMS against r_t
   bool rms = false;             ///< the evaluated residual is a moving RMS
   bool ground_truth = true;     ///< fault columns known (a simulation, a log with them): missed and false rates
+  std::string units = "units of y";  ///< of the residual: the configuration's output_scales where it has them
   std::vector<ResidualPanel> panels;
 };
 

@@ -75,6 +75,7 @@ class StreamingEvaluation {
   std::vector<StreamingSeries> plotted_;
   FaultIntervals faults_;
   bool signed_plot_ = true;
+  bool scaled_outputs_ = false;  // the configuration has output_scales: r is in their units
   double first_t_ = 0, transient_end_t_ = 0, last_t_ = 0;
   std::size_t k_ = 0;
 };

@@ -98,9 +98,11 @@ TEST_CASE("output_scales: gains files and logs stay in the sensors' units", "[ou
   // A log the unscaled run wrote (y as measured) gives, in recorded mode, S r.
   const auto dir = sfd::test::scratch("scales_log");
   std::filesystem::create_directories(dir);
-  sfd::app::simulate_to_file(plain, plain.scenarios[0], 7, 5, dir / "plain.csv", false);
-  sfd::app::simulate_to_file(scales_load(scales_motor(scales_given), "scales_files_2.json"), scaled.scenarios[0], 7, 5,
-                             dir / "scaled.csv", false);
+  const auto streamed = sfd::app::simulate_to_file(scales_load(scales_motor(scales_given), "scales_files_2.json"),
+                                                   scaled.scenarios[0], 7, 5, dir / "scaled.csv", false);
+  CHECK(streamed.plot.panels.at(0).ylabel.find("[units of output_scales]") != std::string::npos);
+  CHECK(sfd::app::simulate_to_file(plain, plain.scenarios[0], 7, 5, dir / "plain.csv", false)
+            .plot.panels.at(0).ylabel.find("[units of y]") != std::string::npos);
   const auto written = sfd::app::read_csv(dir / "plain.csv"), written_scaled = sfd::app::read_csv(dir / "scaled.csv");
   for (const char* y : {"y1", "y2"}) {  // the CSV's y columns are as measured under both
     const auto j = written.column_index(y, "y"), js = written_scaled.column_index(y, "y");
