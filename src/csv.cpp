@@ -159,8 +159,18 @@ std::size_t CsvReader::column(const std::string& name, const std::string& field)
     if (header_[j] == name) return j;
   const std::string found = quoted_list(header_);
   const char* shown = delimiter_ == '\t' ? "tab" : delimiter_ == ';' ? "';'" : "','";
+  const std::string words = as_separate_words(name);
+  const std::string hint = words.empty() ? "" : "; several columns are separate words: " + field + " " + words;
   detail::raise(field, "no column named '", name, "' in ", source_, " (columns found, split at ", shown, ": ", found,
-                ")");
+                ")", hint);
+}
+
+std::string as_separate_words(const std::string& names) {
+  if (names.find_first_of(",;") == std::string::npos) return {};
+  std::string spaced = names;
+  for (char& ch : spaced)
+    if (ch == ',' || ch == ';') ch = ' ';
+  return spaced;
 }
 
 std::string excerpt(const std::string& cell) {

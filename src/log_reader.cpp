@@ -13,12 +13,18 @@ LogReader::LogReader(const Config& c, LineSource& lines, const std::string& sour
     : config_(c), reader_(lines, source, columns.decimal), columns_(columns) {
   if (columns_.u_columns.empty()) columns_.u_columns = input_columns(c);
   if (columns_.y_columns.empty()) columns_.y_columns = output_columns(c);
+  auto joined = [](const std::vector<std::string>& names, const char* option) {
+    for (const auto& n : names)
+      if (const auto words = as_separate_words(n); !words.empty())
+        return " ('" + n + "' is one name: give several as separate words, " + option + " " + words + ")";
+    return std::string();
+  };
   if (Eigen::Index(columns_.u_columns.size()) != c.plant.nu())
     detail::raise("u columns", "the plant has ", c.plant.nu(), " input(s), ", columns_.u_columns.size(),
-                  " column(s) given");
+                  " column(s) given", joined(columns_.u_columns, "--u-columns"));
   if (Eigen::Index(columns_.y_columns.size()) != c.plant.p())
     detail::raise("y columns", "the plant has ", c.plant.p(), " output(s), ", columns_.y_columns.size(),
-                  " column(s) given");
+                  " column(s) given", joined(columns_.y_columns, "--y-columns"));
   if (!(columns_.time_tolerance > 0 && columns_.time_tolerance < 1))
     detail::raise("time tolerance", "must lie in (0, 1) (a fraction of sample_time), got ", columns_.time_tolerance);
   auto find = [&](const std::vector<std::string>& names, const char* option) {

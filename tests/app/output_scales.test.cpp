@@ -115,6 +115,10 @@ TEST_CASE("output_scales: gains files and logs stay in the sensors' units", "[ou
   o.thresholds = {0.05, 0.05};
   o.transient = 300;
   const auto fresh = scales_load(scales_motor(scales_given), "scales_files_fresh.json");
+  auto joined = o;  // two names as one comma-joined word: the error says how to give them
+  joined.y_columns = {"y1,y2"};
+  CHECK_THROWS_WITH(sfd::app::run_recorded(fresh, dir / "plain.csv", dir / "joined.csv", joined),
+                    Catch::Contains("give several as separate words, --y-columns y1 y2"));
   sfd::app::run_recorded(fresh, dir / "plain.csv", dir / "residuals.csv", o);
   const auto rec = sfd::app::read_csv(dir / "residuals.csv");
   const auto sim = sfd::app::simulate(fresh, fresh.scenarios[0], 7);
