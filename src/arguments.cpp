@@ -74,14 +74,11 @@ const CLI::Validator seed_value(
 /// A number that is finite (CLI11's ranges let NaN through: no comparison fails for it).
 const CLI::Validator finite_value(
     [](const std::string& text) -> std::string {
-      double v = 0;
       try {
-        std::size_t used = 0;
-        v = std::stod(text, &used);
+        return std::isfinite(std::stod(text)) ? "" : "must be a finite number, got '" + text + "'";
       } catch (const std::exception&) {
         return "";  // not a number at all: the conversion's own message follows
       }
-      return std::isfinite(v) ? "" : "must be a finite number, got '" + text + "'";
     },
     "");
 
@@ -317,18 +314,9 @@ void check_disjoint_seeds(const std::vector<std::uint64_t>& train, const std::ve
 }
 
 void check_detection_limits(int starts, int free_zero_pairs, int train_phases, std::optional<int> train_onsets,
-                            double missed_weight, double false_weight, bool command_line_names) {
-  auto name = [&](const char* field) {
-    std::string n = field;
-    if (command_line_names) {
-      std::replace(n.begin(), n.end(), '_', '-');
-      n = "--" + n;
-    }
-    return n;
-  };
-  auto within = [&](const char* field, double v, double lo, double hi) {
-    if (!(v >= lo && v <= hi))
-      detail::raise(name(field), "must lie in [", lo, ", ", hi, "], got ", v);
+                            double missed_weight, double false_weight) {
+  auto within = [](const char* field, double v, double lo, double hi) {
+    if (!(v >= lo && v <= hi)) detail::raise(field, "must lie in [", lo, ", ", hi, "], got ", v);
   };
   within("starts", starts, 1, DesignLimits::starts);
   within("free_zero_pairs", free_zero_pairs, 0, DesignLimits::free_zero_pairs);

@@ -1,4 +1,5 @@
 #include "sfd_app/config.hpp"
+#include "sfd_app/event_text.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -360,6 +361,11 @@ DynamicGains gains(const json& j, const std::string& where, double T) {
   g.K2 = matrix(require(j, where, "K2"), join(where, "K2"));
   g.K3 = matrix(require(j, where, "K3"), join(where, "K3"));
   g.K4 = matrix(require(j, where, "K4"), join(where, "K4"));
+  if (g.K1.size() == 0) {  // m = 0 (a conventional observer's file): K2 and K3 have no entries
+    for (const auto& [key, M] : {std::pair<const char*, const MatrixXd&>{"K2", g.K2}, {"K3", g.K3}})
+      if (M.size() > 0) raise(join(where, key), "must be empty when K1 is (m = 0, the conventional observer)");
+    return DynamicGains::conventional(g.K4);
+  }
   return g;
 }
 
@@ -555,9 +561,10 @@ DynamicGains gains_for(Config& c, const std::filesystem::path& file) {
   if (const json* m = j.is_object() ? optional(j, "mu_l") : nullptr) {
     const double stored = number(*m, join(where, "mu_l"));
     if (stored != c.plant.mu_l) {
-      auto shortest = [](double v) {  // the text that reads back to v
-        char b[32];
-        return std::string(b, std::to_chars(b, b + sizeof b, v).ptr);
+      auto shortest = [](double v) {
+        std::string s;
+        append_shortest(s, v);
+        return s;
       };
       const std::string values = "mu_l = " + shortest(stored) + ", the configuration's is " + shortest(c.plant.mu_l);
       if (!c.mu_l_from_gains.empty())
@@ -574,9 +581,8 @@ DynamicGains gains_for(Config& c, const std::filesystem::path& file) {
       c.mu_l_from_gains = where;
     }
   }
-  auto g = parse_gains_json(text, c.sample_time, where, plant_fingerprint(c.plant, c.sample_time));
-  if (g.K4.rows() == c.plant.n() && g.K4.cols() == c.plant.p()) g = gains_in_model_units(g, c.output_scales);
-  return g;  // (sizes that do not fit are refused by the caller, naming the file)
+  return gains_in_model_units(parse_gains_json(text, c.sample_time, where, plant_fingerprint(c.plant, c.sample_time)),
+                              c.output_scales);
 }
 
 }  // namespace
@@ -585,18 +591,16 @@ void to_model_units(const Config& c, Eigen::VectorXd& y) { y.array() /= c.output
 void to_sensor_units(const Config& c, Eigen::VectorXd& y) { y.array() *= c.output_scales.array(); }
 
 DynamicGains gains_in_model_units(DynamicGains g, const Eigen::VectorXd& output_scales) {
-  for (Eigen::Index i = 0; i < output_scales.size(); ++i) {
-    if (g.K2.cols() == output_scales.size()) g.K2.col(i) *= output_scales(i);  // none without z (m = 0)
-    g.K4.col(i) *= output_scales(i);
-  }
+  for (Eigen::Index i = 0; i < output_scales.size(); ++i)
+    for (MatrixXd* K : {&g.K2, &g.K4})
+      if (K->cols() == output_scales.size()) K->col(i) *= output_scales(i);  // (other shapes: refused by check_gains)
   return g;
 }
 
 DynamicGains gains_in_sensor_units(DynamicGains g, const Eigen::VectorXd& output_scales) {
-  for (Eigen::Index i = 0; i < output_scales.size(); ++i) {
-    if (g.K2.cols() == output_scales.size()) g.K2.col(i) /= output_scales(i);  // none without z (m = 0)
-    g.K4.col(i) /= output_scales(i);
-  }
+  for (Eigen::Index i = 0; i < output_scales.size(); ++i)
+    for (MatrixXd* K : {&g.K2, &g.K4})
+      if (K->cols() == output_scales.size()) K->col(i) /= output_scales(i);  // (other shapes: refused by check_gains)
   return g;
 }
 
@@ -809,9 +813,7 @@ Config parse_config(const std::string& json_text, const std::filesystem::path& p
       if (file.is_relative()) file = base / file;
       o.gains = gains_for(c, file);
     } else {
-      o.gains = gains(oj[i], where, c.sample_time);
-      check_gains(o.gains, where, n, p);
-      o.gains = gains_in_model_units(o.gains, c.output_scales);
+      o.gains = gains_in_model_units(gains(oj[i], where, c.sample_time), c.output_scales);
     }
     check_gains(o.gains, where, n, p);
     c.observers.push_back(std::move(o));

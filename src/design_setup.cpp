@@ -92,15 +92,20 @@ std::string unequal_outputs_warning(const Config& c, const std::vector<std::vect
   if (!(*hi > 10 * *lo)) return {};
   const auto i = std::size_t(hi - rms.begin()), j = std::size_t(lo - rms.begin());
   const auto names = output_columns(c);
-  char line[600];
+  const bool scaled = !(c.output_scales.array() == 1).all();
+  // Without scales the remedy is to give them; with them, the residual's size is not
+  // what they say (a disturbance or the model's error, not the noise, sets it).
+  const char* remedy = scaled ? "The output_scales given do not match the residuals' sizes: scale each output by "
+                                "its fault-free residual's size (the RMS above times its scale)"
+                              : "Give \"output_scales\" (each output's size in its units, e.g. its noise level) so "
+                                "that every sensor counts";
+  char line[700];
   std::snprintf(line, sizeof line,
                 "the fault-free residual of '%s' is %.3g times larger on output '%s' (RMS %.3g) than on '%s' "
                 "(%.3g)%s: the norm ||r|| and its alarms hear '%s' alone, and a fault that only '%s' sees goes "
-                "unnoticed. Give \"output_scales\" (each output's size in its units, e.g. its noise level) so that "
-                "every sensor counts (docs/method.md 5.4)",
+                "unnoticed. %s (docs/method.md 5.4)",
                 observer.c_str(), *hi / *lo, names[i].c_str(), *hi, names[j].c_str(), *lo,
-                (c.output_scales.array() == 1).all() ? "" : " in the units of output_scales", names[i].c_str(),
-                names[j].c_str());
+                scaled ? " in the units of output_scales" : "", names[i].c_str(), names[j].c_str(), remedy);
   return line;
 }
 

@@ -122,7 +122,7 @@ ObserverEvaluation evaluation_from_record(const json& j, const std::string& wher
     if (samples > 0 && e.rates.faulty + e.rates.fault_free > samples)
       throw sfd::Error(where, "more evaluated samples than the run's " + std::to_string(samples));
     if (j.contains("longest_tail")) {  // records before tails were counted have none
-      e.longest_tail = whole_number(j, "longest_tail", where, samples + (samples > 0));
+      e.longest_tail = whole_number(j, "longest_tail", where, samples > 0 ? samples + 1 : 0);  // at most the run
       e.tail_false_alarms = whole_number(j, "tail_false_alarms", where);
       if (e.tail_false_alarms > e.rates.false_alarms) throw sfd::Error(where, "more false alarms in tails than in all");
     }

@@ -139,8 +139,8 @@ nb::dict design_for_detection(const PyConfig& p, const std::vector<double>& freq
                               const nb::object& progress) {
   if (train_noise != "expected" && train_noise != "seeds")
     throw sfd::Error("train_noise", "'" + train_noise + "' is neither 'expected' nor 'seeds'");
-  sfd::app::check_detection_limits(starts, free_zero_pairs, train_phases, train_onsets, missed_weight, false_weight,
-                                   false);  // the command line's limits, before any work or allocation
+  // The command line's limits, before any work or allocation.
+  sfd::app::check_detection_limits(starts, free_zero_pairs, train_phases, train_onsets, missed_weight, false_weight);
   if (search != "gradient" && search != "cobyla")
     throw sfd::Error("search", "'" + search + "' is neither 'gradient' nor 'cobyla'");
   sfd::design::DetectionOptions o;

@@ -300,7 +300,6 @@ nb::dict simulate_plant(const nb::dict& plant, const SignalView& u, const Signal
 nb::dict load_gains(const PyConfig& p, const std::string& path) {
   auto g = sfd::app::parse_gains_json(read_text(path), p.c.sample_time, path,
                                       sfd::app::plant_fingerprint(p.c.plant, p.c.sample_time));
-  if (g.K1.rows() == 0) g = DynamicGains::conventional(g.K4);  // m = 0: K2 0 x p, K3 n x 0, as Gains wants them
   g.validate(p.c.plant.n(), p.c.plant.p());
   return to_dict(sfd::app::gains_in_model_units(g, p.c.output_scales));  // files hold the sensors' units
 }

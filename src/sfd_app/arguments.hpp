@@ -66,10 +66,11 @@ struct DesignLimits {
   static constexpr double weight = 1e6;  ///< missed_weight, false_weight
 };
 
-/// Throws sfd::Error naming the field (as `names` spells it: "--train-phases"
-/// or "train_phases") if a count or weight of the detection design lies outside DesignLimits.
+/// Throws sfd::Error naming the field as Python spells it ("train_phases") if a
+/// count or weight of the detection design lies outside DesignLimits (the
+/// command line checks the same limits as it parses).
 void check_detection_limits(int starts, int free_zero_pairs, int train_phases, std::optional<int> train_onsets,
-                            double missed_weight, double false_weight, bool command_line_names);
+                            double missed_weight, double false_weight);
 
 struct DesignArguments {
   std::string config, output = "gains.json", method, header;

@@ -1,9 +1,9 @@
 #pragma once
-// Numbers as text for the live monitor's event lines. An alarm line is on the
-// path from a row's arrival to the event a broker passes on: printf's %g code
-// and its tables are cold after a millisecond's sleep and cost more than the
-// observers (13 µs of a 75 µs latency, measured). These append with a few
-// dozen instructions of integer arithmetic instead.
+// Numbers as text without printf, first for the live monitor's event lines: an
+// alarm line is on the path from a row's arrival to the event a broker passes
+// on, and printf's %g code and tables are cold after a millisecond's sleep
+// (12-15 µs of a 75 µs latency, measured). append_12g does it with a few dozen
+// instructions of integer arithmetic instead.
 #include <cstdint>
 #include <string>
 

@@ -65,7 +65,7 @@ TEST_CASE("output_scales: the residual is S r of the same gains, state for state
   const auto b = sfd::app::simulate(scaled, scaled.scenarios[0], 7);
   const Eigen::Matrix2d S = scaled.output_scales.cwiseInverse().asDiagonal();
   // The plant's measured outputs are the same; the model's are S y.
-  CHECK((b.y - a.y * S).cwiseAbs().maxCoeff() <= 1e-12 * a.y.cwiseAbs().maxCoeff() * 2000);
+  CHECK((b.y - a.y * S).cwiseAbs().maxCoeff() <= 1e-13 * (a.y * S).cwiseAbs().maxCoeff());
   for (std::size_t i = 0; i < plain.observers.size(); ++i) {
     INFO("observer " << plain.observers[i].name);
     const Eigen::MatrixXd expected = a.observers[i].r * S;
@@ -163,4 +163,26 @@ TEST_CASE("output_scales: identification warns when one sensor's residual drowns
   const auto w = warned(plain);
   CHECK(w.find("larger on output 'y2'") != std::string::npos);
   CHECK(warned(scaled).empty());
+  // Scales that do not match the residuals' sizes: the warning names them, not their absence.
+  const auto mismatched = scales_load(scales_motor(R"("output_scales": [0.0005, 2.0],)"), "scales_warn_bad.json");
+  const auto w2 = warned(mismatched);
+  CHECK(w2.find("larger on output 'y1'") != std::string::npos);
+  CHECK(w2.find("do not match the residuals' sizes") != std::string::npos);
+  CHECK(w.find("do not match") == std::string::npos);
+}
+
+TEST_CASE("a gains file with m = 0 reads as the conventional observer, nothing in it ignored", "[output_scales]") {
+  auto c = scales_load(scales_motor(scales_given), "scales_m0.json");
+  const auto file = sfd::test::scratch("scales_m0_gains.json");
+  sfd::app::write_output(file, sfd::app::gains_record(c.observers[0].gains, c).dump());
+  sfd::app::add_observer_from_file(c, "again", file);
+  const auto& g = c.observers.back().gains;
+  CHECK(g.K2.rows() == 0);
+  CHECK(g.K2.cols() == 2);  // the shapes of DynamicGains::conventional, as from "L"
+  CHECK(g.K3.rows() == 3);
+  CHECK(g.K3.cols() == 0);
+  CHECK((g.K4 - c.observers[0].gains.K4).cwiseAbs().maxCoeff() <= 1e-15);
+  sfd::app::write_output(file, R"({"K1": [], "K2": [[1, 2]], "K3": [[], [], []], "K4": [[0, 0], [0, 0.3], [0.3, 0]]})");
+  CHECK_THROWS_WITH(sfd::app::add_observer_from_file(c, "bad", file),
+                    Catch::Contains("K2: must be empty when K1 is (m = 0, the conventional observer)"));
 }
