@@ -185,8 +185,12 @@ void write_design(const sfd::app::Config& config, const sfd::app::DesignArgument
     h.origin = "Designed by sfd-design from " + a.config + " (" +
                (detection.is_null() ? method + "-space" : std::string("detection objective")) +
                (shown.no_bound.empty() ? ", J/J* = " + std::to_string(shown.ratio) : std::string(", no bound J*")) + ").";
-    outputs.write(a.header, sfd::app::embedded_observer_header(config.plant, T, shown.gains, h));
-    std::printf("header: %s\n", a.header.c_str());
+    const auto header = sfd::app::embedded_observer_header(config.plant, T, shown.gains, h);
+    if (!header.note.empty()) std::fprintf(stderr, "note: %s\n", header.note.c_str());
+    outputs.write(a.header, header.text);
+    std::printf("header: %s%s\n", a.header.c_str(),
+                header.free_directions ? (" (re-centred along " + std::to_string(header.free_directions) +
+                                          " free direction(s))").c_str() : "");
     summary["outputs"]["header"] = a.header;
   }
   const sfd::app::FrequencyPlotStyle style{a.frequency_axis == "log", a.magnitude == "db"};

@@ -58,11 +58,14 @@ int main(int argc, char** argv) {
     options.single_precision = !a.use_double;
     options.origin = origin;
     options.output_scales = config.output_scales;
-    const std::string text = sfd::app::embedded_observer_header(config.plant, config.sample_time, chosen->gains, options);
-    sfd::app::write_output(a.output, text);
-    std::printf("%s: observer '%s' (n = %lld, m = %lld), %s arrays in namespace %s\n", a.output.c_str(),
+    const auto header = sfd::app::embedded_observer_header(config.plant, config.sample_time, chosen->gains, options);
+    if (!header.note.empty()) std::fprintf(stderr, "sfd-embed: note: %s\n", header.note.c_str());
+    sfd::app::write_output(a.output, header.text);
+    std::printf("%s: observer '%s' (n = %lld, m = %lld), %s arrays in namespace %s%s\n", a.output.c_str(),
                 chosen->name.c_str(), static_cast<long long>(chosen->gains.K3.rows()),
-                static_cast<long long>(chosen->gains.K1.rows()), a.use_double ? "double" : "float", a.name_space.c_str());
+                static_cast<long long>(chosen->gains.K1.rows()), a.use_double ? "double" : "float", a.name_space.c_str(),
+                header.free_directions ? (", re-centred along " + std::to_string(header.free_directions) +
+                                          " free direction(s)").c_str() : "");
     if (!a.summary_json.empty()) {
       auto j = sfd::app::summary_head("sfd-embed");
       j.update({{"header", a.output},
@@ -71,6 +74,7 @@ int main(int argc, char** argv) {
                 {"m", chosen->gains.K1.rows()},
                 {"precision", a.use_double ? "double" : "float"},
                 {"namespace", a.name_space},
+                {"free_directions", header.free_directions},
                 {"rho", sfd::spectral_radius(sfd::error_dynamics(sfd::nominal_model(config.plant), chosen->gains).A)},
                 {"sample_time", config.sample_time}});
       sfd::app::write_output(a.summary_json, j.dump(2) + "\n");

@@ -3,7 +3,7 @@ include(Catch)
 
 add_executable(sfd_tests
   main.cpp test_support.cpp
-  alarms.test.cpp alarm_events.test.cpp false_rate_bound.test.cpp any_nonlinearity.test.cpp backlash.test.cpp dead_zone.test.cpp saturation.test.cpp tanh_saturation.test.cpp prandtl_ishlinskii.test.cpp batch_residual.test.cpp error_dynamics.test.cpp noise.test.cpp observer.test.cpp
+  alarms.test.cpp alarm_events.test.cpp false_rate_bound.test.cpp any_nonlinearity.test.cpp backlash.test.cpp dead_zone.test.cpp saturation.test.cpp tanh_saturation.test.cpp prandtl_ishlinskii.test.cpp batch_residual.test.cpp error_dynamics.test.cpp noise.test.cpp observer.test.cpp recentred_observer.test.cpp
   plant.test.cpp zero_assignment.test.cpp frequency_response.test.cpp indices.test.cpp level_set.test.cpp spectrum.test.cpp
   band_extremum.test.cpp circle_poles.test.cpp box_sum_distribution.test.cpp detection_objective.test.cpp parallel_for.test.cpp stability.test.cpp threshold.test.cpp evaluation.test.cpp discretize.test.cpp pole_placement.test.cpp residual_filter.test.cpp pole_zero_residual.test.cpp detection_gradient.test.cpp hostile.test.cpp design/nlopt_driver.test.cpp design/observer_design.test.cpp design/detection_design.test.cpp design/nonsmooth_bfgs.test.cpp design/real_plants.test.cpp index_gradient.test.cpp multi_output_residual.test.cpp
   app/calibration.test.cpp app/config.test.cpp app/design_setup.test.cpp app/monte_carlo.test.cpp app/onsets.test.cpp app/recorded.test.cpp app/plots.test.cpp app/simulation.test.cpp app/svg.test.cpp app/event_text.test.cpp app/output_scales.test.cpp)

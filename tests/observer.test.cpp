@@ -8,6 +8,7 @@
 
 #include "sfd/paper_example.hpp"
 #include "sfd/plant_simulator.hpp"
+#include "sfd/recentred_observer.hpp"
 #include "test_support.hpp"
 
 // A counting global operator new: catches allocations that Eigen's own
@@ -122,6 +123,26 @@ TEST_CASE("observer: step() does not allocate once constructed, dynamic sizes", 
       f << 0.0, sfd::paper::fault1_sensor(k);
       sim.step(u, d, f, step);
       sum += obs.step(u, step.y)(0);
+    }
+  });
+  CHECK(n == 0);
+  CHECK(std::isfinite(sum));
+}
+
+TEST_CASE("observer: the re-centred form's step() does not allocate either", "[observer][alloc][recentred]") {
+  using Dims = sfd::paper::Dims;
+  auto model = sfd::nominal_model(sfd::paper::plant<double, Dims>());
+  model.Al.col(3) << 0, 0, 0, 1;  // the output integrates: e_4 is a free direction
+  const sfd::Vector<double, 4> v(0, 0, 0, 1);
+  using R = sfd::RecentredObserver<float, sfd::ObserverDims<4, 1, 1, 4>, 1>;
+  auto obs = R::create(model.Al.cast<float>(), model.B.cast<float>(), model.C.cast<float>(),
+                       sfd::paper::gains<float>(), v.cast<float>(), v.transpose().cast<float>());
+  REQUIRE(obs);
+  float sum = 0;
+  const long n = allocations_during([&] {
+    for (int k = 0; k < 500; ++k) {
+      const sfd::Vector<float, 1> u(float(sfd::paper::input(k))), y(0.01f * float(k));
+      sum += obs->step(u, y)(0);
     }
   });
   CHECK(n == 0);

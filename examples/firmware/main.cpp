@@ -12,8 +12,8 @@
 #include <cstdint>
 #include <cstring>
 
-#include <sfd/observer.hpp>
 #include <sfd/plant_simulator.hpp>
+#include <sfd/recentred_observer.hpp>
 
 #include "observer.hpp"
 #include "samples.hpp"
@@ -24,7 +24,10 @@ namespace {
 namespace obs = sfd_observer;
 namespace data = firmware_samples;
 
-using Observer = sfd::Observer<float, sfd::ObserverDims<obs::n, obs::nu, obs::p, obs::m>>;
+// Re-centred along the model's free directions (none: the plain observer), so that a
+// drifting output (a motor's angle) does not make the float rounding grow.
+using Observer =
+    sfd::RecentredObserver<float, sfd::ObserverDims<obs::n, obs::nu, obs::p, obs::m>, obs::free_directions>;
 using Dims = sfd::PlantDims<data::n1, data::n2, data::nu, data::p, data::q, data::nf>;
 using Simulator = sfd::PlantSimulator<float, Dims, data::Nonlinearity>;
 
@@ -109,7 +112,8 @@ extern "C" int firmware_main() {
                                    view<obs::p, obs::n>(obs::C),
                                    Observer::Gains{view<obs::m, obs::m>(obs::K1), view<obs::m, obs::p>(obs::K2),
                                                    view<obs::n, obs::m>(obs::K3), view<obs::n, obs::p>(obs::K4)},
-                                   &why);
+                                   view<obs::n, obs::free_directions>(obs::V),
+                                   view<obs::free_directions, obs::n>(obs::W), &why);
   if (!observer) return rejected("observer", why);
   auto simulator = Simulator::create(plant(), &why);
   if (!simulator) return rejected("plant", why);

@@ -138,6 +138,11 @@ class Observer {
   }
 
   const State& state_estimate() const noexcept { return xhat_; }
+  /// x̂ −= dx: how RecentredObserver moves the estimate's drift out (recentred_observer.hpp).
+  template <typename D>
+  void shift_estimate(const Eigen::MatrixBase<D>& dx) noexcept {
+    xhat_ -= dx;
+  }
   const Internal& internal_state() const noexcept { return z_; }
   const Gains& gains() const noexcept { return g_; }
   Eigen::Index n() const { return Al_.rows(); }

@@ -1,7 +1,8 @@
 #pragma once
 /// \file embedded_header.hpp
 /// A designed observer as a self-contained C++ header for firmware: the base-zone
-/// model (Al, B, C) and the gains (K1…K4) as constexpr row-major arrays.
+/// model (Al, B, C), the gains (K1…K4) and the model's free directions (V, W) as
+/// constexpr row-major arrays.
 
 #include <string>
 
@@ -22,9 +23,15 @@ struct EmbeddedHeaderOptions {
 /// double (17 digits), always with a point or an exponent.
 std::string cpp_literal(double x, bool single);
 
-/// The header text. Throws sfd::Error if the gains do not fit the plant, an entry
+struct EmbeddedHeader {
+  std::string text;
+  Eigen::Index free_directions = 0;  ///< drifting states the header re-centres (V's columns)
+  std::string note;                  ///< why it re-centres none although the model drifts; else empty
+};
+
+/// The header. Throws sfd::Error if the gains do not fit the plant, an entry
 /// is not finite, does not fit in float, or the namespace is not an identifier.
-std::string embedded_observer_header(const Plant& plant, double sample_time, const DynamicGains& gains,
-                                     const EmbeddedHeaderOptions& options);
+EmbeddedHeader embedded_observer_header(const Plant& plant, double sample_time, const DynamicGains& gains,
+                                        const EmbeddedHeaderOptions& options);
 
 }  // namespace sfd::app

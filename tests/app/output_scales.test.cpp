@@ -137,11 +137,11 @@ TEST_CASE("output_scales: firmware gets the scales, and a bad list is refused", 
   const auto scaled = scales_load(scales_motor(scales_given), "scales_embed.json");
   sfd::app::EmbeddedHeaderOptions h;
   h.output_scales = scaled.output_scales;
-  const auto text = sfd::app::embedded_observer_header(scaled.plant, scaled.sample_time, scaled.observers[0].gains, h);
+  const auto text = sfd::app::embedded_observer_header(scaled.plant, scaled.sample_time, scaled.observers[0].gains, h).text;
   CHECK(text.find("output_scale = {") != std::string::npos);
   CHECK(text.find("0.000500000024f") != std::string::npos);  // 5e-4 rounded once to float
   h.output_scales = Eigen::Vector2d(1, 1);
-  CHECK(sfd::app::embedded_observer_header(scaled.plant, scaled.sample_time, scaled.observers[0].gains, h)
+  CHECK(sfd::app::embedded_observer_header(scaled.plant, scaled.sample_time, scaled.observers[0].gains, h).text
             .find("output_scale") == std::string::npos);
   CHECK_THROWS_WITH(scales_load(scales_motor(R"("output_scales": [0.0005],)"), "scales_bad1.json"),
                     Catch::Contains("output_scales: must be an array of 2 number(s)"));

@@ -26,7 +26,7 @@ file(REMOVE_RECURSE ${WORK})
 file(MAKE_DIRECTORY ${WORK}/generated)
 set(CONFIG ${SOURCE_DIR}/examples/paper.json)
 run("sfd-embed" ${SFD_EMBED} ${CONFIG} --observer paper -o ${WORK}/generated/observer.hpp)
-run("samples" ${REFERENCE} samples backlash ${WORK}/generated/samples.hpp)
+run("samples" ${REFERENCE} samples configured ${CONFIG} 600 ${WORK}/generated/samples.hpp)
 run("firmware configure" ${CMAKE_COMMAND} -S ${SOURCE_DIR}/examples/firmware -B ${WORK}/build -G ${GENERATOR}
     -DCMAKE_TOOLCHAIN_FILE=${SOURCE_DIR}/examples/firmware/arm-none-eabi.cmake
     -DSFD_FIRMWARE_GENERATED=${WORK}/generated)
@@ -51,7 +51,7 @@ if(NOT rc EQUAL 0)
   message(FATAL_ERROR "the traced QEMU run failed (${rc})")
 endif()
 
-run("check" ${REFERENCE} check backlash ${CONFIG} paper ${WORK}/firmware.out ${WORK}/nm.txt ${WORK}/trace.log)
+run("check" ${REFERENCE} check configured ${CONFIG} 600 paper ${WORK}/firmware.out ${WORK}/nm.txt ${WORK}/trace.log)
 message("${last_output}")
 file(REMOVE ${WORK}/trace.log)  # ~90 MB
 
@@ -63,34 +63,44 @@ if(NOT line)
 endif()
 string(REPLACE "${line}" "\nr 450 3f000000\n" text "${text}")  # 0.5 instead of ~0.02
 file(WRITE ${WORK}/corrupted.out "${text}")
-execute_process(COMMAND ${REFERENCE} check backlash ${CONFIG} paper ${WORK}/corrupted.out RESULT_VARIABLE rc
+execute_process(COMMAND ${REFERENCE} check configured ${CONFIG} 600 paper ${WORK}/corrupted.out RESULT_VARIABLE rc
   OUTPUT_VARIABLE out ERROR_VARIABLE out)
 if(rc EQUAL 0 OR NOT out MATCHES "FAIL: residual 450")
   message(FATAL_ERROR "a corrupted residual was not caught:\n${out}")
 endif()
 
+# Two more cases on the target, each built and run like the first and checked
+# against double precision: `variant(NAME CONFIG OBSERVER NONLINEARITY COUNT)`.
+function(variant name config observer nonlinearity count)
+  set(dir ${WORK}/${name})
+  file(MAKE_DIRECTORY ${dir}/generated)
+  run("sfd-embed (${name})" ${SFD_EMBED} ${config} --observer ${observer} -o ${dir}/generated/observer.hpp)
+  message("${last_output}")
+  run("samples (${name})" ${REFERENCE} samples ${nonlinearity} ${config} ${count} ${dir}/generated/samples.hpp)
+  run("firmware configure (${name})" ${CMAKE_COMMAND} -S ${SOURCE_DIR}/examples/firmware -B ${dir}/build
+      -G ${GENERATOR} -DCMAKE_TOOLCHAIN_FILE=${SOURCE_DIR}/examples/firmware/arm-none-eabi.cmake
+      -DSFD_FIRMWARE_GENERATED=${dir}/generated)
+  run("firmware build (${name})" ${CMAKE_COMMAND} --build ${dir}/build)
+  set(elf ${dir}/build/firmware.elf)
+  execute_process(COMMAND ${ARM_NM} -S ${elf} OUTPUT_FILE ${dir}/nm.txt RESULT_VARIABLE rc)
+  execute_process(COMMAND ${QEMU} -M mps2-an386 -nographic -monitor none -serial none
+    -semihosting-config enable=on,target=native -kernel ${elf} TIMEOUT 120 RESULT_VARIABLE rc OUTPUT_QUIET
+    ERROR_FILE ${dir}/firmware.out)
+  if(NOT rc EQUAL 0)
+    file(READ ${dir}/firmware.out text)
+    message(FATAL_ERROR "the ${name} firmware failed under QEMU (${rc}):\n${text}")
+  endif()
+  run("check (${name})" ${REFERENCE} check ${nonlinearity} ${config} ${count} ${observer} ${dir}/firmware.out)
+  message("${last_output}")
+  file(STRINGS ${dir}/nm.txt linked REGEX " (malloc|_Znwj|__cxa_throw)$")
+  if(linked)
+    message(FATAL_ERROR "the ${name} firmware links heap or exception code: ${linked}")
+  endif()
+endfunction()
+
 # Another nonlinearity on the target: the same observer with the plant's backlash replaced
 # by a three-play Prandtl–Ishlinskii hysteresis of fixed size (float, no heap).
-file(MAKE_DIRECTORY ${WORK}/hysteresis/generated)
-file(COPY ${WORK}/generated/observer.hpp DESTINATION ${WORK}/hysteresis/generated)
-run("samples (hysteresis)" ${REFERENCE} samples prandtl_ishlinskii ${WORK}/hysteresis/generated/samples.hpp)
-run("firmware configure (hysteresis)" ${CMAKE_COMMAND} -S ${SOURCE_DIR}/examples/firmware -B ${WORK}/hysteresis/build
-    -G ${GENERATOR} -DCMAKE_TOOLCHAIN_FILE=${SOURCE_DIR}/examples/firmware/arm-none-eabi.cmake
-    -DSFD_FIRMWARE_GENERATED=${WORK}/hysteresis/generated)
-run("firmware build (hysteresis)" ${CMAKE_COMMAND} --build ${WORK}/hysteresis/build)
-set(ELF ${WORK}/hysteresis/build/firmware.elf)
-execute_process(COMMAND ${ARM_NM} -S ${ELF} OUTPUT_FILE ${WORK}/hysteresis/nm.txt RESULT_VARIABLE rc)
-set(QEMU_ARGS -M mps2-an386 -nographic -monitor none -serial none -semihosting-config enable=on,target=native
-    -kernel ${ELF})
-execute_process(COMMAND ${QEMU} ${QEMU_ARGS} TIMEOUT 120 RESULT_VARIABLE rc OUTPUT_QUIET
-  ERROR_FILE ${WORK}/hysteresis/firmware.out)
-if(NOT rc EQUAL 0)
-  file(READ ${WORK}/hysteresis/firmware.out text)
-  message(FATAL_ERROR "the hysteresis firmware failed under QEMU (${rc}):\n${text}")
-endif()
-run("check (hysteresis)" ${REFERENCE} check prandtl_ishlinskii ${CONFIG} paper ${WORK}/hysteresis/firmware.out)
-message("${last_output}")
-file(STRINGS ${WORK}/hysteresis/nm.txt linked REGEX " (malloc|_Znwj|__cxa_throw)$")
-if(linked)
-  message(FATAL_ERROR "the hysteresis firmware links heap or exception code: ${linked}")
-endif()
+variant(hysteresis ${CONFIG} paper prandtl_ishlinskii 600)
+# A drifting output: a second block with a pole at z = 1 run off at constant mean speed,
+# |y| up to ~1000 thresholds; the header re-centres along the free direction.
+variant(integrator ${SOURCE_DIR}/tests/firmware/integrator.json designed configured 2000)
