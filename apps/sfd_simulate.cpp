@@ -1,6 +1,7 @@
 // sfd-simulate: simulate a sandwich plant with backlash under fault scenarios,
 // run the configured observers, write residual CSVs and print alarm rates.
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -42,7 +43,20 @@ std::string percent(double rate) {
 
 /// Where false alarms are a fault's residual still settling: each observer's
 /// longest tail and the false alarms inside the tails, when there are any.
-void print_tails(std::FILE* out, const std::vector<sfd::app::ObserverEvaluation>& observers, std::size_t consecutive) {
+void print_tails(std::FILE* out, const std::vector<sfd::app::ObserverEvaluation>& observers, std::size_t consecutive,
+                 std::size_t recovery) {
+  std::size_t needed = 0;  // what the faults' own residual needs (fault_tail), where false alarms fall in it
+  for (const auto& o : observers)
+    if (o.fault_tail_false_alarms > 0) needed = std::max(needed, o.fault_tail);
+  if (needed > recovery) {
+    std::fprintf(out, "  fault tails: samples after a fault ends that its own residual (noise-free, nominal model) stays "
+                      "above r_t/2, and the false alarms in them:");
+    for (const auto& o : observers)
+      std::fprintf(out, " %s %zu (%zu of %zu);", o.name.c_str(), o.fault_tail, o.fault_tail_false_alarms,
+                   o.rates.false_alarms);
+    std::fprintf(out, " the recovery window is %zu, so false alarms there are the fault settling (a window of %zu, "
+                      "\"recovery\" or --recovery, leaves them out)\n", recovery, needed);
+  }
   std::size_t longest = 0;
   for (const auto& o : observers)
     if (o.tail_false_alarms > 0) longest = std::max(longest, o.longest_tail);
@@ -58,7 +72,7 @@ void print_tails(std::FILE* out, const std::vector<sfd::app::ObserverEvaluation>
 void print_evaluation(std::FILE* out, const std::string& heading,
                       const std::vector<sfd::app::ObserverEvaluation>& observers,
                       const std::vector<std::string>& fault_names, const std::vector<sfd::app::ReferenceRates>& references,
-                      std::size_t consecutive, double sample_time, const std::string& outputs) {
+                      std::size_t consecutive, std::size_t recovery, double sample_time, const std::string& outputs) {
   std::fprintf(out, "%s\n", heading.c_str());
   std::fprintf(out, "  %-16s %10s %9s %9s %9s", "observer", "threshold", "missed", "false", "rho(A~)");
   const auto& events = observers.front().events;
@@ -100,7 +114,7 @@ void print_evaluation(std::FILE* out, const std::string& heading,
     }
     std::fprintf(out, "\n");
   }
-  print_tails(out, observers, consecutive);
+  print_tails(out, observers, consecutive, recovery);
   std::fprintf(out, "  %s\n", outputs.c_str());
 }
 
@@ -142,7 +156,7 @@ void print_run(const sfd::app::Config& c, const sfd::app::StreamedRun& run, cons
   std::snprintf(heading, sizeof heading, "scenario %s: seed %llu, samples %d..%d evaluated (%zu faulty, %zu fault-free%s)",
                 run.scenario.c_str(), static_cast<unsigned long long>(run.seed), c.transient, c.samples - 1, r0.faulty,
                 r0.fault_free, recovery_text(c).c_str());
-  print_evaluation(stdout, heading, run.observers, c.fault_names, c.scenario(run.scenario).references, consecutive,
+  print_evaluation(stdout, heading, run.observers, c.fault_names, c.scenario(run.scenario).references, consecutive, std::size_t(c.recovery),
                    c.sample_time, "residuals: " + csv + ", plot: " + svg);
 }
 
@@ -364,7 +378,8 @@ int main(int argc, char** argv) {
                       "recorded %s: %zu samples, %d..%zu evaluated (%zu faulty, %zu fault-free%s); thresholds: %s%s",
                       shown_input.c_str(), sum.rows, config.transient, sum.rows == 0 ? 0 : sum.rows - 1, r0.faulty,
                       r0.fault_free, recovery_text(config).c_str(), thresholds.source.c_str(), statistic.c_str());
-        print_evaluation(stdout, heading, sum.observers, a.fault_columns, {}, consecutive, config.sample_time, outputs);
+        print_evaluation(stdout, heading, sum.observers, a.fault_columns, {}, consecutive, std::size_t(config.recovery),
+                         config.sample_time, outputs);
         print_alarm_events(stdout, sum.observers, consecutive, config.sample_time);
       }
       if (!a.summary_json.empty()) {

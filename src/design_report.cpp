@@ -1,5 +1,6 @@
 #include "sfd_app/design_report.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -110,8 +111,26 @@ void print_table(const char* title, const std::vector<ScenarioEvaluation>& ev, s
 /// Where false alarms are fault residuals still settling: per observer the
 /// mean longest tail over the runs and scenarios' and the share of its false
 /// alarms inside tails, when any are.
-void print_tails(const std::vector<ScenarioEvaluation>& ev, std::size_t consecutive) {
+void print_tails(const std::vector<ScenarioEvaluation>& ev, std::size_t consecutive, std::size_t recovery) {
   if (ev.empty()) return;
+  // fault_tail, the longest over the scenarios, and the share of the false alarms inside
+  std::vector<std::size_t> needed(ev.front().observers.size(), 0), inside(needed.size(), 0), all(needed.size(), 0);
+  std::size_t most = 0;
+  for (const auto& e : ev)
+    for (std::size_t i = 0; i < needed.size(); ++i) {
+      needed[i] = std::max(needed[i], e.observers[i].fault_tail);
+      inside[i] += e.observers[i].fault_tail_false_alarms;
+      all[i] += e.observers[i].false_alarm_count;
+      if (e.observers[i].fault_tail_false_alarms > 0) most = std::max(most, e.observers[i].fault_tail);
+    }
+  if (most > recovery) {
+    std::printf("  fault tails (samples after a fault ends that its own residual, noise-free on the nominal model, "
+                "stays above r_t/2; share of the false alarms in them):");
+    for (std::size_t i = 0; i < needed.size(); ++i)
+      std::printf(" %s %zu (%.0f %%);", ev.front().observers[i].name.c_str(), needed[i],
+                  all[i] > 0 ? 100.0 * double(inside[i]) / double(all[i]) : 0.0);
+    std::printf(" beyond the recovery window of %zu, false alarms there are the fault settling\n", recovery);
+  }
   double longest = 0;
   for (const auto& e : ev)
     for (const auto& o : e.observers)
@@ -271,6 +290,7 @@ DesignEvaluation evaluate_observers(const Config& c, const std::vector<std::uint
   DesignEvaluation ev;
   ev.seeds = seeds;
   ev.shift = shift;
+  ev.recovery = std::size_t(c.recovery);
   ev.onset_sets = onset_sets;
   MonteCarloOptions mo;
   mo.seeds = seeds;
@@ -326,7 +346,7 @@ void print_evaluation(const DesignEvaluation& ev, const std::string& training) {
               "on at the onset\n",
               seed_ranges(ev.seeds).c_str(), training.c_str());
   print_table("seen scenarios", ev.seen, ev.seeds.size());
-  print_tails(ev.seen, MonteCarloOptions{}.consecutive);
+  print_tails(ev.seen, MonteCarloOptions{}.consecutive, ev.recovery);
   print_table("one fault alone", ev.single, ev.seeds.size());
   print_table("unseen", ev.unseen, ev.seeds.size());
   std::printf("  unseen: the scenarios with fault onsets moved by %d samples and other disturbance phases\n", ev.shift);

@@ -73,6 +73,8 @@ void MonteCarloSummary::add(const RunRecord& run) {
                                  " fault event(s), the first run " + std::to_string(p.events.size()));
     p.tail.add(double(ob.longest_tail));
     p.tail_false_alarms += ob.tail_false_alarms;
+    p.fault_tail = std::max(p.fault_tail, ob.fault_tail);
+    p.fault_tail_false_alarms += ob.fault_tail_false_alarms;
     p.false_alarms_counted += ob.rates.false_alarms;
     p.missed.add(100 * ob.rates.missed_rate());
     p.false_alarms.add(100 * ob.rates.false_rate());
@@ -113,6 +115,8 @@ std::vector<ObserverStats> MonteCarloSummary::stats() const {
     s.masked = p.masked;
     s.tail = p.tail.stats();
     s.tail_false_alarms = p.tail_false_alarms;
+    s.fault_tail = p.fault_tail;
+    s.fault_tail_false_alarms = p.fault_tail_false_alarms;
     s.false_alarm_count = p.false_alarms_counted;
     out.push_back(std::move(s));
   }

@@ -71,6 +71,8 @@ json evaluation_record(const ObserverEvaluation& e, const std::vector<std::strin
           {"missed_rate_per_fault", channels},
           {"longest_tail", e.longest_tail},
           {"tail_false_alarms", e.tail_false_alarms},
+          {"fault_tail", e.fault_tail},
+          {"fault_tail_false_alarms", e.fault_tail_false_alarms},
           {"events", events}};
 }
 
@@ -126,6 +128,12 @@ ObserverEvaluation evaluation_from_record(const json& j, const std::string& wher
       e.tail_false_alarms = whole_number(j, "tail_false_alarms", where);
       if (e.tail_false_alarms > e.rates.false_alarms) throw sfd::Error(where, "more false alarms in tails than in all");
     }
+    if (j.contains("fault_tail")) {  // records before it have none
+      e.fault_tail = whole_number(j, "fault_tail", where);
+      e.fault_tail_false_alarms = whole_number(j, "fault_tail_false_alarms", where);
+      if (e.fault_tail_false_alarms > e.rates.false_alarms)
+        throw sfd::Error(where, "more false alarms in fault tails than in all");
+    }
     for (const auto& r : j.at("events")) {
       FaultEvent ev;
       ev.channel = whole_number(r, "channel", where);
@@ -177,6 +185,8 @@ json observer_stats_record(const ObserverStats& s) {
           {"false_percent", stats_record(s.false_alarms)},
           {"longest_tail", stats_record(s.tail)},
           {"tail_false_alarms", s.tail_false_alarms},
+          {"fault_tail", s.fault_tail},
+          {"fault_tail_false_alarms", s.fault_tail_false_alarms},
           {"false_alarms", s.false_alarm_count},
           {"events", events}};
 }

@@ -57,6 +57,7 @@ struct DesignEvaluation {
   std::vector<RandomOnsetEvaluation> random;
   std::vector<std::uint64_t> seeds;
   int shift = 0, onset_sets = 0;
+  std::size_t recovery = 0;  ///< the configuration's recovery window
 };
 DesignEvaluation evaluate_observers(const Config& c, const std::vector<std::uint64_t>& seeds, int shift,
                                     int onset_sets);

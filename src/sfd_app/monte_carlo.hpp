@@ -56,6 +56,8 @@ struct ObserverStats {
   std::vector<std::size_t> masked;       ///< runs whose alarm was on from before the onset through the event
   Stats tail;                            ///< longest tail per run (ObserverEvaluation::longest_tail) [samples]
   std::size_t tail_false_alarms = 0, false_alarm_count = 0;  ///< false alarms inside tails, and in all, over the runs
+  std::size_t fault_tail = 0;  ///< the longest ObserverEvaluation::fault_tail of the runs [samples]
+  std::size_t fault_tail_false_alarms = 0;  ///< false alarms inside the fault tails, over the runs
 };
 
 /// The statistics of a set of runs, built one record at a time.
@@ -76,7 +78,7 @@ class MonteCarloSummary {
     std::vector<ValueCounts> delay, confirmed;
     std::vector<std::size_t> undetected, unconfirmed, masked;
     ValueCounts tail;
-    std::size_t tail_false_alarms = 0, false_alarms_counted = 0;
+    std::size_t tail_false_alarms = 0, false_alarms_counted = 0, fault_tail = 0, fault_tail_false_alarms = 0;
   };
   std::vector<std::string> fault_names_;
   std::vector<PerObserver> observers_;

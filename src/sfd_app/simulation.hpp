@@ -45,6 +45,8 @@ struct ObserverEvaluation {
   double spectral_radius = 0;          ///< ρ(Ã) of this observer on the plant's base model
   std::size_t longest_tail = 0;        ///< AlarmEvaluator::longest_tail: the recovery window its residual needs
   std::size_t tail_false_alarms = 0;   ///< false alarms inside those tails
+  std::size_t fault_tail = 0;          ///< fault_tail(): the recovery window the faults' own residual needs
+  std::size_t fault_tail_false_alarms = 0;  ///< false alarms inside it (of rates.false_alarms)
 };
 
 struct ObserverRun : ObserverEvaluation {
@@ -165,6 +167,14 @@ double fault_value(const std::vector<FaultSegment>& segments, int k);
 /// Throws sfd::Error if an observer's residual stops being finite.
 /// `consecutive` alarms in a row confirm a detection (docs/method.md §5.1).
 SimulationRun simulate(const Config& config, const Scenario& scenario, std::uint64_t seed, std::size_t consecutive = 5);
+
+/// The samples after a fault ends during which the faults' own residual stays above
+/// half the threshold: the nominal error dynamics (Ã, B̃f, C̃, D̃f) driven by the
+/// scenario's fault signals alone, no noise or disturbance, the longest over its
+/// fault-free stretches (each cut by the next fault; the last followed past the run's
+/// end until the state has decayed). What `recovery` must be for the false rate to
+/// leave the faults' settling out (docs/method.md §5.1). 0 without faults.
+std::size_t fault_tail(const Config& config, const Scenario& scenario, const DynamicGains& gains, double threshold);
 
 /// The noise seeds a scenario's threshold rule calibrates on: its own `seeds`,
 /// else seed + 1 … seed + 3 (never the evaluation seed itself).

@@ -141,3 +141,45 @@ TEST_CASE("simulation: thresholds from fault-free runs, per observer", "[app][si
   const auto peak = sfd::app::observer_thresholds(c, c.scenarios[0], 1);
   CHECK(peak[0] > t[0]);
 }
+
+TEST_CASE("simulation: a fault's tail, from the error dynamics, against a replay scanned by hand", "[app][simulation][tails]") {
+  auto c = sfd::app::load_config(paper_json);
+  const auto model = sfd::nominal_model(c.plant);
+  // Slower and slower conventional observers: the tail lengthens, and is what the replay shows.
+  std::size_t previous = 0;
+  for (const double l : {0.3, 0.1, 0.03}) {
+    sfd::DynamicGains g = sfd::DynamicGains::conventional(Eigen::Vector4d(0, 0, l, l));
+    const auto e = sfd::error_dynamics(model, g);
+    const double rho = sfd::spectral_radius(e.A);
+    for (const auto& sc : c.scenarios) {
+      const double r_t = 0.002;
+      // The replay: the run's faults, then zeros far past the end (the decay to ~1e-12).
+      const int extra = int(std::ceil(std::log(1e-12) / std::log(rho)));
+      sfd::MatrixXd f = sfd::MatrixXd::Zero(c.samples + extra, e.Bf.cols());
+      for (int k = 0; k < c.samples; ++k)
+        for (Eigen::Index j = 0; j < f.cols(); ++j) f(k, j) = sfd::app::fault_value(sc.faults[std::size_t(j)], k);
+      const sfd::MatrixXd r = sfd::test::replay_error_dynamics(e, sfd::MatrixXd::Zero(f.rows(), e.Bd.cols()), f);
+      std::size_t longest = 0;
+      long end = -1;
+      for (long k = 0; k < long(f.rows()); ++k) {
+        if (f.row(k).cwiseAbs().maxCoeff() > 0) {
+          end = k;
+          continue;
+        }
+        if (end >= 0 && r.row(k).norm() > 0.5 * r_t) longest = std::max(longest, std::size_t(k - end));
+      }
+      INFO("L = " << l << ", scenario " << sc.name << ", rho " << rho);
+      CHECK(sfd::app::fault_tail(c, sc, g, r_t) == longest);
+      if (sc.name == c.scenarios.front().name) {
+        CHECK(longest >= previous);
+        previous = longest;
+      }
+      // A higher threshold never needs a longer window.
+      CHECK(sfd::app::fault_tail(c, sc, g, 4 * r_t) <= longest);
+    }
+  }
+  CHECK(previous > 30);  // the slowest one's tail is long: the case is not trivial
+  sfd::app::Scenario none = c.scenarios.front();
+  for (auto& segments : none.faults) segments.clear();
+  CHECK(sfd::app::fault_tail(c, none, c.observers.front().gains, 0.02) == 0);
+}
