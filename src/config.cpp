@@ -588,20 +588,28 @@ DynamicGains gains_for(Config& c, const std::filesystem::path& file) {
 }  // namespace
 
 void to_model_units(const Config& c, Eigen::VectorXd& y) { y.array() /= c.output_scales.array(); }
-void to_sensor_units(const Config& c, Eigen::VectorXd& y) { y.array() *= c.output_scales.array(); }
 
-DynamicGains gains_in_model_units(DynamicGains g, const Eigen::VectorXd& output_scales) {
-  for (Eigen::Index i = 0; i < output_scales.size(); ++i)
-    for (MatrixXd* K : {&g.K2, &g.K4})
-      if (K->cols() == output_scales.size()) K->col(i) *= output_scales(i);  // (other shapes: refused by check_gains)
+bool has_output_scales(const Eigen::VectorXd& output_scales) {
+  return output_scales.size() > 0 && !(output_scales.array() == 1).all();
+}
+
+namespace {
+
+/// K2 and K4 with column i multiplied by factor(i) (other shapes: refused by check_gains).
+DynamicGains output_columns_scaled(DynamicGains g, const Eigen::VectorXd& factor) {
+  for (MatrixXd* K : {&g.K2, &g.K4})
+    if (K->cols() == factor.size()) *K = *K * factor.asDiagonal();
   return g;
 }
 
+}  // namespace
+
+DynamicGains gains_in_model_units(DynamicGains g, const Eigen::VectorXd& output_scales) {
+  return output_columns_scaled(std::move(g), output_scales);
+}
+
 DynamicGains gains_in_sensor_units(DynamicGains g, const Eigen::VectorXd& output_scales) {
-  for (Eigen::Index i = 0; i < output_scales.size(); ++i)
-    for (MatrixXd* K : {&g.K2, &g.K4})
-      if (K->cols() == output_scales.size()) K->col(i) /= output_scales(i);  // (other shapes: refused by check_gains)
-  return g;
+  return output_columns_scaled(std::move(g), output_scales.cwiseInverse());
 }
 
 void add_observer_from_file(Config& c, const std::string& name, const std::filesystem::path& file) {
@@ -666,7 +674,8 @@ nlohmann::json gains_record(const DynamicGains& gains, const Config& c) {
   j["K2"] = rows(in_sensor_units.K2);
   j["K3"] = rows(in_sensor_units.K3);
   j["K4"] = rows(in_sensor_units.K4);
-  if (!(c.output_scales.array() == 1).all()) j["output_scales"] = std::vector<double>(c.output_scales.data(), c.output_scales.data() + c.output_scales.size());
+  if (has_output_scales(c.output_scales))
+    j["output_scales"] = std::vector<double>(c.output_scales.data(), c.output_scales.data() + c.output_scales.size());
   j["mu_l"] = c.plant.mu_l;
   if (!c.mu_l_from_gains.empty()) j["mu_l_from"] = "the gains file " + c.mu_l_from_gains;
   else if (c.mu_l_fitted)

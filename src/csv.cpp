@@ -159,18 +159,16 @@ std::size_t CsvReader::column(const std::string& name, const std::string& field)
     if (header_[j] == name) return j;
   const std::string found = quoted_list(header_);
   const char* shown = delimiter_ == '\t' ? "tab" : delimiter_ == ';' ? "';'" : "','";
-  const std::string words = as_separate_words(name);
-  const std::string hint = words.empty() ? "" : "; several columns are separate words: " + field + " " + words;
   detail::raise(field, "no column named '", name, "' in ", source_, " (columns found, split at ", shown, ": ", found,
-                ")", hint);
+                ")", separate_words_hint(name, field));
 }
 
-std::string as_separate_words(const std::string& names) {
-  if (names.find_first_of(",;") == std::string::npos) return {};
-  std::string spaced = names;
+std::string separate_words_hint(const std::string& name, const std::string& option) {
+  if (name.find_first_of(",;") == std::string::npos) return {};
+  std::string spaced = name;
   for (char& ch : spaced)
     if (ch == ',' || ch == ';') ch = ' ';
-  return spaced;
+  return " ('" + name + "' is one name: give several as separate words, " + option + " " + spaced + ")";
 }
 
 std::string excerpt(const std::string& cell) {

@@ -92,7 +92,7 @@ std::string unequal_outputs_warning(const Config& c, const std::vector<std::vect
   if (!(*hi > 10 * *lo)) return {};
   const auto i = std::size_t(hi - rms.begin()), j = std::size_t(lo - rms.begin());
   const auto names = output_columns(c);
-  const bool scaled = !(c.output_scales.array() == 1).all();
+  const bool scaled = has_output_scales(c.output_scales);
   // Without scales the remedy is to give them; with them, the residual's size is not
   // what they say (a disturbance or the model's error, not the noise, sets it).
   const char* remedy = scaled ? "The output_scales given do not match the residuals' sizes: scale each output by "

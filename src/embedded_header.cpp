@@ -118,7 +118,7 @@ EmbeddedHeader embedded_observer_header(const Plant& plant, double sample_time, 
         "// V, W: the model's free directions (Al V = V, W V = I: a pole at z = 1, such as a motor's\n"
         "// angle); with free_directions > 0 run it as sfd::RecentredObserver, whose rounding does\n"
         "// not grow with |y| (docs/method.md 4.8). sfd::RecentredObserver with none is sfd::Observer.\n";
-  if (options.output_scales.size() > 0 && !(options.output_scales.array() == 1).all())
+  if (has_output_scales(options.output_scales))
     os << "// y: each measured output divided by output_scale (below).\n";
   char rho_text[40];
   std::snprintf(rho_text, sizeof rho_text, "%.6f", rho);
@@ -143,7 +143,7 @@ EmbeddedHeader embedded_observer_header(const Plant& plant, double sample_time, 
   write_array(os, "K4", gains.K4, "n", "p", s);
   write_array(os, "V", free.V, "n", "free_directions", s);
   write_array(os, "W", free.W, "free_directions", "n", s);
-  if (options.output_scales.size() > 0 && !(options.output_scales.array() == 1).all()) {
+  if (has_output_scales(options.output_scales)) {
     if (options.output_scales.size() != model.C.rows())
       detail::raise("output_scales", options.output_scales.size(), " scale(s) for ", model.C.rows(), " output(s)");
     os << "// The model's outputs are the measured ones divided by these (the configuration's\n"

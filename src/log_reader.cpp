@@ -15,8 +15,7 @@ LogReader::LogReader(const Config& c, LineSource& lines, const std::string& sour
   if (columns_.y_columns.empty()) columns_.y_columns = output_columns(c);
   auto joined = [](const std::vector<std::string>& names, const char* option) {
     for (const auto& n : names)
-      if (const auto words = as_separate_words(n); !words.empty())
-        return " ('" + n + "' is one name: give several as separate words, " + option + " " + words + ")";
+      if (auto hint = separate_words_hint(n, option); !hint.empty()) return hint;
     return std::string();
   };
   if (Eigen::Index(columns_.u_columns.size()) != c.plant.nu())

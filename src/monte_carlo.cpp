@@ -138,6 +138,7 @@ std::vector<ObserverStats> monte_carlo(const Config& config, const Scenario& sc,
   std::mutex mutex;
   std::condition_variable room;
   std::atomic<std::size_t> done{0};
+  const auto fault = fault_residuals(config, sc);  // the same for every seed
 
   auto run = [&](std::size_t i) {
     try {
@@ -149,7 +150,7 @@ std::vector<ObserverStats> monte_carlo(const Config& config, const Scenario& sc,
       if (o.stop && o.stop->load()) throw sfd::Error("monte_carlo", "interrupted");
       Config c = config;
       if (o.random_phases) draw_disturbance_phases(c, o.seeds[i]);
-      const auto result = simulate(c, sc, o.seeds[i], o.consecutive);
+      const auto result = simulate(c, sc, o.seeds[i], o.consecutive, &fault);
       RunRecord record;
       record.seed = o.seeds[i];
       record.observers.assign(result.observers.begin(), result.observers.end());  // counts and events only

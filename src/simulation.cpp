@@ -203,63 +203,59 @@ std::vector<double> observer_thresholds(const Config& c, const Scenario& sc, std
   return t;
 }
 
-std::size_t fault_tail(const Config& c, const Scenario& sc, const DynamicGains& gains, double threshold) {
+FaultResidual::FaultResidual(const Config& c, const Scenario& sc, const DynamicGains& gains) {
   const auto e = error_dynamics(nominal_model(c.plant), gains);
   const double rho = spectral_radius(e.A);
-  if (!strictly_stable(rho)) return 0;  // no settling to speak of: the run says it diverges
+  if (!strictly_stable(rho)) return;  // no settling to speak of: the run says it diverges
   const Eigen::Index nf = e.Bf.cols();
   // Past the run's end: until ρ^j < 1e-9 (the state's decay), at most 10^6 samples.
   const long horizon = long(std::min(1e6, std::ceil(std::log(1e-9) / std::log(std::max(rho, 1e-3)))));
   VectorXd x = VectorXd::Zero(e.states()), next(e.states()), f(nf), r(e.C.rows());
-  std::size_t longest = 0;
-  long last_fault = -1, last_above = -1;  // the latest sample with a fault, and above r_t/2 after it
-  const auto close_stretch = [&] {
-    if (last_fault >= 0 && last_above > last_fault) longest = std::max(longest, std::size_t(last_above - last_fault));
-  };
+  bool seen = false, was_faulty = false;
   for (long k = 0; k < long(c.samples) + horizon; ++k) {
     bool faulty = false;
     for (Eigen::Index j = 0; j < nf; ++j) {
       f(j) = k < c.samples ? fault_value(sc.faults[std::size_t(j)], int(k)) : 0.0;
       faulty = faulty || f(j) != 0.0;
     }
-    if (faulty) {
-      if (last_fault != k - 1) close_stretch();  // a new fault cuts the stretch before it
-      last_fault = k, last_above = -1;
+    seen = seen || faulty;
+    if (!seen) continue;  // nothing yet: x stays 0
+    if (!faulty) {
+      if (was_faulty) later_max_.emplace_back();  // a stretch starts after each fault, until the next
+      r.noalias() = e.C * x;
+      r.noalias() += e.Df * f;
+      later_max_.back().push_back(r.norm());
     }
-    if (last_fault < 0) continue;  // nothing yet: x stays 0
-    r.noalias() = e.C * x;
-    r.noalias() += e.Df * f;
-    if (!faulty && r.norm() > 0.5 * threshold) last_above = k;
+    was_faulty = faulty;
     next.noalias() = e.A * x;
     next.noalias() += e.Bf * f;
     x.swap(next);
   }
-  close_stretch();
+  for (auto& stretch : later_max_)  // from each sample on: the largest still to come
+    for (std::size_t j = stretch.size(); j-- > 1;) stretch[j - 1] = std::max(stretch[j - 1], stretch[j]);
+}
+
+std::size_t FaultResidual::tail(double threshold) const {
+  std::size_t longest = 0;
+  for (const auto& stretch : later_max_) {
+    // later_max is non-increasing: the samples above threshold/2 from some point on are none
+    const auto end = std::partition_point(stretch.begin(), stretch.end(), [&](double m) { return m > 0.5 * threshold; });
+    longest = std::max(longest, std::size_t(end - stretch.begin()));
+  }
   return longest;
 }
 
-namespace {
+std::vector<FaultResidual> fault_residuals(const Config& c, const Scenario& sc) {
+  std::vector<FaultResidual> out;
+  for (const auto& o : c.observers) out.emplace_back(c, sc, o.gains);
+  return out;
+}
 
-/// The false alarms inside the fault tails (fault_tail samples after each faulty
-/// sample), counted as AlarmEvaluator counts false alarms: after the transient,
-/// outside the recovery window.
-struct FaultTailCount {
-  std::size_t tail = 0, transient = 0, recovery = 0, count = 0;
-  long last_fault = -1;
-  void add(long k, bool faulty, bool alarm) {
-    if (faulty) {
-      last_fault = k;
-      return;
-    }
-    const long after = k - last_fault;
-    if (alarm && last_fault >= 0 && k >= long(transient) && after > long(recovery) && after <= long(tail)) ++count;
-  }
-};
-
-}  // namespace
-
-SimulationRun simulate(const Config& c, const Scenario& sc, std::uint64_t seed, std::size_t consecutive) {
+SimulationRun simulate(const Config& c, const Scenario& sc, std::uint64_t seed, std::size_t consecutive,
+                       const std::vector<FaultResidual>* fault) {
   SimulationRun run = run_only(c, sc, seed);
+  const auto own = fault ? std::vector<FaultResidual>{} : fault_residuals(c, sc);
+  if (!fault) fault = &own;
   const auto thresholds = observer_thresholds(c, sc, seed);
   std::vector<AlarmEvaluator> eval(run.observers.size(),
                                    AlarmEvaluator(std::size_t(run.f.cols()), std::size_t(c.transient), consecutive, std::size_t(c.recovery)));
@@ -269,23 +265,16 @@ SimulationRun simulate(const Config& c, const Scenario& sc, std::uint64_t seed, 
       detail::raise("threshold", "observer '", run.observers[i].name, "': must be finite and >= 0, got ", thresholds[i]);
     run.observers[i].threshold = thresholds[i];
     run.observers[i].alarm.resize(run.k.size());
-    run.observers[i].fault_tail = fault_tail(c, sc, c.observers[i].gains, thresholds[i]);
+    run.observers[i].fault_tail = fault->at(i).tail(thresholds[i]);
+    eval[i].count_false_alarms_within(run.observers[i].fault_tail);
   }
-  std::vector<FaultTailCount> in_tail(run.observers.size());
-  for (std::size_t i = 0; i < in_tail.size(); ++i)
-    in_tail[i] = {run.observers[i].fault_tail, std::size_t(c.transient), std::size_t(c.recovery)};
   for (Eigen::Index k = 0; k < run.f.rows(); ++k) {
-    bool faulty = false;
-    for (Eigen::Index j = 0; j < run.f.cols(); ++j) {
-      active[std::size_t(j)] = run.f(k, j) != 0.0;
-      faulty = faulty || run.f(k, j) != 0.0;
-    }
+    for (Eigen::Index j = 0; j < run.f.cols(); ++j) active[std::size_t(j)] = run.f(k, j) != 0.0;
     for (std::size_t i = 0; i < run.observers.size(); ++i) {
       auto& o = run.observers[i];
       const bool alarm = o.r_norm[std::size_t(k)] > o.threshold;
       o.alarm[std::size_t(k)] = alarm;
       eval[i].add(alarm, active);
-      in_tail[i].add(long(k), faulty, alarm);
     }
   }
   for (std::size_t i = 0; i < run.observers.size(); ++i) {
@@ -295,7 +284,7 @@ SimulationRun simulate(const Config& c, const Scenario& sc, std::uint64_t seed, 
     o.events = eval[i].events();
     o.longest_tail = eval[i].longest_tail();
     o.tail_false_alarms = eval[i].tail_false_alarms();
-    o.fault_tail_false_alarms = in_tail[i].count;
+    o.fault_tail_false_alarms = eval[i].false_alarms_within();
   }
   return run;
 }
@@ -373,6 +362,8 @@ StreamedRun simulate_to_file(const Config& c, const Scenario& sc, std::uint64_t 
   eo.recovery = std::size_t(c.recovery);
   eo.sample_time = c.sample_time;
   eo.consecutive = consecutive;
+  for (std::size_t i = 0; i < c.observers.size(); ++i)
+    eo.fault_tails.push_back(FaultResidual(c, sc, c.observers[i].gains).tail(eo.thresholds[i]));
   StreamingEvaluation evaluation(c, eo);
   CsvRowWriter out(file.stream());
   out.text("k");
@@ -386,18 +377,12 @@ StreamedRun simulate_to_file(const Config& c, const Scenario& sc, std::uint64_t 
   if (with_disturbances)
     for (const auto& d : c.disturbances) out.text(d.name);
   out.end_row();
-  std::vector<FaultTailCount> in_tail(c.observers.size());
-  for (std::size_t i = 0; i < in_tail.size(); ++i)
-    in_tail[i] = {fault_tail(c, sc, c.observers[i].gains, eo.thresholds[i]), eo.transient, eo.recovery};
   ScenarioStepper plant(c, sc, seed);
   while (plant.next()) {
     const double t = plant.k() * c.sample_time;
     if (const auto bad = evaluation.add(t, plant.u(), plant.y(), plant.active()))
       detail::raise("observers." + c.observers[*bad].name, "residual is not finite at k = ", plant.k(), " (rho(A~) = ",
                     evaluation.evaluations()[*bad].spectral_radius, ")");
-    bool faulty = false;
-    for (bool a : plant.active()) faulty = faulty || a;
-    for (std::size_t i = 0; i < in_tail.size(); ++i) in_tail[i].add(plant.k(), faulty, evaluation.alarm(i));
     out.index(std::size_t(plant.k()));
     out.number(t);
     for (Eigen::Index j = 0; j < plant.u().size(); ++j) out.number(plant.u()(j));
@@ -410,12 +395,7 @@ StreamedRun simulate_to_file(const Config& c, const Scenario& sc, std::uint64_t 
       for (Eigen::Index j = 0; j < plant.d().size(); ++j) out.number(plant.d()(j));
     out.end_row();
   }
-  auto evaluations = evaluation.evaluations();
-  for (std::size_t i = 0; i < evaluations.size(); ++i) {
-    evaluations[i].fault_tail = in_tail[i].tail;
-    evaluations[i].fault_tail_false_alarms = in_tail[i].count;
-  }
-  return {sc.name, seed, std::move(evaluations),
+  return {sc.name, seed, evaluation.evaluations(),
           evaluation.figure("Residuals, scenario " + sc.name + " (seed " + std::to_string(seed) + ")")};
 }
 

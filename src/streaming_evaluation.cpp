@@ -48,6 +48,12 @@ StreamingEvaluation::StreamingEvaluation(const Config& c, const StreamingEvaluat
   residuals_.assign(obs_.size(), VectorXd::Zero(c.plant.p()));
   rms_.assign(obs_.size(), MovingRms(o.rms_window));
   eval_.assign(obs_.size(), AlarmEvaluator(o.fault_channels, o.transient, o.consecutive, o.recovery));
+  if (!o.fault_tails.empty() && o.fault_tails.size() != obs_.size())
+    detail::raise("fault_tails", o.fault_tails.size(), " for ", obs_.size(), " observer(s)");
+  for (std::size_t i = 0; i < o.fault_tails.size(); ++i) {
+    eval_[i].count_false_alarms_within(o.fault_tails[i]);
+    observers_[i].fault_tail = o.fault_tails[i];
+  }
   tracker_.assign(obs_.size(), AlarmEventTracker(o.consecutive, o.clear_after ? o.clear_after : o.consecutive));
   summary_.resize(obs_.size());
   statistic_.assign(obs_.size(), 0.0);
@@ -55,7 +61,7 @@ StreamingEvaluation::StreamingEvaluation(const Config& c, const StreamingEvaluat
   change_.assign(obs_.size(), 0u);
   plotted_.resize(obs_.size());
   signed_plot_ = c.plant.p() == 1 && o.rms_window == 1;  // otherwise plot what is evaluated
-  scaled_outputs_ = !(c.output_scales.array() == 1).all();
+  scaled_outputs_ = has_output_scales(c.output_scales);
 }
 
 std::optional<std::size_t> StreamingEvaluation::add(double t, const VectorXd& u, const VectorXd& y,
@@ -92,6 +98,7 @@ std::vector<ObserverEvaluation> StreamingEvaluation::evaluations() const {
     out[i].events = eval_[i].events();
     out[i].longest_tail = eval_[i].longest_tail();
     out[i].tail_false_alarms = eval_[i].tail_false_alarms();
+    out[i].fault_tail_false_alarms = eval_[i].false_alarms_within();
     out[i].alarm_events = summary_[i];
   }
   return out;

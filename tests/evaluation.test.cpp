@@ -206,6 +206,21 @@ TEST_CASE("evaluation: a fault's tail is counted until the alarm is quiet, and i
   CHECK(e.rates().false_alarms == 6);
   CHECK(with_recovery.longest_tail() == 5);
   CHECK(with_recovery.tail_false_alarms() == 3);
+  // False alarms within a given number of samples after a faulty one (a tail known
+  // in advance): within 4 of the fault's end at 5, samples 6..9 hold alarms 6, 7, 9;
+  // with the recovery window of 1, sample 6 is not a false alarm at all.
+  sfd::AlarmEvaluator within(1, 0, 2), within_recovery(1, 0, 2, 1), unasked(1, 0, 2);
+  within.count_false_alarms_within(4);
+  within_recovery.count_false_alarms_within(4);
+  for (std::size_t k = 0; k < alarm.size(); ++k) {
+    within.add(alarm[k], {active[k]});
+    within_recovery.add(alarm[k], {active[k]});
+    unasked.add(alarm[k], {active[k]});
+  }
+  CHECK(within.false_alarms_within() == 3);
+  CHECK(within_recovery.false_alarms_within() == 2);
+  CHECK(unasked.false_alarms_within() == 0);
+  CHECK(within.rates().false_alarms == e.rates().false_alarms);  // counting them changes no rate
   // A tail the record's end cuts counts up to its last alarm.
   sfd::AlarmEvaluator cut(1, 0, 3);
   const auto a2 = bits("011110110"), f2 = bits("011000000");

@@ -96,6 +96,7 @@ class AlarmEvaluator {
     }
     if (any) seen_fault_ = true, last_faulty_ = k_;
     const bool counted_false = k_ >= transient_ && !any && !recovering && alarm;
+    within_false_ += counted_false && seen_fault_ && k_ - last_faulty_ <= within_;
     if (k_ >= transient_) {
       if (any) {
         ++rates_.faulty;
@@ -136,6 +137,12 @@ class AlarmEvaluator {
   }
   /// The false alarms counted inside those tails (of rates().false_alarms).
   std::size_t tail_false_alarms() const { return tail_false_alarms_; }
+
+  /// Also count the false alarms that come within `samples` after a faulty sample
+  /// (a tail known in advance, such as the faults' own residual's: the tools' fault tail).
+  void count_false_alarms_within(std::size_t samples) { within_ = samples; }
+  /// Those false alarms (of rates().false_alarms); 0 unless asked for.
+  std::size_t false_alarms_within() const { return within_false_; }
 
   /// Missed rate per channel: faulty samples without alarm over faulty samples;
   /// NaN for a channel that was never active after the transient.
@@ -223,6 +230,7 @@ class AlarmEvaluator {
   std::size_t transient_, consecutive_, recovery_, k_ = 0;
   bool seen_fault_ = false, previous_alarm_ = false, in_tail_ = false;
   std::size_t tail_start_ = 0, tail_quiet_ = 0, longest_tail_ = 0, tail_false_alarms_ = 0;
+  std::size_t within_ = 0, within_false_ = 0;
   std::size_t last_faulty_ = 0;  // the latest sample with any fault active, valid when seen_fault_
   AlarmRates rates_;
   std::vector<std::size_t> faulty_, missed_;

@@ -119,10 +119,11 @@ struct Config {
   void disable_disturbance(const std::string& name);
 };
 
-/// Measured outputs into the model's units (y_i / σ_i), and back: the only
-/// places where data cross between a sensor's units and the model's.
+/// Measured outputs into the model's units (y_i / σ_i), as a log is read. (Written
+/// data go back by y_i·σ_i: the CSV writer and Python's simulate.)
 void to_model_units(const Config& c, Eigen::VectorXd& y);
-void to_sensor_units(const Config& c, Eigen::VectorXd& y);
+/// Whether any output scale differs from 1 (none given: all 1).
+bool has_output_scales(const Eigen::VectorXd& output_scales);
 /// Gains between the model's units and a sensor's: K2 and K4 act on r, whose
 /// entry i is in units of σ_i in the model, so their column i scales by σ_i.
 /// Gains files and a configuration's own gains are in the sensors' units.

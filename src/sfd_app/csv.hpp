@@ -86,9 +86,10 @@ bool parse_csv_number(const std::string& cell, double& value, bool comma = false
 /// A cell as quoted in a message: at most 40 characters, control bytes as '?'.
 std::string excerpt(const std::string& cell);
 
-/// A column option's value that joins names with ',' or ';' ("s0,s1": one word
-/// to the command line) as separate words ("s0 s1"); empty if it joins none.
-std::string as_separate_words(const std::string& names);
+/// For a column option's value that joins names with ',' or ';' ("s0,s1": one
+/// word to the command line), the hint " ('s0,s1' is one name: give several as
+/// separate words, OPTION s0 s1)"; empty if it joins none.
+std::string separate_words_hint(const std::string& name, const std::string& option);
 
 /// Reads a comma-separated file with a header row; every cell must be a finite
 /// number. Throws sfd::Error ("FILE:ROW: column NAME: ...") on any bad cell.

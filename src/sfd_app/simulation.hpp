@@ -45,8 +45,8 @@ struct ObserverEvaluation {
   double spectral_radius = 0;          ///< ρ(Ã) of this observer on the plant's base model
   std::size_t longest_tail = 0;        ///< AlarmEvaluator::longest_tail: the recovery window its residual needs
   std::size_t tail_false_alarms = 0;   ///< false alarms inside those tails
-  std::size_t fault_tail = 0;          ///< fault_tail(): the recovery window the faults' own residual needs
-  std::size_t fault_tail_false_alarms = 0;  ///< false alarms inside it (of rates.false_alarms)
+  std::size_t fault_tail = 0;          ///< FaultResidual::tail: the recovery window the faults' own residual needs
+  std::size_t fault_tail_false_alarms = 0;  ///< AlarmEvaluator::false_alarms_within that window
 };
 
 struct ObserverRun : ObserverEvaluation {
@@ -162,19 +162,33 @@ void draw_disturbance_phases(Config& config, std::uint64_t seed);
 /// first segment that contains k wins).
 double fault_value(const std::vector<FaultSegment>& segments, int k);
 
+/// The faults' own residual after each fault: the nominal error dynamics (Ã, B̃f,
+/// C̃, D̃f) driven by a scenario's fault signals alone, no noise or disturbance,
+/// over each fault-free stretch (cut by the next fault; the last followed past the
+/// run's end until ρ(Ã)^j < 1e-9). It does not depend on the threshold or the noise
+/// seed, so Monte Carlo makes it once per scenario (docs/method.md §5.1).
+class FaultResidual {
+ public:
+  FaultResidual(const Config& config, const Scenario& scenario, const DynamicGains& gains);
+  /// The fault tail: samples after a fault ends that ‖r_f‖ stays above threshold/2,
+  /// the longest over the stretches; what `recovery` must be for the false rate to
+  /// leave the faults' settling out. 0 without faults.
+  std::size_t tail(double threshold) const;
+
+ private:
+  std::vector<std::vector<double>> later_max_;  // per stretch: the largest ‖r_f‖ from each sample on
+};
+
+/// One FaultResidual per observer of `config`, in its order.
+std::vector<FaultResidual> fault_residuals(const Config& config, const Scenario& scenario);
+
 /// Simulates `scenario` with noise seed `seed`. Each signal draws from its own
 /// stream, so switching one off leaves the others unchanged.
 /// Throws sfd::Error if an observer's residual stops being finite.
 /// `consecutive` alarms in a row confirm a detection (docs/method.md §5.1).
-SimulationRun simulate(const Config& config, const Scenario& scenario, std::uint64_t seed, std::size_t consecutive = 5);
-
-/// The samples after a fault ends during which the faults' own residual stays above
-/// half the threshold: the nominal error dynamics (Ã, B̃f, C̃, D̃f) driven by the
-/// scenario's fault signals alone, no noise or disturbance, the longest over its
-/// fault-free stretches (each cut by the next fault; the last followed past the run's
-/// end until the state has decayed). What `recovery` must be for the false rate to
-/// leave the faults' settling out (docs/method.md §5.1). 0 without faults.
-std::size_t fault_tail(const Config& config, const Scenario& scenario, const DynamicGains& gains, double threshold);
+/// `fault`: the scenario's fault_residuals() when the caller has them (else made here).
+SimulationRun simulate(const Config& config, const Scenario& scenario, std::uint64_t seed, std::size_t consecutive = 5,
+                       const std::vector<FaultResidual>* fault = nullptr);
 
 /// The noise seeds a scenario's threshold rule calibrates on: its own `seeds`,
 /// else seed + 1 … seed + 3 (never the evaluation seed itself).

@@ -22,6 +22,7 @@ namespace sfd::app {
 
 struct StreamingEvaluationOptions {
   std::vector<double> thresholds;  ///< per observer
+  std::vector<std::size_t> fault_tails;  ///< per observer, FaultResidual::tail (empty: none counted)
   std::size_t fault_channels = 0;
   std::size_t transient = 0;
   int rms_window = 1;

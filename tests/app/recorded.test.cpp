@@ -336,6 +336,6 @@ TEST_CASE("columns given as one comma-joined word get a hint", "[recorded]") {
   std::istringstream in("t,s0,s1\n0,1,2\n");
   sfd::app::CsvReader reader(in, "two.csv");
   CHECK_THROWS_WITH(reader.column("s0,s1", "--y-columns"),
-                    Catch::Contains("several columns are separate words: --y-columns s0 s1"));
+                    Catch::Contains("give several as separate words, --y-columns s0 s1"));
   CHECK(reader.column("s1", "--y-columns") == 2);
 }

@@ -169,17 +169,17 @@ TEST_CASE("simulation: a fault's tail, from the error dynamics, against a replay
         if (end >= 0 && r.row(k).norm() > 0.5 * r_t) longest = std::max(longest, std::size_t(k - end));
       }
       INFO("L = " << l << ", scenario " << sc.name << ", rho " << rho);
-      CHECK(sfd::app::fault_tail(c, sc, g, r_t) == longest);
+      CHECK(sfd::app::FaultResidual(c, sc, g).tail(r_t) == longest);
       if (sc.name == c.scenarios.front().name) {
         CHECK(longest >= previous);
         previous = longest;
       }
       // A higher threshold never needs a longer window.
-      CHECK(sfd::app::fault_tail(c, sc, g, 4 * r_t) <= longest);
+      CHECK(sfd::app::FaultResidual(c, sc, g).tail(4 * r_t) <= longest);
     }
   }
   CHECK(previous > 30);  // the slowest one's tail is long: the case is not trivial
   sfd::app::Scenario none = c.scenarios.front();
   for (auto& segments : none.faults) segments.clear();
-  CHECK(sfd::app::fault_tail(c, none, c.observers.front().gains, 0.02) == 0);
+  CHECK(sfd::app::FaultResidual(c, none, c.observers.front().gains).tail(0.02) == 0);
 }
