@@ -378,8 +378,8 @@ ParseOutcome parse_design_arguments(int argc, const char* const* argv, DesignArg
   detection_only.push_back(app.add_option("--train-onsets", a.train_onsets,
                  "detection: also train on each scenario with its whole fault pattern moved to this many onsets "
                  "spread over its range (the scenario's \"onsets\", default after the transient), each under drawn "
-                 "disturbance phases (seeds 2001, 2002, ...); 0: the file's onsets only. Default: 4 where training "
-                 "is expected over the output noise, 0 with seeded training (docs/method.md 6.2)")
+                 "disturbance phases (seeds 2001, 2002, ...), with seeded training each at one of the training seeds "
+                 "in turn; 0: the file's onsets only. Default: 4 (docs/method.md 6.2)")
       ->check(CLI::Range(0, DesignLimits::train_onsets)));
   detection_only.push_back(app.add_option("--onset-sets", a.onset_sets,
                  "detection: evaluate on this many random onset sets (every scenario's faults at a drawn onset, "

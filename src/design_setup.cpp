@@ -291,7 +291,7 @@ Training training_set(const Config& c, bool expected, const std::vector<std::uin
   Config noise_free = c;  // for expected training: output noise at its mean
   if (expected) t.expected_over = output_noise_only(noise_free, &t.expectation_refused);
   if (!t.expected_over) t.seeds = seeds;
-  const int onsets = t.onsets = asked_onsets.value_or(t.expected_over ? default_expected_onsets : 0);
+  const int onsets = t.onsets = asked_onsets.value_or(default_onsets);
   t.records = training_records(t.expected_over ? noise_free : c, t.seeds, t.expected_over, phases, onsets);
   const auto counted = [](std::size_t n, const char* one, const char* many) {
     return std::to_string(n) + " " + (n == 1 ? one : many);

@@ -198,8 +198,7 @@ def design_for_detection(config: Any, frequencies: Optional[Sequence[float]] = N
     y; else seeds), "seeds" (the default with them): one run per seed of
     ``train_seeds`` (default 101 … 106), as sfd-design's --train-noise. ``train_phases`` > 1 also trains on other
     disturbance phases (seeds 1001, 1002, …); ``train_onsets`` copies of each scenario with its faults moved to
-    onsets spread over its range, under drawn phases (seeds 2001, …), as --train-onsets (None: 4 with expected
-    training, 0 with seeds). ``search`` "gradient" or "cobyla",
+    onsets spread over its range, under drawn phases (seeds 2001, …), as --train-onsets (None: 4). ``search`` "gradient" or "cobyla",
     as sfd-design's --detection-search. ``missed_weight`` and ``false_weight``
     weigh the two rates in the objective (--missed-weight, --false-weight).
     Ctrl-C keeps the best design so far."""

@@ -118,12 +118,12 @@ def test_same_detection_design_as_sfd_design(paper, tmp_path, noise):
     for K in ("K1", "K2", "K3", "K4"):
         np.testing.assert_array_equal(getattr(r.gains, K), np.array(cli[K], dtype=float))
     assert (r.output_noise is None) == (noise == "seeds")
-    # each scenario at its own onsets and at 4 drawn ones (per seed), the drawn together weighing as its own
-    # expected: each scenario also at 4 drawn onsets, together weighing as its own run; seeded: none by default
-    assert len(r.training) == (2 + 8 if noise == "expected" else 4)
-    assert [t.weight for t in r.training] == ([1.0] * 2 + [0.25] * 8 if noise == "expected" else [1.0] * 4)
-    if noise == "expected":
-        assert r.training[2].label.startswith("type1-120 phases 2001")
+    # each scenario also at 4 drawn onsets, the 4 copies together weighing as its own runs: expected, one
+    # run per scenario (copies 1/4 each); seeded, one run per scenario and seed (2 seeds: copies 2/4 each)
+    own = 1 if noise == "expected" else 2
+    assert len(r.training) == 2 * own + 8
+    assert [t.weight for t in r.training] == [1.0] * (2 * own) + [own / 4] * 8
+    assert r.training[2 * own].label.startswith("type1-120 phases 2001")
     assert seen and isinstance(seen[-1], sfd.DetectionProgress)
     # the training rates are the rates of its gains on the training runs (one seeded record, counted)
     if noise == "seeds":

@@ -91,15 +91,14 @@ struct Training {
   int onsets = 0;           ///< drawn onsets per scenario (training_records)
 };
 
-/// Drawn onsets per scenario where none are asked for: with training expected
-/// over the output noise they cost one noise-free run each and generalise
-/// (docs/method.md §6.2); seeded training would need a seed set per copy, and on
-/// the two-encoder drive one seed per copy did not help, so it keeps the file's onsets.
-inline constexpr int default_expected_onsets = 4;
+/// Drawn onsets per scenario where none are asked for, expected or seeded training
+/// (with seeded training, at random onsets 4 copies did better on two plants of
+/// three and were within 2 % on the third: docs/method.md §6.2).
+inline constexpr int default_onsets = 4;
 
 /// Training records of every scenario (training_records), expected over the
 /// output noise when `expected` and the noise allows it, else over `seeds`;
-/// `onsets` unset: default_expected_onsets for expected training, 0 for seeded.
+/// `onsets` unset: default_onsets.
 Training training_set(const Config& c, bool expected, const std::vector<std::uint64_t>& seeds, int phases,
                       std::optional<int> onsets);
 
