@@ -234,6 +234,19 @@ int main(int argc, char** argv) {
     for (const auto& output : {a.output, a.header, a.summary_json})
       if (!output.empty()) sfd::app::check_not_input(output, a.config, "the output");
     const auto config = sfd::app::load_config(a.config);
+    {  // Outputs that collide with each other or with a file read, refused before any design runs.
+      std::string stem = a.output;
+      if (stem.size() > 5 && stem.compare(stem.size() - 5, 5, ".json") == 0) stem.resize(stem.size() - 5);
+      std::vector<std::filesystem::path> written{a.output, stem + ".response.svg", stem + ".spectrum.svg"};
+      if (a.objective == "detection")
+        for (const auto& sc : config.scenarios)
+          for (const char* ext : {".csv", ".svg"}) written.push_back(stem + "." + sc.name + ext);
+      for (const auto& extra : {a.header, a.summary_json})
+        if (!extra.empty()) written.push_back(extra);
+      sfd::app::check_distinct_outputs(written);
+      for (const auto& out : written)
+        for (const auto& in : config.files_read()) sfd::app::check_not_input(out, in, "the output");
+    }
     if (a.objective == "detection") sfd::app::check_shift(config, a.shift, "--shift");  // before any design runs
     if (const auto note = sfd::app::mu_l_note(config); !note.empty()) std::fprintf(stderr, "sfd-design: %s\n", note.c_str());
     summary["config"] = a.config;
@@ -255,6 +268,19 @@ int main(int argc, char** argv) {
     const std::vector<std::string> identification_warnings = seen ? seen->warnings : std::vector<std::string>{};
     sfd::app::print_j_figures(r, o, identification_warnings);
     summary["j_design"] = sfd::app::j_design_summary(r, o);
+    // Every output's notches cost the search freedom: say what one block per frequency reaches.
+    if (o.notches == sfd::design::NotchReach::EveryOutput && config.plant.p() > 1 && !o.frequencies.empty() &&
+        !(r.status == sfd::design::DesignStatus::ForcedStop)) {
+      auto one = o;
+      one.notches = sfd::design::NotchReach::OneCombination;
+      one.progress = nullptr;
+      const auto alt = sfd::design::design_observer(sfd::nominal_model(config.plant), config.sample_time, one);
+      if (alt.gains.K4.size() > 0 && alt.index.J < r.index.J) {
+        std::printf("note: one block per frequency (--notches one-combination) reaches J = %.6f, nulling the "
+                    "frequencies in one combination of the outputs only\n", alt.index.J);
+        summary["j_design"]["one_combination_J"] = alt.index.J;
+      }
+    }
     summary["identification_warnings"] = identification_warnings;
 
     sfd::app::OutputSet outputs;  // committed together at the end

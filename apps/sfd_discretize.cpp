@@ -55,8 +55,8 @@ int main(int argc, char** argv) {
     if (a.summary_json == "-") sfd::app::keep_stdout_for_data();
     for (const auto& output : {a.output, a.summary_json})
       if (!output.empty()) sfd::app::check_not_input(output, a.input, "the output");
-    if (a.output.empty()) std::fputs(text.c_str(), stdout);
-    else sfd::app::write_output(a.output, text);
+    sfd::app::OutputSet outputs;  // the result and its summary together, or neither
+    outputs.write(a.output.empty() ? "-" : a.output, text);
     if (!a.summary_json.empty()) {
       auto j = sfd::app::summary_head("sfd-discretize");
       j.update({{"input", a.input},
@@ -65,8 +65,9 @@ int main(int argc, char** argv) {
                 {"sample_time", a.sample_time},
                 {"A", sfd::app::rows(d.A)},
                 {"B", sfd::app::rows(d.B)}});
-      sfd::app::write_output(a.summary_json, j.dump(2) + "\n");
+      outputs.write(a.summary_json, j.dump(2) + "\n");
     }
+    outputs.commit();
     return status(ExitCode::Done);
   } catch (const sfd::Error& e) {
     std::fputs(sfd::app::error_line("sfd-discretize", e.what()).c_str(), stderr);

@@ -60,7 +60,8 @@ int main(int argc, char** argv) {
     options.output_scales = config.output_scales;
     const auto header = sfd::app::embedded_observer_header(config.plant, config.sample_time, chosen->gains, options);
     if (!header.note.empty()) std::fprintf(stderr, "sfd-embed: note: %s\n", header.note.c_str());
-    sfd::app::write_output(a.output, header.text);
+    sfd::app::OutputSet outputs;  // the header and its summary together, or neither
+    outputs.write(a.output, header.text);
     std::printf("%s: observer '%s' (n = %lld, m = %lld), %s arrays in namespace %s%s\n", a.output.c_str(),
                 chosen->name.c_str(), static_cast<long long>(chosen->gains.K3.rows()),
                 static_cast<long long>(chosen->gains.K1.rows()), a.use_double ? "double" : "float", a.name_space.c_str(),
@@ -77,8 +78,9 @@ int main(int argc, char** argv) {
                 {"free_directions", header.free_directions},
                 {"rho", sfd::spectral_radius(sfd::error_dynamics(sfd::nominal_model(config.plant), chosen->gains).A)},
                 {"sample_time", config.sample_time}});
-      sfd::app::write_output(a.summary_json, j.dump(2) + "\n");
+      outputs.write(a.summary_json, j.dump(2) + "\n");
     }
+    outputs.commit();
     return status(ExitCode::Done);
   } catch (const sfd::Error& e) {
     std::fputs(sfd::app::error_line("sfd-embed", e.what()).c_str(), stderr);

@@ -307,6 +307,17 @@ int main(int argc, char** argv) {
     if (a.rms_window) config.rms_window = *a.rms_window;
     if (a.recovery) config.recovery = *a.recovery;
     for (const auto& [name, file] : a.observers) sfd::app::add_observer_from_file(config, name, file);
+    // No output over a file this command reads (the configuration, its CSV signals,
+    // gains files, the log), checked before any work.
+    std::vector<std::filesystem::path> read = config.files_read();
+    for (const auto& [name, file] : a.observers) read.push_back(file);
+    if (!a.recorded.empty()) read.push_back(a.recorded);
+    if (!a.thresholds_file.empty()) read.push_back(a.thresholds_file);
+    const auto check_outputs = [&](const std::vector<std::filesystem::path>& outputs) {
+      sfd::app::check_distinct_outputs(outputs);
+      for (const auto& out : outputs)
+        for (const auto& in : read) sfd::app::check_not_input(out, in, "the output");
+    };
     if (const auto note = sfd::app::mu_l_note(config); !note.empty()) std::fprintf(stderr, "sfd-simulate: %s\n", note.c_str());
     // An unstable observer still runs (its residual shows how it fails), but loudly.
     std::vector<std::string> warnings;
@@ -333,6 +344,7 @@ int main(int argc, char** argv) {
         j["outputs"] = config.plant.p();
         for (const auto& s : config.scenarios) j["scenarios"].push_back(s.name);
         for (const auto& o : config.observers) j["observers"].push_back(o.name);
+        check_outputs({a.summary_json});
         sfd::app::write_output(a.summary_json, j.dump(2) + "\n");
       }
       return status(ExitCode::Done);
@@ -357,8 +369,12 @@ int main(int argc, char** argv) {
       const std::filesystem::path out_dir(a.out_dir);
       const std::filesystem::path csv = a.recorded_out.empty() ? out_dir / "recorded.csv" : std::filesystem::path(a.recorded_out);
       const std::filesystem::path svg = out_dir / "recorded.svg";
-      const auto sum = sfd::app::run_recorded(config, a.recorded, csv, ro);
-      sfd::app::write_output(svg, sfd::app::render_svg(sum.plot));
+      std::vector<std::filesystem::path> written{csv, svg};
+      if (!a.summary_json.empty()) written.push_back(a.summary_json);
+      check_outputs(written);
+      sfd::app::OutputSet files;  // residuals, plot and summary together, or none
+      const auto sum = sfd::app::run_recorded(config, a.recorded, files.add(csv), ro);
+      files.write(svg, sfd::app::render_svg(sum.plot));
       const std::string shown_input = a.recorded == "-" ? "standard input" : a.recorded;
       const std::string shown_csv = csv == "-" ? std::string("standard output") : csv.string();
       const std::string outputs = "residuals: " + shown_csv + ", plot: " + svg.string();
@@ -406,8 +422,9 @@ int main(int argc, char** argv) {
         }
         j["outputs"] = {{"residuals", shown_csv}, {"plot", svg.string()}};
         j["warnings"] = warnings;
-        sfd::app::write_output(a.summary_json, j.dump(2) + "\n");
+        files.write(a.summary_json, j.dump(2) + "\n");
       }
+      files.commit();
       return status(ExitCode::Done);
     }
     if (scenarios.empty())
@@ -421,6 +438,7 @@ int main(int argc, char** argv) {
       j["first_seed"] = used_seed;
       j["runs"] = a.monte_carlo_runs;
       j["warnings"] = warnings;
+      if (!a.summary_json.empty()) check_outputs({a.summary_json});
       j["scenarios"] = run_random_onsets(config, scenarios, used_seed, a.monte_carlo_runs, a.random_onsets, a.threads,
                                          consecutive);
       if (!a.summary_json.empty()) sfd::app::write_output(a.summary_json, j.dump(2) + "\n");
@@ -437,6 +455,7 @@ int main(int argc, char** argv) {
       }
       const std::string setup = sfd::app::setup_fingerprint(inputs, options);
       std::optional<sfd::app::MonteCarloSummaryWriter> summary;
+      if (!a.summary_json.empty()) check_outputs({a.summary_json});
       if (!a.summary_json.empty()) {
         auto head = sfd::app::summary_head("sfd-simulate");
         head["config"] = a.config;
@@ -450,16 +469,22 @@ int main(int argc, char** argv) {
       return status(ExitCode::Done);
     }
     nlohmann::json runs = nlohmann::json::array();
+    std::vector<std::filesystem::path> written;
+    for (const auto& name : scenarios) {
+      config.scenario(name);  // every name known before any run
+      for (const char* ext : {".csv", ".svg"}) written.push_back(std::filesystem::path(a.out_dir) / (name + ext));
+    }
+    if (!a.summary_json.empty()) written.push_back(a.summary_json);
+    check_outputs(written);
+    // Every scenario's CSV and plot and the summary are committed together: a
+    // failure on the way leaves the old folder, not a mix of two runs.
+    sfd::app::OutputSet files;
     for (const auto& name : scenarios) {
       const auto& sc = config.scenario(name);
       const auto csv = std::filesystem::path(a.out_dir) / (name + ".csv");
       const auto svg = std::filesystem::path(a.out_dir) / (name + ".svg");
-      // The CSV and its plot are committed together: a failure leaves the old pair.
-      sfd::app::OutputFile csv_file(csv), svg_file(svg);
-      const auto run = sfd::app::simulate_to_file(config, sc, used_seed, consecutive, csv_file, a.with_disturbances);
-      svg_file.write(sfd::app::render_svg(run.plot));
-      csv_file.commit();
-      svg_file.commit();
+      const auto run = sfd::app::simulate_to_file(config, sc, used_seed, consecutive, files.add(csv), a.with_disturbances);
+      files.write(svg, sfd::app::render_svg(run.plot));
       print_run(config, run, csv.string(), svg.string(), consecutive);
       nlohmann::json r = {{"scenario", name},
                           {"seed", run.seed},
@@ -480,8 +505,9 @@ int main(int argc, char** argv) {
       j["config"] = a.config;
       j["warnings"] = warnings;
       j["runs"] = runs;
-      sfd::app::write_output(a.summary_json, j.dump(2) + "\n");
+      files.write(a.summary_json, j.dump(2) + "\n");
     }
+    files.commit();
   } catch (const sfd::Error& e) {
     std::fputs(sfd::app::error_line("sfd-simulate", e.what()).c_str(), stderr);
     return status(ExitCode::BadInput);

@@ -342,6 +342,11 @@ ParseOutcome parse_design_arguments(int argc, const char* const* argv, DesignArg
   app.add_option("--fault-band", a.fault_band, "fault band LOW HIGH [rad/s]")->expected(2);
   app.add_option("--disturbance-band", a.disturbance_band, "disturbance band LOW HIGH [rad/s]")->expected(2);
   app.add_option("--frequencies", a.frequencies, "frequencies to assign [rad/s] (skip identification)");
+  app.add_option("--notches", a.notches,
+                 "several outputs: every-output (each frequency nulled in every output, one block of K1 per output; "
+                 "the default for --objective j) or one-combination (one block per frequency, nulled in one "
+                 "combination of the outputs; the default for --objective detection, whose search moves its notches)")
+      ->check(CLI::IsMember({"every-output", "one-combination"}));
   app.add_option("--peaks", a.peaks, "number of frequencies to identify")->check(CLI::Range(1, DesignLimits::peaks));
   app.add_option("--max-evaluations", a.max_evaluations, "evaluation budget per start");
   app.add_option("--header", a.header, "also write the design as a C++ header of float arrays for firmware (as sfd-embed)");

@@ -191,6 +191,7 @@ Signal signal(const json& j, const std::string& field, const std::filesystem::pa
     const CsvTable t = read_csv(file);
     s.samples = t.columns[t.column_index(column, join(field, "column"))];
     s.source = file.string() + ":" + column;
+    s.file = file;
     if (s.samples.size() < std::size_t(samples))
       raise(join(field, "file"), s.source, " has ", s.samples.size(), " rows, the run needs ", samples);
   } else {
@@ -493,7 +494,7 @@ std::string read_file(const std::filesystem::path& path) {
 
 DesignSection design_section(const json& j, double T) {
   only_keys(j, "design", {"frequencies", "peaks", "identify_with", "fault_band", "disturbance_band", "rho_max", "method",
-                          "starts", "seed", "max_evaluations"});
+                          "notches", "starts", "seed", "max_evaluations"});
   DesignSection d;
   const std::string w = "design";
   if (!j.is_object()) raise(w, "must be an object");
@@ -522,6 +523,11 @@ DesignSection design_section(const json& j, double T) {
                             m->get<std::string>() != "gain-gradient"))
       raise(join(w, "method"), "must be \"pole\", \"gain\" or \"gain-gradient\", got ", shown(*m));
     d.method = m->get<std::string>();
+  }
+  if (const json* m = optional(j, "notches")) {
+    if (!m->is_string() || (m->get<std::string>() != "every-output" && m->get<std::string>() != "one-combination"))
+      raise(join(w, "notches"), "must be \"every-output\" or \"one-combination\", got ", shown(*m));
+    d.notches = m->get<std::string>();
   }
   d.starts = int(integer_or(j, "starts", d.starts, 1, 1000));
   d.seed = std::uint64_t(integer_or(j, "seed", 1, 0, std::numeric_limits<long long>::max()));
@@ -629,6 +635,14 @@ const Scenario& Config::scenario(const std::string& name) const {
   std::string known;
   for (const auto& s : scenarios) known += (known.empty() ? "" : ", ") + s.name;
   raise("scenario", "no scenario named '", name, "' (the file has: ", known, ")");
+}
+
+std::vector<std::filesystem::path> Config::files_read() const {
+  std::vector<std::filesystem::path> files{source};
+  for (const auto* list : {&inputs, &disturbances})
+    for (const auto& n : *list)
+      if (n.signal.kind == Signal::Kind::Csv) files.push_back(n.signal.file);
+  return files;
 }
 
 void Config::disable_disturbance(const std::string& name) {

@@ -176,6 +176,15 @@ void print_j_search(const sfd::design::DesignResult& r, const sfd::design::Desig
   std::printf("frequencies: ");
   for (std::size_t i = 0; i < r.frequencies.size(); ++i) std::printf("%s%.4f", i ? ", " : "", r.frequencies[i]);
   std::printf(" rad/s (%s)\n", source.c_str());
+  if (const Eigen::Index p = r.gains.K2.cols(); p > 1) {
+    if (o.notches == sfd::design::NotchReach::EveryOutput)
+      std::printf("notches: in every output (%lld blocks of K1 per frequency, m = %lld)\n", static_cast<long long>(p),
+                  static_cast<long long>(r.gains.K1.rows()));
+    else
+      std::printf("notches: in one combination of the %lld outputs (m = %lld); a sinusoid at an assigned frequency "
+                  "still reaches the residual through the others\n",
+                  static_cast<long long>(p), static_cast<long long>(r.gains.K1.rows()));
+  }
   const char* method = r.method == sfd::design::DesignMethod::PoleSpace   ? "pole-space"
                        : r.method == sfd::design::DesignMethod::GainSpace ? "gain-space"
                                                                           : "gain-space gradient (nonsmooth BFGS)";
@@ -195,6 +204,7 @@ void print_j_figures(const sfd::design::DesignResult& r, const sfd::design::Desi
 
 nlohmann::json j_design_summary(const sfd::design::DesignResult& r, const sfd::design::DesignOptions& o) {
   return {{"method", sfd::design::to_string(r.method)},
+          {"notches", o.notches == sfd::design::NotchReach::EveryOutput ? "every-output" : "one-combination"},
           {"status", sfd::design::to_string(r.status)},
           {"message", r.message},
           {"evaluations", r.evaluations},

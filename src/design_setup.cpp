@@ -258,6 +258,13 @@ sfd::design::DesignOptions design_options(const Config& c, const DesignArguments
   o.method = method == "gain"            ? sfd::design::DesignMethod::GainSpace
              : method == "gain-gradient" ? sfd::design::DesignMethod::GainGradient
                                          : sfd::design::DesignMethod::PoleSpace;
+  // The J design's notches are exact; the detection design moves its own (radius,
+  // detune), so nulls are no promise there and one block per frequency detects better.
+  const std::string reach = !a.notches.empty()           ? a.notches
+                            : !d.notches.empty()         ? d.notches
+                            : a.objective == "detection" ? "one-combination"
+                                                         : "every-output";
+  o.notches = reach == "one-combination" ? sfd::design::NotchReach::OneCombination : sfd::design::NotchReach::EveryOutput;
   o.starts = a.starts.value_or(d.starts);
   o.seed = a.seed.value_or(d.seed);
   o.rho_max = a.rho_max.value_or(d.rho_max);

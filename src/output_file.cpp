@@ -67,7 +67,16 @@ OutputFile::OutputFile(const std::filesystem::path& path) : target_(path) {
   struct stat st {};
   if (::lstat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
     if (S_ISDIR(st.st_mode)) detail::raise(path.string(), "is a directory");
-    f_ = std::fopen(path.c_str(), "w");  // a device, FIFO or link: write through it
+    struct stat to {};
+    const bool resolves = ::stat(path.c_str(), &to) == 0;
+    // A link to a file would be written through at once, beyond the reach of the
+    // command's commit: refused. /dev's links (/dev/stdout) are devices' names.
+    if (S_ISLNK(st.st_mode) && (!resolves || S_ISREG(to.st_mode) || S_ISDIR(to.st_mode)) &&
+        path.lexically_normal().string().rfind("/dev/", 0) != 0)
+      detail::raise(path.string(), "is a symbolic link", resolves ? " to " + std::filesystem::read_symlink(path).string() : std::string(" that leads nowhere"),
+                    ": sfd writes no output through a link (a failing command would already have changed its "
+                    "target); give the target's own path, or remove the link");
+    f_ = std::fopen(path.c_str(), "w");  // a device or FIFO: write through it
     if (!f_) detail::raise(path.string(), "cannot write: ", std::strerror(errno));
     return;
   }
@@ -149,13 +158,42 @@ void OutputFile::write(const std::string& text) {
     detail::raise(to_stdout_ ? std::string("standard output") : target_.string(), "write failed");
 }
 
+bool same_output(const std::filesystem::path& a, const std::filesystem::path& b) {
+  if (a == "-" || b == "-") return a == b;
+  std::error_code ec;
+  if (std::filesystem::equivalent(a, b, ec)) return true;  // both exist: one inode, links followed
+  const auto where = [](const std::filesystem::path& p) {
+    std::error_code e;
+    const auto w = std::filesystem::weakly_canonical(std::filesystem::absolute(p, e), e);
+    return e ? std::filesystem::absolute(p).lexically_normal() : w;
+  };
+  return where(a) == where(b);
+}
+
 OutputFile& OutputSet::add(const std::filesystem::path& path) {
+  std::vector<std::filesystem::path> all{path};
+  for (const auto& f : files_) all.push_back(f->target());
+  check_distinct_outputs(all);
   files_.push_back(std::make_unique<OutputFile>(path));
   return *files_.back();
 }
 
 void OutputSet::commit() {
+  // What is written in place (standard output, a device) can still fail: those first,
+  // so that such a failure leaves every renamed file's old contents.
+  for (auto& f : files_)
+    if (f->in_place()) f->commit();
   for (auto& f : files_) f->commit();
+}
+
+void check_distinct_outputs(const std::vector<std::filesystem::path>& outputs) {
+  for (std::size_t i = 0; i < outputs.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (same_output(outputs[i], outputs[j]))
+        detail::raise(outputs[i].string(), outputs[i] == "-" ? "standard output is given to two outputs of one command"
+                                                             : "is also '" + outputs[j].string() +
+                                                                   "', another output of the same command: one would "
+                                                                   "replace the other");
 }
 
 void write_output(const std::filesystem::path& path, const std::string& text) {

@@ -62,12 +62,18 @@ RecordedSummary run_recorded(const Config& c, std::istream& in, const std::strin
   return run_recorded(c, lines, source, residuals, o);
 }
 
+RecordedSummary run_recorded(const Config& c, const std::filesystem::path& input, OutputFile& residuals,
+                             const RecordedOptions& o) {
+  check_not_input(residuals.target(), input, "--recorded-out");
+  FdLines lines(input);
+  return run_recorded(c, lines, lines.source(), residuals, o);
+}
+
 RecordedSummary run_recorded(const Config& c, const std::filesystem::path& input, const std::filesystem::path& output,
                              const RecordedOptions& o) {
   check_not_input(output, input, "--recorded-out");
-  FdLines lines(input);
   OutputFile out(output);
-  RecordedSummary sum = run_recorded(c, lines, lines.source(), out, o);
+  RecordedSummary sum = run_recorded(c, input, out, o);
   out.commit();
   return sum;
 }

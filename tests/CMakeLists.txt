@@ -20,6 +20,9 @@ target_precompile_headers(sfd_tests PRIVATE <catch2/catch.hpp> <sfd/sfd.hpp> "${
 # Catch's main needs no optimisation, and is its largest file.
 set_source_files_properties(main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON SKIP_UNITY_BUILD_INCLUSION ON COMPILE_OPTIONS -O0)
 set_target_properties(sfd_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 13)
+# Alone: batched with the app tests, GCC 12 reports a -Wnonnull false positive inside
+# std::vector<double>'s assignment (no frame of ours; the file alone compiles clean).
+set_source_files_properties(design/real_plants.test.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 # A CTest name that matches no test case (CTest's discovery splits names at
 # ';') fails instead of passing silently; so does a case without assertions
 # (one run of them all: this Catch2 takes one --warn a run).
@@ -166,6 +169,10 @@ if(TARGET sfd-simulate)
   add_test(NAME outputs.stdout_and_signals COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/stdout_signals_check.py
     $<TARGET_FILE_DIR:sfd-simulate> ${PROJECT_SOURCE_DIR}/examples/paper.json ${CMAKE_CURRENT_BINARY_DIR}/stdout_signals)
   set_tests_properties(outputs.stdout_and_signals PROPERTIES TIMEOUT 600)
+  # One command's outputs as one transaction: collisions refused before work, a failure changes no file.
+  add_test(NAME outputs.one_transaction COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/transaction_check.py
+    $<TARGET_FILE_DIR:sfd-simulate> ${PROJECT_SOURCE_DIR}/examples/paper.json ${CMAKE_CURRENT_BINARY_DIR}/transaction)
+  set_tests_properties(outputs.one_transaction PROPERTIES TIMEOUT 600)
 endif()
 
 # Every plot the tools write, rendered to PNG (rsvg-convert, from librsvg2-bin).

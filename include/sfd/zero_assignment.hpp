@@ -17,12 +17,13 @@ namespace detail {
 inline bool is_nyquist(double w, double nyquist) { return std::abs(w - nyquist) <= 1e-12 * nyquist; }
 }  // namespace detail
 
-/// Dimension m of K1 for these frequencies: 1 for ω = 0 or ω = π/T, else 2.
-inline Eigen::Index zero_assignment_order(const std::vector<double>& omegas, double T) {
+/// Dimension m of K1 for these frequencies, each assigned `copies` times: per
+/// copy 1 for ω = 0 or ω = π/T, else 2.
+inline Eigen::Index zero_assignment_order(const std::vector<double>& omegas, double T, int copies = 1) {
   const double nyquist = pi / T;
   Eigen::Index m = 0;
   for (double w : omegas) m += (w == 0.0 || detail::is_nyquist(w, nyquist)) ? 1 : 2;
-  return m;
+  return m * copies;
 }
 
 /// One block of K1: zeros of Gd at ρ·e^{±jωT} (a scaled rotation, two
@@ -53,12 +54,16 @@ Matrix<Scalar, Dynamic, Dynamic> zero_blocks_K1(const std::vector<ZeroBlock>& bl
   return K1;
 }
 
-/// The blocks with zeros on the unit circle at these frequencies [rad/s], T > 0.
-/// Throws sfd::Error for a non-finite or out-of-range frequency (outside
-/// [0, π/T]), a frequency given twice (the repeated block is a mode no gain can
-/// move: ρ(Ã) = 1), or a bad T.
-inline std::vector<ZeroBlock> zero_blocks(const std::vector<double>& omegas, double T) {
+/// The blocks with zeros on the unit circle at these frequencies [rad/s], T > 0,
+/// each frequency's block `copies` times in a row. With p outputs, p copies
+/// null the frequency in every output (docs/method.md §4.2); one copy nulls it
+/// in one combination of them. Throws sfd::Error for a non-finite or
+/// out-of-range frequency (outside [0, π/T]), a frequency given twice (a block
+/// beyond the outputs' count is a mode no gain can move: ρ(Ã) = 1), copies < 1,
+/// or a bad T.
+inline std::vector<ZeroBlock> zero_blocks(const std::vector<double>& omegas, double T, int copies = 1) {
   check_sample_time(T);
+  if (copies < 1) detail::raise("copies", "must be >= 1, got ", copies);
   const double nyquist = pi / T;
   for (std::size_t i = 0; i < omegas.size(); ++i) {
     const double w = omegas[i];
@@ -71,15 +76,16 @@ inline std::vector<ZeroBlock> zero_blocks(const std::vector<double>& omegas, dou
                       " rad/s): a frequency assigned twice leaves a mode on the unit circle that no gain moves");
   }
   std::vector<ZeroBlock> blocks;
-  for (double w : omegas) blocks.push_back({w, 1.0, w == 0.0 || detail::is_nyquist(w, nyquist)});
+  for (double w : omegas)
+    for (int c = 0; c < copies; ++c) blocks.push_back({w, 1.0, w == 0.0 || detail::is_nyquist(w, nyquist)});
   return blocks;
 }
 
-/// K1 = blockdiag(R(ω1 T), …): [1] for ω = 0, [−1] for ω = π/T; as zero_blocks
-/// it throws for bad frequencies.
+/// K1 = blockdiag(R(ω1 T), …): [1] for ω = 0, [−1] for ω = π/T, each block
+/// `copies` times; as zero_blocks it throws for bad frequencies.
 template <typename Scalar = double>
-Matrix<Scalar, Dynamic, Dynamic> zero_assignment_K1(const std::vector<double>& omegas, double T) {
-  return zero_blocks_K1<Scalar>(zero_blocks(omegas, T), T);
+Matrix<Scalar, Dynamic, Dynamic> zero_assignment_K1(const std::vector<double>& omegas, double T, int copies = 1) {
+  return zero_blocks_K1<Scalar>(zero_blocks(omegas, T, copies), T);
 }
 
 }  // namespace sfd

@@ -48,11 +48,17 @@ class DesignResult:
     interrupted: bool                  #: stopped by Ctrl-C
 
 
+def _check_notches(notches: Any) -> None:
+    if notches not in ("every-output", "one-combination"):
+        raise ValueError(f"notches: {notches!r} is neither 'every-output' nor 'one-combination'")
+
+
 def design_observer(model: Any, dt: float, frequencies: Sequence[float],
                     disturbance_band: Optional[Tuple[float, float]] = None,
                     fault_band: Tuple[float, float] = (0.0, 1.0), rho_max: float = 0.999, method: str = "pole",
                     starts: int = 8, seed: int = 1, max_evaluations: int = 3000, max_seconds: float = 0.0,
-                    progress: Optional[Callable[[DesignProgress], Any]] = None) -> DesignResult:
+                    progress: Optional[Callable[[DesignProgress], Any]] = None,
+                    notches: str = "every-output") -> DesignResult:
     """Designs the gains as sfd-design does (same options, same result).
 
     frequencies: disturbance frequencies [rad/s] that K1 assigns as zeros of
@@ -60,22 +66,26 @@ def design_observer(model: Any, dt: float, frequencies: Sequence[float],
     fault_band: Ωd (None: [0, π/dt]) and Ωf in rad/s. method "pole" (one
     output; J/J* reaches 1), "gain" (the paper's COBYLA; used for p > 1) or
     "gain-gradient" (nonsmooth BFGS over the gains with exact gradients).
-    max_seconds: per start, 0 for none. progress(DesignProgress) is called
-    about ten times a second from the calling thread; Ctrl-C stops the design
-    and returns the best point found (status "stopped", interrupted True)."""
+    notches, for several outputs: "every-output" (each frequency nulled in
+    every output: one block of K1 per output and frequency) or
+    "one-combination" (one block per frequency; nulled in one combination of
+    the outputs), as sfd-design's --notches. max_seconds: per start, 0 for
+    none. progress(DesignProgress) is called about ten times a second from the
+    calling thread; Ctrl-C stops the design and returns the best point found (status "stopped", interrupted True)."""
     m = _as_model(model)
     w = list(series(np.asarray(list(frequencies), dtype=float) if len(frequencies) else np.zeros(0), "frequencies"))
     d = None if disturbance_band is None else _band(disturbance_band, "disturbance_band")
     f = _band(fault_band, "fault_band")
     if method not in ("pole", "gain", "gain-gradient"):
         raise ValueError(f"method: '{method}' is not 'pole', 'gain' or 'gain-gradient'")
+    _check_notches(notches)
     callback = None
     if progress is not None:
         if not callable(progress):
             raise ValueError("progress: expected a callable taking a DesignProgress")
         callback = lambda p: progress(DesignProgress(**p))
     r = _sfd.design_observer(m._native(), scalar(dt, "dt"), w, d, f[0], f[1], scalar(rho_max, "rho_max"), method,
-                             count(starts, "starts", 1), count(seed, "seed"), count(max_evaluations, "max_evaluations", 1),
+                             notches, count(starts, "starts", 1), count(seed, "seed"), count(max_evaluations, "max_evaluations", 1),
                              scalar(max_seconds, "max_seconds"), callback)
     index = None
     if r["index"] is not None:
@@ -182,7 +192,8 @@ def design_for_detection(config: Any, frequencies: Optional[Sequence[float]] = N
                          fault_band: Optional[Tuple[float, float]] = None, rho_max: Optional[float] = None,
                          starts: Optional[int] = None, seed: Optional[int] = None,
                          max_evaluations: Optional[int] = None, free_zero_pairs: int = 2,
-                         train_noise: Optional[str] = None, train_seeds: Optional[Sequence[int]] = None,
+                         notches: Optional[str] = None, train_noise: Optional[str] = None,
+                         train_seeds: Optional[Sequence[int]] = None,
                          train_phases: int = 1, train_onsets: Optional[int] = None, search: str = "gradient",
                          missed_weight: float = 1.0,
                          false_weight: float = 1.0,
@@ -201,6 +212,9 @@ def design_for_detection(config: Any, frequencies: Optional[Sequence[float]] = N
     onsets spread over its range, under drawn phases (seeds 2001, …), as --train-onsets (None: 4). ``search`` "gradient" or "cobyla",
     as sfd-design's --detection-search. ``missed_weight`` and ``false_weight``
     weigh the two rates in the objective (--missed-weight, --false-weight).
+    ``notches`` as for design_observer (None: the file's design.notches, else
+    "one-combination", as sfd-design's --objective detection: its search moves
+    the notches, so it promises no null).
     Ctrl-C keeps the best design so far."""
     from .simulation import Config
 
@@ -213,6 +227,8 @@ def design_for_detection(config: Any, frequencies: Optional[Sequence[float]] = N
     if frequencies is None:
         frequencies = d["frequencies"] or identify_frequencies(config, fault_band=f).frequencies
     w = list(series(np.asarray(list(frequencies), dtype=float) if len(frequencies) else np.zeros(0), "frequencies"))
+    if notches is not None:
+        _check_notches(notches)
     if train_noise is None:
         train_noise = "expected" if train_seeds is None else "seeds"
     if train_noise not in ("expected", "seeds"):
@@ -229,7 +245,7 @@ def design_for_detection(config: Any, frequencies: Optional[Sequence[float]] = N
         config._c, w, db, f[0], f[1], scalar(d["rho_max"] if rho_max is None else rho_max, "rho_max"),
         count(d["starts"] if starts is None else starts, "starts", 1), count(d["seed"] if seed is None else seed, "seed"),
         count(d["max_evaluations"] if max_evaluations is None else max_evaluations, "max_evaluations", 1),
-        count(free_zero_pairs, "free_zero_pairs"), train_noise, seeds, count(train_phases, "train_phases", 1),
+        count(free_zero_pairs, "free_zero_pairs"), notches or "", train_noise, seeds, count(train_phases, "train_phases", 1),
         None if train_onsets is None else count(train_onsets, "train_onsets"), search, scalar(missed_weight, "missed_weight"), scalar(false_weight, "false_weight"), callback)
     index = None
     if r["index"] is not None:

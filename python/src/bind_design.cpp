@@ -61,6 +61,13 @@ std::function<void()> progress_tick(LatestProgress<Progress>& latest, const nb::
   };
 }
 
+/// "every-output" or "one-combination" (docs/method.md §4.2).
+sfd::design::NotchReach notch_reach(const std::string& notches) {
+  if (notches == "every-output") return sfd::design::NotchReach::EveryOutput;
+  if (notches == "one-combination") return sfd::design::NotchReach::OneCombination;
+  throw sfd::Error("notches", "'" + notches + "' is neither 'every-output' nor 'one-combination'");
+}
+
 /// The figures both designs report of their result.
 void put_figures(nb::dict& d, const sfd::design::DesignReport& r, bool have) {
   d["index"] = have ? nb::object(to_dict(r.index)) : nb::object(nb::none());
@@ -76,10 +83,11 @@ void put_figures(nb::dict& d, const sfd::design::DesignReport& r, bool have) {
 
 nb::dict design_observer(const nb::dict& model, double dt, const std::vector<double>& frequencies,
                          const nb::object& disturbance_band, double fault_low, double fault_high, double rho_max,
-                         const std::string& method, int starts, std::uint64_t seed, int max_evaluations,
-                         double max_seconds, const nb::object& progress) {
+                         const std::string& method, const std::string& notches, int starts, std::uint64_t seed,
+                         int max_evaluations, double max_seconds, const nb::object& progress) {
   const DynamicModel mo = model_from(model);
   sfd::design::DesignOptions o;
+  o.notches = notch_reach(notches);
   if (method == "pole") o.method = sfd::design::DesignMethod::PoleSpace;
   else if (method == "gain") o.method = sfd::design::DesignMethod::GainSpace;
   else if (method == "gain-gradient") o.method = sfd::design::DesignMethod::GainGradient;
@@ -134,9 +142,11 @@ nb::dict identify(const PyConfig& p, const std::string& observer, int peaks, dou
 nb::dict design_for_detection(const PyConfig& p, const std::vector<double>& frequencies,
                               const nb::object& disturbance_band, double fault_low, double fault_high, double rho_max,
                               int starts, std::uint64_t seed, int max_evaluations, int free_zero_pairs,
-                              const std::string& train_noise, const std::vector<std::uint64_t>& train_seeds,
-                              int train_phases, std::optional<int> train_onsets, const std::string& search, double missed_weight, double false_weight,
-                              const nb::object& progress) {
+                              const std::string& notches, const std::string& train_noise,
+                              const std::vector<std::uint64_t>& train_seeds, int train_phases,
+                              std::optional<int> train_onsets, const std::string& search, double missed_weight,
+                              double false_weight, const nb::object& progress) {
+  if (!notches.empty()) notch_reach(notches);  // checked before any work ("": the file's, else detection's default)
   if (train_noise != "expected" && train_noise != "seeds")
     throw sfd::Error("train_noise", "'" + train_noise + "' is neither 'expected' nor 'seeds'");
   // The command line's limits, before any work or allocation.
@@ -171,7 +181,10 @@ nb::dict design_for_detection(const PyConfig& p, const std::vector<double>& freq
   j_args.fault_band = {fault_low, fault_high};
   if (o.disturbance_band) j_args.disturbance_band = {o.disturbance_band->low, o.disturbance_band->high};
   j_args.frequencies = frequencies;
+  j_args.notches = notches;
+  j_args.objective = "detection";
   auto j_options = sfd::app::design_options(p.c, j_args);
+  o.notches = j_options.notches;
   j_options.stop = &stop;
   std::function<sfd::design::DetectionResult()> work = [&] {
     const auto model = sfd::nominal_model(p.c.plant);
@@ -221,11 +234,11 @@ void bind_design(nb::module_& m) {
   m.def("design_for_detection", &design_for_detection, nb::arg("config"), nb::arg("frequencies"),
         nb::arg("disturbance_band").none(), nb::arg("fault_low"), nb::arg("fault_high"), nb::arg("rho_max"),
         nb::arg("starts"), nb::arg("seed"), nb::arg("max_evaluations"), nb::arg("free_zero_pairs"),
-        nb::arg("train_noise"), nb::arg("train_seeds"), nb::arg("train_phases"), nb::arg("train_onsets").none(), nb::arg("search"),
+        nb::arg("notches"), nb::arg("train_noise"), nb::arg("train_seeds"), nb::arg("train_phases"), nb::arg("train_onsets").none(), nb::arg("search"),
         nb::arg("missed_weight"), nb::arg("false_weight"), nb::arg("progress").none());
   m.def("design_observer", &design_observer, nb::arg("model"), nb::arg("dt"), nb::arg("frequencies"),
         nb::arg("disturbance_band").none(), nb::arg("fault_low"), nb::arg("fault_high"), nb::arg("rho_max"),
-        nb::arg("method"), nb::arg("starts"), nb::arg("seed"), nb::arg("max_evaluations"), nb::arg("max_seconds"),
+        nb::arg("method"), nb::arg("notches"), nb::arg("starts"), nb::arg("seed"), nb::arg("max_evaluations"), nb::arg("max_seconds"),
         nb::arg("progress").none());
 }
 

@@ -369,6 +369,7 @@ void bind_simulation(nb::module_& m) {
                      d["disturbance_band"] = nb::make_tuple(s.disturbance_band.low, s.disturbance_band.high);
                      d["rho_max"] = s.rho_max;
                      d["method"] = s.method;
+                     d["notches"] = s.notches;
                      d["starts"] = s.starts;
                      d["seed"] = s.seed;
                      d["max_evaluations"] = s.max_evaluations;

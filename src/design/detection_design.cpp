@@ -90,7 +90,7 @@ class DetectionSearch {
   /// starts; the best, or none.
   std::optional<Point> best_start(const MatrixXd& K1_assigned, int& evaluations, int& best_index) {
     std::vector<Notch> assigned;
-    for (const auto& b : zero_blocks(o_.frequencies, T_)) {
+    for (const auto& b : zero_blocks(o_.frequencies, T_, notch_copies(o_.notches, model_.C.rows()))) {
       Notch z;
       z.block = b;
       z.searched = o_.free_zeros;
@@ -549,7 +549,9 @@ DetectionResult design_for_detection(const DynamicModel& model, double sample_ti
   validate_detection(o);
   if (model.C.rows() > 1 && o.search == DetectionSearchMethod::Cobyla)
     raise("search", "COBYLA searches one output's poles; several outputs are searched in the gain space by gradient");
-  const MatrixXd K1_assigned = zero_assignment_K1(o.frequencies, T);  // validates the frequencies
+  const int copies = notch_copies(o.notches, model.C.rows());
+  if (!o.frequencies.empty()) detail::check_notch_copies(model, copies);
+  const MatrixXd K1_assigned = zero_assignment_K1(o.frequencies, T, copies);  // validates the frequencies
   for (std::size_t i = 0; i < o.start_gains.size(); ++i) {
     const std::string where = "start_gains[" + std::to_string(i) + "]";
     if (const Problem e = o.start_gains[i].check(model.Al.rows(), model.C.rows())) raise(where + "." + field_name(e), describe(e));
@@ -598,7 +600,7 @@ DetectionResult design_for_detection(const DynamicModel& model, double sample_ti
       res.free_pairs_added = 0;
       res.notch_frequencies.clear();
       res.notch_radii.clear();
-      for (const auto& b : zero_blocks(o.frequencies, T)) {
+      for (const auto& b : zero_blocks(o.frequencies, T, copies)) {
         res.notch_frequencies.push_back(b.omega);
         res.notch_radii.push_back(b.radius);
       }

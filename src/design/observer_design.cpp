@@ -263,7 +263,9 @@ DesignResult design_observer(const DynamicModel& model, double sample_time, Desi
   const auto t0 = std::chrono::steady_clock::now();
   DesignResult res;
   res.frequencies = options.frequencies;
-  const MatrixXd K1 = zero_assignment_K1(options.frequencies, T);
+  const int copies = notch_copies(options.notches, model.C.rows());
+  if (!options.frequencies.empty()) detail::check_notch_copies(model, copies);
+  const MatrixXd K1 = zero_assignment_K1(options.frequencies, T, copies);
   check_fault_band(K1, options.fault_band, T);
   check_fault_reaches_output(model, options.fault_band, T);
   check_observable(model);

@@ -6,8 +6,11 @@
 #include <cmath>
 #include <complex>
 #include <cstdint>
+#include <limits>
 #include <random>
 #include <vector>
+
+#include <Eigen/LU>
 
 #include "sfd/design/nlopt_driver.hpp"
 #include "sfd/noise.hpp"
@@ -141,14 +144,15 @@ inline void add_pole_slots(SearchProblem& prob, Eigen::Index count, double rho_m
   }
 }
 
-/// Realises gains for requested poles inside ρmax; nudges coincident poles
-/// apart if needed. Poles pressed against ρmax can land a hair outside after
-/// placement: they are asked for again pulled in by that excess, so a Placed
-/// result has ρ(Ã) ≤ ρmax exactly (else it is Inaccurate, with the reason).
-inline RealisedGains realise(const DynamicModel& model, const MatrixXd& K1, const MatrixXd& K3,
-                             Eigen::VectorXcd poles, double rho_max) {
+/// Realises gains by `place` (requested poles → gains) for poles inside ρmax;
+/// nudges coincident poles apart if needed. Poles pressed against ρmax can land
+/// a hair outside after placement: they are asked for again pulled in by that
+/// excess, so a Placed result has ρ(Ã) ≤ ρmax exactly (else it is Inaccurate,
+/// with the reason).
+template <typename Place>
+RealisedGains realise_by(const DynamicModel& model, const Place& place_once, Eigen::VectorXcd poles, double rho_max) {
   const auto place = [&](const Eigen::VectorXcd& request) {
-    RealisedGains g = gains_from_poles(model, K1, K3, request);
+    RealisedGains g = place_once(request);
     for (double nudge : {1e-6, 1e-4, 1e-3}) {
       if (g.placement.status != PlacementStatus::Inaccurate) break;
       Eigen::VectorXcd moved = request;
@@ -157,7 +161,7 @@ inline RealisedGains realise(const DynamicModel& model, const MatrixXd& K1, cons
         const Eigen::Index slot = request(i).imag() < 0 ? i - 1 : i;
         moved(i) = request(i) * (1 - nudge * double(slot + 1));
       }
-      g = gains_from_poles(model, K1, K3, moved);
+      g = place_once(moved);
     }
     return g;
   };
@@ -177,28 +181,90 @@ inline RealisedGains realise(const DynamicModel& model, const MatrixXd& K1, cons
   return g;
 }
 
+/// Throws sfd::Error when K1 holds a frequency more often than the outputs are
+/// independent (rank C): the extra copies are modes no output can see.
+inline void check_notch_copies(const DynamicModel& model, int copies) {
+  if (copies <= 1) return;
+  const Eigen::Index rank = Eigen::FullPivLU<MatrixXd>(model.C).rank();
+  if (rank < copies)
+    sfd::detail::raise("notches", "every-output needs ", copies, " independent outputs, but C has rank ", rank,
+                       " (the outputs are linearly dependent): give notches \"one-combination\"");
+}
+
+/// One output: K2, K4 placed for K1, K3 (gains_from_poles), inside ρmax.
+inline RealisedGains realise(const DynamicModel& model, const MatrixXd& K1, const MatrixXd& K3,
+                             const Eigen::VectorXcd& poles, double rho_max) {
+  return realise_by(model, [&](const Eigen::VectorXcd& request) { return gains_from_poles(model, K1, K3, request); },
+                    poles, rho_max);
+}
+
 /// The same for a model of several outputs: placed for one combination
 /// y' = cᵀy of the outputs (c all-equal at start 0, seeded at the others), then
 /// K2 = K2' cᵀ and K4 = K4' cᵀ, which give Ã the same poles. One output: realise().
+///
+/// One combination cannot see a mode that K1 holds more than once (an assigned
+/// frequency notched in every output): there the augmented pair is first made
+/// cyclic by a seeded output feedback L0 (Heymann's lemma), Ã = (A_aug − L0 C_aug)
+/// − l cᵀC_aug, and l is placed for the one combination: [K4; −K2] = L0 + l cᵀ.
 inline RealisedGains realise_for_outputs(const DynamicModel& model, const MatrixXd& K1, const MatrixXd& K3,
                                          const Eigen::VectorXcd& poles, double rho_max, int start,
                                          std::uint64_t seed) {
-  const Eigen::Index p = model.C.rows();
+  const Eigen::Index p = model.C.rows(), n = model.Al.rows(), m = K1.rows();
   if (p == 1) return realise(model, K1, K3, poles, rho_max);
+  std::mt19937_64 rng(seed * 1000003u + std::uint64_t(start));
+  const auto uniform = [&rng] { return double(rng() >> 11) * 0x1.0p-52 - 1; };  // [−1, 1)
   Eigen::VectorXd c = Eigen::VectorXd::Ones(p);
-  if (start > 0) {
-    std::mt19937_64 rng(seed * 1000003u + std::uint64_t(start));
-    for (Eigen::Index i = 0; i < p; ++i) c(i) = double(rng() >> 11) * 0x1.0p-52 - 1;
-  }
+  if (start > 0)
+    for (Eigen::Index i = 0; i < p; ++i) c(i) = uniform();
   c.normalize();
-  DynamicModel one = model;
-  one.C = c.transpose() * model.C;
-  one.Dd = c.transpose() * model.Dd;
-  one.Df = c.transpose() * model.Df;
-  RealisedGains r = realise(one, K1, K3, poles, rho_max);  // Ã's poles are one-output's: ρ holds
-  if (r.placement.status == PlacementStatus::Placed) {
-    r.gains.K2 = r.gains.K2 * c.transpose();
-    r.gains.K4 = r.gains.K4 * c.transpose();
+  MatrixXd A_aug = MatrixXd::Zero(n + m, n + m);
+  A_aug.topLeftCorner(n, n) = model.Al;
+  A_aug.topRightCorner(n, m) = -K3;
+  A_aug.bottomRightCorner(m, m) = K1;
+  MatrixXd C_aug = MatrixXd::Zero(p, n + m);
+  C_aug.leftCols(n) = model.C;
+  const MatrixXd cC = c.transpose() * C_aug;
+  if (is_observable(A_aug, cC)) {
+    DynamicModel one = model;
+    one.C = c.transpose() * model.C;
+    one.Dd = c.transpose() * model.Dd;
+    one.Df = c.transpose() * model.Df;
+    RealisedGains r = realise(one, K1, K3, poles, rho_max);  // Ã's poles are one-output's: ρ holds
+    if (r.placement.status == PlacementStatus::Placed) {
+      r.gains.K2 = r.gains.K2 * c.transpose();
+      r.gains.K4 = r.gains.K4 * c.transpose();
+    }
+    return r;
+  }
+  // L0 a twentieth of A_aug's scale seen through C_aug: it separates K1's copies, and
+  // starts from it ended at a lower J on examples/two_encoder_drive.json than at 0.005 or 0.5.
+  const double scale = A_aug.norm() / std::max(C_aug.norm(), std::numeric_limits<double>::min());
+  RealisedGains r;
+  for (int attempt = 0; attempt < 8; ++attempt) {
+    MatrixXd L0(n + m, p);
+    for (Eigen::Index j = 0; j < p; ++j)
+      for (Eigen::Index i = 0; i < n + m; ++i) L0(i, j) = 0.05 * scale * uniform();
+    const MatrixXd A0 = A_aug - L0 * C_aug;
+    if (!is_observable(A0, cC)) continue;
+    r = realise_by(
+        model,
+        [&](const Eigen::VectorXcd& request) {
+          RealisedGains g;
+          g.placement = place_observer_poles(A0, cC, request);
+          g.gains.K1 = K1;
+          g.gains.K3 = K3;
+          if (g.placement.L.rows() != n + m) return g;
+          const MatrixXd L = L0 + g.placement.L * c.transpose();
+          g.gains.K4 = L.topRows(n);
+          g.gains.K2 = -L.bottomRows(m);
+          return g;
+        },
+        poles, rho_max);
+    if (r.placement.status == PlacementStatus::Placed) return r;
+  }
+  if (r.placement.message.empty()) {
+    r.placement.status = PlacementStatus::NotObservable;
+    r.placement.message = "no output feedback made the augmented pair cyclic (K3 leaves a copy of K1 unobservable)";
   }
   return r;
 }

@@ -73,7 +73,7 @@ void check_detection_limits(int starts, int free_zero_pairs, int train_phases, s
                             double missed_weight, double false_weight);
 
 struct DesignArguments {
-  std::string config, output = "gains.json", method, header;
+  std::string config, output = "gains.json", method, header, notches;
   std::optional<int> starts, max_evaluations, peaks;
   std::optional<std::uint64_t> seed;
   std::optional<double> rho_max;

@@ -34,6 +34,7 @@ struct Signal {
   double low = 0, high = 0;                  ///< Uniform on [low, high), seeded
   std::vector<double> samples;               ///< Csv: the column, read at load time
   std::string source;                        ///< Csv: "file:column", for messages
+  std::filesystem::path file;                ///< Csv: the file read
 };
 
 struct NamedSignal {
@@ -84,6 +85,9 @@ struct DesignSection {
   FrequencyBand disturbance_band{0, 0};  ///< Ωd [rad/s]: [0, π/T] unless the file gives one
   double rho_max = 0.999;
   std::string method = "pole";
+  /// Several outputs (docs/method.md §4.2): "every-output", "one-combination", or "" for
+  /// the objective's default (every-output for J, one-combination for detection).
+  std::string notches;
   int starts = 8;
   std::uint64_t seed = 1;
   int max_evaluations = 3000;
@@ -115,6 +119,9 @@ struct Config {
   DesignSection design;
 
   const Scenario& scenario(const std::string& name) const;
+  /// Every file this configuration was read from: itself and its signals' CSV files
+  /// (which no output of a command may overwrite).
+  std::vector<std::filesystem::path> files_read() const;
   /// Switches a disturbance off by name; throws sfd::Error if there is none.
   void disable_disturbance(const std::string& name);
 };

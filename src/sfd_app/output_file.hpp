@@ -3,8 +3,8 @@
 /// Every file the tools write goes through OutputFile, so that none is ever
 /// left half-written or lost:
 ///  - "-" is standard output;
-///  - an existing target that is not a regular file (a device such as
-///    /dev/stdout, a FIFO, a symbolic link) is written through, never replaced;
+///  - an existing target that is a device (such as /dev/stdout) or a FIFO is
+///    written through, never replaced; a symbolic link to a file is refused;
 ///  - anything else is written to a unique temporary file beside the target
 ///    (mkstemp), flushed to disk (fsync) and renamed over it only when complete.
 ///    The temporary file is removed if writing fails, if the OutputFile is
@@ -32,6 +32,8 @@ class OutputFile {
   /// Writes `text`; throws sfd::Error naming the path if it cannot.
   void write(const std::string& text);
   bool is_stdout() const { return to_stdout_; }
+  const std::filesystem::path& target() const { return target_; }  ///< "-" for standard output
+  bool in_place() const { return temporary_.empty(); }  ///< standard output or a device: no rename
 
   /// Flushes, syncs and moves the data into place. Throws sfd::Error if any
   /// write failed; the target then keeps its old contents.
@@ -46,9 +48,19 @@ class OutputFile {
   int slot_ = -1;  // entry in the signal-cleanup registry
 };
 
+/// True when `a` and `b` name one output: the same inode where both exist (links
+/// followed), else the same absolute path with links and "." ".." resolved; "-" is standard output.
+bool same_output(const std::filesystem::path& a, const std::filesystem::path& b);
+
+/// Throws sfd::Error naming the first path of `outputs` that names the same
+/// file as an earlier one (same_output): the check before any work.
+void check_distinct_outputs(const std::vector<std::filesystem::path>& outputs);
+
 /// Files that belong together (a design's gains, header and plots): each is
 /// written to its temporary file as it comes, and all are moved into place by
-/// commit() at the end, so a failure on the way leaves the old set, not a mix.
+/// commit() at the end, so a failure on the way leaves the old set, not a mix
+/// (those written in place, standard output and devices, are committed first).
+/// add() refuses a path that names a file already in the set (same_output).
 class OutputSet {
  public:
   OutputFile& add(const std::filesystem::path& path);

@@ -44,6 +44,11 @@ RecordedSummary run_recorded(const Config& config, LineSource& in, const std::st
 RecordedSummary run_recorded(const Config& config, std::istream& in, const std::string& source,
                              OutputFile& residuals, const RecordedOptions& options);
 
+/// The same from a file ("-": standard input) into `residuals` (not committed).
+/// Refuses residuals that are the input.
+RecordedSummary run_recorded(const Config& config, const std::filesystem::path& input, OutputFile& residuals,
+                             const RecordedOptions& options);
+
 /// The same from file to file: "-" reads standard input, writes standard
 /// output. Refuses an output that is the input.
 RecordedSummary run_recorded(const Config& config, const std::filesystem::path& input,

@@ -160,6 +160,7 @@ TEST_CASE("design setup: the two-output detection design refuses COBYLA and wron
   o.frequencies = c.design.frequencies;
   o.fault_band = c.design.fault_band;
   o.starts = 1;
+  o.notches = sfd::design::NotchReach::OneCombination;  // sfd-design's default for the detection design
   o.search = sfd::design::DetectionSearchMethod::Cobyla;
   CHECK_THROWS_WITH(sfd::design::design_for_detection(model, c.sample_time, training.records, o),
                     Catch::Contains("search: COBYLA searches one output's poles"));

@@ -276,7 +276,7 @@ TEST_CASE("recorded data: logger dialects and jitter", "[app][recorded]") {
                     "time tolerance: must lie in (0, 1) (a fraction of sample_time), got 0");
 }
 
-TEST_CASE("recorded data: streams from a stream, writes through what is not a regular file", "[app][recorded]") {
+TEST_CASE("recorded data: streams from a stream, writes through a FIFO, refuses a link to a file", "[app][recorded]") {
   const auto c = sfd::app::load_config(paper_json);
   const auto dir = sfd::test::scratch("sfd_recorded_through");
   std::filesystem::remove_all(dir);
@@ -289,13 +289,21 @@ TEST_CASE("recorded data: streams from a stream, writes through what is not a re
     out.commit();
   }
   CHECK(sfd::app::read_csv(dir / "from_stream.csv").rows() == 2);
-  // A symbolic link is written through: the link stays, its target gets the data.
+  // A symbolic link to a file is refused (written through, its target would change
+  // before the command's commit): the link stays, its target keeps its contents.
   std::ofstream(dir / "target.csv") << "old\n";
   std::filesystem::create_symlink(dir / "target.csv", dir / "link.csv");
   std::ofstream(dir / "in.csv") << "t,u,y\n0,1,2\n0.01,1,2\n";
-  sfd::app::run_recorded(c, dir / "in.csv", dir / "link.csv", o);
+  CHECK_THROWS_WITH(sfd::app::run_recorded(c, dir / "in.csv", dir / "link.csv", o),
+                    Catch::Contains("link.csv: is a symbolic link to ") && Catch::Contains("give the target's own path"));
   CHECK(std::filesystem::is_symlink(dir / "link.csv"));
-  CHECK(sfd::app::read_csv(dir / "target.csv").rows() == 2);
+  std::string kept;
+  std::getline(std::ifstream(dir / "target.csv"), kept);
+  CHECK(kept == "old");
+  std::filesystem::create_symlink(dir / "nowhere.csv", dir / "dangling.csv");
+  CHECK_THROWS_WITH(sfd::app::run_recorded(c, dir / "in.csv", dir / "dangling.csv", o),
+                    Catch::Contains("is a symbolic link that leads nowhere"));
+  CHECK(!std::filesystem::exists(dir / "nowhere.csv"));
   // So is a FIFO (read here by a child process): it is not replaced by a regular file.
   REQUIRE(::mkfifo((dir / "fifo").c_str(), 0600) == 0);
   const pid_t child = ::fork();

@@ -117,6 +117,7 @@ TEST_CASE("design: for two outputs the gradient search finds a lower certified J
     o.fault_band = {0.0, 1.0};
     o.seed = seed;
     o.starts = 2;
+    o.notches = sfd::design::NotchReach::OneCombination;  // as measured for the README (every output's: docs/method.md §4.2)
     o.method = DesignMethod::GainSpace;
     const auto cobyla = sfd::design::design_observer(model, 0.01, o);
     o.method = DesignMethod::GainGradient;

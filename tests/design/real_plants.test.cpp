@@ -5,6 +5,8 @@
 
 #include "sfd/design/detection_design.hpp"
 #include "sfd/design/observer_design.hpp"
+#include "sfd/error_dynamics.hpp"
+#include "sfd/frequency_response.hpp"
 #include "sfd/noise.hpp"
 #include "sfd/plant_simulator.hpp"
 #include "../test_support.hpp"
@@ -97,6 +99,7 @@ TEST_CASE("detection: 50 seeded plants with two and three outputs, half with an 
     o.softness = {0.1};
     o.free_zero_pairs = 0;
     o.threads = 1;
+    o.notches = sfd::design::NotchReach::OneCombination;  // sfd-design's detection default (C has rank 2 at p = 3)
     const auto r = sfd::design::design_for_detection(model, kT, {drive_record(plant, seed)}, o);
     CAPTURE(r.message);
     CHECK(r.status != DesignStatus::Failed);
@@ -107,4 +110,63 @@ TEST_CASE("detection: 50 seeded plants with two and three outputs, half with an 
     ++finished;
   }
   CHECK(finished == 50);
+}
+
+namespace {
+
+/// max over outputs and disturbance columns of |Gd(e^{jωT})| for these gains.
+double largest_disturbance_gain(const sfd::DynamicModel& model, const sfd::DynamicGains& g, double omega) {
+  const auto gd = sfd::disturbance_channel(sfd::error_dynamics(model, g), kT);
+  return sfd::frequency_response_dense(gd, omega).cwiseAbs().maxCoeff();
+}
+
+}  // namespace
+
+TEST_CASE("design: with two and three outputs every assigned frequency is nulled in every output and every "
+          "disturbance column, and one block per frequency is not enough", "[design][notches]") {
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    const Eigen::Index outputs = 2 + Eigen::Index(seed % 2);
+    CAPTURE(seed, outputs);
+    std::mt19937_64 rng(2000 + seed);
+    // The second block as large as the outputs, so that C has full row rank.
+    auto plant = sfd::test::random_plant(rng, 3, outputs, 1, outputs, 2, 2);
+    if (seed % 4 < 2) plant.A11 = sfd::test::with_circle_poles(rng, 3, 0, kT);
+    const auto model = sfd::nominal_model(plant);
+    sfd::design::DesignOptions o;
+    o.frequencies = {60.0 + double(seed), 400.0};
+    o.fault_band = {1e-6, 0.5};
+    o.starts = 2;
+    o.seed = seed;
+    o.max_evaluations = 60;
+    const auto every = sfd::design::design_observer(model, kT, o);
+    CAPTURE(every.message);
+    REQUIRE(every.gains.K4.size() > 0);
+    CHECK(every.gains.K1.rows() == 4 * outputs);
+    CHECK(every.spectral_radius <= o.rho_max);
+    o.notches = sfd::design::NotchReach::OneCombination;
+    const auto one = sfd::design::design_observer(model, kT, o);
+    REQUIRE(one.gains.K4.size() > 0);
+    CHECK(one.gains.K1.rows() == 4);
+    for (double w : o.frequencies) {
+      CAPTURE(w);
+      const double nearby = largest_disturbance_gain(model, every.gains, w / std::sqrt(2.0));
+      CHECK(largest_disturbance_gain(model, every.gains, w) <= 1e-9 * nearby);
+      // One combination only: some output or column still carries the sinusoid.
+      CHECK(largest_disturbance_gain(model, one.gains, w) > 1e-3 * largest_disturbance_gain(model, one.gains, w / std::sqrt(2.0)));
+    }
+  }
+}
+
+TEST_CASE("design: notches in every output on outputs that are linearly dependent are refused with the remedy",
+          "[design][notches]") {
+  std::mt19937_64 rng(77);
+  const auto model = sfd::nominal_model(sfd::test::random_plant(rng, 3, 2, 1, 3, 2, 2));  // C: 3 x 2
+  sfd::design::DesignOptions o;
+  o.frequencies = {60.0};
+  o.starts = 1;
+  CHECK_THROWS_WITH(sfd::design::design_observer(model, kT, o),
+                    "notches: every-output needs 3 independent outputs, but C has rank 2 (the outputs are linearly "
+                    "dependent): give notches \"one-combination\"");
+  o.notches = sfd::design::NotchReach::OneCombination;
+  CHECK(sfd::design::design_observer(model, kT, o).gains.K1.rows() == 2);
 }

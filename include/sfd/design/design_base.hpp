@@ -18,8 +18,16 @@
 
 namespace sfd::design {
 
+/// How far an assigned frequency is nulled when there are several outputs
+/// (docs/method.md §4.2).
+enum class NotchReach {
+  EveryOutput,     ///< one block per output and frequency (m = 2hp): no trace in any output
+  OneCombination,  ///< one block per frequency (m = 2h): no trace in one combination of the outputs
+};
+
 struct SearchOptions {
   std::vector<double> frequencies;                ///< ω assigned by K1 [rad/s]
+  NotchReach notches = NotchReach::EveryOutput;   ///< with several outputs
   std::optional<FrequencyBand> disturbance_band;  ///< Ωd; none: [0, π/T]
   FrequencyBand fault_band{0, 1};                 ///< Ωf [rad/s]
   double rho_max = 0.999;                         ///< stability margin: ρ(Ã) ≤ ρmax
@@ -28,6 +36,11 @@ struct SearchOptions {
   int max_evaluations = 3000;                     ///< per start (and stage)
   const std::atomic<bool>* stop = nullptr;        ///< raised: stop, keeping the best so far
 };
+
+/// How many blocks of K1 each assigned frequency gets on a plant of `outputs` outputs.
+inline int notch_copies(NotchReach reach, Eigen::Index outputs) {
+  return reach == NotchReach::EveryOutput ? int(outputs) : 1;
+}
 
 /// Throws sfd::Error for options no search can run with: ρmax outside (0, 1),
 /// no start, no budget, no frequency to assign, a bad band. Returns Ωd.
