@@ -2,6 +2,7 @@
 #include "sfd_app/event_text.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <charconv>
 #include <cctype>
 #include <cmath>
@@ -186,6 +187,16 @@ Signal signal(const json& j, const std::string& field, const std::filesystem::pa
     s.kind = Signal::Kind::Csv;
     only_keys(j, field, {"type", "enabled", "file", "column"});
     std::filesystem::path file = text_field(j, field, "file");
+    // A configuration may come from someone else (a fleet's workers): it names files
+    // beside it or below, never any file the user can read.
+    const std::filesystem::path root = base.empty() ? std::filesystem::path(".") : base;
+    const std::filesystem::path inside = (root / file).lexically_normal().lexically_relative(root.lexically_normal());
+    const bool escapes = file.is_absolute() || inside.empty() || *inside.begin() == "..";
+    const char* anywhere = std::getenv("SFD_CONFIG_FILES_ANYWHERE");
+    if (escapes && !(anywhere && std::string(anywhere) == "1"))
+      raise(join(field, "file"), "'", file.string(), "' lies outside the configuration's folder (",
+            root.string(), "): a configuration reads only files beside it or below; "
+            "copy or link the data there, or set SFD_CONFIG_FILES_ANYWHERE=1");
     if (file.is_relative()) file = base / file;
     const std::string column = text_field(j, field, "column");
     const CsvTable t = read_csv(file);

@@ -51,12 +51,20 @@ def scalar(x: Any, name: str) -> float:
     return v
 
 
-def count(x: Any, name: str, minimum: int = 0) -> int:
+def count(x: Any, name: str, minimum: int = 0, maximum: int = 2**31 - 1) -> int:
+    """An integer in [minimum, maximum]; the default maximum is the library's int."""
     if isinstance(x, (bool, np.bool_)) or not isinstance(x, (int, np.integer)):
         raise ValueError(f"{name}: expected an integer, got {type(x).__name__} {x!r}")
     if x < minimum:
         raise ValueError(f"{name}: must be >= {minimum}, got {x}")
+    if x > maximum:
+        raise ValueError(f"{name}: must be <= {maximum}, got {x}")
     return int(x)
+
+
+def seed_value(x: Any, name: str) -> int:
+    """A noise seed: an integer in [0, 2^64 - 1], as the command line takes."""
+    return count(x, name, 0, 2**64 - 1)
 
 
 def signal(x: Any, name: str, channels: Optional[int] = None) -> np.ndarray:

@@ -9,7 +9,7 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from . import _sfd
-from ._checks import band as _band, count, scalar, series
+from ._checks import band as _band, count, seed_value, scalar, series
 from .analysis import BandExtremum, PerformanceIndex
 from .models import Gains, _as_model
 
@@ -85,7 +85,7 @@ def design_observer(model: Any, dt: float, frequencies: Sequence[float],
             raise ValueError("progress: expected a callable taking a DesignProgress")
         callback = lambda p: progress(DesignProgress(**p))
     r = _sfd.design_observer(m._native(), scalar(dt, "dt"), w, d, f[0], f[1], scalar(rho_max, "rho_max"), method,
-                             notches, count(starts, "starts", 1), count(seed, "seed"), count(max_evaluations, "max_evaluations", 1),
+                             notches, count(starts, "starts", 1), seed_value(seed, "seed"), count(max_evaluations, "max_evaluations", 1),
                              scalar(max_seconds, "max_seconds"), callback)
     index = None
     if r["index"] is not None:
@@ -235,7 +235,7 @@ def design_for_detection(config: Any, frequencies: Optional[Sequence[float]] = N
         raise ValueError(f"train_noise: '{train_noise}' is neither 'expected' nor 'seeds'")
     if train_noise == "expected" and train_seeds is not None:
         raise ValueError("train_seeds: given with train_noise='expected', which trains on no seed")
-    seeds = [count(s, "train_seeds[]") for s in (range(101, 107) if train_seeds is None else train_seeds)]
+    seeds = [seed_value(s, "train_seeds[]") for s in (range(101, 107) if train_seeds is None else train_seeds)]
     callback = None
     if progress is not None:
         if not callable(progress):
@@ -243,7 +243,7 @@ def design_for_detection(config: Any, frequencies: Optional[Sequence[float]] = N
         callback = lambda p: progress(DetectionProgress(**p))
     r = _sfd.design_for_detection(
         config._c, w, db, f[0], f[1], scalar(d["rho_max"] if rho_max is None else rho_max, "rho_max"),
-        count(d["starts"] if starts is None else starts, "starts", 1), count(d["seed"] if seed is None else seed, "seed"),
+        count(d["starts"] if starts is None else starts, "starts", 1), seed_value(d["seed"] if seed is None else seed, "seed"),
         count(d["max_evaluations"] if max_evaluations is None else max_evaluations, "max_evaluations", 1),
         count(free_zero_pairs, "free_zero_pairs"), notches or "", train_noise, seeds, count(train_phases, "train_phases", 1),
         None if train_onsets is None else count(train_onsets, "train_onsets"), search, scalar(missed_weight, "missed_weight"), scalar(false_weight, "false_weight"), callback)

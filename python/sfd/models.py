@@ -32,6 +32,9 @@ class _Nonlinearity:
                     value = tuple(float(x) for x in np.asarray(value, dtype=np.float64).ravel())
                 except (TypeError, ValueError):
                     raise ValueError(f"{self.type}.{f.name}: must be a list of numbers, got {value!r}") from None
+                for i, x in enumerate(value):  # (JSON, which carries them to the library, has no NaN or inf)
+                    if not np.isfinite(x):
+                        raise ValueError(f"{self.type}.{f.name}[{i}]: must be finite, got {x}")
             else:
                 value = scalar(value, f"{self.type}.{f.name}")
             object.__setattr__(self, f.name, value)

@@ -13,7 +13,7 @@ from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Unio
 import numpy as np
 
 from . import _sfd
-from ._checks import count, signal
+from ._checks import count, seed_value, signal
 from .analysis import AlarmEvaluation, _evaluation
 from .models import Gains, NominalModel, Plant
 
@@ -200,7 +200,7 @@ def simulate(config: Config, scenario: Optional[str] = None, seed: Optional[int]
     configuration, as sfd-simulate does: same seed, same numbers."""
     if not isinstance(config, Config):
         raise ValueError(f"config: expected sfd.Config, got {type(config).__name__}")
-    seed = config.noise_seed if seed is None else count(seed, "seed")
+    seed = config.noise_seed if seed is None else seed_value(seed, "seed")
     d = _sfd.simulate(config._c, _scenario(config, scenario), seed, count(consecutive, "consecutive", 1))
     observers = {}
     for o in d.pop("observers"):
@@ -304,7 +304,7 @@ def _run_seeds(config: Any, seeds: Iterable[int]) -> List[int]:
     """The seeds of a set of runs, checked: a Config, at least one seed, none twice."""
     if not isinstance(config, Config):
         raise ValueError(f"config: expected sfd.Config, got {type(config).__name__}")
-    seeds = [count(s, "seeds[]") for s in seeds]
+    seeds = [seed_value(s, "seeds[]") for s in seeds]
     if not seeds:
         raise ValueError("seeds: needs at least one seed")
     if len(set(seeds)) != len(seeds):

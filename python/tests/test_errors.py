@@ -117,3 +117,27 @@ def test_detection_limits_are_the_command_lines(paper, field, value):
     # Refused before any work (10**6 phase sets would allocate until MemoryError), with the CLI's limits.
     with pytest.raises(ValueError, match=field):
         sfd.design_for_detection(paper, [20.0, 6.0], **{field: value})
+
+
+@pytest.mark.parametrize("radii", [[math.nan], [math.inf], [0.1, -math.inf]])
+def test_non_finite_nonlinearity_parameters_are_value_errors(radii):
+    # They travel to the library as JSON, which has no NaN: refused before, by name and index.
+    with pytest.raises(ValueError, match=r"prandtl_ishlinskii\.radii\[\d\]: must be finite"):
+        sfd.PrandtlIshlinskii(radii=radii, weights=[1.0] * len(radii))
+
+
+@pytest.mark.parametrize("call,field", [
+    (lambda c: sfd.simulate(c, "type1", seed=2**64), "seed"),
+    (lambda c: sfd.simulate(c, "type1", consecutive=2**31), "consecutive"),
+    (lambda c: sfd.simulate(c, "type1", seed=-1), "seed"),
+])
+def test_integers_beyond_the_librarys_range_are_value_errors(paper, call, field):
+    # Not nanobind's TypeError: the range is checked with the name, as the docs promise.
+    with pytest.raises(ValueError, match=field):
+        call(paper)
+
+
+def test_a_seed_up_to_2_64_minus_1_is_taken(paper):
+    run = sfd.simulate(paper, "type1", seed=2**64 - 1)
+    assert run.seed == 2**64 - 1
+    assert np.all(np.isfinite(run.y))

@@ -201,6 +201,16 @@ TEST_CASE("config: every other check of the loader gives its message", "[app][co
                                  "{\"type\": \"csv\", \"file\": \"sfd_config_short.csv\", \"column\": \"d3\"}"),
                     Catch::StartsWith("disturbances[2].signal.file: ") &&
                         Catch::EndsWith("has 10 rows, the run needs 2000"));
+  // A configuration reads files beside it or below only: no absolute path, no "..".
+  for (const std::string& file : {std::string("/etc/passwd"), std::string("../sfd_config_short.csv"),
+                                  std::string("sub/../../x.csv")}) {
+    CAPTURE(file);
+    CHECK_THROWS_WITH(load_mutated("{\"type\": \"uniform\", \"low\": -0.01, \"high\": 0.01}",
+                                   "{\"type\": \"csv\", \"file\": \"" + file + "\", \"column\": \"d3\"}"),
+                      Catch::StartsWith("disturbances[2].signal.file: '" + file + "' lies outside the configuration's "
+                                        "folder") &&
+                          Catch::EndsWith("or set SFD_CONFIG_FILES_ANYWHERE=1") && !Catch::Contains("root:"));
+  }
   const auto path = sfd::test::scratch("sfd_config_top.json");
   std::ofstream(path) << "[1, 2]";
   CHECK_THROWS_WITH(sfd::app::load_config(path), path.string() + ": the top level must be a JSON object");
