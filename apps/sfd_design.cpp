@@ -261,6 +261,12 @@ int main(int argc, char** argv) {
     sfd::app::print_j_search(r, o, source);
     summary["frequencies"] = r.frequencies;
     summary["frequencies_from"] = source;
+    if (r.gains.K4.size() == 0 && r.status == sfd::design::DesignStatus::ForcedStop) {
+      std::fprintf(stderr, "sfd-design: %s; nothing written\n", r.message.c_str());
+      summary["error"] = r.message;
+      if (!a.summary_json.empty()) sfd::app::write_output(a.summary_json, summary.dump(2) + "\n");
+      return signal_status(stopped_by ? stopped_by.load() : SIGINT);
+    }
     if (r.gains.K4.size() == 0) {
       std::fprintf(stderr, "sfd-design: error: no feasible design (%s)\n", r.message.c_str());
       return fail("no feasible design (" + r.message + ")");

@@ -281,20 +281,22 @@ DesignResult design_observer(const DynamicModel& model, double sample_time, Desi
   for (double r : rho_ladder)
     if (r < options.rho_max) rung = r;
   std::optional<DesignResult> tighter;  // (it started from the rung below it, and so on)
-  if (rung > 0) {
+  if (rung > 0 && !(options.stop && options.stop->load())) {
     DesignOptions t = options;
     t.rho_max = rung;
     tighter = design_observer(model, T, t);
   }
   const bool have_tighter = tighter && tighter->gains.K4.size() > 0;
-  JSearch search(model, T, dband, options, K1, res.limit.value,
-                 have_tighter ? detail::parameters_from_poles(tighter->poles, options.rho_max) : std::vector<double>{},
-                 tighter ? tighter->evaluations : 0);  // progress counts on from the tighter designs
   const bool stopped_before = options.stop && options.stop->load();
-  const bool found = !stopped_before && search.run(res);
+  std::optional<JSearch> search;  // none once stopped: even its setup (choose_K3) takes seconds at 100+ states
+  if (!stopped_before)
+    search.emplace(model, T, dband, options, K1, res.limit.value,
+                   have_tighter ? detail::parameters_from_poles(tighter->poles, options.rho_max) : std::vector<double>{},
+                   tighter ? tighter->evaluations : 0);  // progress counts on from the tighter designs
+  const bool found = search && search->run(res);
   if (!found && tighter) res.evaluations = tighter->evaluations;
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const bool stopped = stopped_before || search.stopped();
+  const bool stopped = stopped_before || search->stopped();
   if (found) certify(res, model, dband, options.fault_band, T, options.rho_max, res.limit);
   // (better beyond the certificates' accuracy: a tie keeps this margin's own design)
   if (have_tighter && (!found || tighter->index.J < res.index.J * (1 - 1e-9))) {
@@ -308,6 +310,10 @@ DesignResult design_observer(const DynamicModel& model, double sample_time, Desi
     certify(res, model, dband, options.fault_band, T, options.rho_max, res.limit);
     res.evaluations = evaluations;
   } else if (!found) {
+    if (stopped) {
+      res.status = DesignStatus::ForcedStop;
+      res.message = "stopped before any start reached a design";
+    }
     return res;
   }
   if (stopped_before) {
@@ -315,7 +321,7 @@ DesignResult design_observer(const DynamicModel& model, double sample_time, Desi
     res.message = tighter->message;  // where in the tighter designs it stopped
   } else if (stopped) {
     res.status = DesignStatus::ForcedStop;
-    res.message = sfd::detail::text("stopped during start ", search.current_start(), " of ", options.starts,
+    res.message = sfd::detail::text("stopped during start ", search->current_start(), " of ", options.starts,
                                     " at rho_max = ", options.rho_max, "; the best design found so far is kept");
   }
   return res;

@@ -264,6 +264,20 @@ foreach(kind j detection terminate)
            "-DEXPECT=${expect}" -DSIGNAL=${signal} -P ${CMAKE_CURRENT_SOURCE_DIR}/interrupt.cmake)
   set_tests_properties(cli.design.interrupt_${kind} PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 120)
 endforeach()
+# 60 frequencies (124 states): SIGINT during the setup of the first search ends it
+# with 130 and "stopped", not with exit 4 "no feasible design" after the whole ladder.
+set(sixty "")
+foreach(i RANGE 0 59)
+  math(EXPR tenths "20 + 5 * ${i}")
+  math(EXPR whole "${tenths} / 10")
+  math(EXPR frac "${tenths} % 10")
+  string(APPEND sixty "|${whole}.${frac}")
+endforeach()
+add_test(NAME cli.design.interrupt_large COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:sfd-design> -DCONFIG=${PAPER}
+         -DWORK=${CMAKE_CURRENT_BINARY_DIR}/sfd-design.interrupt_large "-DARGS=-o|g.json|-q|--frequencies${sixty}"
+         -DDELAY=2 "-DEXPECT=stopped before any start reached a design; nothing written" -DNO_GAINS=ON
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/interrupt.cmake)
+set_tests_properties(cli.design.interrupt_large PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 120)
 
 # Every error path of the command lines: exit code and message.
 cli_test(help ARGS "--help" EXIT 0 STDOUT "Usage: sfd-simulate")

@@ -2,7 +2,8 @@ cmake_minimum_required(VERSION 3.25)
 # Ctrl-C during a long sfd-design: SIGINT after DELAY seconds must end the
 # design cleanly, exit 130, and write the best design found so far.
 #   EXE, CONFIG, WORK, ARGS ('|'-separated), DELAY, EXPECT (stdout regex: the stop reported),
-#   SIGNAL (INT or TERM; the exit code is then 130 or 143)
+#   SIGNAL (INT or TERM; the exit code is then 130 or 143), NO_GAINS (stopped before any
+#   design: EXPECT matches stderr, and no gains file may exist)
 find_program(TIMEOUT timeout)
 if(NOT TIMEOUT)
   message(STATUS "SKIPPED: no timeout(1) to send SIGINT with")
@@ -26,6 +27,16 @@ if(NOT rc EQUAL code)
   message(FATAL_ERROR "expected exit code ${code} after SIG${SIGNAL}, got ${rc}")
 endif()
 # The code alone could be the default death by the signal; the program must have handled it.
+if(NO_GAINS)
+  # Stopped before any start reached a design: said so, and nothing written.
+  if(NOT err MATCHES "${EXPECT}")
+    message(FATAL_ERROR "the design did not report the stop on stderr")
+  endif()
+  if(EXISTS ${WORK}/g.json)
+    message(FATAL_ERROR "a gains file was written although no design was reached")
+  endif()
+  return()
+endif()
 if(NOT out MATCHES "${EXPECT}")
   message(FATAL_ERROR "the design did not report the stop")
 endif()
