@@ -107,6 +107,12 @@ void write_residual_plots(const sfd::app::Config& c, const std::string& stem, st
   summary["outputs"]["residual_seed"] = seed;
 }
 
+/// Where the plots go: beside the gains file, named after it without ".json".
+std::string plot_stem(std::string output) {
+  if (output.size() > 5 && output.compare(output.size() - 5, 5, ".json") == 0) output.resize(output.size() - 5);
+  return output;
+}
+
 /// "residuals (seed …): a.svg, b.svg (and .csv)" for the plots written.
 void print_residual_plots(const nlohmann::json& outputs) {
   if (!outputs.contains("residual_plots")) return;
@@ -231,12 +237,9 @@ int main(int argc, char** argv) {
   };
   try {
     if (a.summary_json == "-" || a.output == "-") sfd::app::keep_stdout_for_data();
-    for (const auto& output : {a.output, a.header, a.summary_json})
-      if (!output.empty()) sfd::app::check_not_input(output, a.config, "the output");
     const auto config = sfd::app::load_config(a.config);
     {  // Outputs that collide with each other or with a file read, refused before any design runs.
-      std::string stem = a.output;
-      if (stem.size() > 5 && stem.compare(stem.size() - 5, 5, ".json") == 0) stem.resize(stem.size() - 5);
+      const std::string stem = plot_stem(a.output);
       std::vector<std::filesystem::path> written{a.output, stem + ".response.svg", stem + ".spectrum.svg"};
       if (a.objective == "detection")
         for (const auto& sc : config.scenarios)
@@ -276,7 +279,7 @@ int main(int argc, char** argv) {
     summary["j_design"] = sfd::app::j_design_summary(r, o);
     // Every output's notches cost the search freedom: say what one block per frequency reaches.
     if (o.notches == sfd::design::NotchReach::EveryOutput && config.plant.p() > 1 && !o.frequencies.empty() &&
-        !(r.status == sfd::design::DesignStatus::ForcedStop)) {
+        r.status != sfd::design::DesignStatus::ForcedStop) {
       auto one = o;
       one.notches = sfd::design::NotchReach::OneCombination;
       one.progress = nullptr;
@@ -292,8 +295,7 @@ int main(int argc, char** argv) {
     sfd::app::OutputSet outputs;  // committed together at the end
     sfd::design::DesignReport shown = r;  // what is written and plotted
     nlohmann::json detection;             // the gains file's "detection" record
-    std::string stem = a.output;          // plots go beside the gains file
-    if (stem.size() > 5 && stem.compare(stem.size() - 5, 5, ".json") == 0) stem.resize(stem.size() - 5);
+    const std::string stem = plot_stem(a.output);
     const bool stopped_early = r.status == sfd::design::DesignStatus::ForcedStop;
     if (a.objective == "detection" && stopped_early)
       std::printf("note: interrupted before the detection design; writing the J design found so far\n");

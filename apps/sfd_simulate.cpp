@@ -298,10 +298,6 @@ int main(int argc, char** argv) {
       merge_summaries(a.merge, a.summary_json);
       return status(ExitCode::Done);
     }
-    if (!a.summary_json.empty()) {
-      sfd::app::check_not_input(a.summary_json, a.config, "--summary-json");
-      if (!a.recorded.empty()) sfd::app::check_not_input(a.summary_json, a.recorded, "--summary-json");
-    }
     sfd::app::Config config = sfd::app::load_config(a.config);
     for (const auto& name : a.disabled) config.disable_disturbance(name);
     if (a.rms_window) config.rms_window = *a.rms_window;
@@ -469,7 +465,7 @@ int main(int argc, char** argv) {
       return status(ExitCode::Done);
     }
     nlohmann::json runs = nlohmann::json::array();
-    std::vector<std::filesystem::path> written;
+    std::vector<std::filesystem::path> written;  // per scenario its CSV, then its plot
     for (const auto& name : scenarios) {
       config.scenario(name);  // every name known before any run
       for (const char* ext : {".csv", ".svg"}) written.push_back(std::filesystem::path(a.out_dir) / (name + ext));
@@ -479,10 +475,11 @@ int main(int argc, char** argv) {
     // Every scenario's CSV and plot and the summary are committed together: a
     // failure on the way leaves the old folder, not a mix of two runs.
     sfd::app::OutputSet files;
-    for (const auto& name : scenarios) {
+    for (std::size_t i = 0; i < scenarios.size(); ++i) {
+      const std::string& name = scenarios[i];
       const auto& sc = config.scenario(name);
-      const auto csv = std::filesystem::path(a.out_dir) / (name + ".csv");
-      const auto svg = std::filesystem::path(a.out_dir) / (name + ".svg");
+      const auto& csv = written[2 * i];
+      const auto& svg = written[2 * i + 1];
       const auto run = sfd::app::simulate_to_file(config, sc, used_seed, consecutive, files.add(csv), a.with_disturbances);
       files.write(svg, sfd::app::render_svg(run.plot));
       print_run(config, run, csv.string(), svg.string(), consecutive);
