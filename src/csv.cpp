@@ -1,11 +1,13 @@
 #include "sfd_app/csv.hpp"
 
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string_view>
 #include <system_error>
 #include <utility>
 #include <istream>
@@ -20,7 +22,25 @@ namespace {
 /// The header's names for an error message: at most the first 20, each cut
 /// to 40 characters with control bytes shown as '?' (a header of 10^6 columns,
 /// or of binary, must not become a megabyte-long line on a terminal).
+/// Whether a header cell reads as a column name: letters, digits, spaces and
+/// _ . - + ( ) [ ] / % , or UTF-8 (units such as deg or um), at most 64 bytes.
+/// A first row with any other cell is not quoted in a message: the file may not
+/// be a CSV table at all (a configuration names its signal files, and a message
+/// must not show the first line of whatever file it names).
+bool reads_as_name(const std::string& cell) {
+  if (cell.size() > 64) return false;
+  for (char ch : cell) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (!(std::isalnum(c) || c >= 0x80 || std::string_view(" _.-+()[]/%,").find(ch) != std::string_view::npos)) return false;
+  }
+  return true;
+}
+
 std::string quoted_list(const std::vector<std::string>& header) {
+  for (const std::string& cell : header)
+    if (!reads_as_name(cell))
+      return "a first row of " + std::to_string(header.size()) +
+             " cell(s) that are not column names, not quoted: is the file a CSV table?";
   constexpr std::size_t shown = 20;
   std::string found;
   for (std::size_t j = 0; j < header.size() && j < shown; ++j) found += (found.empty() ? "'" : ", '") + excerpt(header[j]) + "'";

@@ -211,6 +211,12 @@ TEST_CASE("config: every other check of the loader gives its message", "[app][co
                                         "folder") &&
                           Catch::EndsWith("or set SFD_CONFIG_FILES_ANYWHERE=1") && !Catch::Contains("root:"));
   }
+  // A file beside it that is not a CSV table: its first line is not shown in the message.
+  std::ofstream(sfd::test::scratch("sfd_config_secret.csv")) << "root:$6$saltsalt$hashhash:19000:0:99999:7:::\n1\n";
+  CHECK_THROWS_WITH(load_mutated("{\"type\": \"uniform\", \"low\": -0.01, \"high\": 0.01}",
+                                 "{\"type\": \"csv\", \"file\": \"sfd_config_secret.csv\", \"column\": \"d3\"}"),
+                    Catch::Contains("a first row of 1 cell(s) that are not column names, not quoted") &&
+                        !Catch::Contains("root") && !Catch::Contains("salt"));
   const auto path = sfd::test::scratch("sfd_config_top.json");
   std::ofstream(path) << "[1, 2]";
   CHECK_THROWS_WITH(sfd::app::load_config(path), path.string() + ": the top level must be a JSON object");

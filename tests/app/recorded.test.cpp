@@ -325,19 +325,25 @@ TEST_CASE("recorded data: streams from a stream, writes through a FIFO, refuses 
 TEST_CASE("a missing column of a wide or binary header gives a short, printable message", "[recorded]") {
   std::string header;
   for (int j = 0; j < 100000; ++j) header += (j ? "," : "") + std::string("c") + std::to_string(j);
-  header[1] = '\x1b';  // an escape byte in the first name
-  std::istringstream in(header + "\n1\n");
-  sfd::app::CsvReader reader(in, "wide.csv");
-  try {
-    reader.column("y", "--y-columns");
-    FAIL("a missing column was found");
-  } catch (const sfd::Error& e) {
-    const std::string what = e.what();
-    CHECK(what.size() < 2000);
-    CHECK(what.find("and 99980 more") != std::string::npos);
-    CHECK(what.find('\x1b') == std::string::npos);
-    CHECK(what.find("no column named 'y'") != std::string::npos);
-  }
+  const auto message = [](const std::string& first_row) {
+    std::istringstream in(first_row + "\n1\n");
+    sfd::app::CsvReader reader(in, "wide.csv");
+    try {
+      reader.column("y", "--y-columns");
+    } catch (const sfd::Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("a missing column was found");
+  };
+  std::string what = message(header);
+  CHECK(what.size() < 2000);
+  CHECK(what.find("'c19' and 99980 more") != std::string::npos);
+  CHECK(what.find("no column named 'y'") != std::string::npos);
+  header[1] = '\x1b';  // an escape byte in the first name: not a header, not quoted
+  what = message(header);
+  CHECK(what.find('\x1b') == std::string::npos);
+  CHECK(what.find("c1") == std::string::npos);
+  CHECK(what.find("a first row of 100000 cell(s) that are not column names") != std::string::npos);
 }
 
 TEST_CASE("columns given as one comma-joined word get a hint", "[recorded]") {
