@@ -7,7 +7,8 @@ import json
 import math
 import os
 import tempfile
-from dataclasses import dataclass
+import zlib
+from dataclasses import dataclass, field
 from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Union
 
 import numpy as np
@@ -273,26 +274,53 @@ def _observer_stats(items: list) -> List[ObserverStats]:
     return out
 
 
+_CHUNK = 1 << 20
+
+
+def _compressed_file(path: str) -> bytes:
+    """A file's bytes deflated chunk by chunk: the whole text is never held."""
+    z = zlib.compressobj(6)
+    parts = []
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(_CHUNK), b""):
+            parts.append(z.compress(chunk))
+    parts.append(z.flush())
+    return b"".join(parts)
+
+
 @dataclass(frozen=True)
 class MonteCarloResult:
     """Statistics of one scenario over ``seeds``, and ``summary``: the JSON text
     with every run's record (sfd-simulate's --summary-json format), which
-    merge_monte_carlo folds together with other shards'."""
+    merge_monte_carlo folds together with other shards'. The records are held
+    deflated (about a twentieth of the text; ``summary`` inflates them), so a
+    result of 10^5 runs stays a few MB."""
 
     scenario: str
     seeds: List[int]
     observers: List[ObserverStats]
-    summary: Optional[str]
+    summary_deflated: Optional[bytes] = field(repr=False)
+
+    @property
+    def summary(self) -> Optional[str]:
+        """The summary JSON text, or None for a merged result."""
+        if self.summary_deflated is None:
+            return None
+        return zlib.decompress(self.summary_deflated).decode("utf-8")
 
     def save(self, path: Union[str, os.PathLike]) -> None:
-        if self.summary is None:
+        """Writes the summary file (what ``--summary-json`` writes), inflated chunk by chunk."""
+        if self.summary_deflated is None:
             raise ValueError("a merged result keeps no run records to save")
-        with open(path, "w", encoding="utf-8") as f:
-            f.write(self.summary)
+        z = zlib.decompressobj()
+        with open(path, "wb") as f:
+            for i in range(0, len(self.summary_deflated), _CHUNK):
+                f.write(z.decompress(self.summary_deflated[i:i + _CHUNK]))
+            f.write(z.flush())
 
     def records(self) -> List[Dict[str, Any]]:
         """Every run's record: seed, and per observer its counts and events."""
-        if self.summary is None:
+        if self.summary_deflated is None:
             raise ValueError("a merged result keeps no run records")
         return json.loads(self.summary)["scenarios"][0]["runs"]
 
@@ -327,9 +355,8 @@ def monte_carlo(config: Config, scenario: Optional[str] = None, seeds: Iterable[
         path = os.path.join(folder, "summary.json")
         stats = _sfd.monte_carlo(config._c, name, seeds, count(threads, "threads"), count(consecutive, "consecutive", 1),
                                  random_phases, path, progress)
-        with open(path, encoding="utf-8") as f:
-            text = f.read()
-    return MonteCarloResult(name, seeds, _observer_stats(stats), text)
+        records = _compressed_file(path)
+    return MonteCarloResult(name, seeds, _observer_stats(stats), records)
 
 
 @dataclass(frozen=True)

@@ -45,6 +45,20 @@ def test_python_and_cli_shards_merge(paper, whole, tmp_path):
     assert same_stats(merged.observers, whole.observers)
 
 
+def test_records_are_held_deflated_and_saved_whole(paper, tmp_path):
+    """A result holds its records deflated, a small part of the text, and saves
+    the text sfd-simulate would write for the same seeds, byte for byte."""
+    r = sfd.monte_carlo(paper, "type1", seeds=range(1, 201))
+    text = r.summary.encode()
+    assert len(r.summary_deflated) * 10 < len(text)
+    r.save(tmp_path / "py.json")
+    assert (tmp_path / "py.json").read_bytes() == text
+    tool("sfd-simulate", PAPER, "-s", "type1", "--monte-carlo", 200, "--summary-json", tmp_path / "cli.json")
+    cli = json.loads((tmp_path / "cli.json").read_text())["scenarios"][0]["runs"]
+    assert r.records() == cli
+    assert "summary_deflated" not in repr(r)
+
+
 def test_merge_refuses_overlaps_and_other_setups(paper, whole):
     a = sfd.monte_carlo(paper, "type1", seeds=[6, 7])
     with pytest.raises(ValueError, match="seed 6"):
