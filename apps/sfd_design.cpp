@@ -3,11 +3,15 @@
 // frequencies, assign them as zeros, optimise the rest, write the gains.
 
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
 #include <csignal>
 #include <cstdio>
 #include <exception>
+#include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -42,11 +46,52 @@ std::atomic<bool> interrupted{false};
 // time: one Ctrl-C may arrive twice, from a terminal and from a wrapper such as
 // timeout(1) signalling its process group).
 std::atomic<int> stopped_by{0};
+std::atomic<bool> out_of_time{false};  // --max-time passed
 bool on_interrupt(int sig) {
   stopped_by = sig;
   interrupted = true;
   return true;
 }
+
+/// Raises `interrupted` once --max-time has passed, unless the command ends first:
+/// the searches then stop as on SIGINT and keep their best.
+class Deadline {
+ public:
+  explicit Deadline(std::optional<double> seconds) {
+    if (!seconds) return;
+    watcher_ = std::thread([this, s = *seconds] {
+      std::unique_lock<std::mutex> lock(mutex_);
+      if (!ended_cv_.wait_for(lock, std::chrono::duration<double>(s), [this] { return ended_; })) {
+        out_of_time = true;
+        interrupted = true;
+      }
+    });
+  }
+  ~Deadline() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ended_ = true;
+    }
+    ended_cv_.notify_all();
+    if (watcher_.joinable()) watcher_.join();
+  }
+  Deadline(const Deadline&) = delete;
+  Deadline& operator=(const Deadline&) = delete;
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable ended_cv_;
+  bool ended_ = false;
+  std::thread watcher_;
+};
+
+/// The exit status and the word for a design that stopped early: a signal's
+/// (130, 143) before the time budget's (5).
+int stopped_status() {
+  if (stopped_by || !out_of_time) return signal_status(stopped_by ? stopped_by.load() : SIGINT);
+  return status(ExitCode::OutOfTime);
+}
+const char* stopped_word() { return !stopped_by && out_of_time ? "stopped at --max-time" : "interrupted"; }
 
 /// The frequencies to assign: the command line's or the file's, else those
 /// identified from a fault-free residual (kept for the spectrum plot).
@@ -147,7 +192,7 @@ bool detection_stage(const sfd::app::Config& config, const sfd::app::DesignArgum
   progress.finish();
   sfd::app::print_detection_search(det, training, dopt);
   if (det.gains.K4.size() == 0 && det.status == sfd::design::DesignStatus::ForcedStop) {
-    std::printf("note: interrupted before a detection start finished; writing the J design\n");
+    std::printf("note: %s before a detection start finished; writing the J design\n", stopped_word());
     shown.status = det.status;
     return true;
   }
@@ -227,6 +272,7 @@ int main(int argc, char** argv) {
     return parsed.exit_code;
   }
   sfd::app::install_cleanup_handlers(on_interrupt);
+  const Deadline deadline(a.max_time);
 
   std::optional<sfd::app::Progress> progress;  // ended before anything else goes to stderr
   nlohmann::json summary = sfd::app::summary_head("sfd-design");  // what --summary-json writes
@@ -268,7 +314,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "sfd-design: %s; nothing written\n", r.message.c_str());
       summary["error"] = r.message;
       if (!a.summary_json.empty()) sfd::app::write_output(a.summary_json, summary.dump(2) + "\n");
-      return signal_status(stopped_by ? stopped_by.load() : SIGINT);
+      return stopped_status();
     }
     if (r.gains.K4.size() == 0) {
       std::fprintf(stderr, "sfd-design: error: no feasible design (%s)\n", r.message.c_str());
@@ -298,7 +344,7 @@ int main(int argc, char** argv) {
     const std::string stem = plot_stem(a.output);
     const bool stopped_early = r.status == sfd::design::DesignStatus::ForcedStop;
     if (a.objective == "detection" && stopped_early)
-      std::printf("note: interrupted before the detection design; writing the J design found so far\n");
+      std::printf("note: %s before the detection design; writing the J design found so far\n", stopped_word());
     if (a.objective == "detection" && !stopped_early &&
         !detection_stage(config, a, r, o, shown, detection, summary, outputs, stem))
       return fail(summary["error"]);
@@ -306,15 +352,17 @@ int main(int argc, char** argv) {
     write_design(config, a, r, o, shown, detection, seen, stem, outputs, summary);
     print_residual_plots(summary["outputs"]);
     summary["interrupted"] = shown.status == sfd::design::DesignStatus::ForcedStop;
+    summary["max_time_reached"] = out_of_time && !stopped_by;
     if (!a.summary_json.empty()) outputs.write(a.summary_json, summary.dump(2) + "\n");
     outputs.commit();  // the gains, header, plots and summary together
-    // Stopped by a signal: the shell's status for it (130 for SIGINT, 143 for SIGTERM).
-    return shown.status == sfd::design::DesignStatus::ForcedStop ? signal_status(stopped_by ? stopped_by.load() : SIGINT)
-                                                                  : status(ExitCode::Done);
+    // Stopped by a signal: the shell's status for it (130 for SIGINT, 143 for SIGTERM); by --max-time: 5.
+    if (shown.status == sfd::design::DesignStatus::ForcedStop)
+      std::fprintf(stderr, "sfd-design: %s; the best design so far is written\n", stopped_word());
+    return shown.status == sfd::design::DesignStatus::ForcedStop ? stopped_status() : status(ExitCode::Done);
   } catch (const sfd::Error& e) {
     progress.reset();
     std::fputs(sfd::app::error_line("sfd-design", e.what()).c_str(), stderr);
-    return stopped_by ? signal_status(stopped_by.load()) : status(ExitCode::BadInput);  // a signal during identification or evaluation
+    return stopped_by || out_of_time ? stopped_status() : status(ExitCode::BadInput);  // stopped during identification
   } catch (const std::exception& e) {
     progress.reset();
     std::fputs(sfd::app::error_line("sfd-design", e.what()).c_str(), stderr);

@@ -349,6 +349,10 @@ ParseOutcome parse_design_arguments(int argc, const char* const* argv, DesignArg
       ->check(CLI::IsMember({"every-output", "one-combination"}));
   app.add_option("--peaks", a.peaks, "number of frequencies to identify")->check(CLI::Range(1, DesignLimits::peaks));
   app.add_option("--max-evaluations", a.max_evaluations, "evaluation budget per start");
+  app.add_option("--max-time", a.max_time,
+                 "time budget [s]: the searches stop after this long and keep their best, which is evaluated and "
+                 "written; the exit status is then 5")
+      ->check(finite_value & CLI::Range(0.001, 1e7));
   app.add_option("--header", a.header, "also write the design as a C++ header of float arrays for firmware (as sfd-embed)");
   app.add_option("--objective", a.objective,
                  "j: minimise J = H-inf,F / H-,F (docs/method.md §4.3); detection: fewest missed + false alarms at the scenarios' "

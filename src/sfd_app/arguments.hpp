@@ -75,6 +75,7 @@ void check_detection_limits(int starts, int free_zero_pairs, int train_phases, s
 struct DesignArguments {
   std::string config, output = "gains.json", method, header, notches;
   std::optional<int> starts, max_evaluations, peaks;
+  std::optional<double> max_time;  ///< seconds after which the searches stop and keep their best (--max-time)
   std::optional<std::uint64_t> seed;
   std::optional<double> rho_max;
   std::vector<double> fault_band, disturbance_band, frequencies;

@@ -10,6 +10,7 @@ enum class ExitCode : int {
   BadCommandLine = 2,  ///< the command line does not parse
   Unexpected = 3,      ///< an internal failure: please report it
   NoDesign = 4,        ///< sfd-design found no feasible design
+  OutOfTime = 5,       ///< sfd-design stopped at --max-time; the best design so far is written
 };
 
 constexpr int status(ExitCode c) { return static_cast<int>(c); }
