@@ -102,6 +102,8 @@ std::optional<sfd::app::Identification> choose_frequencies(const sfd::app::Confi
   auto seen = sfd::app::identify(c, c.design.identify_with, a.peaks.value_or(c.design.peaks), o.fault_band, &interrupted);
   o.frequencies = seen.frequencies;
   source = "identified from the fault-free residual of '" + seen.observer + "'";
+  if (seen.last < c.samples)  // a long run: the first identification_window samples after the transient
+    source += " over samples " + std::to_string(seen.first) + "-" + std::to_string(seen.last - 1);
   return seen;
 }
 

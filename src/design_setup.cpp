@@ -134,8 +134,9 @@ Identification identify(const Config& c, const std::string& observer, int peaks,
       sfd::nominal_model(c.plant), chosen->gains);
   // One signal per output: a disturbance that only one sensor sees is found too.
   std::vector<std::vector<double>> residual(std::size_t(c.plant.C2.rows()));
-  for (auto& r : residual) r.reserve(std::size_t(std::max(0, c.samples - c.transient)));
-  while (plant.next()) {
+  const int last = c.transient + std::min(identification_window, std::max(0, c.samples - c.transient));
+  for (auto& r : residual) r.reserve(std::size_t(last - c.transient));
+  while (plant.k() + 1 < last && plant.next()) {
     const auto& r = obs.step(plant.u(), plant.y());
     if (!r.allFinite())
       throw sfd::Error("design.identify_with", "the residual of '" + chosen->name + "' is not finite at k = " +
@@ -146,6 +147,8 @@ Identification identify(const Config& c, const std::string& observer, int peaks,
   }
   Identification seen;
   seen.observer = chosen->name;
+  seen.first = c.transient;
+  seen.last = c.transient + int(residual[0].size());
   seen.peaks = sfd::dominant_frequencies(residual, c.sample_time, peaks, fault_band);
   if (int(seen.peaks.size()) < peaks)
     throw sfd::Error("design.peaks", "the residual of '" + seen.observer + "' shows only " +

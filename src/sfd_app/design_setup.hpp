@@ -38,11 +38,18 @@ struct Identification {
   /// input there, and a zero assigned at it tunes the design to this test
   /// input), and peaks less than 10 times the spectrum's median (noise maxima).
   std::vector<std::string> warnings;
+  int first = 0, last = 0;  ///< the samples analysed, k = first … last − 1
 };
 
+/// At most this many samples of a run are analysed (2^17: a bin of 2π/(2^17 T),
+/// 0.048 rad/s at T = 1 ms), so identification takes O(window) memory and time
+/// whatever the run's length (a run of 10^6 samples took 290 MB).
+inline constexpr int identification_window = 1 << 17;
+
 /// Runs the configuration without faults and observes it with `observer` (""
-/// : the first with m = 0); its residual's `peaks` largest spectral peaks
-/// outside `fault_band`. Throws sfd::Error when there is no such observer, its
+/// : the first with m = 0); the `peaks` largest spectral peaks outside
+/// `fault_band` of its residual from the transient's end on, over at most
+/// identification_window samples (the run stops there). Throws sfd::Error when there is no such observer, its
 /// residual is not finite, fewer peaks stand out, or `stop` is raised.
 Identification identify(const Config& c, const std::string& observer, int peaks, const FrequencyBand& fault_band,
                         const std::atomic<bool>* stop = nullptr);

@@ -34,6 +34,25 @@ TEST_CASE("design setup: identification finds the paper's disturbances and calls
   CHECK_FALSE(mentions(seen.warnings, "times above the median"));
 }
 
+TEST_CASE("design setup: a long run is identified over the window after its transient, no more",
+          "[design_setup][identification]") {
+  auto c = sfd::app::load_config(paper_json);
+  const auto whole = sfd::app::identify(c, "conventional", 2, {0, 1});
+  CHECK(whole.first == c.transient);
+  CHECK(whole.last == c.samples);  // a short run: every sample after the transient
+  CHECK(whole.spectrum.omega.size() == std::size_t((c.samples - c.transient) / 2 + 1));
+  c.samples = sfd::app::identification_window + c.transient + 5000;
+  const auto seen = sfd::app::identify(c, "conventional", 2, {0, 1});
+  CHECK(seen.first == c.transient);
+  CHECK(seen.last == c.transient + sfd::app::identification_window);
+  CHECK(seen.spectrum.omega.size() == std::size_t(sfd::app::identification_window / 2 + 1));
+  std::vector<double> w = seen.frequencies;
+  std::sort(w.begin(), w.end());
+  REQUIRE(w.size() == 2);
+  CHECK(w[0] == Approx(6.0).epsilon(1e-5));  // the longer window resolves them finer
+  CHECK(w[1] == Approx(20.0).epsilon(1e-5));
+}
+
 TEST_CASE("design setup: peaks of the noise floor are identified with a warning that says so",
           "[design_setup][identification]") {
   auto c = sfd::app::load_config(paper_json);
