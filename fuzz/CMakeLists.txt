@@ -1,5 +1,5 @@
 # libFuzzer targets for what reads user input: the system description, gains
-# files, CSV tables, recorded logs, the command lines, and the design path on
+# files, CSV tables, recorded logs, Monte Carlo shards, the command lines, and the design path on
 # small hostile plants. Built by the fuzz preset (Clang, ASan + UBSan); each is
 # a CTest test that fuzzes for SFD_FUZZ_SECONDS from the corpus kept here.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
@@ -25,6 +25,8 @@ sfd_fuzzer(fuzz_csv)
 sfd_fuzzer(fuzz_arguments)
 sfd_fuzzer(fuzz_recorded)
 target_compile_definitions(fuzz_recorded PRIVATE SFD_PAPER_JSON="${PROJECT_SOURCE_DIR}/examples/paper.json")
+sfd_fuzzer(fuzz_shard)
+target_compile_definitions(fuzz_shard PRIVATE SFD_SHARD_JSON="${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_shard/paper_seeds_1_2.json")
 if(TARGET sfd::design)
   sfd_fuzzer(fuzz_design)
   target_link_libraries(fuzz_design PRIVATE sfd::design)

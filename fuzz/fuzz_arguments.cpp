@@ -1,8 +1,9 @@
-// Any bytes as a command line of sfd-simulate, sfd-design or sfd-embed (the
-// first byte picks the tool, NUL separates the arguments): parsing must end in
+// Any bytes as a command line of any of the seven tools (the first byte
+// picks the tool, NUL separates the arguments): parsing must end in
 // arguments that satisfy the tool's rules, help text, or one clean error line
 // with exit code 1 or 2. Anything else (another exception, a crash, a broken
 // rule) aborts, which libFuzzer reports.
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -54,7 +55,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (const auto& w : words) argv.push_back(w.c_str());
   const int argc = int(argv.size());
 
-  switch (data[0] % 5) {
+  switch (data[0] % 7) {
     case 0: {
       sfd::app::SimulateArguments a;
       const auto p = sfd::app::parse_simulate_arguments(argc, argv.data(), a);
@@ -82,6 +83,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         require(a.free_zero_pairs >= 0 && a.free_zero_pairs <= 4);
         require(a.shift >= 0 && a.shift <= 1000000);
         require(!a.starts || *a.starts >= 1);
+        require(!a.max_time || (std::isfinite(*a.max_time) && *a.max_time >= 0.001));
       }
       break;
     }
@@ -106,6 +108,26 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         require(a.events == "all" || a.events == "confirmed");
         require(a.consecutive >= 1);
         require(a.thresholds_file.empty() || !a.threshold);
+      }
+      break;
+    }
+    case 4: {
+      sfd::app::DiscretizeArguments a;
+      const auto p = sfd::app::parse_discretize_arguments(argc, argv.data(), a);
+      check_message(p, "sfd-discretize");
+      if (p.run()) {
+        require(std::isfinite(a.sample_time) && a.sample_time > 0);
+        require(!(a.summary_json == "-" && (a.output.empty() || a.output == "-")));
+      }
+      break;
+    }
+    case 5: {
+      sfd::app::AnalyzeArguments a;
+      const auto p = sfd::app::parse_analyze_arguments(argc, argv.data(), a);
+      check_message(p, "sfd-analyze");
+      if (p.run()) {
+        require(a.observer.empty() || a.gains.empty());
+        require(a.fault_band.empty() || a.fault_band.size() == 2);
       }
       break;
     }

@@ -15,6 +15,7 @@ nanobind_add_module(_sfd NB_STATIC NOMINSIZE
   src/module.cpp src/bind_analysis.cpp src/bind_simulation.cpp src/bind_design.cpp)
 target_link_libraries(_sfd PRIVATE sfd::sfd sfd::design sfd::app)
 target_compile_options(_sfd PRIVATE -Wall -Wextra -Wpedantic $<$<BOOL:${SFD_WERROR}>:-Werror>)
+target_compile_definitions(_sfd PRIVATE SFD_VERSION="${PROJECT_VERSION}")
 
 # The package as Python sees it, in the build tree: the pure-Python files
 # copied beside the module, and the stubs of the module generated from it.

@@ -476,9 +476,9 @@ json parse(const std::string& text, const std::string& where) {
       return true;
     });
   } catch (const json::parse_error& e) {
-    raise(where, "malformed JSON: ", e.what());
+    raise(where, "malformed JSON: ", printable(e.what()));
   } catch (const json::exception& e) {  // e.g. 1e999: JSON has no infinities, so this is a bad number
-    raise(where, "not a finite number in the JSON: ", e.what());
+    raise(where, "not a finite number in the JSON: ", printable(e.what()));
   }
 }
 

@@ -191,9 +191,14 @@ std::string separate_words_hint(const std::string& name, const std::string& opti
   return " ('" + name + "' is one name: give several as separate words, " + option + " " + spaced + ")";
 }
 
+std::string printable(std::string text) {
+  for (char& ch : text)
+    if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f) ch = '?';
+  return text;
+}
+
 std::string excerpt(const std::string& cell) {
-  std::string out;
-  for (char ch : cell.substr(0, 40)) out += static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f ? '?' : ch;
+  const std::string out = printable(cell.substr(0, 40));
   return cell.size() > 40 ? out + "..." : out;
 }
 

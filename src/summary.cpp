@@ -8,6 +8,7 @@
 
 #include "sfd/error.hpp"
 #include "sfd_app/config.hpp"
+#include "sfd_app/csv.hpp"
 #include "sfd_app/fingerprint.hpp"
 
 namespace sfd::app {
@@ -151,7 +152,7 @@ ObserverEvaluation evaluation_from_record(const json& j, const std::string& wher
       e.events.push_back(ev);
     }
   } catch (const json::exception& x) {
-    throw sfd::Error(where, std::string("not a run record of sfd-simulate (") + x.what() + ")");
+    throw sfd::Error(where, "not a run record of sfd-simulate (" + printable(x.what()) + ")");
   }
   return e;
 }
@@ -277,7 +278,7 @@ std::vector<MergedScenario> merge_monte_carlo(const std::vector<std::filesystem:
         if (setup_fields.contains("samples")) setup.samples = whole_number(setup_fields, "samples", where);
       } catch (const json::exception& x) {
         throw sfd::Error(where, "scenario " + std::to_string(scenario_count) +
-                                    ": not a Monte Carlo summary of sfd-simulate (" + x.what() + ")");
+                                    ": not a Monte Carlo summary of sfd-simulate (" + printable(x.what()) + ")");
       }
       // Names become terminal text and file names: the configuration's rules hold for them here too.
       check_name(setup.scenario, where + ": scenario " + std::to_string(scenario_count) + ": name");
@@ -333,7 +334,7 @@ std::vector<MergedScenario> merge_monte_carlo(const std::vector<std::filesystem:
                                            std::to_string(setup.fault_names.size()));
             }
           } catch (const json::exception& x) {
-            throw sfd::Error(where, "scenario " + setup.scenario + ": a run that is no run record (" + x.what() + ")");
+            throw sfd::Error(where, "scenario " + setup.scenario + ": a run that is no run record (" + printable(x.what()) + ")");
           }
           const auto [it, fresh] = seeds_of[target].emplace(run.seed, f);
           if (!fresh)
@@ -346,7 +347,7 @@ std::vector<MergedScenario> merge_monte_carlo(const std::vector<std::filesystem:
         return true;
       });
     } catch (const json::exception& x) {
-      throw sfd::Error(where, std::string("malformed JSON: ") + x.what());
+      throw sfd::Error(where, "malformed JSON: " + printable(x.what()));
     }
     if (root.is_object() && root.value("mode", "") == "monte_carlo_merged")
       throw sfd::Error(where, "is a merged summary, which keeps the statistics but not the runs: merge the shards "

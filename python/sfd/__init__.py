@@ -9,6 +9,7 @@ the shards exactly). Conventions follow python-control: frequencies in rad/s,
 ``dt`` in seconds, signals as (channels, samples) arrays. Every bad argument
 raises ValueError with the library's message."""
 
+from ._sfd import __version__
 from .analysis import (AlarmEvaluation, AlarmRates, BandExtremum, FaultEvent, PerformanceIndex, alarm_rates,
                        design_limit, hinf_f, hminus_f, performance_index, residual_norm, residuals, threshold)
 from .design import (DesignProgress, DesignResult, DetectionProgress, DetectionResult, Identification, TrainingRates,
@@ -20,6 +21,7 @@ from .simulation import (Config, EventStats, MonteCarloResult, ObserverRun, Obse
                          merge_monte_carlo, monte_carlo, random_onsets, save_gains, simulate, simulate_plant)
 
 __all__ = [
+    "__version__",
     "AlarmEvaluation", "AlarmRates", "Backlash", "BandExtremum", "Config", "DeadZone", "DesignProgress", "DesignResult",
     "PrandtlIshlinskii", "Saturation", "TanhSaturation",
     "DetectionProgress", "DetectionResult", "Identification", "TrainingRates", "design_for_detection",

@@ -13,6 +13,7 @@
 NB_MODULE(_sfd, m) {
   namespace nb = nanobind;
   m.doc() = "Native part of sfd; use the package sfd, which checks arguments first.";
+  m.attr("__version__") = SFD_VERSION;  // the CMake project's version, which pyproject.toml repeats
   nb::register_exception_translator([](const std::exception_ptr& p, void*) {
     try {
       std::rethrow_exception(p);

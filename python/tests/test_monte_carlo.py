@@ -72,6 +72,15 @@ def test_merge_refuses_overlaps_and_other_setups(paper, whole):
         sfd.monte_carlo(paper, "type1", seeds=[])
 
 
+def test_merge_messages_quote_no_control_bytes(whole, tmp_path):
+    """A malformed shard's message quotes the parser's last read with control bytes as '?'."""
+    bad = tmp_path / "bad.json"
+    bad.write_bytes(b'{"config": "x", "scenarios": \x7f\x1b[2J}')
+    with pytest.raises(ValueError, match="malformed JSON") as e:
+        sfd.merge_monte_carlo([whole, bad])
+    assert not any(ord(ch) < 0x20 or ord(ch) == 0x7f for ch in str(e.value)), repr(str(e.value))
+
+
 def test_progress_reaches_the_total(paper):
     seen = []
     sfd.monte_carlo(paper, "type1", seeds=range(1, 41), progress=lambda done, total: seen.append((done, total)))

@@ -85,6 +85,8 @@ bool parse_csv_number(const std::string& cell, double& value, bool comma = false
 
 /// A cell as quoted in a message: at most 40 characters, control bytes as '?'.
 std::string excerpt(const std::string& cell);
+/// A message that quotes a file (a JSON parser's "last read: ..."): control bytes as '?'.
+std::string printable(std::string text);
 
 /// For a column option's value that joins names with ',' or ';' ("s0,s1": one
 /// word to the command line), the hint " ('s0,s1' is one name: give several as
