@@ -238,9 +238,12 @@ nlohmann::json run_random_onsets(const sfd::app::Config& c, const std::vector<st
     progress.reset();
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const auto range = sfd::app::onset_shifts(sc, c);
+    const std::string shifts = range.empty() ? "none: no fault"
+                               : sc.onset_draw == sfd::app::Scenario::OnsetDraw::EachFault
+                                   ? "each fault at an onset of its own"
+                                   : std::to_string(range.low) + ".." + std::to_string(range.high);
     std::printf("scenario %s at %d random onset sets (shifts %s) x seeds %llu..%llu, drawn disturbance phases, %.2f s%s\n",
-                sc.name.c_str(), sets,
-                range.empty() ? "none: no fault" : (std::to_string(range.low) + ".." + std::to_string(range.high)).c_str(),
+                sc.name.c_str(), sets, shifts.c_str(),
                 static_cast<unsigned long long>(first), static_cast<unsigned long long>(first + runs - 1), secs,
                 recovery_text(c).c_str());
     std::printf("  %-16s %-34s %s\n", "observer", "missed %: mean [min, max] p95", "false %: mean [min, max] p95");

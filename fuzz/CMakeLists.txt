@@ -5,7 +5,7 @@
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "SFD_BUILD_FUZZERS needs Clang for libFuzzer: cmake --workflow --preset fuzz")
 endif()
-set(SFD_FUZZ_SECONDS 60 CACHE STRING "how long each fuzz test runs")
+set(SFD_FUZZ_SECONDS 45 CACHE STRING "how long each fuzz test runs (a short run in CI; run a target by hand with -max_total_time for a deep search)")
 
 function(sfd_fuzzer name)
   add_executable(${name} ${name}.cpp)

@@ -410,7 +410,7 @@ FaultSegment segment(const json& j, const std::string& where, int samples) {
 }
 
 Scenario scenario(const json& j, const std::string& where, const std::vector<std::string>& fault_names, int samples) {
-  only_keys(j, where, {"name", "description", "threshold", "faults", "reference", "onsets"});
+  only_keys(j, where, {"name", "description", "threshold", "faults", "reference", "onsets", "onset_draw"});
   Scenario s;
   s.name = name(j, where, "name");
   if (const json* refs = optional(j, "reference")) {
@@ -460,6 +460,13 @@ Scenario scenario(const json& j, const std::string& where, const std::vector<std
     s.onsets = std::array<int, 2>{int(integer((*o)[0], index(ow, 0), 0, samples - 1)),
                                   int(integer((*o)[1], index(ow, 1), 0, samples - 1))};
     if ((*s.onsets)[0] > (*s.onsets)[1]) raise(ow, "first ", (*s.onsets)[0], " is after last ", (*s.onsets)[1]);
+  }
+  if (const json* d = optional(j, "onset_draw")) {
+    const std::string dw = join(where, "onset_draw");
+    if (!d->is_string() || (*d != "pattern" && *d != "each_fault"))
+      raise(dw, "must be \"pattern\" (the whole fault pattern moved by one shift) or \"each_fault\" (each fault "
+                "channel moved by its own), got ", shown(*d));
+    s.onset_draw = *d == "each_fault" ? Scenario::OnsetDraw::EachFault : Scenario::OnsetDraw::Pattern;
   }
   return s;
 }
@@ -828,6 +835,11 @@ Config parse_config(const std::string& json_text, const std::filesystem::path& p
       raise(join(index("scenarios", i), "onsets"), "no onset in [", (*sc.onsets)[0], ", ", (*sc.onsets)[1],
             "] keeps the whole fault pattern inside the run of ", c.samples, " samples",
             std::all_of(sc.faults.begin(), sc.faults.end(), [](const auto& f) { return f.empty(); }) ? " (the scenario has no fault)" : "");
+    if (sc.onset_draw == Scenario::OnsetDraw::EachFault)
+      for (std::size_t f = 0; f < sc.faults.size(); ++f)
+        if (!sc.faults[f].empty() && channel_shifts(sc, f, c).empty())
+          raise(join(index("scenarios", i), "onset_draw"), "the faults of '", c.fault_names[f],
+                "' do not fit anywhere in the onset range of the run of ", c.samples, " samples");
   }
 
   const json& oj = require(root, "", "observers");

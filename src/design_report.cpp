@@ -361,9 +361,14 @@ void print_evaluation(const DesignEvaluation& ev, const std::string& training) {
   print_table("unseen", ev.unseen, ev.seeds.size());
   std::printf("  unseen: the scenarios with fault onsets moved by %d samples and other disturbance phases\n", ev.shift);
   print_random_onsets(ev);
+  const bool each_fault = std::any_of(ev.random.begin(), ev.random.end(), [](const RandomOnsetEvaluation& r) {
+    return r.scenario.onset_draw == Scenario::OnsetDraw::EachFault;
+  });
   if (!ev.random.empty())
-    std::printf("  random onsets: in each set every scenario's fault pattern at an onset drawn from its range, and "
-                "drawn disturbance phases (seeds %llu on), x the seeds above\n",
+    std::printf("  random onsets: in each set every scenario's %s, and drawn disturbance phases (seeds %llu on), x the "
+                "seeds above\n",
+                each_fault ? "faults at onsets drawn from its range (each fault at its own where onset_draw says so)"
+                           : "fault pattern at an onset drawn from its range",
                 static_cast<unsigned long long>(first_random_onset_seed));
   if (!ev.seen.empty()) {
     const std::size_t last = ev.seen.front().observers.size() - 1;

@@ -208,13 +208,13 @@ std::vector<sfd::DetectionRecord> training_records(const Config& c, const std::v
   for (std::size_t i = 0; i < c.scenarios.size(); ++i) {
     const Scenario& sc = c.scenarios[i];
     const std::uint64_t first = first_onset_seed + i * std::uint64_t(std::max(onsets, 0));
-    const auto shifts = spread_shifts(onset_shifts(sc, c), onsets, first);
-    for (std::size_t k = 0; k < shifts.size(); ++k) {
-      Scenario moved = shifted(sc, shifts[k], c.samples);
+    const auto copies = spread_onsets(sc, c, onsets, first);
+    for (std::size_t k = 0; k < copies.size(); ++k) {
+      const Scenario& moved = copies[k];
       // The drawn onsets together weigh as much as the file's own runs (phase sets x
       // seeds); each runs at one seed in turn: noise and onset vary together.
       variants.push_back({moved, first + k, moved.name + " phases " + std::to_string(first + k),
-                          double(phases) * double(runs.size()) / double(shifts.size()), runs[k % runs.size()]});
+                          double(phases) * double(runs.size()) / double(copies.size()), runs[k % runs.size()]});
     }
   }
   for (const auto& v : variants) {

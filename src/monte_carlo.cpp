@@ -182,7 +182,6 @@ std::vector<ObserverStats> monte_carlo(const Config& config, const Scenario& sc,
 
 std::vector<OnsetStats> random_onsets(const Config& config, const Scenario& sc, int sets, const MonteCarloOptions& o) {
   if (sets < 1) detail::raise("onset_sets", "must be >= 1, got ", sets);
-  const ShiftRange range = onset_shifts(sc, config);
   std::vector<OnsetStats> out;
   MonteCarloOptions each = o;
   each.random_phases = false;
@@ -191,7 +190,7 @@ std::vector<OnsetStats> random_onsets(const Config& config, const Scenario& sc, 
     const std::uint64_t seed = first_random_onset_seed + std::uint64_t(i);
     Config c = config;
     draw_disturbance_phases(c, seed);
-    const Scenario moved = range.empty() ? sc : shifted(sc, drawn_shift(range, seed), config.samples);
+    const Scenario moved = drawn_onsets(sc, config, seed);
     const auto st = monte_carlo(c, moved, each);
     if (out.empty())
       for (const auto& ob : st) out.push_back({ob.name, {}, {}, {}, {}});

@@ -144,6 +144,12 @@ class Observer {
     xhat_ -= dx;
   }
   const Internal& internal_state() const noexcept { return z_; }
+  /// x̂ and z set, so that a record filtered in pieces goes on where the last piece ended.
+  template <typename DX, typename DZ>
+  void set_state(const Eigen::MatrixBase<DX>& xhat, const Eigen::MatrixBase<DZ>& z) noexcept {
+    xhat_ = xhat;
+    z_ = z;
+  }
   const Gains& gains() const noexcept { return g_; }
   Eigen::Index n() const { return Al_.rows(); }
   Eigen::Index nu() const { return B_.cols(); }

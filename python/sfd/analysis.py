@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, List, Optional, Sequence, Tuple
+from typing import Any, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -89,16 +89,31 @@ def design_limit(model: Any, dt: float, fault_band: Tuple[float, float] = (0.0, 
     return BandExtremum(**_sfd.design_limit(m._native(), f[0], f[1], dt))
 
 
-def residuals(model: Any, gains: Gains, u: Any, y: Any) -> np.ndarray:
-    """The observer's residual r(k) on recorded signals, from x̂(0) = 0, z(0) = 0.
-    u: (inputs, samples) or (samples,); y: (outputs, samples) or (samples,).
-    Returns (outputs, samples). Runs in C++ with the GIL released."""
+def residuals(model: Any, gains: Gains, u: Any, y: Any, x0: Any = None,
+              return_state: bool = False) -> Union[np.ndarray, Tuple[np.ndarray, np.ndarray]]:
+    """The observer's residual r(k) on recorded signals, from the observer state
+    ``x0`` = [x̂(0); z(0)] (n + m entries; None: zero). u: (inputs, samples) or
+    (samples,); y: (outputs, samples) or (samples,). Returns (outputs, samples),
+    and with ``return_state`` also the state after the last sample, so that a
+    log processed in pieces, each from the last one's state, gives the residual
+    of the whole (as scipy's ``lfilter`` zi/zf). Runs in C++ with the GIL released."""
     m, g = _as_model(model), _gains(gains)
     u = signal(u, "u", m.B.shape[1])
     y = signal(y, "y", m.C.shape[0])
     if u.shape[1] != y.shape[1]:
         raise ValueError(f"y: has {y.shape[1]} samples, u has {u.shape[1]}")
-    return _sfd.residuals(m._native(), g._native(), u, y)
+    if not isinstance(return_state, bool):
+        raise ValueError("return_state: expected True or False")
+    states = m.Al.shape[0] + g.K1.shape[0]
+    if x0 is None:
+        x0 = np.zeros(states)
+    else:
+        try:
+            x0 = np.asarray(x0, dtype=float).reshape(-1)
+        except (TypeError, ValueError) as e:
+            raise ValueError(f"x0: expected {states} numbers ({e})") from None
+    r, state = _sfd.residuals(m._native(), g._native(), u, y, x0)
+    return (r, state) if return_state else r
 
 
 def residual_norm(r: Any) -> np.ndarray:

@@ -377,7 +377,8 @@ def random_onsets(config: Config, scenario: Optional[str] = None, sets: int = 20
                   progress: Optional[ProgressCallback] = None) -> List[OnsetStats]:
     """The scenario at ``sets`` random onset sets, each run at every seed: in set
     i the scenario's whole fault pattern at an onset drawn from its range (its
-    "onsets", default after the transient) and every sine disturbance at a drawn
+    "onsets", default after the transient; with "onset_draw": "each_fault" each
+    fault channel at an onset of its own) and every sine disturbance at a drawn
     phase, both from seed 3001 + i (as ``sfd-simulate --monte-carlo N
     --random-onsets K`` and the "random onsets" table of sfd-design). Ctrl-C stops
     the runs (KeyboardInterrupt)."""

@@ -32,7 +32,7 @@ sfd::StateSpace<double> system_from(const Eigen::MatrixXd& A, const Eigen::Matri
 }
 
 void fill_residuals(const DynamicModel& m, const DynamicGains& g, const double* ud, const double* yd, std::size_t nu, std::size_t p,
-                    std::size_t samples, double* out);
+                    std::size_t samples, double* out, Eigen::VectorXd& state);
 
 /// H∞,F (sign +1) or H−,F (sign −1) of (A, B, C, D) over [low, high], certified.
 template <int Sign>
@@ -49,8 +49,10 @@ nb::dict band_extremum_of(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, co
   return to_dict(e);
 }
 
-/// r(k) of the observer on recorded u (nu, samples) and y (p, samples), as (p, samples).
-Array2 residuals(const nb::dict& model, const nb::dict& gains, const SignalView& u, const SignalView& y) {
+/// r(k) of the observer on recorded u (nu, samples) and y (p, samples), as (p, samples),
+/// from the observer state w = [x̂; z] (n + m entries), which is left at its value after the last sample.
+Array2 residuals(const nb::dict& model, const nb::dict& gains, const SignalView& u, const SignalView& y,
+                 Eigen::VectorXd& state) {
   const DynamicModel m = model_from(model);
   const DynamicGains g = gains_from(gains);
   sfd::detail::raise_if(sfd::DynamicObserver<>::check(m.Al, m.B, m.C, g));
@@ -61,24 +63,27 @@ Array2 residuals(const nb::dict& model, const nb::dict& gains, const SignalView&
     throw sfd::Error("y", "has " + std::to_string(p) + " output channel(s), the model " + std::to_string(m.C.rows()));
   if (y.shape(1) != samples)
     throw sfd::Error("y", "has " + std::to_string(y.shape(1)) + " samples, u has " + std::to_string(samples));
+  if (state.size() != m.Al.rows() + g.K1.rows())
+    throw sfd::Error("x0", "has " + std::to_string(state.size()) + " entries, the observer has " +
+                               std::to_string(m.Al.rows() + g.K1.rows()) + " states (n + m)");
+  if (!state.allFinite()) throw sfd::Error("x0", "must be finite");
   double* out = nullptr;
   Array2 r = new_array(p, samples, out);
   const double* ud = u.data();
   const double* yd = y.data();
   {
     nb::gil_scoped_release unlocked;
-    fill_residuals(m, g, ud, yd, nu, p, samples, out);
+    fill_residuals(m, g, ud, yd, nu, p, samples, out, state);
   }
   return r;
 }
 
 /// The loop of residuals(), without the GIL: no Python object is touched here.
 void fill_residuals(const DynamicModel& m, const DynamicGains& g, const double* ud, const double* yd, std::size_t nu, std::size_t p,
-                    std::size_t samples, double* out) {
+                    std::size_t samples, double* out, Eigen::VectorXd& state) {
   if (p == 1) {
-    // One output: the batch recursion (fixed sizes), B u(k) a block at a time.
+    // One output: the batch recursion (fixed sizes) on w = [x̂; z], B u(k) a block at a time.
     const auto kernel = sfd::residual_kernel(m.Al, m.C, g);
-    Eigen::VectorXd state = Eigen::VectorXd::Zero(kernel.Phi.rows());
     using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
     constexpr std::size_t block = 4096;
     Eigen::MatrixXd Bu;
@@ -93,6 +98,8 @@ void fill_residuals(const DynamicModel& m, const DynamicGains& g, const double* 
     return;
   }
   sfd::DynamicObserver<> obs(m.Al, m.B, m.C, g);
+  const Eigen::Index n = m.Al.rows();
+  obs.set_state(state.head(n), state.tail(state.size() - n));
   Eigen::VectorXd uk = Eigen::VectorXd::Zero(Eigen::Index(nu)), yk = Eigen::VectorXd::Zero(Eigen::Index(p));
   for (std::size_t k = 0; k < samples; ++k) {
     for (std::size_t j = 0; j < nu; ++j) uk(Eigen::Index(j)) = ud[j * samples + k];
@@ -100,6 +107,7 @@ void fill_residuals(const DynamicModel& m, const DynamicGains& g, const double* 
     const auto& rk = obs.step(uk, yk);
     for (std::size_t j = 0; j < p; ++j) out[j * samples + k] = rk(Eigen::Index(j));
   }
+  state << obs.state_estimate(), obs.internal_state();
 }
 
 nb::dict evaluate_alarms(const SeriesView& norm, const nb::ndarray<const bool, nb::ndim<2>, nb::c_contig>& active,
@@ -192,7 +200,11 @@ void bind_analysis(nb::module_& m) {
     }
     return to_dict(e);
   });
-  m.def("residuals", &residuals);
+  m.def("residuals", [](const nb::dict& model, const nb::dict& gains, const SignalView& u, const SignalView& y,
+                        Eigen::VectorXd state) {
+    Array2 r = residuals(model, gains, u, y, state);
+    return nb::make_tuple(r, state);
+  });
   m.def("frequency_response", &frequency_response);
   m.def("dominant_frequencies", [](const SeriesView& x, double dt, int peaks, const nb::object& exclude) {
     std::optional<sfd::FrequencyBand> band;

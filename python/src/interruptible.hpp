@@ -25,7 +25,8 @@ namespace nb = nanobind;
 /// tick() raises; the work should then end soon (keeping what it has). A
 /// Python error from a tick, or KeyboardInterrupt, is re-raised after the
 /// work has ended unless `keep_on_interrupt` and the error is KeyboardInterrupt
-/// (then the work's value is returned: a design keeps its best point).
+/// or a callback's StopIteration (then the work's value is returned: a design
+/// keeps its best point).
 template <typename R>
 R run_interruptible(const std::function<R()>& work, std::atomic<bool>& stop, const std::function<void()>& tick,
                     bool keep_on_interrupt, bool* interrupted = nullptr) {
@@ -46,7 +47,7 @@ R run_interruptible(const std::function<R()>& work, std::atomic<bool>& stop, con
   });
   std::optional<nb::python_error> pending;
   std::exception_ptr tick_failure;  // anything else a tick threw: the worker must be joined first
-  bool by_signal = false;
+  bool by_signal = false, asked_to_stop = false;  // Ctrl-C; a callback's StopIteration
   for (;;) {
     {
       nb::gil_scoped_release unlocked;
@@ -61,6 +62,7 @@ R run_interruptible(const std::function<R()>& work, std::atomic<bool>& stop, con
       }
       if (tick) tick();
     } catch (nb::python_error& e) {
+      asked_to_stop = e.matches(PyExc_StopIteration);
       pending.emplace(std::move(e));
       stop = true;
     } catch (...) {
@@ -71,7 +73,7 @@ R run_interruptible(const std::function<R()>& work, std::atomic<bool>& stop, con
   worker.join();
   if (tick_failure) std::rethrow_exception(tick_failure);
   if (interrupted) *interrupted = by_signal;
-  if (pending && !(by_signal && keep_on_interrupt && value)) throw std::move(*pending);
+  if (pending && !((by_signal || asked_to_stop) && keep_on_interrupt && value)) throw std::move(*pending);
   if (failure) std::rethrow_exception(failure);
   if (tick && !pending) tick();  // the final state
   return std::move(*value);

@@ -69,6 +69,14 @@ def test_progress_is_reported_and_a_raising_callback_stops_the_design(paper):
     with pytest.raises(RuntimeError, match="enough"):
         sfd.design_observer(paper.nominal_model(), paper.dt, [20.0, 6.0], method="gain", starts=50, progress=stop)
 
+    # StopIteration from the callback stops the design as Ctrl-C does: the best design so far is kept.
+    def enough(p):
+        if p.evaluations > 0:
+            raise StopIteration
+
+    r = sfd.design_observer(paper.nominal_model(), paper.dt, [20.0, 6.0], method="gain", starts=1000, progress=enough)
+    assert r.status == "stopped" and r.gains is not None and not r.interrupted and r.seconds < 30
+
 
 def test_ctrl_c_stops_the_design_and_keeps_its_best_point():
     script = textwrap.dedent(f"""

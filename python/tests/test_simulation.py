@@ -51,6 +51,44 @@ def test_residuals_of_recorded_signals_equal_the_simulated_ones(paper):
     np.testing.assert_array_equal(r1, sfd.residuals(paper.plant, paper.gains("paper"), run.u, run.y))
 
 
+@pytest.mark.parametrize("config", ["paper.json", "two_encoder_drive.json"])
+def test_residuals_in_pieces_equal_the_whole(config):
+    """A log processed in three pieces, each from the last one's state, gives the
+    residual of the whole bit for bit (one output: the batch recursion; two: the
+    observer step by step), and the state is the observer's [x̂; z] at the end."""
+    c = sfd.load_config(PAPER.parent / config)
+    run = sfd.simulate(c, c.scenarios[0])
+    name = c.observers[0]
+    g = c.gains(name)
+    whole, end = sfd.residuals(c.plant, g, run.u, run.y, return_state=True)
+    cuts = [0, 777, 1500, run.u.shape[1]]
+    state, pieces = None, []
+    for a, b in zip(cuts, cuts[1:]):
+        r, state = sfd.residuals(c.plant, g, run.u[:, a:b], run.y[:, a:b], x0=state, return_state=True)
+        pieces.append(r)
+    np.testing.assert_array_equal(np.hstack(pieces), whole)  # bit for bit: the same operations in the same order
+    np.testing.assert_array_equal(state, end)
+    scale = max(1.0, np.max(np.abs(whole)))
+    # From zero the pieces differ after a cut: the state is what carries the log.
+    fresh = sfd.residuals(c.plant, g, run.u[:, 1500:], run.y[:, 1500:])
+    assert np.max(np.abs(fresh - whole[:, 1500:])) > 1e-6 * scale
+    assert end.ndim == 1 and end.shape == state.shape
+    # x0 is [x̂; z] in the observer's own coordinates: two samples by hand from a random one.
+    m = c.nominal_model()
+    n = m.Al.shape[0]
+    x0 = np.random.default_rng(3).normal(size=end.shape)
+    r = sfd.residuals(c.plant, g, run.u[:, :2], run.y[:, :2], x0=x0)
+    xhat, z = x0[:n], x0[n:]
+    r0 = run.y[:, 0] - m.C @ xhat
+    xhat1 = m.Al @ xhat + m.B @ run.u[:, 0] + g.K3 @ z + g.K4 @ r0
+    np.testing.assert_allclose(r[:, 0], r0, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(r[:, 1], run.y[:, 1] - m.C @ xhat1, rtol=0, atol=1e-10)
+    with pytest.raises(ValueError, match="x0: has 3 entries"):
+        sfd.residuals(c.plant, g, run.u, run.y, x0=[0.0, 0.0, 0.0])
+    with pytest.raises(ValueError, match="x0: must be finite"):
+        sfd.residuals(c.plant, g, run.u, run.y, x0=np.full(end.shape, np.nan))
+
+
 def test_residual_is_the_error_system_driven_by_d_star_and_f(paper):
     run = sfd.simulate(paper, "type2")
     e = sfd.error_dynamics(paper.nominal_model(), paper.gains("paper"), paper.dt)

@@ -69,6 +69,10 @@ struct Scenario {
   /// Where the fault pattern's first onset can come [samples, both included]:
   /// the range random onsets are drawn from (onsets.hpp). Unset: anywhere after the transient.
   std::optional<std::array<int, 2>> onsets;
+  /// How drawn onsets move the faults ("onset_draw"): the whole pattern by one
+  /// shift, or each fault channel by a shift of its own, so that the faults come
+  /// in any order and spacing, apart or together.
+  enum class OnsetDraw { Pattern, EachFault } onset_draw = OnsetDraw::Pattern;
 };
 
 struct ObserverSpec {

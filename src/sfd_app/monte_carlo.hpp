@@ -118,7 +118,8 @@ struct RandomOnsetEvaluation {
 };
 
 /// The scenario run at every seed of `options` in `sets` onset sets: in set i
-/// its whole fault pattern at an onset drawn from its range (onsets.hpp) and
+/// its faults at onsets drawn from their range as its onset_draw says
+/// (drawn_onsets, onsets.hpp) and
 /// every sine disturbance at a drawn phase, both from seed
 /// first_random_onset_seed + i. A scenario without faults runs with drawn
 /// phases only. `options.random_phases` is not used (the set draws them).

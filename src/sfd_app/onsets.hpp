@@ -22,6 +22,8 @@ struct ShiftRange {
   int count() const { return empty() ? 0 : high - low + 1; }
 };
 ShiftRange onset_shifts(const Scenario& sc, const Config& c);
+/// The same for the segments of one fault channel alone (onset_draw "each_fault").
+ShiftRange channel_shifts(const Scenario& sc, std::size_t channel, const Config& c);
 
 /// The scenario with every fault segment moved by `shift` samples (cut at the
 /// end of the run), named "name+shift".
@@ -40,6 +42,17 @@ std::vector<int> spread_shifts(const ShiftRange& range, int count, std::uint64_t
 
 /// One shift drawn uniformly from the range (from `seed`); the range must not be empty.
 int drawn_shift(const ShiftRange& range, std::uint64_t seed);
+
+/// The scenario's faults at onsets drawn from `seed` as its onset_draw says: the
+/// whole pattern by one shift, or each fault channel by its own (faults then come
+/// in any order and spacing). The scenario itself when it has no fault.
+Scenario drawn_onsets(const Scenario& sc, const Config& c, std::uint64_t seed);
+
+/// `count` copies of the scenario at onsets spread over their range (training):
+/// the pattern, or each fault channel, one shift per stratum; with each_fault
+/// the channels' strata are paired in a drawn order, so that the copies hold the
+/// faults in different orders. Empty for a scenario without faults.
+std::vector<Scenario> spread_onsets(const Scenario& sc, const Config& c, int count, std::uint64_t seed);
 
 /// A copy per fault channel with segments, holding that channel's faults
 /// only (named "name/fault"), when the scenario has faults on two channels or

@@ -84,6 +84,56 @@ TEST_CASE("onsets: a scenario's onset range is read, checked and used", "[app][o
   CHECK_THROWS_WITH(with("[300, 2000]"), Catch::Contains("scenarios[0].onsets[1]"));
 }
 
+TEST_CASE("onsets: each_fault draws every fault channel at its own onset, in any order, inside the range",
+          "[app][onsets]") {
+  std::string text = onsets_paper_text();
+  const std::string anchor = "\"name\": \"type1\",";
+  text.replace(text.find(anchor), anchor.size(), anchor + " \"onset_draw\": \"each_fault\",");
+  const auto c = sfd::app::parse_config(text, onsets_paper);
+  const auto& sc = c.scenarios[0];  // f_act 400..600, f_sens 1200..1400
+  REQUIRE(sc.onset_draw == sfd::app::Scenario::OnsetDraw::EachFault);
+  for (std::size_t j = 0; j < 2; ++j) {  // each channel's block fits from the transient to the run's end
+    const auto r = sfd::app::channel_shifts(sc, j, c);
+    CHECK(sc.faults[j].front().from + r.low == c.transient);
+    CHECK(sc.faults[j].back().to + r.high == c.samples - 1);
+  }
+  int sensor_first = 0, apart = 0;
+  for (std::uint64_t seed = 1; seed <= 400; ++seed) {
+    const auto moved = sfd::app::drawn_onsets(sc, c, seed);
+    const auto& a = moved.faults[0].front();
+    const auto& b = moved.faults[1].front();
+    CHECK(a.to - a.from == 200);  // each block whole, moved as one
+    CHECK(b.to - b.from == 200);
+    CHECK((a.from >= c.transient && a.to <= c.samples - 1 && b.from >= c.transient && b.to <= c.samples - 1));
+    sensor_first += b.from < a.from;
+    apart += b.from > a.to || a.from > b.to;
+    CHECK(sfd::app::drawn_onsets(sc, c, seed).faults[1].front().from == b.from);  // seeded
+  }
+  // Two blocks of 200 samples at independent uniform onsets in 1600: each order about half the time,
+  // overlapping with probability about 2 * 200 / 1600 = 25 %.
+  CHECK(sensor_first > 150);
+  CHECK(sensor_first < 250);
+  CHECK(apart > 250);
+  CHECK(apart < 360);
+  // Training copies: one per stratum for each channel, the strata paired in a drawn order.
+  const auto copies = sfd::app::spread_onsets(sc, c, 8, 2001);
+  REQUIRE(copies.size() == 8);
+  int reversed = 0;
+  for (const auto& m : copies) reversed += m.faults[1].front().from < m.faults[0].front().from;
+  CHECK(reversed > 0);
+  CHECK(reversed < 8);
+  // The default moves the whole pattern: the order and spacing of the file.
+  const auto pattern = sfd::app::load_config(onsets_paper);
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const auto m = sfd::app::drawn_onsets(pattern.scenarios[0], pattern, seed);
+    CHECK(m.faults[1].front().from - m.faults[0].front().from == 800);
+  }
+  std::string bad = onsets_paper_text();
+  bad.replace(bad.find(anchor), anchor.size(), anchor + " \"onset_draw\": \"each\",");
+  CHECK_THROWS_WITH(sfd::app::parse_config(bad, onsets_paper),
+                    Catch::StartsWith("scenarios[0].onset_draw: must be \"pattern\""));
+}
+
 TEST_CASE("onsets: a scenario of two faults splits into one fault at a time", "[app][onsets]") {
   const auto c = sfd::app::load_config(onsets_paper);
   const auto singles = sfd::app::single_faults(c.scenarios[1], c.fault_names);

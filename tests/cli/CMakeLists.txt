@@ -114,7 +114,7 @@ cli_test(with_designed_observer CONFIG ${PAPER}
 cli_test(observer_bad_spec CONFIG ${PAPER} ARGS "%CONFIG%|--observer|nofile" EXIT 1
   STDERR "error: --observer: expected NAME=GAINS.json, got 'nofile'\n$")
 cli_test(recorded_missing_column CONFIG ${PAPER} ARGS "%CONFIG%|--recorded|${PROJECT_SOURCE_DIR}/examples/paper.json|--y-columns|speed"
-  EXIT 1 STDERR "error: --u-columns: no column named 'u' in .*paper.json \\(columns found, split at ',': '{'\\)\n$")
+  EXIT 1 STDERR "error: --u-columns: no column named 'u' in .*paper.json \\(columns found, split at ',': a first row of 1 cell\\(s\\) that are not column names, not quoted: is the file a CSV table\\?\\)\n$")
 # Options of another mode are errors, not silently ignored.
 cli_test(recorded_option_without_recorded CONFIG ${PAPER} ARGS "%CONFIG%|--u-columns|motor" EXIT 2
   STDERR "--u-columns requires --recorded")

@@ -99,7 +99,7 @@ TEST_CASE("detection: 50 seeded plants with two and three outputs, half with an 
     o.softness = {0.1};
     o.free_zero_pairs = 0;
     o.threads = 1;
-    o.notches = sfd::design::NotchReach::OneCombination;  // sfd-design's detection default (C has rank 2 at p = 3)
+    REQUIRE(o.notches == sfd::design::NotchReach::OneCombination);  // the default, as sfd-design's (C has rank 2 at p = 3)
     const auto r = sfd::design::design_for_detection(model, kT, {drive_record(plant, seed)}, o);
     CAPTURE(r.message);
     CHECK(r.status != DesignStatus::Failed);

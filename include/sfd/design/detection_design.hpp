@@ -55,6 +55,11 @@ struct DetectionProgress {
 enum class DetectionSearchMethod { Gradient, Cobyla };
 
 struct DetectionOptions : SearchOptions {
+  /// One block of K1 per frequency with several outputs: this search moves its
+  /// notches (free_zeros), so it promises no exact null, and a block per output
+  /// costs it (two-encoder drive: 85.2 against 49.3, docs/method.md §4.2). The
+  /// J design's SearchOptions keep EveryOutput.
+  DetectionOptions() { notches = NotchReach::OneCombination; }
   DetectionSearchMethod search = DetectionSearchMethod::Gradient;
   bool free_zeros = true;                     ///< let the notches move (radius, detune)
   double zero_radius_min = 0.9;
