@@ -278,9 +278,10 @@ add_test(NAME cli.design.interrupt_large COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET
          -DDELAY=2 "-DEXPECT=stopped before any start reached a design; nothing written" -DNO_GAINS=ON
          -P ${CMAKE_CURRENT_SOURCE_DIR}/interrupt.cmake)
 set_tests_properties(cli.design.interrupt_large PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 120)
-# A time budget stops the searches like SIGINT; the best design is evaluated and written, exit 5.
+# A time budget stops the searches like SIGINT; the best design is evaluated and written, exit 5
+# (in the J design or the detection design, as fast as the machine is: both end so).
 cli_test(max_time TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--objective|detection|--frequencies|20|6|--max-time|1|-q|-o|g.json"
-  EXIT 5 STDOUT "random onsets.*gains: g.json" STDERR "^sfd-design: stopped at --max-time; the best design so far is written\n$")
+  EXIT 5 STDOUT "stopped.*gains: g.json" STDERR "^sfd-design: stopped at --max-time; the best design so far is written\n$")
 cli_test(max_time_nan TOOL sfd-design CONFIG ${PAPER} ARGS "%CONFIG%|--max-time|nan" EXIT 2
   STDERR "^sfd-design: error: --max-time: must be a finite number, got 'nan'")
 
