@@ -64,18 +64,8 @@ ShiftRange channel_shifts(const Scenario& sc, std::size_t channel, const Config&
 }
 
 Scenario shifted(const Scenario& sc, int shift, int samples) {
-  Scenario out = sc;
+  Scenario out = shifted_channels(sc, std::vector<int>(sc.faults.size(), shift), samples);
   out.name = sc.name + (shift < 0 ? "" : "+") + std::to_string(shift);
-  out.references.clear();
-  for (auto& channel : out.faults) {
-    std::vector<FaultSegment> kept;
-    for (auto seg : channel) {
-      seg.from += shift;
-      seg.to = std::min(seg.to + shift, samples - 1);
-      if (seg.from < samples && seg.to >= 0) kept.push_back(seg);
-    }
-    channel = kept;
-  }
   return out;
 }
 
