@@ -46,7 +46,7 @@ sfd::FrequencyBand band(const std::vector<double>& given, const nlohmann::json* 
 
 std::string describe(const sfd::BandExtremum& e) {
   char line[160];
-  if (e.status == sfd::ExtremumStatus::Unstable) return "+inf (rho(A~) >= 1: unstable)";
+  if (e.status == sfd::ExtremumStatus::Unstable) return "not defined (rho(A~) >= 1: unstable)";
   std::snprintf(line, sizeof line, "%.9g at %.4f rad/s (%s)", e.value, e.omega,
                 e.certified ? "certified" : "NOT certified: the level-set test failed");
   return line;
@@ -66,6 +66,7 @@ int main(int argc, char** argv) {
     if (a.summary_json == "-") sfd::app::keep_stdout_for_data();
     for (const auto& input : {a.config, a.gains})
       if (!a.summary_json.empty() && !input.empty()) sfd::app::check_not_input(a.summary_json, input, "--summary-json");
+    if (!a.summary_json.empty()) sfd::app::check_writable(a.summary_json);
     auto config = sfd::app::load_config(a.config);
     const double T = config.sample_time;
     std::string name = a.observer;
@@ -112,11 +113,17 @@ int main(int argc, char** argv) {
     std::printf("bands: fault [%g, %g] rad/s (from %s), disturbance [%g, %g] rad/s (from %s)\n", fault.low,
                 fault.high, fault_from.c_str(), disturbance.low, disturbance.high, disturbance_from.c_str());
     std::printf("H-inf,F = %s\nH-,F    = %s\n", describe(index.hinf).c_str(), describe(index.hminus).c_str());
-    if (no_bound.empty())
-      std::printf("J = %.9g, J* = %s, J/J* = %.9f\n", index.J, describe(limit).c_str(), ratio);
+    // An unstable observer has no index: J (and J/J*) would be inf or inf/inf.
+    const bool defined = std::isfinite(index.J);
+    char J[64] = "not defined (rho(A~) >= 1: unstable)";
+    if (defined) std::snprintf(J, sizeof J, "%.9g", index.J);
+    if (no_bound.empty() && defined)
+      std::printf("J = %s, J* = %s, J/J* = %.9f\n", J, describe(limit).c_str(), ratio);
+    else if (no_bound.empty())
+      std::printf("J = %s, J* = %s\n", J, describe(limit).c_str());
     else
-      std::printf("J = %.9g; no bound J* (%s)\n", index.J, no_bound.c_str());
-    std::printf("rho(A~) = %.9f%s; poles:", poles.spectral_radius,
+      std::printf("J = %s; no bound J* (%s)\n", J, no_bound.c_str());
+    std::printf(poles.spectral_radius < 1e6 ? "rho(A~) = %.9f%s; poles:" : "rho(A~) = %.9g%s; poles:", poles.spectral_radius,
                 sfd::strictly_stable(poles.spectral_radius) ? "" : " (NOT stable)");
     for (Eigen::Index i = 0; i < poles.values.size(); ++i) {
       const auto l = poles.values(i);
@@ -138,7 +145,7 @@ int main(int argc, char** argv) {
                           {"J", std::isfinite(index.J) ? nlohmann::json(index.J) : nlohmann::json()},
                           {"J_star", sfd::app::extremum_record(limit)},
                           {"J_star_bound", no_bound.empty() ? nlohmann::json(true) : nlohmann::json(no_bound)},
-                          {"J_over_J_star", no_bound.empty() ? nlohmann::json(ratio) : nlohmann::json()},
+                          {"J_over_J_star", no_bound.empty() && defined ? nlohmann::json(ratio) : nlohmann::json()},
                           {"rho", poles.spectral_radius},
                           {"poles", poles_j},
                           {"error_dynamics", sfd::app::error_dynamics_record(e, T)}});

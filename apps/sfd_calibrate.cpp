@@ -60,8 +60,9 @@ int main(int argc, char** argv) {
     for (const auto& input : inputs)
       for (const auto& output : {a.output, a.summary_json})
         if (!output.empty() && output != "-") sfd::app::check_not_input(output, input, "the output");
-    if (!a.summary_json.empty() && a.summary_json == a.output)
-      throw sfd::Error("--summary-json", "is the thresholds file (--output): give another path");
+    std::vector<std::filesystem::path> written{a.output};
+    if (!a.summary_json.empty()) written.push_back(a.summary_json);
+    sfd::app::check_distinct_outputs(written);  // before the logs are read
     auto config = sfd::app::load_config(a.config);
     if (a.rms_window) config.rms_window = *a.rms_window;
     for (const auto& [name, file] : a.observers) sfd::app::add_observer_from_file(config, name, file);

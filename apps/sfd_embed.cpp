@@ -37,6 +37,9 @@ int main(int argc, char** argv) {
     for (const auto& input : {a.config, a.gains})
       for (const auto& output : {a.output, a.summary_json})
         if (!input.empty() && !output.empty()) sfd::app::check_not_input(output, input, "the output");
+    std::vector<std::filesystem::path> written{a.output};
+    if (!a.summary_json.empty()) written.push_back(a.summary_json);
+    sfd::app::check_distinct_outputs(written);
     auto config = sfd::app::load_config(config_path);
     std::string origin;
     if (!a.gains.empty()) {

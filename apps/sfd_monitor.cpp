@@ -106,6 +106,10 @@ int main(int argc, char** argv) {
     std::string line;  // the event being written; its capacity is kept from row to row
 
     sfd::app::FdLines lines(a.input, a.follow, &stop_requested);
+    lines.on_rotation([](const std::string& note) {
+      std::fprintf(stderr, "sfd-monitor: %s\n", note.c_str());
+      std::fflush(stderr);
+    });
     std::fprintf(stderr, "sfd-monitor: watching %s with %zu observer(s); thresholds: %s; %s events\n",
                  lines.source().c_str(), config.observers.size(), thresholds.source.c_str(),
                  a.events == "all" ? "all" : "confirmed");

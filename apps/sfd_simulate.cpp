@@ -5,6 +5,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <exception>
 #include <filesystem>
 #include <optional>
@@ -324,7 +326,7 @@ int main(int argc, char** argv) {
       const double rho = sfd::spectral_radius(sfd::error_dynamics(sfd::nominal_model(config.plant), o.gains).A);
       if (sfd::strictly_stable(rho)) continue;
       char w[300];
-      std::snprintf(w, sizeof w, "observer '%s': rho(A~) = %.6f >= 1 on this plant: its error grows without bound, so "
+      std::snprintf(w, sizeof w, "observer '%s': rho(A~) = %.6g >= 1 on this plant: its error grows without bound, so "
                     "its alarms say nothing about faults", o.name.c_str(), rho);
       warnings.push_back(w);
       std::fprintf(stderr, "sfd-simulate: warning: %s\n", w);
@@ -444,15 +446,9 @@ int main(int argc, char** argv) {
       return status(ExitCode::Done);
     }
     if (a.monte_carlo_runs > 0) {
-      std::vector<std::filesystem::path> inputs{a.config};
-      std::string options = "rms_window " + std::to_string(config.rms_window) + "\nrecovery " +
-                            std::to_string(config.recovery) + "\n";
-      for (const auto& name : a.disabled) options += "off " + name + "\n";
-      for (const auto& [name, file] : a.observers) {
-        options += "observer " + name + "\n";
-        inputs.push_back(file);
-      }
-      const std::string setup = sfd::app::setup_fingerprint(inputs, options);
+      std::ifstream text_in(a.config, std::ios::binary);  // read whole by load_config already: bounded
+      const std::string text{std::istreambuf_iterator<char>(text_in), std::istreambuf_iterator<char>()};
+      const std::string setup = sfd::app::setup_fingerprint(config, text, a.disabled);
       std::optional<sfd::app::MonteCarloSummaryWriter> summary;
       if (!a.summary_json.empty()) check_outputs({a.summary_json});
       if (!a.summary_json.empty()) {

@@ -280,7 +280,7 @@ ParseOutcome parse_monitor_arguments(int argc, const char* const* argv, MonitorA
   for (auto* o : {scenario, seed}) o->excludes(file)->excludes(fixed);
   app.add_option("--rms-window", a.rms_window, "evaluate the moving RMS of the residual over W samples")
       ->check(CLI::Range(1, 100000000));
-  app.add_flag("--follow", a.follow, "at the end of a regular file, wait for more rows (as tail -f) until SIGTERM");
+  app.add_flag("--follow", a.follow, "at the end of a regular file, wait for more rows until SIGTERM; a rotated file (truncated, or replaced under its name) is read again from its start, as tail -F");
   app.add_option("--bad-rows", a.bad_rows,
                  "a row that does not read: stop (exit 1) or skip it (counted, reported on stderr; the observers keep "
                  "their state)")

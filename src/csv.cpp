@@ -174,9 +174,26 @@ bool CsvReader::next(std::vector<std::string>& cells) {
 
 std::string CsvReader::where() const { return source_ + ":" + std::to_string(line_); }
 
+namespace {
+
+// The column called `name`, or npos; a name the header gives twice is ambiguous and refused.
+std::size_t unique_column(const std::vector<std::string>& header, const std::string& name, const std::string& field,
+                          const std::string& source) {
+  std::size_t found = std::string::npos;
+  for (std::size_t j = 0; j < header.size(); ++j) {
+    if (header[j] != name) continue;
+    if (found != std::string::npos)
+      detail::raise(field, "column '", printable(name), "' appears twice in ", source, " (columns ", found + 1, " and ",
+                    j + 1, "): which one is meant is not known; rename one");
+    found = j;
+  }
+  return found;
+}
+
+}  // namespace
+
 std::size_t CsvReader::column(const std::string& name, const std::string& field) const {
-  for (std::size_t j = 0; j < header_.size(); ++j)
-    if (header_[j] == name) return j;
+  if (const auto j = unique_column(header_, name, field, source_); j != std::string::npos) return j;
   const std::string found = quoted_list(header_);
   const char* shown = delimiter_ == '\t' ? "tab" : delimiter_ == ';' ? "';'" : "','";
   detail::raise(field, "no column named '", name, "' in ", source_, " (columns found, split at ", shown, ": ", found,
@@ -218,8 +235,7 @@ bool parse_csv_number(const std::string& s, double& v, bool comma) {
 }
 
 std::size_t CsvTable::column_index(const std::string& name, const std::string& field) const {
-  for (std::size_t j = 0; j < header.size(); ++j)
-    if (header[j] == name) return j;
+  if (const auto j = unique_column(header, name, field, "the file"); j != std::string::npos) return j;
   detail::raise(field, "no column named '", name, "' (columns found: ", quoted_list(header), ")");
 }
 

@@ -26,7 +26,7 @@ Scenario shifted_channels(const Scenario& sc, const std::vector<int>& shifts, in
   std::string tag;
   for (std::size_t j = 0; j < out.faults.size(); ++j) {
     if (out.faults[j].empty()) continue;
-    tag += (tag.empty() ? "" : "_") + std::to_string(shifts[j]);
+    tag += (tag.empty() ? "" : "_") + std::string(shifts[j] < 0 ? "" : "+") + std::to_string(shifts[j]);
     std::vector<FaultSegment> kept;
     for (auto seg : out.faults[j]) {
       seg.from += shifts[j];
@@ -35,7 +35,7 @@ Scenario shifted_channels(const Scenario& sc, const std::vector<int>& shifts, in
     }
     out.faults[j] = kept;
   }
-  out.name = sc.name + "+" + tag;
+  out.name = sc.name + tag;  // each channel's shift with its sign: "both-448_+986"
   return out;
 }
 

@@ -58,14 +58,10 @@ extern "C" void on_signal(int sig) {
 
 }  // namespace
 
-OutputFile::OutputFile(const std::filesystem::path& path) : target_(path) {
-  if (path == "-") {
-    f_ = data_stdout ? data_stdout : stdout;
-    to_stdout_ = true;
-    return;
-  }
+void check_writable(const std::filesystem::path& path) {
+  if (path == "-") return;
   struct stat st {};
-  if (::lstat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+  if (::lstat(path.c_str(), &st) == 0) {
     if (S_ISDIR(st.st_mode)) detail::raise(path.string(), "is a directory");
     struct stat to {};
     const bool resolves = ::stat(path.c_str(), &to) == 0;
@@ -76,12 +72,46 @@ OutputFile::OutputFile(const std::filesystem::path& path) : target_(path) {
       detail::raise(path.string(), "is a symbolic link", resolves ? " to " + std::filesystem::read_symlink(path).string() : std::string(" that leads nowhere"),
                     ": sfd writes no output through a link (a failing command would already have changed its "
                     "target); give the target's own path, or remove the link");
+    return;
+  }
+  // A new file: the nearest folder on its path that exists must be a folder sfd may write in
+  // (the ones below it are created when the file is written).
+  const std::filesystem::path parent = path.has_parent_path() ? path.parent_path() : ".";
+  std::filesystem::path folder = parent;
+  while (::stat(folder.c_str(), &st) != 0) {
+    if (!folder.has_parent_path() || folder == folder.parent_path()) {
+      folder = ".";  // a relative path's first folder is in the working directory
+      if (::stat(folder.c_str(), &st) != 0) detail::raise(path.string(), "cannot write: no working directory");
+      break;
+    }
+    folder = folder.parent_path();
+  }
+  if (!S_ISDIR(st.st_mode))
+    detail::raise(path.string(), "cannot create directory ", parent.string(), ": ", folder.string(), " is not a directory");
+  if (::access(folder.c_str(), W_OK | X_OK) != 0)
+    detail::raise(path.string(), "cannot write in ", folder.string(), ": ", std::strerror(errno));
+}
+
+OutputFile::OutputFile(const std::filesystem::path& path) : target_(path) {
+  if (path == "-") {
+    f_ = data_stdout ? data_stdout : stdout;
+    to_stdout_ = true;
+    return;
+  }
+  check_writable(path);
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
     f_ = std::fopen(path.c_str(), "w");  // a device or FIFO: write through it
     if (!f_) detail::raise(path.string(), "cannot write: ", std::strerror(errno));
     return;
   }
   std::error_code ec;
   const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : ".";
+  for (auto dir = folder; path.has_parent_path() && !dir.empty() && !std::filesystem::exists(dir, ec);
+       dir = dir.parent_path()) {
+    created_ = dir;  // the topmost folder that writing this file creates
+    if (dir == dir.parent_path()) break;
+  }
   if (path.has_parent_path() && (std::filesystem::create_directories(folder, ec), ec))
     detail::raise(path.string(), "cannot create directory ", folder.string(), ": ", ec.message());
   std::string pattern = (folder / ("." + path.filename().string() + ".XXXXXX")).string();
@@ -122,10 +152,17 @@ void OutputFile::discard() noexcept {
   }
   release(slot_);
   slot_ = -1;
+  // The folders this file's opening created, if nothing else came into them.
+  std::error_code ec;
+  for (auto dir = target_.parent_path(); !created_.empty(); dir = dir.parent_path()) {
+    if (!std::filesystem::is_empty(dir, ec) || ec || !std::filesystem::remove(dir, ec)) break;
+    if (dir == created_) break;
+  }
+  created_.clear();
 }
 
-void OutputFile::commit() {
-  if (committed_) return;
+void OutputFile::finish() {
+  if (committed_ || finished_) return;
   bool ok = std::fflush(f_) == 0 && std::ferror(f_) == 0;
   if (to_stdout_) {
     committed_ = true;
@@ -133,23 +170,30 @@ void OutputFile::commit() {
     return;
   }
   if (!temporary_.empty()) ok = ok && ::fsync(::fileno(f_)) == 0;
+  const int why = errno;
   ok = std::fclose(f_) == 0 && ok;
   f_ = nullptr;
   if (!ok) {
     discard();
-    detail::raise(target_.string(), "write failed: ", std::strerror(errno));
+    detail::raise(target_.string(), "write failed: ", std::strerror(why ? why : errno));
   }
-  if (!temporary_.empty()) {
-    std::error_code ec;
-    std::filesystem::rename(temporary_, target_, ec);
-    if (ec) {
-      const std::string why = ec.message();
-      discard();
-      detail::raise(target_.string(), "cannot write file: ", why);
-    }
-    release(slot_);
-    slot_ = -1;
+  finished_ = true;
+  if (temporary_.empty()) committed_ = true;  // a device: written in place
+}
+
+void OutputFile::commit() {
+  finish();
+  if (committed_) return;
+  std::error_code ec;
+  std::filesystem::rename(temporary_, target_, ec);
+  if (ec) {
+    const std::string why = ec.message();
+    discard();
+    detail::raise(target_.string(), "cannot write file: ", why);
   }
+  release(slot_);
+  slot_ = -1;
+  created_.clear();  // the folders now hold the file
   committed_ = true;
 }
 
@@ -178,15 +222,22 @@ OutputFile& OutputSet::add(const std::filesystem::path& path) {
   return *files_.back();
 }
 
+OutputSet::~OutputSet() {
+  while (!files_.empty()) files_.pop_back();
+}
+
 void OutputSet::commit() {
-  // What is written in place (standard output, a device) can still fail: those first,
-  // so that such a failure leaves every renamed file's old contents.
+  // What is written in place (standard output, a device) can still fail: those first.
+  // Then every temporary file is flushed to disk, where a full disk shows, and only
+  // when all are complete are they renamed, so that a failure leaves every old file.
   for (auto& f : files_)
     if (f->in_place()) f->commit();
+  for (auto& f : files_) f->finish();
   for (auto& f : files_) f->commit();
 }
 
 void check_distinct_outputs(const std::vector<std::filesystem::path>& outputs) {
+  for (const auto& out : outputs) check_writable(out);
   for (std::size_t i = 0; i < outputs.size(); ++i)
     for (std::size_t j = 0; j < i; ++j)
       if (same_output(outputs[i], outputs[j]))

@@ -49,6 +49,9 @@ RecordedSummary run_recorded(const Config& c, LineSource& in, const std::string&
     out.end_row();
     ++k;
   }
+  if (k <= o.transient)  // no sample to judge: a figure of none would read as a clean bill
+    detail::raise(source, "has ", k, " data row(s), none after the transient of ", o.transient,
+                  " samples: nothing to evaluate (give a longer log, or a shorter \"transient\" in the configuration)");
   RecordedSummary sum;
   sum.rows = k;
   sum.observers = evaluation.evaluations();

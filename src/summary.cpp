@@ -25,15 +25,26 @@ json index_or_null(bool valid, std::size_t k) { return valid ? json(k) : json();
 
 json summary_head(const std::string& tool) { return {{"tool", tool}, {"version", SFD_VERSION}}; }
 
-std::string setup_fingerprint(const std::vector<std::filesystem::path>& files, const std::string& options) {
-  std::string all;
-  for (const auto& file : files) {
+std::string setup_text(const std::string& contents) {
+  json j = json::parse(contents, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded() || !j.is_object()) return contents;
+  for (const char* unread : {"$schema", "description", "design", "detection", "error_dynamics"}) j.erase(unread);
+  return j.dump();
+}
+
+std::string setup_fingerprint(const Config& c, const std::string& config_text, const std::vector<std::string>& disabled) {
+  std::string all = setup_text(config_text) + '\0';
+  for (const auto& file : c.files_read()) {
+    if (file == c.source) continue;
     std::ifstream in(file, std::ios::binary);
     if (!in) throw sfd::Error(file.string(), "cannot open file");
     all.append(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
     all += '\0';
   }
-  return fingerprint(all + options);
+  all += "rms_window " + std::to_string(c.rms_window) + "\nrecovery " + std::to_string(c.recovery) + "\n";
+  for (const auto& name : disabled) all += "off " + name + "\n";
+  for (const auto& o : c.observers) all += "observer " + o.name + " " + gains_fingerprint(o.gains) + "\n";
+  return fingerprint(all);
 }
 
 std::string seed_ranges(const std::vector<std::uint64_t>& seeds) {

@@ -189,6 +189,44 @@ followed = [json.loads(line) for line in out.splitlines()]
 check(followed == events and "after 12000 row(s)" in err,
       f"--follow: {len(followed)} events of {len(events)}, stderr {err}")
 
+# --follow across a rotation: truncated in place (copytruncate), then replaced under its name
+# (create), then a file of another log: the rows go on as one log, the third stops it.
+rot = work / "rotating.csv"
+header, rows_only = lines[0], lines[1:]
+rot.write_text(header + "".join(rows_only[:4000]))
+with open(work / "rotated.jsonl", "w") as sink:
+    m = subprocess.Popen([str(monitor), str(cfg), str(rot), "--follow", "--thresholds", str(thr)],
+                         stdout=sink, stderr=subprocess.PIPE, text=True)
+    time.sleep(1.0)
+    with open(rot, "r+") as f:  # copytruncate: the same file, emptied, written again
+        f.truncate(0)
+    time.sleep(0.5)
+    with open(rot, "a") as f:
+        f.write(header + "".join(rows_only[4000:8000]))
+    time.sleep(1.0)
+    fresh = work / "rotating.csv.new"
+    fresh.write_text(header + "".join(rows_only[8000:]))
+    os.replace(fresh, rot)  # create: a new file under the name
+    time.sleep(1.0)
+    m.send_signal(signal.SIGTERM)
+    _, err = m.communicate(timeout=20)
+followed = [json.loads(line) for line in (work / "rotated.jsonl").read_text().splitlines()]
+check(followed == events and "after 12000 row(s)" in err and "was truncated" in err and "was replaced" in err,
+      f"--follow across rotations: {len(followed)} events of {len(events)}, stderr {err}")
+rot.write_text(header + "".join(rows_only[:100]))
+m = subprocess.Popen([str(monitor), str(cfg), str(rot), "--follow", "--thresholds", str(thr)],
+                     stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+time.sleep(0.5)
+other = work / "other.csv"
+other.write_text("time,current\n0,1\n")
+os.replace(other, rot)
+try:
+    _, err = m.communicate(timeout=20)
+except subprocess.TimeoutExpired:
+    m.kill()
+    _, err = m.communicate()
+check(m.returncode == 1 and "does not begin with the header" in err, f"--follow onto another log: {m.returncode} {err}")
+
 # The broker recipe.
 mosquitto = shutil.which("mosquitto") or ("/usr/sbin/mosquitto" if os.path.exists("/usr/sbin/mosquitto") else None)
 sub, pub = shutil.which("mosquitto_sub"), shutil.which("mosquitto_pub")

@@ -2,7 +2,7 @@
 
 Each case is a command that would have exited 0 while one of its outputs
 replaced another, or an input, or that failed after it had already changed a
-file. Each must now exit non-zero before any work, say why on stderr, and leave
+file. Each must now exit non-zero before any work (nothing on stdout), say why on stderr, and leave
 every file in the folder as it was (no new file, no changed file, no temporary).
 
 usage: transaction_check.py TOOLS_DIR CONFIG WORK_DIR
@@ -56,6 +56,7 @@ def main():
     (work / "outside.csv").write_text("precious\n")
     (work / "links").mkdir()
     os.symlink("../outside.csv", work / "links" / "type1.csv")
+    (work / "adir").mkdir()
 
     cases = [
         ("sfd-design", ["paper.json", "-o", "g2.json", "--header", "g2.json"], "another output"),
@@ -73,6 +74,13 @@ def main():
         ("sfd-embed", ["paper.json", "-o", "h.hpp", "--summary-json", "h.hpp"], "another output"),
         ("sfd-discretize", ["block.json", "--sample-time", "0.01", "-o", "z.json", "--summary-json", "z.json"],
          "another output"),
+        # Outputs that cannot be written at all: refused before the work too, not after it.
+        ("sfd-design", ["paper.json", "-o", "adir"], "is a directory"),
+        ("sfd-design", ["paper.json", "-o", "paper.json/g.json"], "paper.json is not a directory"),
+        ("sfd-simulate", ["paper.json", "--monte-carlo", "3", "--summary-json", "adir"], "is a directory"),
+        ("sfd-calibrate", ["paper.json", "o/type1.csv", "--false-rate", "0.02", "-o", "adir"], "is a directory"),
+        ("sfd-embed", ["paper.json", "-o", "adir"], "is a directory"),
+        ("sfd-analyze", ["paper.json", "--summary-json", "adir/"], "is a directory"),
     ]
     for tool, args, why in cases:
         before = snapshot(work)
@@ -83,6 +91,8 @@ def main():
             fail(f"{what}: exit 0")
         if why not in r.stderr:
             fail(f"{what}: stderr does not say '{why}': {r.stderr.strip()[-300:]}")
+        if r.stdout.strip():
+            fail(f"{what}: refused after some work (its stdout: {r.stdout.strip()[:200]})")
         if after != before:
             changed = sorted(set(after.items()) ^ set(before.items()))
             fail(f"{what}: the folder changed: {changed[:4]}")
@@ -98,6 +108,28 @@ def main():
         fail("--summary-json /dev/full: exit 0")
     if snapshot(work) != before:
         fail("--summary-json /dev/full: the run's files changed although the command failed")
+
+    # A disk that fills up while the outputs are written (a 64 KiB tmpfs: the gains fit, the
+    # plots do not): the command fails and leaves the old gains, no plot, no new folder.
+    tiny = work / "tiny"
+    tiny.mkdir()
+    mounted = os.geteuid() == 0 and subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", str(tiny)],
+                                                   capture_output=True).returncode == 0
+    if not mounted:
+        print("note: the full-disk case needs a tmpfs mount (root): not run here")
+    else:
+        try:
+            (tiny / "g.json").write_text("old\n")
+            for tool, args in [("sfd-design", ["paper.json", "-o", "tiny/g.json", "--starts", "1"]),
+                               ("sfd-simulate", ["paper.json", "--out-dir", "tiny/o/p"])]:
+                r = subprocess.run([tools / tool] + args, cwd=work, capture_output=True, text=True, timeout=300)
+                left = sorted(p.name for p in tiny.iterdir())
+                if r.returncode == 0 or "write failed" not in r.stderr:
+                    fail(f"{tool} on a full disk: exit {r.returncode}, stderr {r.stderr.strip()[-200:]}")
+                if left != ["g.json"] or (tiny / "g.json").read_text() != "old\n":
+                    fail(f"{tool} on a full disk changed files: {left}")
+        finally:
+            subprocess.run(["umount", str(tiny)], check=True)
 
     print(f"{len(cases) + 1} commands, {len(failures)} failure(s)")
     return 1 if failures else 0

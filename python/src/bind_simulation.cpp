@@ -50,21 +50,6 @@ PyConfig parse(const std::string& text, const std::string& path) {
   return p;
 }
 
-std::string gains_text(const DynamicGains& g) {
-  std::string s;
-  char v[32];
-  for (const Eigen::MatrixXd* K : {&g.K1, &g.K2, &g.K3, &g.K4}) {
-    s += std::to_string(K->rows()) + "x" + std::to_string(K->cols());
-    for (Eigen::Index j = 0; j < K->cols(); ++j)
-      for (Eigen::Index i = 0; i < K->rows(); ++i) {
-        std::snprintf(v, sizeof v, " %.17g", (*K)(i, j));
-        s += v;
-      }
-    s += "\n";
-  }
-  return s;
-}
-
 PyConfig with_observer(const PyConfig& from, const std::string& name, const nb::dict& gains) {
   sfd::app::check_name(name, "observer name");
   PyConfig p = from;
@@ -74,7 +59,6 @@ PyConfig with_observer(const PyConfig& from, const std::string& name, const nb::
   for (auto& o : p.c.observers)
     if (o.name == name) o.gains = g, replaced = true;
   if (!replaced) p.c.observers.push_back({name, g});
-  p.observers += "observer " + name + "\n" + gains_text(g);
   return p;
 }
 

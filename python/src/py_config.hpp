@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "sfd_app/config.hpp"
-#include "sfd_app/fingerprint.hpp"
+#include "sfd_app/summary.hpp"
 
 namespace sfd::python {
 
@@ -16,15 +16,9 @@ struct PyConfig {
   sfd::app::Config c;
   std::string text;                   ///< the JSON it was read from
   std::vector<std::string> disabled;  ///< disturbances switched off
-  std::string observers;              ///< gains set from Python, as text
 
-  std::string setup_fingerprint() const {
-    // The same text as sfd-simulate hashes for the same file and options.
-    std::string options =
-        "rms_window " + std::to_string(c.rms_window) + "\nrecovery " + std::to_string(c.recovery) + "\n";
-    for (const auto& name : disabled) options += "off " + name + "\n";
-    return sfd::app::fingerprint(text + '\0' + options + observers);
-  }
+  /// sfd-simulate's for the same setup, however it was loaded (file or dict) or written.
+  std::string setup_fingerprint() const { return sfd::app::setup_fingerprint(c, text, disabled); }
 };
 
 }  // namespace sfd::python

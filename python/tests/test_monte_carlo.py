@@ -45,6 +45,40 @@ def test_python_and_cli_shards_merge(paper, whole, tmp_path):
     assert same_stats(merged.observers, whole.observers)
 
 
+def test_one_setup_one_fingerprint_however_written(paper, tmp_path):
+    """The setup fingerprint follows what the files say: a file loaded or given as a dict,
+    reformatted, with another description or design section, and an observer from a
+    gains file or from Python all give one fingerprint, shards of it merge with the CLI's;
+    a changed run parameter or a CSV signal's data gives another."""
+    text = json.loads(PAPER.read_text())
+    assert sfd.config_from_dict(text, PAPER).setup_fingerprint == paper.setup_fingerprint
+    edited = dict(text, description="the same plant, written again", design={"peaks": 3})
+    (tmp_path / "p.json").write_text(json.dumps(edited, indent=7, sort_keys=True))
+    again = sfd.load_config(tmp_path / "p.json")
+    assert again.setup_fingerprint == paper.setup_fingerprint
+    tool("sfd-simulate", tmp_path / "p.json", "-s", "type1", "--monte-carlo", 3, "--seed", 4,
+         "--summary-json", tmp_path / "cli.json")
+    (merged,) = sfd.merge_monte_carlo([sfd.monte_carlo(paper, "type1", seeds=[1, 2, 3]), tmp_path / "cli.json"])
+    assert len(merged.seeds) == 6
+    assert dict(text, samples=1999) != text
+    assert sfd.config_from_dict(dict(text, samples=1999), PAPER).setup_fingerprint != paper.setup_fingerprint
+    # An observer given from Python and the same gains from a file (--observer) agree.
+    sfd.save_gains(tmp_path / "g.json", paper.gains("paper"), paper)
+    tool("sfd-simulate", PAPER, "-s", "type1", "--monte-carlo", 2, "--seed", 1, "--observer", f"copy={tmp_path / 'g.json'}",
+         "--summary-json", tmp_path / "with.json")
+    copy = paper.with_observer("copy", sfd.load_gains(tmp_path / "g.json", paper))
+    (merged,) = sfd.merge_monte_carlo([sfd.monte_carlo(copy, "type1", seeds=[3]), tmp_path / "with.json"])
+    assert len(merged.seeds) == 3
+    # A CSV signal: its data is part of the setup.
+    csv = tmp_path / "u.csv"
+    csv.write_text("u\n" + "".join(f"{np.sin(0.06 * k):.6f}\n" for k in range(2000)))
+    fed = dict(text, inputs=[{"name": "u", "signal": {"type": "csv", "file": "u.csv", "column": "u"}}])
+    (tmp_path / "fed.json").write_text(json.dumps(fed))
+    before = sfd.load_config(tmp_path / "fed.json").setup_fingerprint
+    csv.write_text("u\n" + "".join(f"{np.sin(0.07 * k):.6f}\n" for k in range(2000)))
+    assert sfd.load_config(tmp_path / "fed.json").setup_fingerprint != before
+
+
 def test_records_are_held_deflated_and_saved_whole(paper, tmp_path):
     """A result holds its records deflated, a small part of the text, and saves
     the text sfd-simulate would write for the same seeds, byte for byte."""

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cstddef>
 #include <filesystem>
+#include <functional>
 #include <iosfwd>
 #include <string>
 #include <vector>
@@ -41,6 +42,13 @@ class StreamLines : public LineSource {
 /// for more (polling every 50 ms) until `stop` becomes true; a pipe ends when
 /// its writer closes it. A signal that interrupts a read and sets `stop` ends
 /// the reading at once, without the unfinished line.
+///
+/// A followed file that is rotated (truncated in place, or its name given to a
+/// new file) is read again from the start of what now bears the name, as
+/// `tail -F` does, once the old one is read to its end: its first line must
+/// repeat the first line read (the CSV header), and is skipped; an unfinished
+/// line the old file ended with is dropped. Each rotation is told to the
+/// `on_rotation` callback, if set.
 class FdLines : public LineSource {
  public:
   /// Opens `path` ("-": standard input). Throws sfd::Error if it cannot.
@@ -51,17 +59,22 @@ class FdLines : public LineSource {
   FdLines& operator=(const FdLines&) = delete;
   bool next_line(std::string& line) override;
   const std::string& source() const { return source_; }
+  void on_rotation(std::function<void(const std::string&)> note) { on_rotation_ = std::move(note); }
 
  private:
-  bool fill();  // more bytes into buf_; false at the end
+  bool fill();     // more bytes into buf_; false at the end
+  bool rotated();  // a followed file truncated or replaced: reopened at its start
 
   int fd_ = -1;
-  bool owned_ = false, follow_ = false, eof_ = false;
+  bool owned_ = false, follow_ = false, eof_ = false, header_due_ = false;
   const std::atomic<bool>* stop_;
-  std::string source_;
+  std::filesystem::path path_;
+  std::string source_, header_;
   std::size_t max_line_, line_ = 0;
+  long long offset_ = 0;  // bytes read from the open file
   std::vector<char> buf_;
   std::size_t begin_ = 0, end_ = 0;
+  std::function<void(const std::string&)> on_rotation_;
 };
 
 }  // namespace sfd::app

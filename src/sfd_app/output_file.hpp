@@ -35,16 +35,20 @@ class OutputFile {
   const std::filesystem::path& target() const { return target_; }  ///< "-" for standard output
   bool in_place() const { return temporary_.empty(); }  ///< standard output or a device: no rename
 
-  /// Flushes, syncs and moves the data into place. Throws sfd::Error if any
-  /// write failed; the target then keeps its old contents.
+  /// Flushes and syncs the data (a full disk shows here), without moving it
+  /// into place yet. Throws sfd::Error if any write failed; the target then
+  /// keeps its old contents.
+  void finish();
+  /// finish(), then moves the data into place. Throws sfd::Error as finish().
   void commit();
 
  private:
   void discard() noexcept;
 
   std::filesystem::path target_, temporary_;  // temporary_ empty: written in place
+  std::filesystem::path created_;             // the topmost folder opening created, until committed
   std::FILE* f_ = nullptr;
-  bool to_stdout_ = false, committed_ = false;
+  bool to_stdout_ = false, committed_ = false, finished_ = false;
   int slot_ = -1;  // entry in the signal-cleanup registry
 };
 
@@ -52,17 +56,29 @@ class OutputFile {
 /// followed), else the same absolute path with links and "." ".." resolved; "-" is standard output.
 bool same_output(const std::filesystem::path& a, const std::filesystem::path& b);
 
-/// Throws sfd::Error naming the first path of `outputs` that names the same
-/// file as an earlier one (same_output): the check before any work.
+/// Throws sfd::Error if `path` cannot be written as OutputFile writes it: a
+/// folder, a symbolic link to a file, or a new file under something that is no
+/// folder or that sfd may not write in. "-" passes.
+void check_writable(const std::filesystem::path& path);
+
+/// Throws sfd::Error naming the first path of `outputs` that cannot be written
+/// (check_writable) or that names the same file as an earlier one (same_output):
+/// the check before any work.
 void check_distinct_outputs(const std::vector<std::filesystem::path>& outputs);
 
 /// Files that belong together (a design's gains, header and plots): each is
 /// written to its temporary file as it comes, and all are moved into place by
-/// commit() at the end, so a failure on the way leaves the old set, not a mix
-/// (those written in place, standard output and devices, are committed first).
+/// commit() at the end, so a failure on the way leaves the old set, not a mix:
+/// those written in place (standard output, devices) are committed first, then
+/// every file is completed on disk, and only then are all renamed. A folder that
+/// was created for a file of a set that fails is removed again.
 /// add() refuses a path that names a file already in the set (same_output).
 class OutputSet {
  public:
+  OutputSet() = default;
+  OutputSet(const OutputSet&) = delete;
+  OutputSet& operator=(const OutputSet&) = delete;
+  ~OutputSet();  // an uncommitted set: its files discarded, the last first (so their new folders empty)
   OutputFile& add(const std::filesystem::path& path);
   void write(const std::filesystem::path& path, const std::string& text) { add(path).write(text); }
   void commit();

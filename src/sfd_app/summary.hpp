@@ -23,10 +23,19 @@ namespace sfd::app {
 /// {"tool", "version"}: the head of every summary.
 nlohmann::json summary_head(const std::string& tool);
 
-/// fingerprint of the contents of `files`, in turn, and of `options` (names do not count:
-/// shards may run on copies).
-/// Throws sfd::Error for a file it cannot read.
-std::string setup_fingerprint(const std::vector<std::filesystem::path>& files, const std::string& options);
+/// What a setup fingerprint hashes of one input's contents. A JSON document (a
+/// configuration, a gains file) counts by what it says, not how it is written: parsed and
+/// written again in one form (keys sorted), without what no run reads ("$schema",
+/// "description", and the "design", "detection" and "error_dynamics" records). Anything
+/// else (a CSV signal) counts byte for byte.
+std::string setup_text(const std::string& contents);
+
+/// Of what a Monte Carlo run of `c` depends on, so that shards of one setup merge however
+/// their files were written or named: the configuration (`config_text`, by setup_text), its
+/// CSV signals' data, every observer's name and gains (from the file itself, a gains_file or
+/// --observer alike), the evaluation options and the disturbances switched off.
+/// Throws sfd::Error for a CSV signal it cannot read.
+std::string setup_fingerprint(const Config& c, const std::string& config_text, const std::vector<std::string>& disabled);
 
 /// "1..5, 9": seeds with runs of consecutive ones contracted.
 std::string seed_ranges(const std::vector<std::uint64_t>& seeds);

@@ -325,3 +325,16 @@ cli_test(config_is_a_folder ARGS "." EXIT 1 STDERR "is a folder, not a file\n$")
 # A statistic no run has (no fault confirmed within the run) is "-" with the reason, never nan.
 cli_test(monte_carlo_no_confirmation CONFIG ${PAPER} ARGS "%CONFIG%|--monte-carlo|3|--consecutive|3000|-s|type1" EXIT 0
   STDOUT "3000 in a row - \\(in no run\\)")
+
+# The last hostile sweep (issue "Nothing lost, round two"): a column the header names
+# twice is ambiguous, a log with no row past the transient has nothing to judge, and an
+# unstable observer has no index (J would print inf or nan).
+cli_test(recorded_duplicate_column CONFIG ${PAPER}
+  ARGS "%CONFIG%|--recorded|${CMAKE_CURRENT_SOURCE_DIR}/duplicate_column.csv|--threshold|0.02|--recorded-out|r.csv"
+  EXIT 1 STDERR "error: --u-columns: column 'u' appears twice in .*duplicate_column.csv \\(columns 2 and 3\\)")
+cli_test(recorded_no_rows CONFIG ${PAPER}
+  ARGS "%CONFIG%|--recorded|${CMAKE_CURRENT_SOURCE_DIR}/header_only.csv|--threshold|0.02|--recorded-out|r.csv"
+  EXIT 1 STDERR "header_only.csv: has 0 data row\\(s\\), none after the transient of 200 samples: nothing to evaluate")
+cli_test(unstable_has_no_index TOOL sfd-analyze CONFIG ${PAPER} FROM "\"L\": [0, 0, 0.1, 0.1]" TO "\"L\": [0, 0, 50, 50]"
+  ARGS "%CONFIG%|--observer|conventional" EXIT 0
+  STDOUT "H-,F    = not defined \\(rho\\(A~\\) >= 1: unstable\\)\nJ = not defined \\(rho\\(A~\\) >= 1: unstable\\), J\\* = 11.466753 at")
