@@ -12,7 +12,7 @@ raises ValueError with the library's message."""
 from ._sfd import __version__
 from .analysis import (AlarmEvaluation, AlarmRates, BandExtremum, FaultEvent, PerformanceIndex, alarm_rates,
                        design_limit, hinf_f, hminus_f, performance_index, residual_norm, residuals, threshold)
-from .design import (DesignProgress, DesignResult, DetectionProgress, DetectionResult, Identification, TrainingRates,
+from .design import (DesignInterrupted, DesignProgress, DesignResult, DetectionProgress, DetectionResult, Identification, TrainingRates,
                      design_for_detection, design_observer, dominant_frequencies, identify_frequencies)
 from .models import (Backlash, DeadZone, ErrorDynamics, Gains, NominalModel, Plant, PrandtlIshlinskii, Saturation,
                      StateSpace, TanhSaturation, error_dynamics)
@@ -22,7 +22,7 @@ from .simulation import (Config, EventStats, MonteCarloResult, ObserverRun, Obse
 
 __all__ = [
     "__version__",
-    "AlarmEvaluation", "AlarmRates", "Backlash", "BandExtremum", "Config", "DeadZone", "DesignProgress", "DesignResult",
+    "AlarmEvaluation", "AlarmRates", "Backlash", "BandExtremum", "Config", "DeadZone", "DesignInterrupted", "DesignProgress", "DesignResult",
     "PrandtlIshlinskii", "Saturation", "TanhSaturation",
     "DetectionProgress", "DetectionResult", "Identification", "TrainingRates", "design_for_detection",
     "identify_frequencies", "load_gains", "load_thresholds", "save_gains",

@@ -96,7 +96,8 @@ def residuals(model: Any, gains: Gains, u: Any, y: Any, x0: Any = None,
     (samples,); y: (outputs, samples) or (samples,). Returns (outputs, samples),
     and with ``return_state`` also the state after the last sample, so that a
     log processed in pieces, each from the last one's state, gives the residual
-    of the whole (as scipy's ``lfilter`` zi/zf). Runs in C++ with the GIL released."""
+    of the whole (as scipy's ``lfilter`` zi/zf). Runs in C++ with the GIL released;
+    Ctrl-C raises KeyboardInterrupt within about 0.1 s, however long the log."""
     m, g = _as_model(model), _gains(gains)
     u = signal(u, "u", m.B.shape[1])
     y = signal(y, "y", m.C.shape[0])
@@ -112,7 +113,18 @@ def residuals(model: Any, gains: Gains, u: Any, y: Any, x0: Any = None,
             x0 = np.asarray(x0, dtype=float).reshape(-1)
         except (TypeError, ValueError) as e:
             raise ValueError(f"x0: expected {states} numbers ({e})") from None
-    r, state = _sfd.residuals(m._native(), g._native(), u, y, x0)
+    # In pieces of 2^20 samples, each from the last one's state (bit for bit the
+    # whole): Ctrl-C then raises KeyboardInterrupt between pieces, within ~0.1 s.
+    model_n, gains_n, N = m._native(), g._native(), u.shape[1]
+    piece = 1 << 20
+    if N <= piece:
+        r, state = _sfd.residuals(model_n, gains_n, u, y, x0)
+        return (r, state) if return_state else r
+    r, state = np.empty((y.shape[0], N)), x0
+    for a in range(0, N, piece):
+        b = min(N, a + piece)
+        r[:, a:b], state = _sfd.residuals(model_n, gains_n, np.ascontiguousarray(u[:, a:b]),
+                                          np.ascontiguousarray(y[:, a:b]), state)
     return (r, state) if return_state else r
 
 

@@ -27,8 +27,8 @@ class DesignProgress:
 class DesignResult:
     """A design and its certified figures. ``status``: "converged", "evaluation
     budget reached", "time budget reached", "roundoff-limited", "stopped"
-    (Ctrl-C or a callback that raised StopIteration: the best design so far is
-    kept), "infeasible" or "failed" (then ``gains`` is None and ``message`` says why)."""
+    (a callback that raised StopIteration, or Ctrl-C, which raises
+    sfd.DesignInterrupted with this result: the best design so far is kept), "infeasible" or "failed" (then ``gains`` is None and ``message`` says why)."""
 
     method: str                        #: "pole", "gain" or "gain-gradient"
     status: str
@@ -46,6 +46,19 @@ class DesignResult:
     best_start: int
     seconds: float
     interrupted: bool                  #: stopped by Ctrl-C
+
+
+class DesignInterrupted(KeyboardInterrupt):
+    """Ctrl-C during a design: a KeyboardInterrupt, as everywhere in sfd, that
+    carries the best design found so far as ``result`` (a DesignResult or a
+    DetectionResult, status "stopped", certified like any other). A loop of
+    designs therefore stops; ``except sfd.DesignInterrupted as e: e.result``
+    keeps the design. A progress callback that raises StopIteration stops the
+    design without an exception and returns that result."""
+
+    def __init__(self, result: Any) -> None:
+        super().__init__("design stopped by Ctrl-C; the best design so far is this exception's .result")
+        self.result = result
 
 
 def _check_notches(notches: Any) -> None:
@@ -71,7 +84,9 @@ def design_observer(model: Any, dt: float, frequencies: Sequence[float],
     "one-combination" (one block per frequency; nulled in one combination of
     the outputs), as sfd-design's --notches. max_seconds: per start, 0 for
     none. progress(DesignProgress) is called about ten times a second from the
-    calling thread; Ctrl-C stops the design and returns the best point found (status "stopped", interrupted True)."""
+    calling thread. Ctrl-C stops the design and raises sfd.DesignInterrupted (a
+    KeyboardInterrupt) with the best design found as its ``result`` (status
+    "stopped", interrupted True); a callback's StopIteration returns that result."""
     m = _as_model(model)
     w = list(series(np.asarray(list(frequencies), dtype=float) if len(frequencies) else np.zeros(0), "frequencies"))
     d = None if disturbance_band is None else _band(disturbance_band, "disturbance_band")
@@ -91,12 +106,15 @@ def design_observer(model: Any, dt: float, frequencies: Sequence[float],
     if r["index"] is not None:
         i = r["index"]
         index = PerformanceIndex(BandExtremum(**i["hinf"]), BandExtremum(**i["hminus"]), i["J"], r["no_bound"])
-    return DesignResult(
+    result = DesignResult(
         method=r["method"], status=r["status"], message=r["message"],
         gains=None if r["gains"] is None else Gains(**r["gains"]), frequencies=list(r["frequencies"]),
         poles=np.asarray(r["poles"], dtype=complex), index=index, limit=BandExtremum(**r["limit"]),
         no_bound=r["no_bound"], ratio=r["ratio"], warnings=list(r["warnings"]), spectral_radius=r["spectral_radius"],
         evaluations=r["evaluations"], best_start=r["best_start"], seconds=r["seconds"], interrupted=r["interrupted"])
+    if result.interrupted:
+        raise DesignInterrupted(result)
+    return result
 
 
 def dominant_frequencies(residual: Any, dt: float, peaks: int = 2,
@@ -215,7 +233,8 @@ def design_for_detection(config: Any, frequencies: Optional[Sequence[float]] = N
     ``notches`` as for design_observer (None: the file's design.notches, else
     "one-combination", as sfd-design's --objective detection: its search moves
     the notches, so it promises no null).
-    Ctrl-C keeps the best design so far."""
+    Ctrl-C raises sfd.DesignInterrupted (a KeyboardInterrupt) carrying the best
+    design so far as ``result``; a callback's StopIteration returns it."""
     from .simulation import Config
 
     if not isinstance(config, Config):
@@ -256,7 +275,7 @@ def design_for_detection(config: Any, frequencies: Optional[Sequence[float]] = N
                               t["false_alarms"] if t["fault_free"] > 0 else nan, t["threshold"], t["target_false_rate"],
                               t["weight"])
                 for t in r["training"]]
-    return DetectionResult(
+    result = DetectionResult(
         status=r["status"], message=r["message"], gains=None if r["gains"] is None else Gains(**r["gains"]),
         frequencies=list(r["frequencies"]), notch_frequencies=list(r["notch_frequencies"]),
         notch_radii=list(r["notch_radii"]), free_pairs_added=r["free_pairs_added"], objective=r["objective"],
@@ -264,3 +283,6 @@ def design_for_detection(config: Any, frequencies: Optional[Sequence[float]] = N
         limit=BandExtremum(**r["limit"]), no_bound=r["no_bound"], ratio=r["ratio"], warnings=list(r["warnings"]),
         spectral_radius=r["spectral_radius"], evaluations=r["evaluations"], best_start=r["best_start"],
         seconds=r["seconds"], interrupted=r["interrupted"])
+    if result.interrupted:
+        raise DesignInterrupted(result)
+    return result

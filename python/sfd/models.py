@@ -14,7 +14,7 @@ from typing import Any, ClassVar, Optional, Tuple, Union
 import numpy as np
 
 from . import _sfd
-from ._checks import matrix, scalar
+from ._checks import count, matrix, scalar
 
 
 class _Nonlinearity:
@@ -200,6 +200,9 @@ class Plant:
     give a Backlash. ``mu_l`` is the base-zone gain that replaces the
     nonlinearity in the linear model; when omitted it is 1 for ``backlash=`` (as
     before) and the nonlinearity's ``suggested_mu_l()`` for ``nonlinearity=``.
+    That is not what a configuration does: its default for ``nonlinearity`` is
+    ``"mu_l": "fit"``, the least-squares slope over its fault-free run, so the same
+    plant gives another model unless ``mu_l=plant.fit_mu_l(u, d, transient)``.
     Sizes: A11 n1×n1, B11 n1×nu, C1 1×n1, A22 n2×n2, B22 n2×1, C2 p×n2, dA n×n,
     dB n×nu, E n×q, Dd p×q, Bf n×nf, Df p×nf (n = n1 + n2). Omitted uncertainty,
     disturbance and fault matrices are zero with q = nf = 0 columns."""
@@ -266,6 +269,31 @@ class Plant:
     @property
     def outputs(self) -> int:
         return self.C2.shape[0]
+
+    def fit_mu_l(self, u: Any, d: Any = None, transient: int = 0) -> float:
+        """The base-zone gain a configuration's ``"mu_l": "fit"`` gives: the
+        least-squares slope Σ x v / Σ x² of the nonlinearity's output v on its input
+        x over a fault-free run of this plant driven by u (inputs, samples) and d
+        (q, samples; default zero), from sample ``transient`` on and at most 10^5
+        samples after it, as the tools fit it (docs/nonlinearities.md §6). With a
+        configuration's inputs and disturbances (``sfd.simulate(config, s).u, .d``)
+        it equals the mu_l that configuration fits. ValueError if x is 0 throughout
+        or the slope is not > 0."""
+        from .simulation import simulate_plant  # simulation imports this module
+
+        transient = count(transient, "transient")
+        run = simulate_plant(self, u, d)
+        last = min(run.x.shape[1] - 1, transient + 99999)
+        if transient > last:
+            raise ValueError(f"transient: {transient} leaves none of the {run.x.shape[1]} samples to fit on")
+        x, v = run.x[0, transient:last + 1], run.v[0, transient:last + 1]
+        xx = float(np.dot(x, x))
+        if not xx > 0:
+            raise ValueError("u: cannot fit mu_l: the nonlinearity's input x is 0 throughout the run")
+        mu = float(np.dot(x, v)) / xx
+        if not (mu > 0 and np.isfinite(mu)):
+            raise ValueError(f"u: the fit over the run gives mu_l = {mu}, not > 0: give mu_l a number")
+        return mu
 
     def nominal_model(self) -> "NominalModel":
         """The base-zone linear model (the nonlinearity replaced by mu_l, the rest in d*)."""

@@ -78,26 +78,60 @@ def test_progress_is_reported_and_a_raising_callback_stops_the_design(paper):
     assert r.status == "stopped" and r.gains is not None and not r.interrupted and r.seconds < 30
 
 
-def test_ctrl_c_stops_the_design_and_keeps_its_best_point():
-    script = textwrap.dedent(f"""
-        import sfd, time
-        c = sfd.load_config({str(PAPER)!r})
-        print("ready", flush=True)
-        t = time.monotonic()
-        r = sfd.design_observer(c.nominal_model(), c.dt, [20.0, 6.0], method="gain", starts=1000,
-                                max_evaluations=3000)
-        print(r.status, r.interrupted, r.gains is not None, round(time.monotonic() - t, 1), flush=True)
-    """)
-    p = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                         env=dict(os.environ))
+def _interrupted(script, after):
+    """Runs `script` in a child Python, sends SIGINT `after` seconds past its "ready"
+    line, and returns (its output split, return code, stderr)."""
+    p = subprocess.Popen([sys.executable, "-c", textwrap.dedent(script)], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True, env=dict(os.environ))
     assert p.stdout.readline().strip() == "ready"
-    time.sleep(3)
+    time.sleep(after)
     p.send_signal(signal.SIGINT)
     out, err = p.communicate(timeout=60)
-    status, interrupted, have, seconds = out.split()
-    assert p.returncode == 0, err
-    assert (status, interrupted, have) == ("stopped", "True", "True")
-    assert float(seconds) < 30
+    return out.split(), p.returncode, err
+
+
+def test_ctrl_c_raises_keyboard_interrupt_with_the_best_design():
+    """One rule: Ctrl-C raises KeyboardInterrupt everywhere. A design's is
+    sfd.DesignInterrupted, with the best design so far attached (so a loop of designs
+    stops, and the design is not lost); residuals on a long log answer within a
+    fraction of a second."""
+    for call in ('sfd.design_observer(c.nominal_model(), c.dt, [20.0, 6.0], method="gain", starts=1000)',
+                 'sfd.design_for_detection(c, [20.0, 6.0], starts=8)'):
+        out, code, err = _interrupted(f"""
+            import sfd, time
+            c = sfd.load_config({str(PAPER)!r})
+            print("ready", flush=True)
+            t = time.monotonic()
+            for attempt in range(3):  # a loop of designs: the first Ctrl-C ends it
+                try:
+                    {call}
+                    print("returned", flush=True)
+                except sfd.DesignInterrupted as e:
+                    r = e.result
+                    print(isinstance(e, KeyboardInterrupt), attempt, r.status, r.interrupted, r.gains is not None,
+                          round(time.monotonic() - t, 1), flush=True)
+                    break
+        """, 3)
+        assert code == 0, err
+        assert out[:4] == ["True", "0", "stopped", "True"], (call, out)
+        # The J design keeps its best point; a detection design stopped before any of its
+        # starts finished has none to keep (its result says so).
+        assert out[4] == "True" or "detection" in call, (call, out)
+        assert float(out[5]) < 30
+    out, code, err = _interrupted(f"""
+        import sfd, time, numpy as np
+        c = sfd.load_config({str(PAPER)!r})
+        u = np.sin(0.06 * np.arange(20_000_000.0)); y = 0.1 * u
+        print("ready", flush=True)
+        try:
+            sfd.residuals(c.nominal_model(), c.gains("paper"), u, y)
+            print("finished")
+        except KeyboardInterrupt:
+            print("interrupted", time.monotonic(), flush=True)
+    """, 0.3)
+    sent = time.monotonic()
+    assert code == 0 and out[0] == "interrupted", (out, err)
+    assert float(out[1]) - sent < 1.0  # it answered at once, not at the end of the log
 
 
 def test_identification_finds_what_sfd_design_finds(tmp_path):

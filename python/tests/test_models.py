@@ -1,11 +1,13 @@
 """Plants, models, gains and error dynamics against the equations written out in numpy."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 import control
 import sfd
-from conftest import random_plant
+from conftest import SOURCE, random_plant
 
 
 def test_nominal_model_is_the_block_formula():
@@ -79,3 +81,22 @@ def test_config_plant_matches_the_file(paper):
     assert paper.observers == ["paper", "conventional"]
     assert paper.gains("conventional").m == 0
     assert paper.gains("paper").m == 4
+
+
+def test_fit_mu_l_is_the_configurations_fit():
+    """Plant.fit_mu_l on a configuration's own inputs and disturbances gives the mu_l that
+    configuration fits ("fit", the default for a nonlinearity), and with it the same
+    model; the plain Plant default (suggested_mu_l) is another model, as the docs say."""
+    for name in ("hysteresis.json", "dead_zone.json", "saturation.json"):
+        c = sfd.load_config(SOURCE / "examples" / name)
+        run = sfd.simulate(c, c.scenarios[0])
+        fitted = c.plant.fit_mu_l(run.u, run.d, transient=c.transient)
+        assert fitted == pytest.approx(c.plant.mu_l, rel=1e-12), name
+        loose = dataclasses.replace(c.plant, mu_l=None)
+        assert loose.mu_l == loose.nonlinearity.suggested_mu_l()
+        refit = dataclasses.replace(loose, mu_l=loose.fit_mu_l(run.u, run.d, transient=c.transient))
+        np.testing.assert_allclose(refit.nominal_model().Al, c.nominal_model().Al, rtol=1e-12, atol=1e-15)
+    with pytest.raises(ValueError, match="x is 0 throughout"):
+        c.plant.fit_mu_l(np.zeros((1, 100)))
+    with pytest.raises(ValueError, match="transient"):
+        c.plant.fit_mu_l(run.u[:, :50], transient=80)
