@@ -6,8 +6,9 @@ simulate the true nonlinear plant, compute certified H∞,F / H−,F indices,
 design observer gains, run observers on recorded data, evaluate alarms, and
 run Monte Carlo studies on all cores (or shard them, e.g. on Dask, and merge
 the shards exactly). Conventions follow python-control: frequencies in rad/s,
-``dt`` in seconds, signals as (channels, samples) arrays. Every bad argument
-raises ValueError with the library's message."""
+``dt`` in seconds, signals as (channels, samples) arrays. A bad argument raises
+with the library's message: TypeError for a wrong type (also a ValueError, as
+before), ValueError for a wrong value."""
 
 from ._sfd import __version__
 from .analysis import (AlarmEvaluation, AlarmRates, BandExtremum, FaultEvent, PerformanceIndex, alarm_rates,

@@ -1,6 +1,7 @@
 """Argument checks shared by the package: every array that reaches the native
 module is a finite float64 array of the rank and shape it expects, or the call
-raises ValueError saying which argument is wrong and why."""
+raises saying which argument is wrong and why: ArgumentTypeError (a TypeError)
+for an argument of the wrong type, ValueError for a wrong value."""
 
 from __future__ import annotations
 
@@ -9,13 +10,24 @@ from typing import Any, Optional, Tuple
 import numpy as np
 
 
+class ArgumentTypeError(TypeError, ValueError):
+    """An argument of the wrong type: a TypeError, as Python's habit is, and also
+    a ValueError, which sfd raised for every bad argument before."""
+
+
+def expect(ok: bool, name: str, what: str, x: Any) -> None:
+    """ArgumentTypeError naming the argument, what it should be and what it is, unless ok."""
+    if not ok:
+        raise ArgumentTypeError(f"{name}: expected {what}, got {type(x).__name__}")
+
+
 def _real(x: Any, name: str) -> np.ndarray:
     try:
         a = np.asarray(x)
     except Exception as e:  # ragged lists, objects numpy cannot read
-        raise ValueError(f"{name}: not an array of numbers ({e})") from None
+        raise ArgumentTypeError(f"{name}: not an array of numbers ({e})") from None
     if a.dtype.kind not in "fiu":
-        raise ValueError(f"{name}: expected real numbers, got an array of dtype {a.dtype}")
+        raise ArgumentTypeError(f"{name}: expected real numbers, got an array of dtype {a.dtype}")
     return a
 
 
@@ -54,7 +66,7 @@ def scalar(x: Any, name: str) -> float:
 def count(x: Any, name: str, minimum: int = 0, maximum: int = 2**31 - 1) -> int:
     """An integer in [minimum, maximum]; the default maximum is the library's int."""
     if isinstance(x, (bool, np.bool_)) or not isinstance(x, (int, np.integer)):
-        raise ValueError(f"{name}: expected an integer, got {type(x).__name__} {x!r}")
+        raise ArgumentTypeError(f"{name}: expected an integer, got {type(x).__name__} {x!r}")
     if x < minimum:
         raise ValueError(f"{name}: must be >= {minimum}, got {x}")
     if x > maximum:
@@ -96,7 +108,7 @@ def flags(x: Any, name: str, samples: int) -> np.ndarray:
     """Fault activity as a (channels, samples) bool array; (samples,) is one channel."""
     a = np.asarray(x)
     if a.dtype.kind not in "biu":
-        raise ValueError(f"{name}: expected booleans (or 0/1), got dtype {a.dtype}")
+        raise ArgumentTypeError(f"{name}: expected booleans (or 0/1), got dtype {a.dtype}")
     if a.ndim == 1:
         a = a[np.newaxis, :]
     if a.ndim != 2 or a.shape[1] != samples:

@@ -10,7 +10,7 @@ from typing import Any, List, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from . import _sfd
-from ._checks import band as _band, count, flags, scalar, series, signal
+from ._checks import ArgumentTypeError, band as _band, count, flags, scalar, series, signal
 from .models import Gains, NominalModel, StateSpace, _as_model
 
 
@@ -67,7 +67,7 @@ def hminus_f(sys: Any, band: Optional[Tuple[float, float]] = None) -> BandExtrem
 
 def _gains(g: Any) -> Gains:
     if not isinstance(g, Gains):
-        raise ValueError(f"gains: expected sfd.Gains, got {type(g).__name__}")
+        raise ArgumentTypeError(f"gains: expected sfd.Gains, got {type(g).__name__}")
     return g
 
 
@@ -104,7 +104,7 @@ def residuals(model: Any, gains: Gains, u: Any, y: Any, x0: Any = None,
     if u.shape[1] != y.shape[1]:
         raise ValueError(f"y: has {y.shape[1]} samples, u has {u.shape[1]}")
     if not isinstance(return_state, bool):
-        raise ValueError("return_state: expected True or False")
+        raise ArgumentTypeError("return_state: expected True or False")
     states = m.Al.shape[0] + g.K1.shape[0]
     if x0 is None:
         x0 = np.zeros(states)

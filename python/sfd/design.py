@@ -9,7 +9,7 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from . import _sfd
-from ._checks import band as _band, count, seed_value, scalar, series
+from ._checks import ArgumentTypeError, band as _band, count, seed_value, scalar, series
 from .analysis import BandExtremum, PerformanceIndex
 from .models import Gains, _as_model
 
@@ -61,6 +61,14 @@ class DesignInterrupted(KeyboardInterrupt):
         self.result = result
 
 
+def _frequencies(frequencies: Any) -> List[float]:
+    """Frequencies [rad/s] to assign: a sequence of finite numbers (empty: none)."""
+    if np.ndim(frequencies) != 1:
+        raise ArgumentTypeError(f"frequencies: expected a sequence of frequencies [rad/s], got {type(frequencies).__name__}"
+                                + (f" {frequencies!r}: give [{frequencies!r}]" if np.ndim(frequencies) == 0 else ""))
+    return list(series(np.asarray(frequencies) if len(frequencies) else np.zeros(0), "frequencies"))
+
+
 def _check_notches(notches: Any) -> None:
     if notches not in ("every-output", "one-combination"):
         raise ValueError(f"notches: {notches!r} is neither 'every-output' nor 'one-combination'")
@@ -88,7 +96,7 @@ def design_observer(model: Any, dt: float, frequencies: Sequence[float],
     KeyboardInterrupt) with the best design found as its ``result`` (status
     "stopped", interrupted True); a callback's StopIteration returns that result."""
     m = _as_model(model)
-    w = list(series(np.asarray(list(frequencies), dtype=float) if len(frequencies) else np.zeros(0), "frequencies"))
+    w = _frequencies(frequencies)
     d = None if disturbance_band is None else _band(disturbance_band, "disturbance_band")
     f = _band(fault_band, "fault_band")
     if method not in ("pole", "gain", "gain-gradient"):
@@ -97,7 +105,7 @@ def design_observer(model: Any, dt: float, frequencies: Sequence[float],
     callback = None
     if progress is not None:
         if not callable(progress):
-            raise ValueError("progress: expected a callable taking a DesignProgress")
+            raise ArgumentTypeError("progress: expected a callable taking a DesignProgress")
         callback = lambda p: progress(DesignProgress(**p))
     r = _sfd.design_observer(m._native(), scalar(dt, "dt"), w, d, f[0], f[1], scalar(rho_max, "rho_max"), method,
                              notches, count(starts, "starts", 1), seed_value(seed, "seed"), count(max_evaluations, "max_evaluations", 1),
@@ -144,7 +152,7 @@ def identify_frequencies(config: Any, observer: Optional[str] = None, peaks: Opt
     from .simulation import Config
 
     if not isinstance(config, Config):
-        raise ValueError(f"config: expected sfd.Config, got {type(config).__name__}")
+        raise ArgumentTypeError(f"config: expected sfd.Config, got {type(config).__name__}")
     d = config.design
     f = _band(d["fault_band"] if fault_band is None else fault_band, "fault_band")
     name = d["identify_with"] if observer is None else observer
@@ -238,14 +246,14 @@ def design_for_detection(config: Any, frequencies: Optional[Sequence[float]] = N
     from .simulation import Config
 
     if not isinstance(config, Config):
-        raise ValueError(f"config: expected sfd.Config, got {type(config).__name__}")
+        raise ArgumentTypeError(f"config: expected sfd.Config, got {type(config).__name__}")
     d = config.design
     f = _band(d["fault_band"] if fault_band is None else fault_band, "fault_band")
     db = d["disturbance_band"] if disturbance_band is None else disturbance_band
     db = None if db is None else _band(db, "disturbance_band")
     if frequencies is None:
         frequencies = d["frequencies"] or identify_frequencies(config, fault_band=f).frequencies
-    w = list(series(np.asarray(list(frequencies), dtype=float) if len(frequencies) else np.zeros(0), "frequencies"))
+    w = _frequencies(frequencies)
     if notches is not None:
         _check_notches(notches)
     if train_noise is None:
@@ -258,7 +266,7 @@ def design_for_detection(config: Any, frequencies: Optional[Sequence[float]] = N
     callback = None
     if progress is not None:
         if not callable(progress):
-            raise ValueError("progress: expected a callable taking a DetectionProgress")
+            raise ArgumentTypeError("progress: expected a callable taking a DetectionProgress")
         callback = lambda p: progress(DetectionProgress(**p))
     r = _sfd.design_for_detection(
         config._c, w, db, f[0], f[1], scalar(d["rho_max"] if rho_max is None else rho_max, "rho_max"),

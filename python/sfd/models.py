@@ -14,7 +14,7 @@ from typing import Any, ClassVar, Optional, Tuple, Union
 import numpy as np
 
 from . import _sfd
-from ._checks import count, matrix, scalar
+from ._checks import ArgumentTypeError, _real as _real_array, count, matrix, scalar, series
 
 
 class _Nonlinearity:
@@ -159,7 +159,7 @@ class StateSpace:
     def frequency_response(self, omega: Any) -> np.ndarray:
         """G(e^{jωT}) at each ω [rad/s], shape (outputs, inputs, len(omega)), as
         python-control's ``frequency_response`` arranges it."""
-        w = np.atleast_1d(np.asarray(omega, dtype=np.float64))
+        w = series(np.atleast_1d(_real_array(omega, "omega")), "omega")
         return _sfd.frequency_response(self.A, self.B, self.C, self.D, np.ascontiguousarray(w), self.dt)
 
     def to_control(self) -> Any:
@@ -228,7 +228,7 @@ class Plant:
         if self.backlash is not None and self.nonlinearity is not None:
             raise ValueError("backlash: give either nonlinearity or backlash, not both")
         if self.backlash is not None and not isinstance(self.backlash, Backlash):
-            raise ValueError(f"backlash: expected sfd.Backlash, got {type(self.backlash).__name__}")
+            raise ArgumentTypeError(f"backlash: expected sfd.Backlash, got {type(self.backlash).__name__}")
         if self.nonlinearity is not None and not isinstance(self.nonlinearity, tuple(_NONLINEARITIES.values())):
             raise ValueError(f"nonlinearity: expected one of sfd.{', sfd.'.join(c.__name__ for c in _NONLINEARITIES.values())}, "
                              f"got {type(self.nonlinearity).__name__}")
@@ -430,7 +430,7 @@ def error_dynamics(model: NominalModel, gains: Gains, dt: float) -> ErrorDynamic
     if not isinstance(model, NominalModel):
         model = _as_model(model)
     if not isinstance(gains, Gains):
-        raise ValueError(f"gains: expected sfd.Gains, got {type(gains).__name__}")
+        raise ArgumentTypeError(f"gains: expected sfd.Gains, got {type(gains).__name__}")
     dt = scalar(dt, "dt")
     return ErrorDynamics(**_sfd.error_dynamics(model._native(), gains._native()), dt=dt)
 
@@ -440,4 +440,4 @@ def _as_model(x: Any) -> NominalModel:
         return x
     if isinstance(x, Plant):
         return x.nominal_model()
-    raise ValueError(f"model: expected sfd.NominalModel or sfd.Plant, got {type(x).__name__}")
+    raise ArgumentTypeError(f"model: expected sfd.NominalModel or sfd.Plant, got {type(x).__name__}")

@@ -14,7 +14,7 @@ from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Unio
 import numpy as np
 
 from . import _sfd
-from ._checks import count, seed_value, signal
+from ._checks import ArgumentTypeError, count, seed_value, signal
 from .analysis import AlarmEvaluation, _evaluation
 from .models import Gains, NominalModel, Plant
 
@@ -75,7 +75,7 @@ class Config:
     def with_observer(self, name: str, gains: Gains) -> "Config":
         """A copy with observer ``name`` added, or replaced, with these gains."""
         if not isinstance(gains, Gains):
-            raise ValueError(f"gains: expected sfd.Gains, got {type(gains).__name__}")
+            raise ArgumentTypeError(f"gains: expected sfd.Gains, got {type(gains).__name__}")
         change = ("observer", _name(name, "name"), gains)
         return Config(self._c.with_observer(name, gains._native()), self._with(change))
 
@@ -106,7 +106,7 @@ def load_gains(path: Union[str, os.PathLike], config: Config) -> Gains:
     another plant than the configuration's (its Al, B, C, output_scales or dt differ). Returned in the
     model's units (see Config.output_scales), as Config.gains gives them."""
     if not isinstance(config, Config):
-        raise ValueError(f"config: expected sfd.Config, got {type(config).__name__}")
+        raise ArgumentTypeError(f"config: expected sfd.Config, got {type(config).__name__}")
     return Gains(**_sfd.load_gains(config._c, os.fspath(path)))
 
 
@@ -116,7 +116,7 @@ def load_thresholds(path: Union[str, os.PathLike], config: Config) -> Dict[str, 
     another plant model, other gains, another statistic (rms_window) or transient, or
     lacks one of the observers."""
     if not isinstance(config, Config):
-        raise ValueError(f"config: expected sfd.Config, got {type(config).__name__}")
+        raise ArgumentTypeError(f"config: expected sfd.Config, got {type(config).__name__}")
     return dict(_sfd.load_thresholds(config._c, os.fspath(path)))
 
 
@@ -125,9 +125,9 @@ def save_gains(path: Union[str, os.PathLike], gains: Gains, config: Config) -> N
     format sfd-simulate --observer NAME=FILE, sfd-embed and sfd-analyze read
     (with the plant's fingerprint and the error dynamics)."""
     if not isinstance(config, Config):
-        raise ValueError(f"config: expected sfd.Config, got {type(config).__name__}")
+        raise ArgumentTypeError(f"config: expected sfd.Config, got {type(config).__name__}")
     if not isinstance(gains, Gains):
-        raise ValueError(f"gains: expected sfd.Gains, got {type(gains).__name__}")
+        raise ArgumentTypeError(f"gains: expected sfd.Gains, got {type(gains).__name__}")
     _sfd.save_gains(config._c, gains._native(), os.fspath(path))
 
 
@@ -200,7 +200,7 @@ def simulate(config: Config, scenario: Optional[str] = None, seed: Optional[int]
     """Runs one scenario (None: the first) with every observer of the
     configuration, as sfd-simulate does: same seed, same numbers."""
     if not isinstance(config, Config):
-        raise ValueError(f"config: expected sfd.Config, got {type(config).__name__}")
+        raise ArgumentTypeError(f"config: expected sfd.Config, got {type(config).__name__}")
     seed = config.noise_seed if seed is None else seed_value(seed, "seed")
     d = _sfd.simulate(config._c, _scenario(config, scenario), seed, count(consecutive, "consecutive", 1))
     observers = {}
@@ -227,7 +227,7 @@ def simulate_plant(plant: Plant, u: Any, d: Any = None, f: Any = None) -> PlantR
     default to zero. For signals of your own, where simulate() runs a
     configuration's scenarios."""
     if not isinstance(plant, Plant):
-        raise ValueError(f"plant: expected sfd.Plant, got {type(plant).__name__}")
+        raise ArgumentTypeError(f"plant: expected sfd.Plant, got {type(plant).__name__}")
     u = signal(u, "u", plant.B11.shape[1])
     N = u.shape[1]
     d = np.zeros((plant.E.shape[1], N)) if d is None else signal(d, "d", plant.E.shape[1])
@@ -331,7 +331,7 @@ ProgressCallback = Callable[[int, int], Any]
 def _run_seeds(config: Any, seeds: Iterable[int]) -> List[int]:
     """The seeds of a set of runs, checked: a Config, at least one seed, none twice."""
     if not isinstance(config, Config):
-        raise ValueError(f"config: expected sfd.Config, got {type(config).__name__}")
+        raise ArgumentTypeError(f"config: expected sfd.Config, got {type(config).__name__}")
     seeds = [seed_value(s, "seeds[]") for s in seeds]
     if not seeds:
         raise ValueError("seeds: needs at least one seed")
@@ -349,7 +349,7 @@ def monte_carlo(config: Config, scenario: Optional[str] = None, seeds: Iterable[
     sine disturbance's phase per run."""
     seeds = _run_seeds(config, seeds)
     if not isinstance(random_phases, bool):
-        raise ValueError("random_phases: expected True or False")
+        raise ArgumentTypeError("random_phases: expected True or False")
     name = _scenario(config, scenario)
     with tempfile.TemporaryDirectory(prefix="sfd-mc-") as folder:
         path = os.path.join(folder, "summary.json")

@@ -141,3 +141,30 @@ def test_a_seed_up_to_2_64_minus_1_is_taken(paper):
     run = sfd.simulate(paper, "type1", seed=2**64 - 1)
     assert run.seed == 2**64 - 1
     assert np.all(np.isfinite(run.y))
+
+
+def test_wrong_types_are_type_errors_and_still_value_errors(paper):
+    """python-control's habit: a wrong type is a TypeError (sfd.ArgumentTypeError, also a
+    ValueError for code written before), a wrong value a ValueError; no raw TypeError
+    from deep inside (a float for the frequencies had 'has no len()')."""
+    m, g = paper.nominal_model(), paper.gains("paper")
+    wrong_types = [
+        lambda: sfd.design_observer(m, paper.dt, 60.0),
+        lambda: sfd.design_observer("model", paper.dt, [20.0]),
+        lambda: sfd.residuals(m, g, np.array(["a"] * 10), np.zeros(10)),
+        lambda: sfd.residuals(m, "gains", np.zeros(10), np.zeros(10)),
+        lambda: sfd.residuals(m, g, np.zeros(10), np.zeros(10), return_state=1),
+        lambda: sfd.simulate("paper.json", "type1"),
+        lambda: sfd.simulate(paper, "type1", seed=1.5),
+        lambda: sfd.error_dynamics(m, g, paper.dt).fault_channel().frequency_response([1 + 1j]),
+    ]
+    for call in wrong_types:
+        with pytest.raises(TypeError) as e:
+            call()
+        assert isinstance(e.value, ValueError) and isinstance(e.value, sfd._checks.ArgumentTypeError), e.value
+    channel = sfd.error_dynamics(m, g, paper.dt).fault_channel()
+    with pytest.raises(ValueError, match="omega") as e:
+        channel.frequency_response([float("nan")])
+    assert not isinstance(e.value, TypeError)
+    with pytest.raises(TypeError, match=r"give \[60.0\]"):
+        sfd.design_observer(m, paper.dt, 60.0)
