@@ -547,7 +547,7 @@ DesignSection design_section(const json& j, double T) {
       raise(join(w, "notches"), "must be \"every-output\" or \"one-combination\", got ", shown(*m));
     d.notches = m->get<std::string>();
   }
-  d.starts = int(integer_or(j, "starts", d.starts, 1, 1000));
+  if (optional(j, "starts")) d.starts = int(integer_or(j, "starts", 8, 1, 1000));
   d.seed = std::uint64_t(integer_or(j, "seed", 1, 0, std::numeric_limits<long long>::max()));
   d.max_evaluations = int(integer_or(j, "max_evaluations", d.max_evaluations, 1, 100000000));
   return d;

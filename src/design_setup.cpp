@@ -254,6 +254,10 @@ std::vector<sfd::DetectionRecord> training_records(const Config& c, const std::v
   return records;
 }
 
+int default_starts(const std::string& objective, const std::string& method, Eigen::Index outputs) {
+  return objective == "j" && method != "gain" && outputs > 1 ? 32 : 8;
+}
+
 sfd::design::DesignOptions design_options(const Config& c, const DesignArguments& a) {
   const auto& d = c.design;
   sfd::design::DesignOptions o;
@@ -268,7 +272,7 @@ sfd::design::DesignOptions design_options(const Config& c, const DesignArguments
                             : a.objective == "detection" ? "one-combination"
                                                          : "every-output";
   o.notches = reach == "one-combination" ? sfd::design::NotchReach::OneCombination : sfd::design::NotchReach::EveryOutput;
-  o.starts = a.starts.value_or(d.starts);
+  o.starts = a.starts ? *a.starts : d.starts ? *d.starts : default_starts(a.objective, method, c.plant.p());
   o.seed = a.seed.value_or(d.seed);
   o.rho_max = a.rho_max.value_or(d.rho_max);
   o.max_evaluations = a.max_evaluations.value_or(d.max_evaluations);

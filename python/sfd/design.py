@@ -77,7 +77,7 @@ def _check_notches(notches: Any) -> None:
 def design_observer(model: Any, dt: float, frequencies: Sequence[float],
                     disturbance_band: Optional[Tuple[float, float]] = None,
                     fault_band: Tuple[float, float] = (0.0, 1.0), rho_max: float = 0.999, method: str = "pole",
-                    starts: int = 8, seed: int = 1, max_evaluations: int = 3000, max_seconds: float = 0.0,
+                    starts: Optional[int] = None, seed: int = 1, max_evaluations: int = 3000, max_seconds: float = 0.0,
                     progress: Optional[Callable[[DesignProgress], Any]] = None,
                     notches: str = "every-output") -> DesignResult:
     """Designs the gains as sfd-design does (same options, same result).
@@ -90,7 +90,9 @@ def design_observer(model: Any, dt: float, frequencies: Sequence[float],
     notches, for several outputs: "every-output" (each frequency nulled in
     every output: one block of K1 per output and frequency) or
     "one-combination" (one block per frequency; nulled in one combination of
-    the outputs), as sfd-design's --notches. max_seconds: per start, 0 for
+    the outputs), as sfd-design's --notches. starts None: sfd-design's default,
+    8, or 32 for several outputs by gradient (no bound J* there; J keeps falling
+    with more starts, docs/method.md §4.6). max_seconds: per start, 0 for
     none. progress(DesignProgress) is called about ten times a second from the
     calling thread. Ctrl-C stops the design and raises sfd.DesignInterrupted (a
     KeyboardInterrupt) with the best design found as its ``result`` (status
@@ -108,7 +110,8 @@ def design_observer(model: Any, dt: float, frequencies: Sequence[float],
             raise ArgumentTypeError("progress: expected a callable taking a DesignProgress")
         callback = lambda p: progress(DesignProgress(**p))
     r = _sfd.design_observer(m._native(), scalar(dt, "dt"), w, d, f[0], f[1], scalar(rho_max, "rho_max"), method,
-                             notches, count(starts, "starts", 1), seed_value(seed, "seed"), count(max_evaluations, "max_evaluations", 1),
+                             notches, count(_sfd.default_starts("j", method, m.C.shape[0]) if starts is None else starts, "starts", 1),
+                             seed_value(seed, "seed"), count(max_evaluations, "max_evaluations", 1),
                              scalar(max_seconds, "max_seconds"), callback)
     index = None
     if r["index"] is not None:
@@ -270,7 +273,8 @@ def design_for_detection(config: Any, frequencies: Optional[Sequence[float]] = N
         callback = lambda p: progress(DetectionProgress(**p))
     r = _sfd.design_for_detection(
         config._c, w, db, f[0], f[1], scalar(d["rho_max"] if rho_max is None else rho_max, "rho_max"),
-        count(d["starts"] if starts is None else starts, "starts", 1), seed_value(d["seed"] if seed is None else seed, "seed"),
+        count(starts if starts is not None else d["starts"] if d["starts"] is not None
+              else _sfd.default_starts("detection", d["method"], config.plant.outputs), "starts", 1), seed_value(d["seed"] if seed is None else seed, "seed"),
         count(d["max_evaluations"] if max_evaluations is None else max_evaluations, "max_evaluations", 1),
         count(free_zero_pairs, "free_zero_pairs"), notches or "", train_noise, seeds, count(train_phases, "train_phases", 1),
         None if train_onsets is None else count(train_onsets, "train_onsets"), search, scalar(missed_weight, "missed_weight"), scalar(false_weight, "false_weight"), callback)

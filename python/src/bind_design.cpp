@@ -231,6 +231,7 @@ nb::dict design_for_detection(const PyConfig& p, const std::vector<double>& freq
 
 void bind_design(nb::module_& m) {
   m.def("identify", &identify);
+  m.def("default_starts", &sfd::app::default_starts, nb::arg("objective"), nb::arg("method"), nb::arg("outputs"));
   m.def("design_for_detection", &design_for_detection, nb::arg("config"), nb::arg("frequencies"),
         nb::arg("disturbance_band").none(), nb::arg("fault_low"), nb::arg("fault_high"), nb::arg("rho_max"),
         nb::arg("starts"), nb::arg("seed"), nb::arg("max_evaluations"), nb::arg("free_zero_pairs"),

@@ -354,7 +354,7 @@ void bind_simulation(nb::module_& m) {
                      d["rho_max"] = s.rho_max;
                      d["method"] = s.method;
                      d["notches"] = s.notches;
-                     d["starts"] = s.starts;
+                     d["starts"] = s.starts ? nb::cast(*s.starts) : nb::none();  // None: the design's default
                      d["seed"] = s.seed;
                      d["max_evaluations"] = s.max_evaluations;
                      return d;

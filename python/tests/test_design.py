@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import sfd
-from conftest import PAPER, tool
+from conftest import PAPER, SOURCE, tool
 
 
 def test_same_design_as_sfd_design(paper, tmp_path):
@@ -229,3 +229,18 @@ def test_detection_weights_reach_the_objective(paper):
     assert abs(weighted - plain) > 1e-3
     with pytest.raises(ValueError, match="weights: must be >= 0 and not both 0"):
         sfd.design_for_detection(paper, [20.0, 6.0], starts=1, max_evaluations=10, missed_weight=0, false_weight=0)
+
+
+def test_several_outputs_start_as_sfd_design_does():
+    """design_observer's default starts are sfd-design's: 32 for a J design of several
+    outputs by gradient (no bound to stop at), 8 otherwise; the same gains as the tool."""
+    c = sfd.load_config(SOURCE / "examples" / "two_encoder_drive.json")
+    r = sfd.design_observer(c.nominal_model(), c.dt, [9.0, 60.0], fault_band=(0.0, 1.0), method="gain-gradient")
+    again = sfd.design_observer(c.nominal_model(), c.dt, [9.0, 60.0], fault_band=(0.0, 1.0), method="gain-gradient",
+                                starts=32)
+    np.testing.assert_array_equal(r.gains.K2, again.gains.K2)
+    eight = sfd.design_observer(c.nominal_model(), c.dt, [9.0, 60.0], fault_band=(0.0, 1.0), method="gain-gradient",
+                                starts=8)
+    assert r.index.J <= eight.index.J
+    assert sfd._sfd.default_starts("j", "pole", 1) == 8 and sfd._sfd.default_starts("detection", "pole", 2) == 8
+    assert sfd._sfd.default_starts("j", "gain", 2) == 8 and sfd._sfd.default_starts("j", "pole", 2) == 32

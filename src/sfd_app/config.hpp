@@ -92,7 +92,7 @@ struct DesignSection {
   /// Several outputs (docs/method.md §4.2): "every-output", "one-combination", or "" for
   /// the objective's default (every-output for J, one-combination for detection).
   std::string notches;
-  int starts = 8;
+  std::optional<int> starts;  ///< seeded starts; none given: default_starts()
   std::uint64_t seed = 1;
   int max_evaluations = 3000;
 };

@@ -19,6 +19,12 @@
 
 namespace sfd::app {
 
+/// Seeded starts where neither the command line nor the file gives them: 8, and 32 for
+/// a J design (`objective` "j") of several outputs by gradient (`method` other than
+/// "gain", the paper's COBYLA), whose search has no bound J* to stop at and keeps
+/// improving with starts (docs/method.md §4.6).
+int default_starts(const std::string& objective, const std::string& method, Eigen::Index outputs);
+
 /// The J design's options: the command line's where given, else the file's
 /// "design" section. The frequencies stay empty when neither gives them.
 sfd::design::DesignOptions design_options(const Config& c, const DesignArguments& a);

@@ -338,3 +338,11 @@ cli_test(recorded_no_rows CONFIG ${PAPER}
 cli_test(unstable_has_no_index TOOL sfd-analyze CONFIG ${PAPER} FROM "\"L\": [0, 0, 0.1, 0.1]" TO "\"L\": [0, 0, 50, 50]"
   ARGS "%CONFIG%|--observer|conventional" EXIT 0
   STDOUT "H-,F    = not defined \\(rho\\(A~\\) >= 1: unstable\\)\nJ = not defined \\(rho\\(A~\\) >= 1: unstable\\), J\\* = 11.466753 at")
+
+# Several outputs: the J design by gradient has no bound J* to stop at, so it starts 32
+# times unless the command line or the file says how often (docs/method.md §4.6).
+cli_test(several_outputs_start_32_times TOOL sfd-design CONFIG ${EXAMPLE} ARGS "%CONFIG%|-o|g.json|-q"
+  EXIT 0 STDOUT "gain-space gradient \\(nonsmooth BFGS\\), 32 start\\(s\\), seed 1")
+cli_test(several_outputs_file_starts TOOL sfd-design CONFIG ${EXAMPLE}
+  FROM "\"frequencies\": [9, 60]" TO "\"frequencies\": [9, 60], \"starts\": 3" ARGS "%CONFIG%|-o|g.json|-q"
+  EXIT 0 STDOUT "gain-space gradient \\(nonsmooth BFGS\\), 3 start\\(s\\), seed 1")
