@@ -58,6 +58,22 @@ extern "C" void on_signal(int sig) {
 
 }  // namespace
 
+namespace {
+
+/// The topmost folder on the way to `folder` that does not exist ("" when `folder`
+/// exists): writing a file in `folder` creates it and those below it.
+std::filesystem::path first_missing_folder(const std::filesystem::path& folder) {
+  std::filesystem::path missing;
+  std::error_code ec;
+  for (auto dir = folder; !dir.empty() && !std::filesystem::exists(dir, ec); dir = dir.parent_path()) {
+    missing = dir;
+    if (dir == dir.parent_path()) break;
+  }
+  return missing;
+}
+
+}  // namespace
+
 void check_writable(const std::filesystem::path& path) {
   if (path == "-") return;
   struct stat st {};
@@ -77,15 +93,11 @@ void check_writable(const std::filesystem::path& path) {
   // A new file: the nearest folder on its path that exists must be a folder sfd may write in
   // (the ones below it are created when the file is written).
   const std::filesystem::path parent = path.has_parent_path() ? path.parent_path() : ".";
-  std::filesystem::path folder = parent;
-  while (::stat(folder.c_str(), &st) != 0) {
-    if (!folder.has_parent_path() || folder == folder.parent_path()) {
-      folder = ".";  // a relative path's first folder is in the working directory
-      if (::stat(folder.c_str(), &st) != 0) detail::raise(path.string(), "cannot write: no working directory");
-      break;
-    }
-    folder = folder.parent_path();
-  }
+  const std::filesystem::path missing = first_missing_folder(parent);
+  std::filesystem::path folder = missing.empty() ? parent : missing.parent_path();
+  if (folder.empty()) folder = ".";  // a relative path's first folder is in the working directory
+  if (::stat(folder.c_str(), &st) != 0)
+    detail::raise(path.string(), "cannot write in ", folder.string(), ": ", std::strerror(errno));
   if (!S_ISDIR(st.st_mode))
     detail::raise(path.string(), "cannot create directory ", parent.string(), ": ", folder.string(), " is not a directory");
   if (::access(folder.c_str(), W_OK | X_OK) != 0)
@@ -107,11 +119,7 @@ OutputFile::OutputFile(const std::filesystem::path& path) : target_(path) {
   }
   std::error_code ec;
   const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : ".";
-  for (auto dir = folder; path.has_parent_path() && !dir.empty() && !std::filesystem::exists(dir, ec);
-       dir = dir.parent_path()) {
-    created_ = dir;  // the topmost folder that writing this file creates
-    if (dir == dir.parent_path()) break;
-  }
+  if (path.has_parent_path()) created_ = first_missing_folder(folder);  // removed again if the file is discarded
   if (path.has_parent_path() && (std::filesystem::create_directories(folder, ec), ec))
     detail::raise(path.string(), "cannot create directory ", folder.string(), ": ", ec.message());
   std::string pattern = (folder / ("." + path.filename().string() + ".XXXXXX")).string();
@@ -163,19 +171,19 @@ void OutputFile::discard() noexcept {
 
 void OutputFile::finish() {
   if (committed_ || finished_) return;
-  bool ok = std::fflush(f_) == 0 && std::ferror(f_) == 0;
+  int why = 0;  // errno of the first step that failed
+  if (std::fflush(f_) != 0 || std::ferror(f_) != 0) why = errno ? errno : EIO;
   if (to_stdout_) {
     committed_ = true;
-    if (!ok) detail::raise("standard output", "write failed");
+    if (why) detail::raise("standard output", "write failed");
     return;
   }
-  if (!temporary_.empty()) ok = ok && ::fsync(::fileno(f_)) == 0;
-  const int why = errno;
-  ok = std::fclose(f_) == 0 && ok;
+  if (!why && !temporary_.empty() && ::fsync(::fileno(f_)) != 0) why = errno;
+  if (std::fclose(f_) != 0 && !why) why = errno;
   f_ = nullptr;
-  if (!ok) {
+  if (why) {
     discard();
-    detail::raise(target_.string(), "write failed: ", std::strerror(why ? why : errno));
+    detail::raise(target_.string(), "write failed: ", std::strerror(why));
   }
   finished_ = true;
   if (temporary_.empty()) committed_ = true;  // a device: written in place

@@ -14,7 +14,7 @@ from typing import Any, ClassVar, Optional, Tuple, Union
 import numpy as np
 
 from . import _sfd
-from ._checks import ArgumentTypeError, _real as _real_array, count, matrix, scalar, series
+from ._checks import ArgumentTypeError, _real as _real_array, count, matrix, scalar, series, signal
 
 
 class _Nonlinearity:
@@ -279,14 +279,17 @@ class Plant:
         configuration's inputs and disturbances (``sfd.simulate(config, s).u, .d``)
         it equals the mu_l that configuration fits. ValueError if x is 0 throughout
         or the slope is not > 0."""
-        from .simulation import simulate_plant  # simulation imports this module
-
         transient = count(transient, "transient")
-        run = simulate_plant(self, u, d)
-        last = min(run.x.shape[1] - 1, transient + 99999)
+        u = signal(u, "u", self.B11.shape[1])
+        N = u.shape[1]
+        d = np.zeros((self.E.shape[1], N)) if d is None else signal(d, "d", self.E.shape[1])
+        if d.shape[1] != N:
+            raise ValueError(f"d: has {d.shape[1]} samples, u has {N}")
+        run = _sfd.simulate_plant(self._native(), u, d, np.zeros((self.Bf.shape[1], N)))  # as simulate_plant()
+        last = min(N - 1, transient + 99999)
         if transient > last:
-            raise ValueError(f"transient: {transient} leaves none of the {run.x.shape[1]} samples to fit on")
-        x, v = run.x[0, transient:last + 1], run.v[0, transient:last + 1]
+            raise ValueError(f"transient: {transient} leaves none of the {N} samples to fit on")
+        x, v = run["x"][0, transient:last + 1], run["v"][0, transient:last + 1]
         xx = float(np.dot(x, x))
         if not xx > 0:
             raise ValueError("u: cannot fit mu_l: the nonlinearity's input x is 0 throughout the run")
