@@ -10,7 +10,12 @@ the shards exactly). Conventions follow python-control: frequencies in rad/s,
 with the library's message: TypeError for a wrong type (also a ValueError, as
 before), ValueError for a wrong value."""
 
-from ._sfd import __version__
+try:
+    from ._sfd import __version__
+except ImportError as e:  # the source folder python/sfd, found first from inside python/
+    raise ImportError(f"sfd's native module is not in {__path__[0]}: this is the source folder of the package, "
+                      "found because Python runs inside python/; run from another folder, with the package "
+                      "installed (pip install .) or the build's python folder on PYTHONPATH") from e
 from .analysis import (AlarmEvaluation, AlarmRates, BandExtremum, FaultEvent, PerformanceIndex, alarm_rates,
                        design_limit, hinf_f, hminus_f, performance_index, residual_norm, residuals, threshold)
 from .design import (DesignInterrupted, DesignProgress, DesignResult, DetectionProgress, DetectionResult, Identification, TrainingRates,

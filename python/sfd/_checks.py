@@ -80,8 +80,12 @@ def seed_value(x: Any, name: str) -> int:
 
 
 def signal(x: Any, name: str, channels: Optional[int] = None) -> np.ndarray:
-    """A signal as a (channels, samples) float64 array; a 1-D array is one channel."""
+    """A signal as a (channels, samples) float64 array; a 1-D array is one channel. A
+    table (a pandas DataFrame: rows are samples, columns channels) is turned around."""
+    table = hasattr(x, "columns") and hasattr(x, "index") and np.ndim(x) == 2
     a = _real(x, name)
+    if table:
+        a = a.T
     if a.ndim == 1:
         a = a[np.newaxis, :]
     if a.ndim != 2:

@@ -204,7 +204,8 @@ class Plant:
     ``"mu_l": "fit"``, the least-squares slope over its fault-free run, so the same
     plant gives another model unless ``mu_l=plant.fit_mu_l(u, d, transient)``.
     Sizes: A11 n1×n1, B11 n1×nu, C1 1×n1, A22 n2×n2, B22 n2×1, C2 p×n2, dA n×n,
-    dB n×nu, E n×q, Dd p×q, Bf n×nf, Df p×nf (n = n1 + n2). Omitted uncertainty,
+    dB n×nu, E n×q, Dd p×q, Bf n×nf, Df p×nf (n = n1 + n2); as in a configuration, a
+    flat B11 or B22 is a column and a flat C1 or C2 a row. Omitted uncertainty,
     disturbance and fault matrices are zero with q = nf = 0 columns."""
 
     A11: np.ndarray
@@ -239,7 +240,10 @@ class Plant:
         if self.mu_l is None:
             set_("mu_l", 1.0 if legacy else nl.suggested_mu_l())
         for name in ("A11", "B11", "C1", "A22", "B22", "C2"):
-            set_(name, matrix(getattr(self, name), name))
+            value = getattr(self, name)
+            if name != "A11" and name != "A22" and np.ndim(value) == 1:  # as the JSON reads a flat array
+                value = np.reshape(value, (1, -1) if name in ("C1", "C2") else (-1, 1))
+            set_(name, matrix(value, name))
         n1, n2, p, nu = self.A11.shape[0], self.A22.shape[0], self.C2.shape[0], self.B11.shape[1]
         n = n1 + n2
         given = {k: None if getattr(self, k) is None else matrix(getattr(self, k), k)

@@ -100,3 +100,24 @@ def test_fit_mu_l_is_the_configurations_fit():
         c.plant.fit_mu_l(np.zeros((1, 100)))
     with pytest.raises(ValueError, match="transient"):
         c.plant.fit_mu_l(run.u[:, :50], transient=80)
+
+
+def test_plant_and_signals_take_what_the_json_and_tables_give():
+    """A flat B11/B22 is a column and a flat C1/C2 a row, as in a configuration; a table
+    of samples x channels (a DataFrame) is read in its own orientation."""
+    P = random_plant(np.random.default_rng(5), p=1)
+    flat = sfd.Plant(P.A11, P.B11[:, 0], P.C1[0], P.A22, P.B22[:, 0], P.C2[0], backlash=P.backlash, mu_l=P.mu_l)
+    for k in ("B11", "C1", "B22", "C2"):
+        np.testing.assert_array_equal(getattr(flat, k), getattr(P, k))
+
+    class Table:  # what a DataFrame shows numpy: rows are samples, columns channels
+        def __init__(self, a):
+            self.values, self.columns, self.index = a, range(a.shape[1]), range(a.shape[0])
+            self.ndim = 2
+
+        def __array__(self, dtype=None, copy=None):
+            return self.values if dtype is None else self.values.astype(dtype)
+
+    u = np.random.default_rng(1).standard_normal((1, 300))
+    run, tabled = sfd.simulate_plant(P, u), sfd.simulate_plant(P, Table(u.T))
+    np.testing.assert_array_equal(run.y, tabled.y)

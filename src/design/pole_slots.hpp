@@ -13,10 +13,12 @@
 #include <Eigen/LU>
 
 #include "sfd/design/nlopt_driver.hpp"
+#include "sfd/error_dynamics.hpp"
 #include "sfd/noise.hpp"
 #include "sfd/observer_synthesis.hpp"
 #include "sfd/plant.hpp"
 #include "sfd/pole_zero_residual.hpp"
+#include "sfd/stability.hpp"
 
 namespace sfd::design::detail {
 
