@@ -21,7 +21,7 @@ void strip_cr(std::string& line) {
 
 [[noreturn]] void too_long(const std::string& source, std::size_t line, std::size_t max_line) {
   detail::raise(source + ":" + std::to_string(line), "the line is longer than ", max_line,
-                " bytes (no newline): not a CSV row");
+                " bytes without a newline: not a CSV row");
 }
 
 }  // namespace

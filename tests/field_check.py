@@ -197,6 +197,7 @@ rot.write_text(header + "".join(rows_only[:4000]))
 with open(work / "rotated.jsonl", "w") as sink:
     m = subprocess.Popen([str(monitor), str(cfg), str(rot), "--follow", "--thresholds", str(thr)],
                          stdout=sink, stderr=subprocess.PIPE, text=True)
+    started = m.stderr.readline()  # the monitor is reading: give it a second for 4000 rows
     time.sleep(1.0)
     with open(rot, "r+") as f:  # copytruncate: the same file, emptied, written again
         f.truncate(0)
@@ -211,8 +212,8 @@ with open(work / "rotated.jsonl", "w") as sink:
     m.send_signal(signal.SIGTERM)
     _, err = m.communicate(timeout=20)
 followed = [json.loads(line) for line in (work / "rotated.jsonl").read_text().splitlines()]
-check(followed == events and "after 12000 row(s)" in err and "was truncated" in err and "was replaced" in err,
-      f"--follow across rotations: {len(followed)} events of {len(events)}, stderr {err}")
+check("watching" in started and followed == events and "after 12000 row(s)" in err and "was truncated" in err
+      and "was replaced" in err, f"--follow across rotations: {len(followed)} events of {len(events)}, stderr {started}{err}")
 rot.write_text(header + "".join(rows_only[:100]))
 m = subprocess.Popen([str(monitor), str(cfg), str(rot), "--follow", "--thresholds", str(thr)],
                      stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
