@@ -21,16 +21,18 @@ json number_or_null(double x) { return std::isfinite(x) ? json(x) : json(); }
 
 json index_or_null(bool valid, std::size_t k) { return valid ? json(k) : json(); }
 
-}  // namespace
-
-json summary_head(const std::string& tool) { return {{"tool", tool}, {"version", SFD_VERSION}}; }
-
+// What a setup fingerprint hashes of a configuration: what it says, not how it is written
+// (parsed and written again in one form, keys sorted), without what no run reads.
 std::string setup_text(const std::string& contents) {
   json j = json::parse(contents, nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded() || !j.is_object()) return contents;
   for (const char* unread : {"$schema", "description", "design", "detection", "error_dynamics"}) j.erase(unread);
   return j.dump();
 }
+
+}  // namespace
+
+json summary_head(const std::string& tool) { return {{"tool", tool}, {"version", SFD_VERSION}}; }
 
 std::string setup_fingerprint(const Config& c, const std::string& config_text, const std::vector<std::string>& disabled) {
   std::string all = setup_text(config_text) + '\0';

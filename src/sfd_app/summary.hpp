@@ -23,13 +23,6 @@ namespace sfd::app {
 /// {"tool", "version"}: the head of every summary.
 nlohmann::json summary_head(const std::string& tool);
 
-/// What a setup fingerprint hashes of one input's contents. A JSON document (a
-/// configuration, a gains file) counts by what it says, not how it is written: parsed and
-/// written again in one form (keys sorted), without what no run reads ("$schema",
-/// "description", and the "design", "detection" and "error_dynamics" records). Anything
-/// else (a CSV signal) counts byte for byte.
-std::string setup_text(const std::string& contents);
-
 /// Of what a Monte Carlo run of `c` depends on, so that shards of one setup merge however
 /// their files were written or named: the configuration (`config_text`, by setup_text), its
 /// CSV signals' data, every observer's name and gains (from the file itself, a gains_file or
