@@ -10,6 +10,11 @@ namespace sfd::app {
 
 namespace {
 
+/// [first, last] widened to cover every segment of `channel`.
+void widen(int& first, int& last, const std::vector<FaultSegment>& channel) {
+  for (const auto& seg : channel) first = std::min(first, seg.from), last = std::max(last, seg.to);
+}
+
 /// The shifts that put a block of segments (its first onset `first`, its last
 /// faulty sample `last`) with its onset in the scenario's range and its end inside the run.
 ShiftRange block_shifts(int first, int last, const Scenario& sc, const Config& c) {
@@ -52,14 +57,13 @@ std::uint64_t channel_seed(std::uint64_t seed, std::size_t channel) {
 
 ShiftRange onset_shifts(const Scenario& sc, const Config& c) {
   int first = INT_MAX, last = INT_MIN;
-  for (const auto& channel : sc.faults)
-    for (const auto& seg : channel) first = std::min(first, seg.from), last = std::max(last, seg.to);
+  for (const auto& channel : sc.faults) widen(first, last, channel);
   return block_shifts(first, last, sc, c);
 }
 
 ShiftRange channel_shifts(const Scenario& sc, std::size_t channel, const Config& c) {
   int first = INT_MAX, last = INT_MIN;
-  for (const auto& seg : sc.faults[channel]) first = std::min(first, seg.from), last = std::max(last, seg.to);
+  widen(first, last, sc.faults[channel]);
   return block_shifts(first, last, sc, c);
 }
 
