@@ -290,7 +290,7 @@ class Plant:
         if d.shape[1] != N:
             raise ValueError(f"d: has {d.shape[1]} samples, u has {N}")
         run = _sfd.simulate_plant(self._native(), u, d, np.zeros((self.Bf.shape[1], N)))  # as simulate_plant()
-        last = min(N - 1, transient + 99999)
+        last = _sfd.mu_l_fit_last(N, transient)
         if transient > last:
             raise ValueError(f"transient: {transient} leaves none of the {N} samples to fit on")
         x, v = run["x"][0, transient:last + 1], run["v"][0, transient:last + 1]

@@ -376,6 +376,12 @@ void bind_simulation(nb::module_& m) {
   m.def("parse_config", &parse);
   m.def("simulate", &simulate);
   m.def("simulate_plant", &simulate_plant);
+  m.def("mu_l_fit_last", [](int samples, int transient) {  // the tools' window for "mu_l": "fit"
+    sfd::app::Config c;
+    c.samples = samples;
+    c.transient = transient;
+    return sfd::app::mu_l_fit_last(c);
+  });
   m.def("load_gains", &load_gains);
   m.def("save_gains", &save_gains);
   m.def("load_thresholds", &load_thresholds);

@@ -96,6 +96,8 @@ def test_fit_mu_l_is_the_configurations_fit():
         assert loose.mu_l == loose.nonlinearity.suggested_mu_l()
         refit = dataclasses.replace(loose, mu_l=loose.fit_mu_l(run.u, run.d, transient=c.transient))
         np.testing.assert_allclose(refit.nominal_model().Al, c.nominal_model().Al, rtol=1e-12, atol=1e-15)
+    # The window is the tools' own (mu_l_fit_last): at most 10^5 samples after the transient.
+    assert sfd._sfd.mu_l_fit_last(300000, 500) == 100499 and sfd._sfd.mu_l_fit_last(2000, 200) == 1999
     with pytest.raises(ValueError, match="x is 0 throughout"):
         c.plant.fit_mu_l(np.zeros((1, 100)))
     with pytest.raises(ValueError, match="transient"):
